@@ -29,8 +29,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def make_scene(n_objects: int, size: int, seed: int = 1):  # type: ignore[no-untyped-def]
+    from affordnav.knowledge.tbox import load_vocabulary
     from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
-    from affordnav.tbox import load_vocabulary
 
     rnd = random.Random(seed)
     vocab = load_vocabulary()
@@ -64,9 +64,9 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args()
 
-    from affordnav.costs import cost_map
-    from affordnav.explainer import explain, resolve_profile
+    from affordnav.explanation.explainer import explain, resolve_profile
     from affordnav.planning.grid import shortest_path
+    from affordnav.reasoning.costs import cost_map
 
     scene = make_scene(args.objects, args.size)
     costs = cost_map(scene, resolve_profile(None)).costs
@@ -101,12 +101,13 @@ def main() -> None:
         lambda: subprocess.run([sys.executable, "-m", "affordnav", "explain", str(example)],
                                check=True, capture_output=True), 3)
     imp = median_time(
-        lambda: subprocess.run([sys.executable, "-c", "import affordnav.explainer"],
+        lambda: subprocess.run([sys.executable, "-c", "import affordnav.explanation.explainer"],
                                check=True, capture_output=True), 3)
     bare = median_time(
         lambda: subprocess.run([sys.executable, "-c", "pass"], check=True, capture_output=True),
         3)
-    print(f"cold CLI explain (library t0): {cli:.2f} s wall; import affordnav.explainer: "
+    print(f"cold CLI explain (library t0): {cli:.2f} s wall; "
+          "import affordnav.explanation.explainer: "
           f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s)")
 
 

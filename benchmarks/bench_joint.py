@@ -9,8 +9,8 @@ half of the distractor doors and persons on the way, so C0 is finite and every s
 most k changes must be replanned by the reference.
 
 Candidates are the unfulfilled affordances (as the SPARQL enumeration admits them); costs come
-from the default cost profile through ``affordnav.costs``. Both solvers must choose the same
-set, or the script stops.
+from the default cost profile through ``affordnav.reasoning.costs``. Both solvers must choose the
+same set, or the script stops.
 
     python3 benchmarks/bench_joint.py [--sizes 50 100] [--counts 10 30 60] [--ks 2 3]
                                       [--repeats 5] [--seed 1]
@@ -30,9 +30,9 @@ from datetime import date
 import numpy as np
 import scipy
 
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.planning.joint import JointProblem, JointResult, exhaustive, layered
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.tbox import load_vocabulary
 
 KINDS = ("chair", "cart", "cabinet", "door", "person")
 
@@ -86,8 +86,8 @@ def scene(size: int, count: int, variant: str, rng: np.random.Generator) -> Scen
 
 
 def problem(s: Scene, connectivity: int) -> JointProblem:
-    from affordnav.candidates import CandidatePair
-    from affordnav.joint import build_problem
+    from affordnav.explanation.joint import build_problem
+    from affordnav.reasoning.candidates import CandidatePair
 
     vocab = load_vocabulary()
     pairs = [

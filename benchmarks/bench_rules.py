@@ -4,7 +4,7 @@ Run: python benchmarks/bench_rules.py [--repeat 7] [--pellet-repeat 3]
 
 Scenes follow the ABox layout of docs/architecture.md (every object with its affordance
 individuals, cells, relations). Sizes: one 100-object scene, and a scene of ~11k triples.
-Times are medians of wall-clock runs of ``affordnav.rules.infer`` on the same graph; the
+Times are medians of wall-clock runs of ``affordnav.reasoning.rules.infer`` on the same graph; the
 native figure excludes the one-off TBox compile (cached), which is reported separately.
 """
 
@@ -16,8 +16,8 @@ import random
 from rdflib import OWL, RDF, RDFS, Graph, Literal, Namespace, URIRef
 from timing import median_time  # benchmarks/timing.py, beside this script
 
-import affordnav.vocab as v
-from affordnav.rules import bundled_tbox, compile_graphs, infer
+import affordnav.knowledge.vocab as v
+from affordnav.reasoning.rules import bundled_tbox, compile_graphs, infer
 
 
 def admitted(tbox: Graph) -> dict[URIRef, list[URIRef]]:

@@ -35,12 +35,14 @@ import time
 from pathlib import Path
 from typing import Any
 
+from affordnav.validation import load
+
 GIB = 1 << 30
 
 
 def _scene_with_objects(n: int) -> Any:
+    from affordnav.knowledge.tbox import load_vocabulary
     from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-    from affordnav.tbox import load_vocabulary
 
     vocab = load_vocabulary()
     types = sorted(vocab.types)
@@ -137,10 +139,10 @@ def _oversized(case: str, directory: Path) -> Path:
 def run_case(case: str, arg: int, fmt: str) -> dict[str, Any]:
     """One case in this process: the stage timings and the peak RSS."""
     from affordnav.errors import AffordnavError
-    from affordnav.explainer import explain
+    from affordnav.explanation.explainer import explain
     from affordnav.scene import io
     from affordnav.scene.owl_io import scene_to_graph
-    from affordnav.validation import validate
+    from affordnav.validation.shacl import validate
 
     out: dict[str, Any] = {"case": case, "format": fmt, "seconds": {}}
     with tempfile.TemporaryDirectory() as d:
@@ -154,12 +156,12 @@ def run_case(case: str, arg: int, fmt: str) -> dict[str, Any]:
         out["file_bytes"] = path.stat().st_size
         try:
             t = time.perf_counter()
-            scene = io.load(path, validate=False)
+            scene = io.read(path)
             out["seconds"]["load"] = time.perf_counter() - t
             out["objects"] = len(scene.objects)
             out["cells"] = scene.map.width * scene.map.height
             t = time.perf_counter()
-            io.check(scene, path.name, base_dir=path.parent)  # what the CLI runs (pyshacl)
+            load.check(scene, path.name, base_dir=path.parent)  # what the CLI runs (pyshacl)
             out["seconds"]["validate"] = time.perf_counter() - t
             t = time.perf_counter()
             native = validate(scene_to_graph(scene), path.name, base_dir=path.parent,

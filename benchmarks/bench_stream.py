@@ -24,12 +24,12 @@ from functools import partial
 
 import numpy as np
 
-from affordnav.costs import cost_map
-from affordnav.explainer import explain, resolve_profile
+from affordnav.explanation.explainer import explain, resolve_profile
+from affordnav.explanation.stream import Explainer, MoveRobot, SetState
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.planning.grid import shortest_path
+from affordnav.reasoning.costs import cost_map
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.stream import Explainer, MoveRobot, SetState
-from affordnav.tbox import load_vocabulary
 
 
 def make_scene(n_objects: int, size: int, seed: int = 0) -> Scene:

@@ -8,13 +8,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import pytest
-
 
 def owlready_world(path: Path, tbox_dir: Path | None = None) -> Any:
     """``(owlready2, world, ontology)`` for ``path``, imports resolved in ``tbox_dir`` (default:
     the bundled ontology directory) and nowhere else."""
-    owlready2 = pytest.importorskip("owlready2")
+    import owlready2
+
     from affordnav.resources import ontology_dir
 
     saved = list(owlready2.onto_path)
@@ -30,7 +29,7 @@ def owlready_world(path: Path, tbox_dir: Path | None = None) -> Any:
 def hermit(path: Path, tbox_dir: Path | None = None) -> None:
     """Run HermiT on ``path`` in a fresh World; raises if it is inconsistent."""
     owlready2, world, onto = owlready_world(path, tbox_dir)
-    from affordnav.java import configure_owlready, make_world_java_safe
+    from affordnav.reasoning.java import configure_owlready, make_world_java_safe
 
     configure_owlready()
     make_world_java_safe(world)

@@ -30,11 +30,12 @@ import pytest
 from rdflib import Graph
 from rdflib.namespace import SH
 
-from affordnav import atomic
 from affordnav.cli import main
+from affordnav.knowledge.shapes import shapes_graph
+from affordnav.outputs import atomic
 from affordnav.scene.json_io import MAX_BYTES
 from affordnav.scene.ros_map import MAX_CELLS
-from affordnav.validation import ANS, shapes_graph
+from affordnav.validation.shacl import ANS
 
 ROOT = Path(__file__).resolve().parent.parent
 LIBRARY = ROOT / "examples" / "library"

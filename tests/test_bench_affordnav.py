@@ -17,15 +17,16 @@ from affordnav.bench import oracle as oracle_mod
 from affordnav.bench import profiles
 from affordnav.bench.experiments import run_seed
 from affordnav.bench.joint_method import joint_proposal
-from affordnav.bench.methods import Candidate, ground_truth, reason, semantic_only
+from affordnav.bench.methods import ground_truth, reason, semantic_only
 from affordnav.bench.metrics import oracle_outcome, summarize_oracle
 from affordnav.bench.oracle import oracle
 from affordnav.bench.paper import BenchEnv, BenchObject, corridors, make_environment
 from affordnav.bench.profiles import AFFORDNAV, PAPER, PROFILES, VARIANTS
+from affordnav.bench.records import Candidate
 from affordnav.bench.runner import run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE, make_varied
 from affordnav.cli import bench as bench_cli
-from affordnav.tbox import load_vocabulary
+from affordnav.knowledge.tbox import load_vocabulary
 
 
 def _env(*objects: BenchObject, seed: int = 0) -> BenchEnv:

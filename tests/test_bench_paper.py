@@ -19,7 +19,7 @@ import pytest
 
 from affordnav.bench import outputs
 from affordnav.bench.experiments import BenchResults, run_seed
-from affordnav.bench.methods import Candidate, reason, semantic_only
+from affordnav.bench.methods import reason, semantic_only
 from affordnav.bench.paper import (
     BenchEnv,
     BenchObject,
@@ -29,6 +29,7 @@ from affordnav.bench.paper import (
     make_environment,
 )
 from affordnav.bench.profiles import PAPER, paper_relation
+from affordnav.bench.records import Candidate
 from affordnav.bench.runner import run
 from affordnav.cli import bench as bench_cli
 from affordnav.errors import OutputError

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from affordnav.candidates import admissible_candidates
-from affordnav.rules import infer
-from affordnav.scene import io
+from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
+from affordnav.reasoning.candidates import admissible_candidates
+from affordnav.reasoning.rules import infer
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
-from affordnav.tbox import load_vocabulary, tbox_graph
+from affordnav.validation import load
 
 LIBRARY = Path(__file__).resolve().parent.parent / "examples" / "library"
 
@@ -53,7 +53,7 @@ def test_engines_agree_and_match_the_unfulfilled_affordances(seed: int) -> None:
 
 @pytest.mark.parametrize("path", sorted(LIBRARY.glob("scene_t*.owl")), ids=lambda p: p.name)
 def test_library_candidates(path: Path) -> None:
-    scene = io.load(path)
+    scene = load.load(path)
     assert _pairs(scene, "oxigraph") == _pairs(scene, "rdflib") == _expected(scene)
 
 
@@ -69,7 +69,7 @@ def test_predicates_of_a_query() -> None:
     from rdflib import RDF, RDFS
     from rdflib.plugins.sparql import prepareQuery
 
-    from affordnav.candidates import predicates_of
+    from affordnav.reasoning.candidates import predicates_of
 
     q = prepareQuery(
         "SELECT * WHERE { ?s a ?c . ?c <http://www.w3.org/2000/01/rdf-schema#subClassOf>+ ?d }"

@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from affordnav import ranking
-from affordnav.explainer import explain
-from affordnav.explanation import Candidate
+from affordnav.explanation import ranking
+from affordnav.explanation.explainer import explain
+from affordnav.explanation.result import Candidate
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene.relations import Relation
-from affordnav.tbox import load_vocabulary
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "effort"
 REL = Relation("front", "near", 1.0)
@@ -122,8 +122,8 @@ def test_modes_are_permutations_with_documented_keys(cs: list[Candidate], beta: 
 
 
 def test_example_files_are_what_the_script_builds() -> None:
-    from affordnav.scene import io
+    from affordnav.validation import load
 
     for scene in SCENES.values():
         for suffix in (".owl", ".json"):
-            assert io.load(EXAMPLES / f"{scene.name}{suffix}") == scene
+            assert load.load(EXAMPLES / f"{scene.name}{suffix}") == scene

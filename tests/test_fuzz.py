@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from affordnav.errors import AffordnavError, SceneError, ValidationFailed
 from affordnav.scene import json_io, owl_io
 from affordnav.scene.model import Scene
+from affordnav.validation import load
 
 ROOT = Path(__file__).resolve().parent.parent
 JSON_TEXT = (ROOT / "tests" / "data" / "json" / "library.json").read_text(encoding="utf-8")
@@ -251,29 +252,26 @@ def test_json_byte_mutations(tmp_path_factory: pytest.TempPathFactory, data: byt
 @settings(max_examples=600, **SETTINGS)
 @given(byte_mutations(OWL_BYTES))
 def test_owl_byte_mutations(data: bytes) -> None:
-    check_outcome("owl-bytes", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl",
-                                                                    validate=False))
+    check_outcome("owl-bytes", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl"))
 
 
 @settings(max_examples=600, **SETTINGS)
 @given(owl_mutations())
 def test_owl_line_mutations(data: bytes) -> None:
-    check_outcome("owl-lines", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl",
-                                                                    validate=False))
+    check_outcome("owl-lines", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl"))
 
 
 @settings(max_examples=400, **SETTINGS)
 @given(random_xml())
 def test_random_xml(data: bytes) -> None:
-    check_outcome("owl-random-xml", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl",
-                                                                         validate=False))
+    check_outcome("owl-random-xml", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl"))
 
 
 @settings(max_examples=40, **SETTINGS)
 @given(owl_mutations())
 def test_owl_line_mutations_validated(data: bytes) -> None:
     """With SHACL: a mutated scene is a Scene, a SceneError or a list of violations."""
-    check_outcome("owl-lines-validated", lambda: owl_io.scene_from_owl_bytes(data, "fuzz.owl"))
+    check_outcome("owl-lines-validated", lambda: load.scene_from_owl_bytes(data, "fuzz.owl"))
 
 
 @settings(max_examples=30, **SETTINGS)
@@ -282,11 +280,10 @@ def test_json_structure_mutations_validated(
     tmp_path_factory: pytest.TempPathFactory, text: str
 ) -> None:
     """Through ``io.load`` with SHACL, as ``affordnav validate scene.json`` reads it."""
-    from affordnav.scene import io
 
     path = tmp_path_factory.getbasetemp() / "fuzz_validated.json"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
-    check_outcome("json-structure-validated", lambda: io.load(path, validate=True))
+    check_outcome("json-structure-validated", lambda: load.load(path, validate=True))
 
 
 def test_the_fuzzer_reaches_every_outcome() -> None:

@@ -19,14 +19,20 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from affordnav import ranking
 from affordnav.cli import main
-from affordnav.cli.explain import to_json
-from affordnav.explainer import assemble, evaluate_candidates, explain, reason, resolve_profile
+from affordnav.cli.formats import to_json
+from affordnav.explanation import ranking
+from affordnav.explanation.explainer import (
+    assemble,
+    evaluate_candidates,
+    explain,
+    reason,
+    resolve_profile,
+)
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene.json_io import dumps
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import save_scene
-from affordnav.tbox import load_vocabulary
 
 VOCAB = load_vocabulary()
 TYPES = sorted(VOCAB.types)
@@ -130,7 +136,7 @@ def test_ranking_is_total_and_deterministic(
 
 
 def test_ranking_is_total_for_ids_with_leading_zeros() -> None:
-    from affordnav.explanation import Candidate
+    from affordnav.explanation.result import Candidate
     from affordnav.scene.relations import relation_of
 
     robot = Robot((0, 0))

@@ -12,10 +12,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from affordnav.candidates import CandidatePair
-from affordnav.costs import cost_map
-from affordnav.explanation import Status
-from affordnav.joint import apply_members, build_problem, explain_joint, explain_joint_from
+from affordnav.explanation.joint import (
+    apply_members,
+    build_problem,
+    explain_joint,
+    explain_joint_from,
+)
+from affordnav.explanation.result import Status
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     Intervention,
@@ -29,8 +33,9 @@ from affordnav.planning.joint import (
     select,
     solve,
 )
+from affordnav.reasoning.candidates import CandidatePair
+from affordnav.reasoning.costs import cost_map
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.tbox import load_vocabulary
 
 INF = math.inf
 F = frozenset

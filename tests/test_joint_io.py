@@ -10,12 +10,13 @@ from pathlib import Path
 import pytest
 from rdflib import RDF, RDFS, XSD, Graph, Literal
 
-from affordnav import query, vocab, writeback
 from affordnav.cli import main
 from affordnav.errors import OutputError
-from affordnav.joint import JointExplanation, explain_joint
-from affordnav.scene import io
+from affordnav.explanation.joint import JointExplanation, explain_joint
+from affordnav.knowledge import vocab
+from affordnav.outputs import query, writeback
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from affordnav.validation import load
 from owl_world import hermit, owlready_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,7 +38,7 @@ def example(tmp_path: Path) -> Path:
 
 
 def _joint(path: Path) -> tuple[Scene, JointExplanation]:
-    scene = io.load(path)
+    scene = load.load(path)
     return scene, explain_joint(scene)
 
 
@@ -186,7 +187,7 @@ def test_joint_writeback_file_answers_all_factors(example: Path) -> None:
 
 
 def test_empty_joint_set_writes_no_factor(example: Path) -> None:
-    scene = io.load(example)
+    scene = load.load(example)
     joint = explain_joint(scene, max_changes=1)
     assert joint.members == ()
     g = writeback.joint_explanation_graph(scene, joint)

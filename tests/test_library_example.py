@@ -15,9 +15,9 @@ import pytest
 from rdflib import Graph
 from rdflib.compare import isomorphic
 
-from affordnav.explainer import explain
-from affordnav.explanation import Status
-from affordnav.scene import io
+from affordnav.explanation.explainer import explain
+from affordnav.explanation.result import Status
+from affordnav.validation import load
 
 LIBRARY = Path(__file__).resolve().parent.parent / "examples" / "library"
 
@@ -101,4 +101,4 @@ def test_t4_route_clear() -> None:
 
 def test_every_timestep_valid_and_owl_equals_json() -> None:
     for owl in sorted(LIBRARY.glob("scene_t*.owl")):
-        assert io.load(owl) == io.load(owl.with_suffix(".json"))
+        assert load.load(owl) == load.load(owl.with_suffix(".json"))

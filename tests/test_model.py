@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from affordnav.scene.relations import relation_in
 
 
 def door(oid: str = "door_1", cells=((2, 1),), open_: bool = False) -> SceneObject:
@@ -259,6 +260,6 @@ def test_scene_pickles_and_deep_copies() -> None:
 
 def test_scene_relation_uses_robot_pose() -> None:
     s = make_scene()
-    rel = s.relation("door_1")
+    rel = relation_in(s, "door_1")
     assert (rel.direction, rel.distance, rel.distance_cells) == ("front", "near", 1.0)
-    assert s.relation("door_1", near_radius=0.5).distance == "far"
+    assert relation_in(s, "door_1", near_radius=0.5).distance == "far"

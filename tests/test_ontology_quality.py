@@ -19,9 +19,14 @@ import pytest
 from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 
-from affordnav import tbox, vocab
 from affordnav.errors import ReasonerError
-from affordnav.java import configure_owlready, java_with_compiler, make_world_java_safe, owlapi_jar
+from affordnav.knowledge import tbox, vocab
+from affordnav.reasoning.java import (
+    configure_owlready,
+    java_with_compiler,
+    make_world_java_safe,
+    owlapi_jar,
+)
 from affordnav.resources import catalog_path, check_queries, ontology_dir, tbox_path
 
 ROOT = Path(__file__).resolve().parent.parent

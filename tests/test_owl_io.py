@@ -15,13 +15,14 @@ from hypothesis import strategies as st
 from rdflib import Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 
-from affordnav import vocab
-from affordnav.atomic import atomic_write_bytes
 from affordnav.errors import OutputError, SceneError, ValidationFailed
+from affordnav.knowledge import vocab
+from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.outputs.atomic import atomic_write_bytes
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_of
-from affordnav.tbox import load_vocabulary
+from affordnav.validation import load
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_scenes"
 VOCAB = load_vocabulary()
@@ -117,7 +118,7 @@ def test_odd_ids_are_percent_encoded_and_kept_exactly(object_id: str) -> None:
     assert not set(local) & set(' "<>#?/&') and "__" not in local
     assert local not in {"robot", "scene", "map", "task", "goal_landmark", "cell_1_2"}
     assert str(g.value(node, vocab.objectId)) == object_id
-    assert owl_io.scene_from_owl_bytes(owl_io.scene_to_owl_bytes(scene)) == scene
+    assert load.scene_from_owl_bytes(owl_io.scene_to_owl_bytes(scene)) == scene
 
 
 def test_ids_xml_cannot_carry_are_refused() -> None:
@@ -191,7 +192,7 @@ def scenes(draw: st.DrawFn) -> Scene:
 @settings(max_examples=60, deadline=None)
 def test_graph_round_trip(scene: Scene) -> None:
     data = owl_io.scene_to_owl_bytes(scene)
-    assert owl_io.scene_from_owl_bytes(data, validate=False) == scene
+    assert owl_io.scene_from_owl_bytes(data) == scene
 
 
 @given(scenes())
@@ -201,7 +202,7 @@ def test_graph_round_trip(scene: Scene) -> None:
 def test_file_round_trip_with_validation(tmp_path: Path, scene: Scene) -> None:
     path = tmp_path / "scene.owl"
     owl_io.save_scene(scene, path)
-    back = owl_io.load_scene(path)
+    back = load.load(path)
     assert back == scene
     assert [o.id for o in back.objects] == [o.id for o in scene.objects]
 
@@ -321,7 +322,7 @@ def test_loading_leaves_input_files_and_owlready_untouched() -> None:
     for path in sorted(BAD.glob("*.owl")):
         before = _digest(path)
         try:
-            owl_io.load_scene(path)
+            load.load(path)
         except ValidationFailed:
             pass
         assert _digest(path) == before, path.name
@@ -331,18 +332,18 @@ def test_loading_leaves_input_files_and_owlready_untouched() -> None:
 
 def test_validation_failure_lists_every_violation() -> None:
     with pytest.raises(ValidationFailed) as info:
-        owl_io.load_scene(BAD / "several_violations.owl")
+        load.load(BAD / "several_violations.owl")
     assert len(info.value.messages) == 4
 
 
 def test_validate_false_skips_the_shapes() -> None:
-    scene = owl_io.load_scene(BAD / "AdmittedAffordanceShape.owl", validate=False)
+    scene = owl_io.load_scene(BAD / "AdmittedAffordanceShape.owl")
     assert scene.object("chair_1").affordances == {"movable": True, "openable": False}
 
 
 def test_unvalidated_broken_scene_still_gives_a_scene_error() -> None:
     with pytest.raises(SceneError, match="needs exactly one an:atCell"):
-        owl_io.load_scene(BAD / "RobotCellShape.owl", validate=False)
+        owl_io.load_scene(BAD / "RobotCellShape.owl")
 
 
 # -- atomic saving -------------------------------------------------------------------------

@@ -12,10 +12,11 @@ from pathlib import Path
 import pytest
 from rdflib import Literal, URIRef
 
-from affordnav import query, vocab
 from affordnav.cli import main
 from affordnav.cli.query import to_csv, to_json, to_table
 from affordnav.errors import SceneError
+from affordnav.knowledge import vocab
+from affordnav.outputs import query
 
 DATA = Path(__file__).parent / "data" / "queries"
 BLOCKED = DATA / "blocked" / "scene.owl"

@@ -10,9 +10,9 @@ import pytest
 from matplotlib.colors import to_rgb
 from matplotlib.image import imread
 
-from affordnav import render
 from affordnav.errors import OutputError
-from affordnav.explanation import Explanation, Status
+from affordnav.explanation.result import Explanation, Status
+from affordnav.outputs import render
 from test_writeback import demo
 
 

@@ -295,7 +295,6 @@ def test_json_scene_with_bad_pgm_and_out_of_map_cell(tmp_path: Path) -> None:
 
 
 def test_write_ros_map_round_trip(tmp_path: Path) -> None:
-    pytest.importorskip("affordnav.atomic", reason="affordnav.atomic is not written yet")
     from affordnav.scene.ros_map import write_ros_map
 
     g = GridMap.from_rows(["#####", "#..##", "#...#"])

@@ -1,4 +1,4 @@
-"""Tests of affordnav.rules: SWRL parsing, the native engine, and native == Pellet."""
+"""Tests of affordnav.reasoning.rules: SWRL parsing, the native engine, and native == Pellet."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ from pathlib import Path
 import pytest
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, Namespace, URIRef
 
-import affordnav.vocab as v
+import affordnav.knowledge.vocab as v
 from affordnav.errors import ReasonerError
-from affordnav.rules import RuleError, bundled_tbox, compile_graphs, infer, load_rules
-from affordnav.rules.native import canonical
-from affordnav.rules.swrl import (
+from affordnav.reasoning.rules import RuleError, bundled_tbox, compile_graphs, infer, load_rules
+from affordnav.reasoning.rules.native import canonical
+from affordnav.reasoning.rules.swrl import (
     SWRL,
     ClassAtom,
     DataPropertyAtom,
@@ -489,13 +489,13 @@ def test_pellet_inconsistent_ontology_is_reasoner_error() -> None:
 def test_pellet_without_java_is_reasoner_error(monkeypatch: pytest.MonkeyPatch) -> None:
     import owlready2
 
-    import affordnav.java
+    import affordnav.reasoning.java
 
     def broken() -> str:
         monkeypatch.setattr(owlready2, "JAVA_EXE", "/nonexistent/bin/java")
         return "/nonexistent/bin/java"
 
-    monkeypatch.setattr(affordnav.java, "configure_owlready", broken)
+    monkeypatch.setattr(affordnav.reasoning.java, "configure_owlready", broken)
     with pytest.raises(ReasonerError, match="Java") as info:
         infer(basic_abox(), fixture("basic"), reasoner="pellet")
     assert "\n" not in str(info.value)

@@ -13,10 +13,11 @@ import pytest
 from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import RDF, SH, XSD
 
-from affordnav import vocab
+from affordnav.knowledge import vocab
+from affordnav.knowledge.shapes import shapes_graph
+from affordnav.knowledge.tbox import tbox_graph
 from affordnav.scene import owl_io
-from affordnav.tbox import tbox_graph
-from affordnav.validation import ANS, shapes_graph, validate
+from affordnav.validation.shacl import ANS, validate
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_scenes"
 _spec = importlib.util.spec_from_file_location("build_bad_scenes", BAD / "build_bad_scenes.py")

@@ -14,11 +14,8 @@ from rdflib import Graph
 
 from affordnav.cli import main
 from affordnav.errors import ValidationFailed
-from affordnav.explainer import explain, reason
-from affordnav.scene import io
-from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.scene.owl_io import scene_to_graph
-from affordnav.stream import (
+from affordnav.explanation.explainer import explain, reason
+from affordnav.explanation.stream import (
     Explainer,
     MoveObject,
     MoveRobot,
@@ -29,7 +26,10 @@ from affordnav.stream import (
     diff,
     explain_series,
 )
-from affordnav.tbox import load_vocabulary
+from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from affordnav.scene.owl_io import scene_to_graph
+from affordnav.validation import load
 
 ROOT = Path(__file__).resolve().parents[1]
 SERIES = ROOT / "examples" / "series"
@@ -70,7 +70,7 @@ def test_series_example_has_at_least_ten_steps_and_starts_with_the_library() -> 
 def test_series_files_are_what_the_script_builds() -> None:
     for scene in SCENES:
         path = SERIES / f"scene_t{scene.timestep:03d}.owl"
-        assert io.load(path) == scene
+        assert load.load(path) == scene
 
 
 def test_replay_equals_from_scratch_at_every_step() -> None:
@@ -179,7 +179,7 @@ def test_each_timestep_saves_as_its_own_abox(tmp_path: Path) -> None:
     for scene in SCENES[1:8]:
         ex.update(scene)
     path = ex.save(tmp_path / "scene_t007.owl")
-    assert io.load(path) == SCENES[7]
+    assert load.load(path) == SCENES[7]
     assert set(Graph().parse(path, format="xml")) == set(scene_to_graph(SCENES[7]))
 
 

@@ -14,7 +14,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
 from rdflib.namespace import OWL, RDF, RDFS, SKOS, XSD
 
-from affordnav import tbox, vocab
+from affordnav.knowledge import tbox, vocab
 from affordnav.resources import tbox_path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,7 +34,8 @@ def _vocab_terms() -> list[tuple[str, URIRef]]:
     """(section, IRI) for every ``AN.x`` in vocab.py, the section from its ``# ...`` comment."""
     terms: list[tuple[str, URIRef]] = []
     section = ""
-    for line in (ROOT / "src/affordnav/vocab.py").read_text(encoding="utf-8").splitlines():
+    vocab_source = ROOT / "src/affordnav/knowledge/vocab.py"
+    for line in vocab_source.read_text(encoding="utf-8").splitlines():
         if line.startswith("# "):
             section = next((k for k in _SECTION_KIND if line[2:].startswith(k)), "")
         for name in re.findall(r"\bAN\.(\w+)", line):

@@ -13,11 +13,9 @@ from types import ModuleType
 import pytest
 
 from affordnav.cli import main
-from affordnav.explainer import explain, reason
-from affordnav.explanation import Candidate
-from affordnav.scene.model import Scene
-from affordnav.scene.relations import Relation
-from affordnav.uncertainty import (
+from affordnav.explanation.explainer import explain, reason
+from affordnav.explanation.result import Candidate
+from affordnav.explanation.uncertainty import (
     explain_uncertain,
     hedged,
     hoeffding_epsilon,
@@ -26,6 +24,9 @@ from affordnav.uncertainty import (
     uncertain_states,
     world_scene,
 )
+from affordnav.scene.model import Scene
+from affordnav.scene.relations import Relation
+from affordnav.validation import load
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -219,9 +220,8 @@ def test_cli_uncertain(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_example_files_are_what_the_script_builds() -> None:
-    from affordnav.scene import io
 
     for scene in UNCERTAIN.scenes():
         for suffix in (".owl", ".json"):
-            loaded = io.load(ROOT / "examples" / "uncertain" / f"{scene.name}{suffix}")
+            loaded = load.load(ROOT / "examples" / "uncertain" / f"{scene.name}{suffix}")
             assert loaded == scene

@@ -14,7 +14,7 @@ from rdflib.namespace import RDF, SH
 
 from affordnav.errors import SceneError
 from affordnav.scene import owl_io
-from affordnav.validation import ANS, ValidationResult, validate
+from affordnav.validation.shacl import ANS, ValidationResult, validate
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_scenes"
 NS = "https://w3id.org/affordnav/scene/bad/t000#"
@@ -146,8 +146,8 @@ def test_bulk_sparql_gives_what_pyshacl_gives_per_focus_node(path: Path) -> None
 
 
 def test_bulk_sparql_query_rows_are_limited_to_focus_nodes() -> None:
-    from affordnav.tbox import tbox_graph
-    from affordnav.validation import _bulk_sparql, _split_shapes
+    from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.validation.shacl import _bulk_sparql, _split_shapes
 
     graph = Graph().parse(BAD / "ObjectIdUniqueShape.owl", format="xml") + tbox_graph()
     _core, bulk = _split_shapes()
@@ -174,8 +174,8 @@ def test_native_engine_returns_a_report_graph_like_pyshacl() -> None:
 
 
 def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.MonkeyPatch) -> None:
-    import affordnav.validation as validation
-    from affordnav.explainer import reason
+    import affordnav.validation.shacl as validation
+    from affordnav.explanation.explainer import reason
 
     engines: list[str] = []
     original = validation.validate
@@ -185,7 +185,7 @@ def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.Monk
         return original(*args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(validation, "validate", spy)
-    reason(owl_io.load_scene(BAD / "valid.owl", validate=False))
+    reason(owl_io.load_scene(BAD / "valid.owl"))
     assert engines == ["native"]
 
 
@@ -194,12 +194,12 @@ def test_untyped_object_and_affordance_are_reported_not_crashed() -> None:
     crash in rdflib's MIN over an unbound type; both engines now give the same two lines."""
     from rdflib import OWL, RDF
 
-    from affordnav import vocab
-    from affordnav.scene import io
+    from affordnav.knowledge import vocab
     from affordnav.scene.owl_io import scene_to_graph
+    from affordnav.validation import load
 
     root = Path(__file__).resolve().parent.parent
-    g = scene_to_graph(io.load(root / "examples" / "library" / "scene_t000.owl"))
+    g = scene_to_graph(load.load(root / "examples" / "library" / "scene_t000.owl"))
     chair = next(g.subjects(vocab.objectId, None))
     aff = next(g.objects(chair, vocab.hasAffordance))
     for node in (chair, aff):

@@ -20,12 +20,12 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
-from affordnav import vocab
+from affordnav.knowledge import vocab
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.tbox import load_vocabulary
-from affordnav.validation import ValidationResult, validate
-from affordnav.validation_native import NativeUnsupported, _index, _memory_spo, shapes
+from affordnav.validation.native import NativeUnsupported, _index, _memory_spo, shapes
+from affordnav.validation.shacl import ValidationResult, validate
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = ROOT / "tests" / "data" / "bad_scenes"
@@ -87,14 +87,14 @@ def test_focus_nodes_restrict_both_engines_alike() -> None:
 
 
 def test_every_shape_has_a_native_implementation() -> None:
-    from affordnav.validation import shapes_graph
+    from affordnav.knowledge.shapes import shapes_graph
 
     iris = {s for s in shapes_graph().subjects(SH.name, None)}
     assert {s.iri for s in shapes()} == iris and len(iris) == 29
 
 
 def test_a_shape_with_an_unknown_parameter_is_refused() -> None:
-    from affordnav.validation_native import _read_shape
+    from affordnav.validation.native import _read_shape
 
     sg = Graph()
     shape = URIRef("urn:s#S")
@@ -639,8 +639,8 @@ def test_a_huge_width_does_not_crash_either_engine() -> None:
     graph.set((m, AN.width, Literal(10**12)))
     import pyshacl
 
-    from affordnav.tbox import tbox_graph
-    from affordnav.validation import shapes_graph
+    from affordnav.knowledge.shapes import shapes_graph
+    from affordnav.knowledge.tbox import tbox_graph
 
     with pytest.raises(OverflowError):  # the reference itself, called directly
         pyshacl.validate(graph + Graph(), shacl_graph=shapes_graph(), ont_graph=tbox_graph(),

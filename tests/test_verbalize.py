@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from affordnav import verbalize
-from affordnav.explanation import Candidate, Factor, Status
+from affordnav.explanation import verbalize
+from affordnav.explanation.result import Candidate, Factor, Status
 from affordnav.scene.relations import Relation
 
 
@@ -172,7 +172,8 @@ def test_shortening_sentence_is_deterministic_and_well_formed(
 
 def test_real_tbox_labels() -> None:
     """With the TBox's own annotations the paper's sentences come out."""
-    tbox = pytest.importorskip("affordnav.tbox")
+    from affordnav.knowledge import tbox
+
     vocab = tbox.load_vocabulary()
     lib = cand("cabinet_1", "cabinet", "openable", FRONT, math.inf, 14.0)
     assert verbalize.suggestive(lib, "bookshelf", vocab=vocab) == (

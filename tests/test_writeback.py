@@ -9,13 +9,15 @@ from pathlib import Path
 import pytest
 from rdflib import OWL, RDF, XSD, Graph, Literal, URIRef
 
-from affordnav import query, verbalize, vocab, writeback
 from affordnav.errors import OutputError
-from affordnav.explanation import Candidate, Explanation, Factor, Status
+from affordnav.explanation import verbalize
+from affordnav.explanation.result import Candidate, Explanation, Factor, Status
+from affordnav.knowledge import vocab
+from affordnav.outputs import query, writeback
+from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from affordnav.scene.relations import relation_in
 from owl_world import hermit, owlready_world
-
-owl_io = pytest.importorskip("affordnav.scene.owl_io")
 
 ROWS = ["##########", "#........#", "#.######.#", "#.#....#.#", "#...##...#", "##########"]
 ODD_ID = 'p"<x> SELECT'
@@ -33,11 +35,11 @@ def demo() -> tuple[Scene, Explanation]:
         timestep=3, name="demo",
     )
     cands = [
-        Candidate("cabinet_1", "cabinet", "openable", scene.relation("cabinet_1"),
+        Candidate("cabinet_1", "cabinet", "openable", relation_in(scene, "cabinet_1"),
                   math.inf, 7.0, 1000.0, 2.0),
-        Candidate(ODD_ID, "person", "can_step_aside", scene.relation(ODD_ID),
+        Candidate(ODD_ID, "person", "can_step_aside", relation_in(scene, ODD_ID),
                   math.inf, 12.5, 1000.0, 1.0),
-        Candidate("door_2", "door", "openable", scene.relation("door_2"),
+        Candidate("door_2", "door", "openable", relation_in(scene, "door_2"),
                   math.inf, math.inf, 0.0, 2.0),
     ]
     factors = tuple(
@@ -186,7 +188,8 @@ def test_explained_scene_is_hermit_consistent(tmp_path: Path) -> None:
 @pytest.mark.java
 def test_hermit_would_notice_a_broken_factor(tmp_path: Path) -> None:
     """The consistency test can fail: a factor that is also a Cell (disjoint) is caught."""
-    owlready2 = pytest.importorskip("owlready2")
+    import owlready2
+
     scene, exp = demo()
     g = writeback.explanation_graph(scene, exp)
     factor = next(iter(g.subjects(RDF.type, vocab.ExplanationFactor)))

@@ -23,7 +23,7 @@ from matplotlib.patches import FancyArrowPatch, FancyBboxPatch  # noqa: E402
 from rdflib import Graph, URIRef  # noqa: E402
 from rdflib.namespace import OWL, RDF, RDFS  # noqa: E402
 
-from affordnav import tbox, vocab  # noqa: E402
+from affordnav.knowledge import tbox, vocab  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 # Top-level classes of the lower band (everything else goes to the upper band).

@@ -43,8 +43,8 @@ def scene() -> Scene:
 
 
 def main(out_dir: Path) -> None:
-    from affordnav.explainer import explain
-    from affordnav.joint import explain_joint
+    from affordnav.explanation.explainer import explain
+    from affordnav.explanation.joint import explain_joint
 
     s = scene()
     io.save(s, out_dir / "scene.json")

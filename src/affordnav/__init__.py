@@ -26,22 +26,22 @@ from affordnav.errors import (
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 
 if TYPE_CHECKING:
-    from affordnav.explainer import explain
-    from affordnav.explanation import Candidate, Explanation, Factor, Status
-    from affordnav.scene.io import load as load_scene
+    from affordnav.explanation.explainer import explain
+    from affordnav.explanation.result import Candidate, Explanation, Factor, Status
     from affordnav.scene.io import save as save_scene
-    from affordnav.validation import ValidationResult, validate
+    from affordnav.validation.load import load as load_scene
+    from affordnav.validation.shacl import ValidationResult, validate
 
 _LAZY = {
-    "explain": ("affordnav.explainer", "explain"),
-    "Explanation": ("affordnav.explanation", "Explanation"),
-    "Factor": ("affordnav.explanation", "Factor"),
-    "Candidate": ("affordnav.explanation", "Candidate"),
-    "Status": ("affordnav.explanation", "Status"),
-    "load_scene": ("affordnav.scene.io", "load"),
+    "explain": ("affordnav.explanation.explainer", "explain"),
+    "Explanation": ("affordnav.explanation.result", "Explanation"),
+    "Factor": ("affordnav.explanation.result", "Factor"),
+    "Candidate": ("affordnav.explanation.result", "Candidate"),
+    "Status": ("affordnav.explanation.result", "Status"),
+    "load_scene": ("affordnav.validation.load", "load"),
     "save_scene": ("affordnav.scene.io", "save"),
-    "validate": ("affordnav.validation", "validate"),
-    "ValidationResult": ("affordnav.validation", "ValidationResult"),
+    "validate": ("affordnav.validation.shacl", "validate"),
+    "ValidationResult": ("affordnav.validation.shacl", "ValidationResult"),
 }
 
 

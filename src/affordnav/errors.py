@@ -2,6 +2,17 @@
 
 from __future__ import annotations
 
+import re
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def one_line(text: str) -> str:
+    """``text`` with line breaks and other control characters escaped, so that a message
+    quoting input (a literal with a newline, say) stays one line."""
+    return _CONTROL.sub(lambda m: {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(
+        m.group(0), f"\\x{ord(m.group(0)):02x}"), text)
+
 
 class AffordnavError(Exception):
     """Base of every error affordnav raises on purpose.
@@ -18,9 +29,9 @@ class SceneError(AffordnavError):
     exit_code = 2
 
     def __init__(self, source: str, reason: str) -> None:
-        self.source = source
-        self.reason = reason
-        super().__init__(f"{source}: {reason}")
+        self.source = one_line(source)
+        self.reason = one_line(reason)
+        super().__init__(f"{self.source}: {self.reason}")
 
 
 class ValidationFailed(AffordnavError):

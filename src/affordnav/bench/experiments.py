@@ -19,7 +19,6 @@ from affordnav.bench.methods import (
     BASELINE,
     ONTOLOGY,
     EvalMethod,
-    Reasoning,
     ground_truth,
     reason,
     semantic_only,
@@ -27,6 +26,7 @@ from affordnav.bench.methods import (
 from affordnav.bench.metrics import OracleOutcome, Outcome, oracle_outcome, outcome
 from affordnav.bench.paper import BenchEnv, add_clutter, corrupt, make_environment
 from affordnav.bench.profiles import BenchProfile, get_profile
+from affordnav.bench.records import Reasoning
 from affordnav.bench.varied import MAX_SIZE, make_varied
 
 #: the paper's experiments, in their order

@@ -10,69 +10,26 @@ direct corridor's row.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Literal
 
-from affordnav import verbalize
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import ROBOT_HEADING, BenchProfile
-from affordnav.explanation import Candidate as ExplainedCandidate
+from affordnav.bench.records import TOP_K, Candidate, Reasoning
+from affordnav.explanation import verbalize
+from affordnav.explanation.ranking import utility
+from affordnav.explanation.result import Candidate as ExplainedCandidate
 from affordnav.planning.counterfactual import Change, evaluate
 from affordnav.planning.grid import shortest_path
-from affordnav.ranking import utility
 from affordnav.scene.model import Robot, SceneObject
 from affordnav.scene.relations import relation_of
 
 ONTOLOGY = "ontology_guided"
 BASELINE = "semantic_only"
-TOP_K = 2
 GOAL_LABEL = "bookshelf"
 #: roles whose helpful interventions form the role-based ground truth
 SHORTCUT_ROLES = frozenset({"shortcut", "blocker", "door"})
 #: counterfactual evaluator: "fast" plans once and reuses distance fields, "brute" replans
 EvalMethod = Literal["fast", "brute"]
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """One evaluated intervention h(x, a) (or one baseline pick, with ``utility`` unknown = 0)."""
-
-    object_id: str
-    type_name: str
-    cell: Cell
-    affordance: str
-    role: str
-    relation: str
-    hypothetical_cost: float
-    utility: float
-    effort: float = 0.0
-
-    @property
-    def key(self) -> tuple[str, str]:
-        """The (object, affordance) pair that metrics compare."""
-        return (self.object_id, self.affordance)
-
-
-@dataclass(frozen=True)
-class Reasoning:
-    """Baseline cost C0 and every candidate in report order."""
-
-    base_cost: float
-    ranked: tuple[Candidate, ...]
-    #: the example sentence of the top factor ("" without one)
-    sentence: str = ""
-
-    def top(self, k: int = TOP_K) -> list[Candidate]:
-        """The reference's prediction: the first ``k`` ranked, then only those with U > 0."""
-        return [c for c in self.ranked[:k] if c.utility > 0]
-
-    def positive(self) -> list[Candidate]:
-        """Every candidate with U > 0."""
-        return [c for c in self.ranked if c.utility > 0]
-
-    def by_key(self) -> dict[tuple[str, str], Candidate]:
-        """Candidates indexed by (object, affordance)."""
-        return {c.key: c for c in self.ranked}
 
 
 def _fulfilled_cost(obj: BenchObject, affordance: str, profile: BenchProfile) -> float:

@@ -12,9 +12,9 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from affordnav.bench.methods import Reasoning
 from affordnav.bench.oracle import OracleTruth
-from affordnav.ranking import utility
+from affordnav.bench.records import Reasoning
+from affordnav.explanation.ranking import utility
 
 
 @dataclass(frozen=True)

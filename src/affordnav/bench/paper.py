@@ -163,7 +163,7 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     """The cost map ``[y, x]``: free cells 1, object cells by the profile's rule, walls ∞.
 
     Start and goal are forced to 1, as in the reference. A cell covered by several objects
-    costs the most expensive of them (as in ``affordnav.costs``); walls stay walls.
+    costs the most expensive of them (as in ``affordnav.reasoning.costs``); walls stay walls.
     """
     costs = np.full((env.size, env.size), math.inf)
     free = np.zeros((env.size, env.size), dtype=bool)

@@ -1,16 +1,16 @@
-"""The ontology pipeline: every environment through ``affordnav.explainer`` as a real scene.
+"""The ontology pipeline: every environment through the explainer as a real scene.
 
 ``--pipeline ontology`` builds a :class:`~affordnav.scene.model.Scene` from the environment
-and calls :func:`affordnav.explainer.explain` with the profile's TBox cost profile: OWL ABox,
-SHACL validation, SWRL rules, SPARQL candidates, cost map, planner, ranking. The default
+and calls :func:`affordnav.explanation.explainer.explain` with the profile's TBox cost profile: OWL
+ABox, SHACL validation, SWRL rules, SPARQL candidates, cost map, planner, ranking. The default
 ``fast`` pipeline (``bench.methods.reason``) does the same reasoning in memory.
 
 What cannot go through the ontology, and how the bench handles it (``paper`` profile):
 
 - *person "movable"*: the TBox admits only ``CanStepAside`` on a Person (SHACL rejects
   anything else), so the scene asserts ``can_step_aside`` and the bench maps the name back.
-- *ids compared as strings*: ``affordnav.ranking`` orders ids naturally, so for the paper
-  profile the bench re-sorts ``explain``'s evaluated candidates with the reference's key. The
+- *ids compared as strings*: ``affordnav.explanation.ranking`` orders ids naturally, so for the
+  paper profile the bench re-sorts ``explain``'s evaluated candidates with the reference's key. The
   candidate set, C0, every hypothetical cost and U still come from the pipeline.
 - *the reference's sentence and (row, col) direction words*: bench-side text, not the
   verbaliser's; the affordnav profile takes ``explain``'s own factor sentence.
@@ -22,11 +22,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from affordnav.bench.methods import Candidate, EvalMethod, Reasoning, role_of, suggestion
+from affordnav.bench.methods import EvalMethod, role_of, suggestion
 from affordnav.bench.paper import BenchEnv
 from affordnav.bench.profiles import ROBOT_HEADING, BenchProfile
-from affordnav.explainer import explain
-from affordnav.explanation import Explanation
+from affordnav.bench.records import Candidate, Reasoning
+from affordnav.explanation.explainer import explain
+from affordnav.explanation.result import Explanation
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 
 GOAL_LABEL = "bookshelf"
@@ -34,9 +35,9 @@ Key = tuple[str, str]
 
 
 def shacl_available() -> bool:
-    """Whether ``affordnav.validation`` (SHACL) can be imported; ``explain`` needs it."""
+    """Whether ``affordnav.validation.shacl`` (SHACL) can be imported; ``explain`` needs it."""
     try:
-        import affordnav.validation  # noqa: F401
+        import affordnav.validation.shacl  # noqa: F401
     except ImportError:
         return False
     return True
@@ -71,7 +72,7 @@ def explain_env(
 ) -> Explanation:
     """``explain`` on the environment's scene under the profile's TBox cost profile.
 
-    ``validate`` runs SHACL inside ``explain`` (when ``affordnav.validation`` exists).
+    ``validate`` runs SHACL inside ``explain`` (when ``affordnav.validation.shacl`` exists).
     """
     return explain(
         env_to_scene(env, profile),
@@ -125,12 +126,12 @@ def reason_ontology(
 def joint_ontology(
     env: BenchEnv, profile: BenchProfile, reasoning: Reasoning
 ) -> tuple[Key, ...] | None:
-    """``affordnav.joint.explain_joint_from`` on the pipeline's candidates (``None`` if n/a)."""
+    """``explanation.joint.explain_joint_from`` on the pipeline's candidates (``None`` if n/a)."""
     try:
-        from affordnav.joint import explain_joint_from
+        from affordnav.explanation.joint import explain_joint_from
     except ImportError:
         return None
-    from affordnav.tbox import load_vocabulary
+    from affordnav.knowledge.tbox import load_vocabulary
 
     vocab = load_vocabulary()
     scene = env_to_scene(env, profile)

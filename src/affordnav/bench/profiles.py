@@ -20,14 +20,14 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
-from affordnav.ranking import DEFAULT_LAMBDA, natural_key
-from affordnav.ranking import ranking_key as affordnav_ranking_key
+from affordnav.explanation.ranking import DEFAULT_LAMBDA, natural_key
+from affordnav.explanation.ranking import ranking_key as affordnav_ranking_key
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene.model import Heading, Robot, SceneObject
 from affordnav.scene.relations import relation_of
-from affordnav.tbox import load_vocabulary
 
 if TYPE_CHECKING:
-    from affordnav.bench.methods import Candidate
+    from affordnav.bench.records import Candidate
 
 #: the robot faces east: towards the goal on the paper's map; varied maps start it at the
 #: west end of a corridor

@@ -10,6 +10,7 @@ from pathlib import Path
 from affordnav.errors import OutputError
 from affordnav.scene import io
 from affordnav.scene.model import GridMap, Scene
+from affordnav.validation import load
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     io.scene_format(dst)
     if dst.exists() and src.exists() and os.path.samefile(src, dst):
         raise OutputError(str(dst), "output is the input file; refusing to overwrite it")
-    scene = io.load(src, validate=not args.no_validate)
+    scene = load.load(src, validate=not args.no_validate)
     scene = _rebase_ros_map(scene, src.parent, dst.parent)
     io.save(scene, dst)
     print(f"{src} -> {dst}")

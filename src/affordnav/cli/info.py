@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from affordnav.scene import io
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene.model import Scene
-from affordnav.tbox import load_vocabulary
+from affordnav.scene.relations import relation_in
+from affordnav.validation import load
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    scene = io.load(args.scene, validate=not args.no_validate)
+    scene = load.load(args.scene, validate=not args.no_validate)
     print(describe(scene))
     return 0
 
@@ -40,7 +41,7 @@ def describe(scene: Scene) -> str:
     header = ("object", "type", "cells", "affordance", "state", "direction", "distance")
     rows: list[tuple[str, ...]] = []
     for obj in scene.objects:
-        rel = scene.relation(obj.id)
+        rel = relation_in(scene, obj.id)
         cells = " ".join(f"({x},{y})" for x, y in obj.cells)
         label = vocab.types[obj.type].label if obj.type in vocab.types else obj.type
         for name, state in obj.affordances.items():

@@ -7,7 +7,7 @@ from typing import Any
 
 from affordnav.cli.output import json_number, report
 from affordnav.errors import UsageError
-from affordnav.joint import JointExplanation
+from affordnav.explanation.joint import JointExplanation
 
 
 def max_changes(text: str) -> int:
@@ -34,13 +34,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Explain one scene jointly and print, write or save the result."""
-    from affordnav.joint import explain_joint
-    from affordnav.scene import io
+    from affordnav.explanation.joint import explain_joint
+    from affordnav.validation import load
 
     for option, used in (("--series", args.series is not None), ("--uncertain", args.uncertain)):
         if used:
             raise UsageError("--joint", f"cannot be combined with {option}")
-    scene = io.load(args.scene, validate=True)
+    scene = load.load(args.scene, validate=True)
     result = explain_joint(
         scene,
         max_changes=args.max_changes,
@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
         method=args.method,
         validate=False,  # io.load validated it already
     )
-    from affordnav.writeback import write_explained_joint
+    from affordnav.outputs.writeback import write_explained_joint
 
     return report(
         args, result, to_json, to_text,

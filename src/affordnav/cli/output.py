@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, TypeVar
 
-from affordnav.atomic import atomic_write_text
+from affordnav.outputs.atomic import atomic_write_text
 
 
 def json_number(x: float) -> float | None:

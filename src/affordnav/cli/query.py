@@ -12,9 +12,9 @@ from collections.abc import Sequence
 from rdflib import Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav import vocab
 from affordnav.errors import SceneError
-from affordnav.query import (
+from affordnav.knowledge import vocab
+from affordnav.outputs.query import (
     QueryResult,
     bundled_queries,
     lexical,

@@ -23,18 +23,18 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from affordnav.atomic import refuse_inputs
     from affordnav.errors import UsageError
-    from affordnav.explainer import explain
-    from affordnav.render import render
-    from affordnav.scene import io
+    from affordnav.explanation.explainer import explain
+    from affordnav.outputs.atomic import refuse_inputs
+    from affordnav.outputs.render import render
+    from affordnav.validation import load
 
     if args.top < 1:
         raise UsageError("--top", "must be at least 1")  # a usage error: exit 2, not 3
     source = Path(args.scene)
     target = Path(args.output) if args.output else source.with_suffix(".png")
     refuse_inputs(target, [source])
-    scene = io.load(source, validate=True)
+    scene = load.load(source, validate=True)
     result = explain(scene, top_k=args.top, profile=args.profile,
                      connectivity=args.connectivity, validate=False)
     written = render(scene, result, target)

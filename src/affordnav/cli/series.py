@@ -32,13 +32,13 @@ def series_files(directory: Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from affordnav.cli.explain import to_json
+    from affordnav.cli.formats import to_json
+    from affordnav.explanation.stream import explain_series
     from affordnav.scene import io
-    from affordnav.stream import explain_series
 
     directory = Path(args.series)
     files = series_files(directory)
-    scenes = ((p.name, io.load(p, validate=False)) for p in files)
+    scenes = ((p.name, io.read(p)) for p in files)
     steps = explain_series(
         scenes, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory,

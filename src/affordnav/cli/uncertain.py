@@ -9,18 +9,18 @@ from typing import Any
 
 from affordnav.cli.output import emit
 from affordnav.errors import UsageError
+from affordnav.validation import load
 
 
 def run(args: argparse.Namespace) -> int:
-    from affordnav.cli.explain import to_json, to_text
-    from affordnav.scene import io
-    from affordnav.uncertainty import explain_uncertain
+    from affordnav.cli.formats import to_json, to_text
+    from affordnav.explanation.uncertainty import explain_uncertain
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
     if args.format == "owl":
         raise UsageError("--format", "--uncertain writes text or json")
-    scene = io.load(args.scene, validate=True)
+    scene = load.load(args.scene, validate=True)
     result = explain_uncertain(
         scene, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,

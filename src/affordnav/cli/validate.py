@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from affordnav.errors import AffordnavError, ValidationFailed
-from affordnav.scene import io
+from affordnav.validation import load
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     status = 0
     for path in args.scenes:
         try:
-            io.load(path, validate=True, engine=args.engine)
+            load.load(path, validate=True, engine=args.engine)
         except ValidationFailed as exc:
             for line in exc.messages:
                 print(line, file=sys.stderr)

@@ -21,18 +21,18 @@ from typing import Literal
 import numpy as np
 from rdflib import Graph
 
-from affordnav import ranking, verbalize
-from affordnav.candidates import CandidatePair, admissible_candidates
-from affordnav.costs import CostMap, cells_after_change, cost_map
 from affordnav.errors import AffordnavError, ValidationFailed
-from affordnav.explanation import Candidate, Explanation, Factor, Status
+from affordnav.explanation import ranking, verbalize
+from affordnav.explanation.ranking import check_mode as _check_mode
+from affordnav.explanation.result import Candidate, Explanation, Factor, Status
+from affordnav.knowledge.tbox import CostProfile, Vocabulary, load_vocabulary, tbox_graph
 from affordnav.planning.counterfactual import Change, evaluate
 from affordnav.planning.grid import PathResult, shortest_path
-from affordnav.ranking import check_mode as _check_mode
+from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
+from affordnav.reasoning.costs import CostMap, cells_after_change, cost_map
 from affordnav.scene import io
 from affordnav.scene.model import Cell, Scene
 from affordnav.scene.relations import Relation, relation_of
-from affordnav.tbox import CostProfile, Vocabulary, load_vocabulary, tbox_graph
 
 Reasoner = Literal["native", "pellet"]
 Method = Literal["fast", "brute"]
@@ -91,14 +91,14 @@ def reason(
     clock: Clock | None = None,
 ) -> Reasoned:
     """ABox, SHACL validation, SWRL rules and the SPARQL candidate query for one scene."""
-    from affordnav.rules import infer
+    from affordnav.reasoning.rules import infer
     from affordnav.scene.owl_io import scene_to_graph
 
     clock = clock or Clock()
     with clock.stage("abox"):
         abox = scene_to_graph(scene)
     if validate:
-        from affordnav.validation import validate as shacl_validate
+        from affordnav.validation.shacl import validate as shacl_validate
 
         with clock.stage("validation"):  # the native engine: pyshacl's report, per timestep
             result = shacl_validate(abox, source=source or scene.name, engine="native")
@@ -199,7 +199,7 @@ def assemble(
 ) -> Explanation:
     """Rank the candidates (or take ``order`` as given), pick the top factors, say them.
 
-    ``ranking_mode``/``beta`` choose the order (:func:`affordnav.ranking.rank_by`).
+    ``ranking_mode``/``beta`` choose the order (:func:`affordnav.explanation.ranking.rank_by`).
     """
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
@@ -252,7 +252,7 @@ def load_input(scene: Scene | str | Path, clock: Clock) -> tuple[Scene, str]:
     with clock.stage("load"):
         if isinstance(scene, Scene):
             return scene, scene.name
-        return io.load(scene, validate=False), Path(scene).name
+        return io.read(scene), Path(scene).name
 
 
 def status_of(c0: float, factors: Sequence[object]) -> Status:

@@ -2,9 +2,9 @@
 
 When no single change helps — a chair and a cart in one corridor — the robot asks for a set:
 "Please move the chair and the cart in front of me so I can continue to the bookshelf."
-Candidates come from the same SPARQL enumeration as :func:`affordnav.explainer.explain`; the
-cost of every combination of an object's affordances comes from the cost profile through
-``affordnav.costs``; the set is chosen by :mod:`affordnav.planning.joint` (docs/joint.md).
+Candidates come from the same SPARQL enumeration as :func:`affordnav.explanation.explainer.explain`;
+the cost of every combination of an object's affordances comes from the cost profile through
+``affordnav.reasoning.costs``; the set is chosen by :mod:`affordnav.planning.joint` (docs/joint.md).
 """
 
 from __future__ import annotations
@@ -17,9 +17,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
-from affordnav.costs import CostMap, cost_map, object_cost
-from affordnav.explainer import Clock, Reasoner, load_input, reason, resolve_profile, status_of
-from affordnav.explanation import Status
+from affordnav.explanation.explainer import (
+    Clock,
+    Reasoner,
+    load_input,
+    reason,
+    resolve_profile,
+    status_of,
+)
+from affordnav.explanation.ranking import natural_key
+from affordnav.explanation.result import Status
+from affordnav.explanation.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
+from affordnav.knowledge.tbox import CostProfile, Vocabulary, load_vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     DEFAULT_MAX_CHANGES,
@@ -30,15 +39,13 @@ from affordnav.planning.joint import (
     Method,
     solve,
 )
-from affordnav.ranking import natural_key
+from affordnav.reasoning.costs import CostMap, cost_map, object_cost
 from affordnav.scene.model import Cell, Scene
-from affordnav.scene.relations import Relation
-from affordnav.tbox import CostProfile, Vocabulary, load_vocabulary
-from affordnav.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
+from affordnav.scene.relations import Relation, relation_in
 
 
 class Pair(Protocol):
-    """An admissible h(x, a) (``affordnav.candidates.CandidatePair`` fits)."""
+    """An admissible h(x, a) (``affordnav.reasoning.candidates.CandidatePair`` fits)."""
 
     @property
     def object_id(self) -> str: ...
@@ -319,7 +326,7 @@ def explain_joint_from(
             m.object_id,
             scene.object(m.object_id).type,
             m.affordance,
-            scene.relation(m.object_id),
+            relation_in(scene, m.object_id),
             m.effort,
         )
         for m in result.members

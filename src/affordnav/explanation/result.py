@@ -18,7 +18,7 @@ class Status(enum.Enum):
     """What the robot can say about its route at this timestep.
 
     "A change" is one (object, affordance) change for :func:`affordnav.explain` and a set of
-    up to k changes for :func:`affordnav.joint.explain_joint`.
+    up to k changes for :func:`affordnav.explanation.joint.explain_joint`.
     """
 
     ROUTE_CLEAR = "route_clear"

@@ -14,9 +14,10 @@ changes per candidate — and :meth:`Explainer.update` patches only what a chang
 - the cost-map cells the changed objects covered or cover, and the costed change of each
   candidate whose footprint touches such a cell.
 
-The planning and the ranking then run through :func:`affordnav.explainer.evaluate_candidates`
-and :func:`affordnav.explainer.assemble`, so ``update`` returns an :class:`Explanation` equal
-to ``explain(scene)`` of the same scene (tests check this step by step). See docs/stream.md.
+The planning and the ranking then run through
+:func:`affordnav.explanation.explainer.evaluate_candidates` and
+:func:`affordnav.explanation.explainer.assemble`, so ``update`` returns an :class:`Explanation`
+equal to ``explain(scene)`` of the same scene (tests check this step by step). See docs/stream.md.
 """
 
 from __future__ import annotations
@@ -32,19 +33,25 @@ from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.term import Node
 
-from affordnav import ranking as ranking_
-from affordnav import vocab
-from affordnav.candidates import CandidatePair, admissible_candidates
-from affordnav.costs import FREE_CELL_COST, CostMap, cells_after_change, object_cost
 from affordnav.errors import ValidationFailed
-from affordnav.explainer import Clock, assemble, evaluate_candidates, reason, resolve_profile
-from affordnav.explanation import Explanation
+from affordnav.explanation import ranking as ranking_
+from affordnav.explanation.explainer import (
+    Clock,
+    assemble,
+    evaluate_candidates,
+    reason,
+    resolve_profile,
+)
+from affordnav.explanation.result import Explanation
+from affordnav.knowledge import vocab
+from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
 from affordnav.planning.counterfactual import Change
+from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
+from affordnav.reasoning.costs import FREE_CELL_COST, CostMap, cells_after_change, object_cost
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject
 from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
-from affordnav.scene.relations import relation_of
-from affordnav.tbox import load_vocabulary, tbox_graph
+from affordnav.scene.relations import relation_in, relation_of
 
 Triple = tuple[Node, Node, Node]
 RELATION_PROPS = frozenset({vocab.hasDirection, vocab.hasDistance, vocab.distanceToRobot})
@@ -162,8 +169,9 @@ class _Chunk:
 class Explainer:
     """Explains one timestep after another, re-deriving only what changed.
 
-    ``update`` returns an Explanation equal to :func:`affordnav.explainer.explain` of the new
-    scene with the same options. A change of map, task or scene name rebuilds from scratch.
+    ``update`` returns an Explanation equal to :func:`affordnav.explanation.explainer.explain`
+    of the new scene with the same options. A change of map, task or scene name rebuilds from
+    scratch.
     """
 
     def __init__(
@@ -531,7 +539,7 @@ class Explainer:
     # -- stages ---------------------------------------------------------------------------
     @staticmethod
     def _infer(graph: Graph) -> set[Triple]:
-        from affordnav.rules import infer
+        from affordnav.reasoning.rules import infer
 
         return set(infer(graph))
 
@@ -547,7 +555,7 @@ class Explainer:
         self._inferred = {o.id: frozenset() for o in self._scene.objects}
 
     def _validate_changed(self, new: Scene, parts: Mapping[str, Graph], robot_moved: bool) -> None:
-        from affordnav.validation import validate as shacl_validate
+        from affordnav.validation.shacl import validate as shacl_validate
 
         g = Graph()
         for t in self._view(*parts.values()):
@@ -630,7 +638,7 @@ def scene_to_graph_prefixes(graph: Graph) -> list[tuple[str, str]]:
 
 def _rules_read(props: frozenset[URIRef]) -> bool:
     """Whether any TBox rule body mentions one of ``props``."""
-    from affordnav.rules import load_rules
+    from affordnav.reasoning.rules import load_rules
 
     for rule in load_rules():
         for atom in rule.body:
@@ -705,7 +713,7 @@ def describe(change: SceneChange, before: Scene, after: Scene) -> str:
         if known:
             return f"the {name} changed"
         article = "an" if name[:1].lower() in "aeiou" else "a"
-        return f"{article} {name} appeared {after.relation(change.obj.id).phrase}"
+        return f"{article} {name} appeared {relation_in(after, change.obj.id).phrase}"
     if isinstance(change, MoveObject):
         return f"the {label(after, change.object_id)} was moved"
     return f"the {label(before, change.object_id)} is gone"

@@ -18,7 +18,7 @@ N = ⌈ln(2m/δ) / (2ε²)⌉, m candidates, R an upper bound on U.
 
 The ontology stages run once (on the world where every uncertain state is unfulfilled,
 whose candidates are all that any world can have); each world then reuses
-:func:`affordnav.explainer.evaluate_candidates` with the candidates unfulfilled in it.
+:func:`affordnav.explanation.explainer.evaluate_candidates` with the candidates unfulfilled in it.
 """
 
 from __future__ import annotations
@@ -31,10 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from affordnav import ranking as ranking_
-from affordnav import verbalize
-from affordnav.candidates import CandidatePair
-from affordnav.explainer import (
+from affordnav.explanation import ranking as ranking_
+from affordnav.explanation import verbalize
+from affordnav.explanation.explainer import (
     Clock,
     Evaluated,
     evaluate_candidates,
@@ -43,10 +42,11 @@ from affordnav.explainer import (
     resolve_profile,
     status_of,
 )
-from affordnav.explanation import Candidate, Explanation, Factor, Status
+from affordnav.explanation.result import Candidate, Explanation, Factor, Status
+from affordnav.knowledge.tbox import CostProfile
+from affordnav.reasoning.candidates import CandidatePair
 from affordnav.scene import io
 from affordnav.scene.model import Scene, SceneObject
-from affordnav.tbox import CostProfile
 
 State = tuple[str, str]  # (object id, affordance)
 
@@ -228,7 +228,7 @@ def explain_uncertain(
     ranking_.check_mode(ranking, beta)
     cost_profile = resolve_profile(profile)
     if not isinstance(scene, Scene):
-        scene = io.load(scene, validate=False)
+        scene = io.read(scene)
     clock = Clock()
     probs = uncertain_states(scene)
     keep = relevant(scene, cost_profile, probs)

@@ -21,7 +21,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Protocol
 
-from affordnav.explanation import Candidate, Factor, Status
+from affordnav.explanation.result import Candidate, Factor, Status
 
 
 class TypeLabels(Protocol):
@@ -41,7 +41,7 @@ class AffordanceLabels(Protocol):
 
 
 class Labels(Protocol):
-    """What verbalisation reads from the vocabulary (``affordnav.tbox.Vocabulary`` fits)."""
+    """What verbalisation reads from the vocabulary (``knowledge.tbox.Vocabulary`` fits)."""
 
     @property
     def types(self) -> Mapping[str, TypeLabels]: ...
@@ -83,7 +83,7 @@ def steps(cost: float) -> str:
 def _vocab(vocab: Labels | None) -> Labels:
     if vocab is not None:
         return vocab
-    from affordnav.tbox import load_vocabulary
+    from affordnav.knowledge.tbox import load_vocabulary
 
     return load_vocabulary()
 

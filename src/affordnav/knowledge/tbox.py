@@ -19,7 +19,7 @@ from types import MappingProxyType
 from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS, SKOS
 
-from affordnav import vocab
+from affordnav.knowledge import vocab
 from affordnav.resources import tbox_path
 
 ALL_FULFILLED = "all_affordances_fulfilled"

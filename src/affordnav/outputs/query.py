@@ -29,8 +29,8 @@ from rdflib.plugins.sparql.parserutils import CompValue
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Identifier, Node
 
-from affordnav import vocab
 from affordnav.errors import SceneError
+from affordnav.knowledge import vocab
 
 # Never let rdflib dereference a FROM / FROM NAMED IRI (it would download it).
 rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False
@@ -262,10 +262,10 @@ def scene_graph(path: str | Path) -> Graph:
     if not path.is_file():
         raise SceneError(path.name, "no such scene file")
     if scene_format(path) == "json":
-        from affordnav.scene.io import load
+        from affordnav.scene.io import read
         from affordnav.scene.owl_io import scene_to_graph
 
-        abox = scene_to_graph(load(path, validate=False))
+        abox = scene_to_graph(read(path))
     else:
         # the defensive reader: size limit, no DTD tricks, no fetching, one-line errors
         from affordnav.scene.owl_io import read_scene_graph
@@ -282,7 +282,7 @@ def with_tbox(abox: Graph) -> Graph:
     merged.bind("an", vocab.AN, override=True)
     merged += abox
     if (None, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in abox:
-        from affordnav.tbox import tbox_graph
+        from affordnav.knowledge.tbox import tbox_graph
 
         merged += tbox_graph()
     return merged

@@ -20,9 +20,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
-from affordnav.explanation import Explanation
+from affordnav.explanation.result import Explanation
+from affordnav.knowledge.tbox import load_vocabulary
 from affordnav.scene.model import Cell, Scene
-from affordnav.tbox import load_vocabulary
 
 # Known types keep their colour whatever else is in the scene; others take the spare ones
 # in name order, so a picture never depends on the order objects were listed.
@@ -48,7 +48,7 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
 
 def render(scene: Scene, explanation: Explanation, out_path: str | Path) -> Path:
     """Draw ``explanation`` over ``scene`` and write a PNG atomically; return the path."""
-    from affordnav.atomic import atomic_write_bytes
+    from affordnav.outputs.atomic import atomic_write_bytes
 
     data = render_png(scene, explanation)
     return atomic_write_bytes(Path(out_path), data)

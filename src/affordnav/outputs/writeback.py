@@ -17,13 +17,13 @@ from typing import TYPE_CHECKING
 from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, Namespace, URIRef
 from rdflib.term import Node
 
-from affordnav import vocab
 from affordnav.errors import OutputError
-from affordnav.explanation import Explanation, Factor
+from affordnav.explanation.result import Explanation, Factor
+from affordnav.knowledge import vocab
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
-    from affordnav.joint import JointExplanation
+    from affordnav.explanation.joint import JointExplanation
 
 PROV = Namespace("http://www.w3.org/ns/prov#")
 EXPLAINED_SUFFIX = "/explained"
@@ -97,7 +97,7 @@ def joint_explanation_graph(scene: Scene, joint: JointExplanation) -> Graph:
     set's C0 and C as ``an:baselineCost``/``an:hypotheticalCost`` and U(C0, C) as
     ``an:utility``. An empty set writes the scene with no factor. See docs/joint.md.
     """
-    from affordnav.ranking import utility
+    from affordnav.explanation.ranking import utility
 
     graph, ns = _explained_scene(
         scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX
@@ -165,7 +165,7 @@ def _object_individual(graph: Graph, object_id: str) -> URIRef:
 
 
 def _affordance_individual(graph: Graph, obj: URIRef, object_id: str, name: str) -> URIRef:
-    from affordnav.tbox import load_vocabulary
+    from affordnav.knowledge.tbox import load_vocabulary
 
     info = load_vocabulary().affordances.get(name)
     if info is None:
@@ -238,7 +238,7 @@ def _write(
     default: Callable[[Path], Path],
 ) -> Path:
     """Write ``content()`` to ``out_path`` (default: ``default(input_path)``), atomically."""
-    from affordnav.atomic import atomic_write_bytes, refuse_inputs
+    from affordnav.outputs.atomic import atomic_write_bytes, refuse_inputs
 
     source = Path(input_path) if input_path is not None else None
     if out_path is None:

@@ -3,8 +3,8 @@
 A :class:`JointProblem` is a base cost map, a start and a goal, the *objects* whose cells may
 change, and the admissible interventions h(x, a) on them. An object's cells all cost what its
 cost table gives for the set of its affordances that are fulfilled; a cell shared by several
-objects costs the most expensive of them (as in ``affordnav.costs``). Tables are per object,
-not per intervention, because neither combination nor overlap is a per-intervention effect:
+objects costs the most expensive of them (as in ``affordnav.reasoning.costs``). Tables are per
+object, not per intervention, because neither combination nor overlap is a per-intervention effect:
 a cabinet that must be moved *and* opened, or two hard objects on one cell, change nothing
 one at a time.
 
@@ -34,8 +34,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from affordnav.explanation.ranking import natural_key
 from affordnav.planning.grid import FloatArray, GridGraph, as_cost_array, check_cell, steps
-from affordnav.ranking import natural_key
 from affordnav.scene.model import Cell
 
 DEFAULT_MAX_CHANGES = 3

@@ -25,7 +25,7 @@ from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
 
 from affordnav import resources
-from affordnav.tbox import Vocabulary
+from affordnav.knowledge.tbox import Vocabulary
 
 QUERY_NAME = "admissible-candidates"
 

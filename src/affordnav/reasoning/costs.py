@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from affordnav.knowledge.tbox import CostProfile
 from affordnav.scene.model import Cell, Scene, SceneObject
-from affordnav.tbox import CostProfile
 
 FREE_CELL_COST = 1.0
 

@@ -13,12 +13,9 @@ import enum
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from affordnav.scene.relations import Relation
 
 Cell = tuple[int, int]
 
@@ -251,20 +248,12 @@ class Scene:
     # -- lookup ---------------------------------------------------------------------------
     def object(self, object_id: str) -> SceneObject:
         """The object with this id: a linear scan (callers asking once per candidate keep
-        their own index, as costs.py and explainer.py do; the model stores nothing but its
-        fields, so ``vars(scene)`` stays the fields)."""
+        their own index, as reasoning/costs.py and explanation/explainer.py do; the model
+        stores nothing but its fields, so ``vars(scene)`` stays the fields)."""
         for obj in self.objects:
             if obj.id == object_id:
                 return obj
         raise KeyError(f"no object {object_id!r} in scene {self.name!r}")
-
-    def relation(self, object_id: str, near_radius: float | None = None) -> Relation:
-        """ρ_t(x, q_t): where the object is relative to the robot's current pose."""
-        from affordnav.scene.relations import NEAR_RADIUS, relation_of
-
-        return relation_of(
-            self.object(object_id), self.robot, NEAR_RADIUS if near_radius is None else near_radius
-        )
 
     # -- changes (each returns a new Scene) ------------------------------------------------
     def with_object(self, obj: SceneObject) -> Scene:

@@ -4,7 +4,7 @@
 pose), ``graph_to_scene`` reads one back (relations ignored and recomputed on use).
 ``save_scene`` writes a deterministic, Protégé-style RDF/XML file atomically; ``load_scene``
 parses one defensively — nothing is fetched, DTD entity tricks (XXE, billion laughs) are
-refused before rdflib sees the bytes — and validates it against the SHACL shapes.
+refused before rdflib sees the bytes. Validation is a later stage (``affordnav.validation``).
 
 Object order is the order of the scene's ``an:hasObject`` statements in the file (rdflib
 keeps insertion order); the writer emits them in ``Scene.objects`` order.
@@ -19,7 +19,6 @@ import xml.parsers.expat
 from collections.abc import Iterable, Iterator, Mapping
 from functools import cache, lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING
 from urllib.parse import quote, unquote
 from xml.sax import SAXParseException
 
@@ -27,13 +26,10 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
-from affordnav import vocab
 from affordnav.errors import SceneError
+from affordnav.knowledge import vocab
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_of
-
-if TYPE_CHECKING:
-    from affordnav.validation import Engine
 
 MAX_SCENE_BYTES = 256 * 1024 * 1024
 #: an internal DTD entity may abbreviate a namespace (Protégé does so), nothing longer
@@ -110,7 +106,7 @@ def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
     (integers, booleans, classes, properties) are built once per process. A robot builds
     this graph every timestep.
     """
-    from affordnav.tbox import load_vocabulary
+    from affordnav.knowledge.tbox import load_vocabulary
 
     voc = load_vocabulary()
     onto = URIRef(scene_iri(scene))
@@ -380,7 +376,7 @@ def save_scene(scene: Scene, path: str | Path) -> None:
 
     A ROS map reference (``scene.map.ros_map``) is written as it is: relative to the file.
     """
-    from affordnav.atomic import atomic_write_bytes
+    from affordnav.outputs.atomic import atomic_write_bytes
 
     atomic_write_bytes(path, scene_to_owl_bytes(scene))
 
@@ -643,7 +639,7 @@ def _curie(iri: URIRef) -> str:
 @cache
 def _leaf_types() -> Mapping[str, str]:
     """Object type class IRI → name, for the types no other object type specialises."""
-    from affordnav.tbox import load_vocabulary, tbox_graph
+    from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
 
     voc = load_vocabulary()
     g = tbox_graph()
@@ -662,7 +658,7 @@ def graph_to_scene(graph: Graph, source: str, base_dir: str | Path | None = None
     ``source`` names the file in errors; an ``an:rosMap`` path is resolved against
     ``base_dir`` (default: the directory of ``source``).
     """
-    from affordnav.tbox import load_vocabulary
+    from affordnav.knowledge.tbox import load_vocabulary
 
     voc = load_vocabulary()
     rd = _Reader(graph, source)
@@ -767,40 +763,19 @@ def _read_map(rd: _Reader, node: Node, directory: Path) -> GridMap:
 # -- loading -------------------------------------------------------------------------------
 
 
-def load_scene(path: str | Path, validate: bool = True, engine: Engine = "shacl") -> Scene:
-    """Load an RDF/XML scene. SHACL validation runs unless ``validate=False`` (for speed);
-    ``engine`` picks pyshacl (``"shacl"``) or the equivalent native check (``"native"``).
-
-    Raises SceneError (unreadable, not a scene) or ValidationFailed (violates the shapes).
-    """
-    graph = read_scene_graph(path)
-    if validate:
-        _validate_or_raise(graph, str(path), Path(path).parent, engine)
-    return graph_to_scene(graph, str(path))
+def load_scene(path: str | Path) -> Scene:
+    """Read an RDF/XML scene file (not validated: :func:`affordnav.validation.load.load`
+    validates). Raises SceneError (unreadable, not a scene)."""
+    return graph_to_scene(read_scene_graph(path), str(path))
 
 
-def scene_from_owl_bytes(
-    data: bytes, source: str = "<bytes>", validate: bool = True, base_dir: str | Path = "."
-) -> Scene:
-    """A scene from RDF/XML bytes (as ``load_scene`` does for a file)."""
+def scene_from_owl_bytes(data: bytes, source: str = "<bytes>", base_dir: str | Path = ".") -> Scene:
+    """A scene from RDF/XML bytes (as ``load_scene`` does for a file; not validated)."""
     graph = parse_owl_bytes(data, source)
     check_scene_document(graph, source)
-    if validate:
-        _validate_or_raise(graph, source, Path(base_dir))
     return graph_to_scene(graph, source, base_dir=base_dir)
 
 
-def scene_from_owl_text(
-    text: str, source: str = "<text>", validate: bool = True, base_dir: str | Path = "."
-) -> Scene:
-    """A scene from an RDF/XML string."""
-    return scene_from_owl_bytes(text.encode("utf-8"), source, validate, base_dir)
-
-
-def _validate_or_raise(graph: Graph, source: str, base_dir: Path, engine: Engine = "shacl") -> None:
-    from affordnav.errors import ValidationFailed
-    from affordnav.validation import validate
-
-    result = validate(graph, source=source, base_dir=base_dir, engine=engine)
-    if not result.conforms:
-        raise ValidationFailed(source, result.messages)
+def scene_from_owl_text(text: str, source: str = "<text>", base_dir: str | Path = ".") -> Scene:
+    """A scene from an RDF/XML string (not validated)."""
+    return scene_from_owl_bytes(text.encode("utf-8"), source, base_dir)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from affordnav.scene.model import Robot, SceneObject
+from affordnav.scene.model import Robot, Scene, SceneObject
 
 NEAR_RADIUS = 3.0
 DIRECTIONS = ("front", "behind", "left", "right")
@@ -71,3 +71,10 @@ def relation_of(obj: SceneObject, robot: Robot, near_radius: float = NEAR_RADIUS
     else:
         direction = "left" if leftward > 0 else "right"
     return Relation(direction, "near" if dist <= near_radius else "far", dist)
+
+
+def relation_in(scene: Scene, object_id: str, near_radius: float | None = None) -> Relation:
+    """ρ_t(x, q_t) of the scene's object ``object_id`` relative to the robot's current pose."""
+    return relation_of(
+        scene.object(object_id), scene.robot, NEAR_RADIUS if near_radius is None else near_radius
+    )

@@ -44,7 +44,7 @@ from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.plugins.stores.memory import Memory
 from rdflib.term import Node
 
-from affordnav import vocab
+from affordnav.knowledge import vocab
 
 _RDF_TYPE = RDF.type
 _ADMITS = vocab.AN.admitsAffordance
@@ -305,7 +305,7 @@ Row = tuple[Node, dict[str, Node]]
 @cache
 def shapes() -> tuple[_Shape, ...]:
     """The shapes of ``shapes/scene.shapes.ttl``, ready for native evaluation (cached)."""
-    from affordnav.validation import shapes_graph
+    from affordnav.knowledge.shapes import shapes_graph
 
     sg = shapes_graph()
     found: list[_Shape] = []
@@ -398,7 +398,7 @@ def _predicates() -> tuple[Node, ...]:
 @cache
 def _tbox() -> tuple[Index, _Schema]:
     """The TBox's statements for the predicates read, and its schema facts (once)."""
-    from affordnav.tbox import tbox_graph
+    from affordnav.knowledge.tbox import tbox_graph
 
     index = _index(tbox_graph(), _predicates())
     return index, _schema(index)

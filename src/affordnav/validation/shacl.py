@@ -18,7 +18,7 @@ a *ROS map* (the grid is in a PGM image, not in RDF). ``_geometry_check`` does i
 and reports it under the same shape IRIs, in the same message format, in the same report.
 
 ``engine="native"`` evaluates the same shapes in plain Python instead
-(``affordnav.validation_native``: same results and messages, ~2 ms at 100 objects instead of
+(``affordnav.validation.native``: same results and messages, ~2 ms at 100 objects instead of
 ~0.5 s); the explainer validates every timestep that way, files are loaded with pyshacl.
 
 Each message reads ``<file>: <label> <<IRI>> <reason>``; the list is sorted.
@@ -40,9 +40,9 @@ from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
 
-from affordnav import vocab
 from affordnav.errors import SceneError
-from affordnav.resources import shapes_path
+from affordnav.knowledge import vocab
+from affordnav.knowledge.shapes import shapes_graph
 
 ANS = Namespace("https://w3id.org/affordnav/shapes#")
 #: the sh:sourceConstraintComponent of results found by the Python geometry check
@@ -66,14 +66,6 @@ class ValidationResult:
     conforms: bool
     messages: list[str]
     report_graph: Graph
-
-
-@cache
-def shapes_graph() -> Graph:
-    """The parsed shapes (cached; do not modify)."""
-    graph = Graph()
-    graph.parse(shapes_path(), format="turtle")
-    return graph
 
 
 @lru_cache(maxsize=256)
@@ -211,7 +203,7 @@ def validate(
 
     ``engine="shacl"`` (the default, the knowledge engineers' reference semantics) runs
     pyshacl; ``engine="native"`` evaluates the same shapes in plain Python
-    (``affordnav.validation_native``, ~200× faster, same report and messages) for callers
+    (``affordnav.validation.native``, ~200× faster, same report and messages) for callers
     that validate every timestep.
     """
     if engine not in ("shacl", "native"):
@@ -248,7 +240,7 @@ def _validate_shacl(
     """``validate`` with pyshacl, the reference semantics."""
     import pyshacl
 
-    from affordnav.tbox import tbox_graph
+    from affordnav.knowledge.tbox import tbox_graph
 
     # a private copy: pyshacl mixes the TBox into the graph it validates
     combined = _PreparedGraph()
@@ -285,7 +277,7 @@ def _validate_native(
     scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None
 ) -> ValidationResult:
     """``validate`` with the plain-Python evaluator: the same report, without pyshacl."""
-    from affordnav.validation_native import check
+    from affordnav.validation.native import check
 
     findings = [
         _Finding(f.focus, f.shape, f.message, f.component, f.value, f.severity, f.path)

@@ -15,7 +15,7 @@ from pathlib import Path
 from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 
-from affordnav import vocab
+from affordnav.knowledge import vocab
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.ros_map import write_ros_map

@@ -1,9 +1,9 @@
 """SWRL rules of the TBox applied to a scene ABox: one entry point, two engines.
 
 ``infer(abox)`` returns the inferred triples (an rdflib Graph) — by default from the native
-engine (:mod:`affordnav.rules.native`, pure Python, no JVM), with ``reasoner="pellet"`` from
-Pellet through owlready2 (:mod:`affordnav.rules.pellet`). Both report the same thing: every
-entailed fact over the rule-head vocabulary about named individuals that the input does not
+engine (:mod:`affordnav.reasoning.rules.native`, pure Python, no JVM), with ``reasoner="pellet"``
+from Pellet through owlready2 (:mod:`affordnav.reasoning.rules.pellet`). Both report the same thing:
+every entailed fact over the rule-head vocabulary about named individuals that the input does not
 state (docs/rules.md).
 """
 
@@ -17,9 +17,9 @@ from typing import Literal
 from rdflib import Graph
 
 from affordnav.errors import ReasonerError
-from affordnav.rules.native import Vocabulary, evaluate, vocabulary
-from affordnav.rules.schema import Schema, build_schema, has_schema
-from affordnav.rules.swrl import SWRL, Rule, RuleError, parse_rules
+from affordnav.reasoning.rules.native import Vocabulary, evaluate, vocabulary
+from affordnav.reasoning.rules.schema import Schema, build_schema, has_schema
+from affordnav.reasoning.rules.swrl import SWRL, Rule, RuleError, parse_rules
 
 __all__ = ["infer", "load_rules", "compile_tbox", "CompiledRules", "Rule", "RuleError",
            "ReasonerError"]
@@ -100,7 +100,7 @@ def infer(abox: Graph, tbox: Graph | None = None, reasoner: Reasoner = "native",
                     else compile_tbox(tbox))
         result = evaluate([abox, tbox_graph], compiled.rules, compiled.schema, compiled.vocab)
     elif reasoner == "pellet":
-        from affordnav.rules.pellet import infer_pellet
+        from affordnav.reasoning.rules.pellet import infer_pellet
 
         compiled = (compile_graphs(tbox_graph, abox) if _needs_own_compile(abox)
                     else compile_tbox(tbox))

@@ -4,8 +4,8 @@ Why a hand-written join: the rules are few and small, the scene ABox is an rdfli
 the only facts a rule can ever use are the ones over its vocabulary. The engine therefore
 loads just those triples through rdflib's predicate index (a few hundred to a few thousand
 lookups even for a large scene), keeps them in hash indexes, saturates them under the TBox
-axioms of :mod:`affordnav.rules.schema`, and runs each rule as a nested-loop join that picks
-the cheapest next atom for the current bindings. Derived facts are fed back until no rule
+axioms of :mod:`affordnav.reasoning.rules.schema`, and runs each rule as a nested-loop join that
+picks the cheapest next atom for the current bindings. Derived facts are fed back until no rule
 adds anything (naive iteration; the rule chains are short).
 
 Result: every entailed fact over the *rule-head vocabulary* — the classes of head class
@@ -27,8 +27,8 @@ from rdflib.collection import Collection
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
-from affordnav.rules.schema import Schema
-from affordnav.rules.swrl import (
+from affordnav.reasoning.rules.schema import Schema
+from affordnav.reasoning.rules.swrl import (
     Atom,
     ClassAtom,
     DataPropertyAtom,

@@ -5,11 +5,11 @@ engine is tested against. Each call builds a fresh owlready2 ``World`` (never
 ``default_world``), loads the TBox and the ABox from N-Triples we serialise ourselves with
 every ``owl:imports`` removed — the TBox is supplied explicitly, so owlready2 never resolves an
 import and never touches the network — runs ``sync_reasoner_pellet(world, …)`` on the Java
-found by :mod:`affordnav.java`, and reads back the same facts :mod:`affordnav.rules.native`
-reports: entailed facts over the rule-head vocabulary about named individuals, not stated in
-the input. Pellet adds only direct types and skips property values whose inverse is stated,
-so types are closed over the world's (inferred) class hierarchy and property values over
-``owl:inverseOf`` before comparing.
+found by :mod:`affordnav.reasoning.java`, and reads back the same facts
+:mod:`affordnav.reasoning.rules.native` reports: entailed facts over the rule-head vocabulary about
+named individuals, not stated in the input. Pellet adds only direct types and skips property values
+whose inverse is stated, so types are closed over the world's (inferred) class hierarchy and
+property values over ``owl:inverseOf`` before comparing.
 
 Limitation: owlready2 reads only class memberships and property values back from Pellet, not
 individual equality, so ``owl:sameAs`` / ``owl:differentFrom`` facts derived by rule heads are
@@ -28,7 +28,7 @@ from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, URIRef
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
-from affordnav.rules.native import Fact, Vocabulary, canonical
+from affordnav.reasoning.rules.native import Fact, Vocabulary, canonical
 
 _ABOX_FALLBACK_IRI = "urn:x-affordnav-rules:abox"
 
@@ -160,7 +160,7 @@ def infer_pellet(abox: Graph, tbox: Graph, vocab: Vocabulary) -> Graph:
         from owlready2 import OwlReadyInconsistentOntologyError, OwlReadyJavaError
     except ImportError as exc:  # pragma: no cover - owlready2 is a dependency
         raise ReasonerError(f"Pellet needs owlready2: {exc}") from exc
-    from affordnav.java import configure_owlready, make_world_java_safe
+    from affordnav.reasoning.java import configure_owlready, make_world_java_safe
 
     configure_owlready()
     world = owlready2.World()

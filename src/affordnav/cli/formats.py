@@ -1,0 +1,63 @@
+"""How a single-change explanation reads: the documented JSON shape and the text report."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from affordnav.cli.output import json_number
+from affordnav.explanation import verbalize
+from affordnav.explanation.result import Explanation
+
+
+def to_json(result: Explanation, scene_label: str) -> dict[str, Any]:
+    """The documented JSON shape (README, docs/api.md); ∞ is null."""
+    return {
+        "scene": scene_label,
+        "timestep": result.timestep,
+        "baseline_cost": json_number(result.baseline_cost),
+        "factors": [
+            {
+                "rank": f.rank,
+                "object": f.candidate.object_id,
+                "type": f.candidate.object_type,
+                "affordance": f.candidate.affordance,
+                "relation": f.candidate.relation.direction,
+                "hypothetical_cost": json_number(f.candidate.hypothetical_cost),
+                "utility": f.candidate.utility,
+                "restores_feasibility": f.candidate.restores_feasibility,
+                "sentence": f.sentence,
+                "descriptive": verbalize.descriptive(f.candidate, result.goal_label),
+                "counterfactual": verbalize.counterfactual(f.candidate, result.goal_label),
+                "distance": f.candidate.relation.distance,
+                "effort": f.candidate.effort,
+                "hypothetical_path": [list(c) for c in f.hypothetical_path],
+            }
+            for f in result.factors
+        ],
+        "status": result.status.value,
+        "sentence": result.sentence,
+        "profile": result.profile,
+        "connectivity": result.connectivity,
+        "baseline_path": [list(c) for c in result.baseline_path],
+        "candidates": len(result.candidates),
+    }
+
+
+def to_text(result: Explanation) -> str:
+    cost = "no route" if math.isinf(result.baseline_cost) else f"{result.baseline_cost:g}"
+    lines = [result.sentence, "", f"baseline cost: {cost}  (profile {result.profile}, "
+             f"{result.connectivity}-connected, {len(result.candidates)} candidates)"]
+    for f in result.factors:
+        c = f.candidate
+        hyp = "no route" if math.isinf(c.hypothetical_cost) else f"{c.hypothetical_cost:g}"
+        lines.append(
+            f"  {f.rank}. {c.affordance} {c.object_id} ({c.object_type}, "
+            f"{c.relation.direction}): cost {hyp}, utility {c.utility:g}"
+            + (", restores the route" if c.restores_feasibility else "")
+        )
+        if f.sentence != result.sentence:
+            lines.append(f"     {f.sentence}")
+        lines.append(f"     {verbalize.descriptive(c, result.goal_label)}")
+        lines.append(f"     {verbalize.counterfactual(c, result.goal_label)}")
+    return "\n".join(lines)

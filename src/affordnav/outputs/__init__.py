@@ -1,0 +1,1 @@
+"""What affordnav writes and answers: atomic files, explained OWL, pictures, SPARQL answers."""
