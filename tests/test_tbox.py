@@ -263,17 +263,39 @@ def test_effort_ordering(v: tbox.Vocabulary) -> None:
         v.effort("chair", "openable")
 
 
-def test_infinity_literal_is_read_as_inf_by_rdflib_and_owlready2(g: Graph) -> None:
-    blocked = g.value(AN.paper_chair, vocab.blockedCost)
-    assert isinstance(blocked, Literal) and blocked.datatype == XSD.double
-    assert blocked.toPython() == math.inf
-    raw = tbox_path().read_text(encoding="utf-8")
-    assert '<blockedCost rdf:datatype="&xsd;double">INF</blockedCost>' in raw
+def test_the_tbox_writes_no_infinite_literal(g: Graph) -> None:
+    """Impassable is the boolean an:impassableWhileBlocked, not "INF"^^xsd:double, so every
+    RDF and OWL tool reads and writes the TBox without special handling."""
+    for _s, _p, o in g:
+        if isinstance(o, Literal) and o.datatype in (XSD.double, XSD.float, XSD.decimal):
+            assert math.isfinite(float(o)), o
+    assert g.value(AN.paper_chair, vocab.impassableWhileBlocked) == Literal(True)
+    assert g.value(AN.paper_chair, vocab.blockedCost) is None
     world = owlready2.World()
     onto = world.get_ontology(tbox_path().as_uri()).load()
-    assert onto.paper_chair.blockedCost == [math.inf] or onto.paper_chair.blockedCost == math.inf
+    assert onto.paper_chair.impassableWhileBlocked in (True, [True])
     assert onto.paper_door.blockedCost in (5.0, [5.0])
     world.close()
+
+
+@pytest.mark.parametrize(
+    ("edit", "reason"),
+    [
+        ('an:paper_door an:impassableWhileBlocked true .', "states both blockedCost"),
+        ('an:paper_chair an:blockedCost "INF"^^xsd:double .', "states both blockedCost"),
+    ],
+)
+def test_contradictory_blocked_costs_are_a_tbox_error(edit: str, reason: str) -> None:
+    with pytest.raises(tbox.TBoxError, match=reason):
+        tbox.vocabulary_from_graph(_edited_tbox(edit))
+
+
+def test_an_infinite_blocked_cost_is_refused_with_the_fix() -> None:
+    graph = _edited_tbox("")
+    graph.remove((AN.paper_chair, vocab.impassableWhileBlocked, None))
+    graph.add((AN.paper_chair, vocab.blockedCost, Literal("INF", datatype=XSD.double)))
+    with pytest.raises(tbox.TBoxError, match="write impassableWhileBlocked true"):
+        tbox.vocabulary_from_graph(graph)
 
 
 def _edited_tbox(extra: str) -> Graph:

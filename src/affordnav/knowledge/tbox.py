@@ -393,12 +393,12 @@ def _profiles(
         by_type: dict[URIRef, CostRule] = {}
         for rule in _uris(g.subjects(vocab.inProfile, profile)):
             t = g.value(rule, vocab.appliesToType)
-            blocked = _number(g, rule, vocab.blockedCost)
+            blocked = _blocked_cost(g, rule)
             cleared = _number(g, rule, vocab.clearedCost)
-            if not isinstance(t, URIRef) or blocked is None or cleared is None:
-                raise TBoxError(f"cost rule {rule} needs appliesToType, blockedCost, clearedCost")
-            if cleared <= 0 or blocked <= 0:
-                raise TBoxError(f"cost rule {rule}: costs must be > 0")
+            if not isinstance(t, URIRef) or cleared is None:
+                raise TBoxError(f"cost rule {rule} needs appliesToType and clearedCost")
+            if not (0 < cleared < math.inf) or blocked <= 0:
+                raise TBoxError(f"cost rule {rule}: costs must be finite numbers > 0")
             clearing = tuple(name_of(a) for a in _uris(g.objects(rule, vocab.clearingAffordance)))
             by_type[t] = CostRule(name_of(t), str(rule), blocked, cleared, clearing)
         rules: dict[str, CostRule] = {}
@@ -423,6 +423,28 @@ def _profiles(
             is_default=bool(_boolean(g, profile, vocab.isDefaultProfile)),
             rules=MappingProxyType(rules),
         )
+
+
+def _blocked_cost(g: Graph, rule: URIRef) -> float:
+    """The rule's blocked cost: its finite an:blockedCost, or ``math.inf`` when it states
+    an:impassableWhileBlocked true (the TBox writes no infinite literal)."""
+    impassable = bool(_boolean(g, rule, vocab.impassableWhileBlocked))
+    blocked = _number(g, rule, vocab.blockedCost)
+    if impassable and blocked is not None:
+        raise TBoxError(
+            f"cost rule {rule} states both blockedCost and impassableWhileBlocked true; "
+            "keep one"
+        )
+    if impassable:
+        return math.inf
+    if blocked is None:
+        raise TBoxError(f"cost rule {rule} needs blockedCost or impassableWhileBlocked true")
+    if math.isinf(blocked):
+        raise TBoxError(
+            f"cost rule {rule}: blockedCost must be finite; write impassableWhileBlocked true "
+            "for an impassable object"
+        )
+    return blocked
 
 
 def _landmarks(g: Graph) -> dict[str, str]:

@@ -75,6 +75,7 @@ hypotheticalCost = AN.hypotheticalCost
 restoresFeasibility = AN.restoresFeasibility
 sentence = AN.sentence
 blockedCost = AN.blockedCost
+impassableWhileBlocked = AN.impassableWhileBlocked
 clearedCost = AN.clearedCost
 
 # annotation properties (TBox data about classes)
