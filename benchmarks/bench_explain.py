@@ -29,11 +29,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def make_scene(n_objects: int, size: int, seed: int = 1):  # type: ignore[no-untyped-def]
-    from affordnav.knowledge.tbox import load_vocabulary
+    from affordnav.knowledge.base import bundled
     from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 
     rnd = random.Random(seed)
-    vocab = load_vocabulary()
+    vocab = bundled().vocabulary
     walls = np.zeros((size, size), dtype=bool)
     for _ in range(int(0.15 * size * size)):
         walls[rnd.randrange(size), rnd.randrange(size)] = True

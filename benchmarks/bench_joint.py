@@ -30,7 +30,7 @@ from datetime import date
 import numpy as np
 import scipy
 
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.planning.joint import JointProblem, JointResult, exhaustive, layered
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 
@@ -73,7 +73,7 @@ def scene(size: int, count: int, variant: str, rng: np.random.Generator) -> Scen
             dx, dy = (1, 0) if rng.random() < 0.5 else (int(rng.integers(2, 4)), 1)
             if x + dx < size and y + dy < size:
                 cells.append((x + dx, y + dy))
-        states = {a: False for a in load_vocabulary().types[kind].affordances}
+        states = {a: False for a in bundled().vocabulary.types[kind].affordances}
         objects.append(SceneObject(f"{kind}_{n}", kind, tuple(cells), states))
         changes += len(states)
     return Scene(
@@ -89,13 +89,13 @@ def problem(s: Scene, connectivity: int) -> JointProblem:
     from affordnav.explanation.joint import build_problem
     from affordnav.reasoning.candidates import CandidatePair
 
-    vocab = load_vocabulary()
+    vocab = bundled().vocabulary
     pairs = [
         CandidatePair(o.id, a, None, None)  # type: ignore[arg-type]
         for o in s.objects
         for a in o.unfulfilled()
     ]
-    return build_problem(s, pairs, vocab.profile(), vocab, connectivity)
+    return build_problem(s, pairs, vocab.profile(), bundled(), connectivity)
 
 
 def timed(fn: Callable[[], JointResult], repeats: int) -> tuple[float, JointResult]:

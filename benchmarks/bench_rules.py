@@ -17,7 +17,9 @@ from rdflib import OWL, RDF, RDFS, Graph, Literal, Namespace, URIRef
 from timing import median_time  # benchmarks/timing.py, beside this script
 
 import affordnav.knowledge.vocab as v
-from affordnav.reasoning.rules import bundled_tbox, compile_graphs, infer
+from affordnav.knowledge.base import bundled
+from affordnav.knowledge.rules import compile_rules
+from affordnav.reasoning.rules import infer
 
 
 def admitted(tbox: Graph) -> dict[URIRef, list[URIRef]]:
@@ -32,7 +34,7 @@ def admitted(tbox: Graph) -> dict[URIRef, list[URIRef]]:
 def scene(n_objects: int, seed: int = 0, size: int = 60) -> Graph:
     """A valid scene ABox with ``n_objects`` random objects on a ``size``² grid."""
     rng = random.Random(seed)
-    types = admitted(bundled_tbox())
+    types = admitted(bundled().tbox)
     onto = URIRef(f"{v.SCENE_BASE}bench{n_objects}/t000")
     ns = Namespace(str(onto) + "#")
     g = Graph()
@@ -87,8 +89,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--pellet-repeat", type=int, default=3)
     args = ap.parse_args()
-    tbox = bundled_tbox()
-    compile_s = median_time(lambda: compile_graphs(tbox), args.repeat)
+    tbox = bundled().tbox
+    compile_s = median_time(lambda: compile_rules(tbox), args.repeat)
     print(f"TBox: {len(tbox)} triples; rule compile (once per TBox, cached): "
           f"{compile_s * 1e3:.1f} ms")
     print("| scene | ABox triples | inferred | native median | Pellet median | Pellet / native |")

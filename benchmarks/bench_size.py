@@ -41,10 +41,10 @@ GIB = 1 << 30
 
 
 def _scene_with_objects(n: int) -> Any:
-    from affordnav.knowledge.tbox import load_vocabulary
+    from affordnav.knowledge.base import bundled
     from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 
-    vocab = load_vocabulary()
+    vocab = bundled().vocabulary
     types = sorted(vocab.types)
     side = 300
     while (side // 3) ** 2 < n:

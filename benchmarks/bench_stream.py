@@ -26,7 +26,7 @@ import numpy as np
 
 from affordnav.explanation.explainer import explain, resolve_profile
 from affordnav.explanation.stream import Explainer, MoveRobot, SetState
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.planning.grid import shortest_path
 from affordnav.reasoning.costs import cost_map
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
@@ -44,7 +44,7 @@ def make_scene(n_objects: int, size: int, seed: int = 0) -> Scene:
     start, goal = (1, 1), (size - 2, size - 2)
     free = [(x, y) for y in range(size) for x in range(size)
             if not walls[y, x] and (x, y) not in (start, goal)]
-    v = load_vocabulary()
+    v = bundled().vocabulary
     types = sorted(v.types)
     objects = []
     for i, cell in enumerate(rng.sample(free, n_objects)):

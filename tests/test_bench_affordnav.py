@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import io
 import json
 import math
@@ -14,7 +13,6 @@ from types import MappingProxyType
 import pytest
 
 from affordnav.bench import oracle as oracle_mod
-from affordnav.bench import profiles
 from affordnav.bench.experiments import run_seed
 from affordnav.bench.joint_method import joint_proposal
 from affordnav.bench.methods import ground_truth, reason, semantic_only
@@ -26,7 +24,9 @@ from affordnav.bench.records import Candidate
 from affordnav.bench.runner import run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE, make_varied
 from affordnav.cli import bench as bench_cli
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
+from affordnav.reasoning.semantics import object_semantics
+from kb_edits import edited_kb
 
 
 def _env(*objects: BenchObject, seed: int = 0) -> BenchEnv:
@@ -42,29 +42,32 @@ def _obj(oid: str, type_name: str, cell: tuple[int, int], role: str = "shortcut"
 # -- the affordnav profile -----------------------------------------------------------------
 
 
-def test_affordnav_costs_come_from_the_tbox(monkeypatch: pytest.MonkeyPatch) -> None:
-    vocab = load_vocabulary()
-    tbox = vocab.profile("affordnav")
+def test_affordnav_costs_come_from_the_tbox(tmp_path: Path) -> None:
+    kb = bundled()
+    semantics = object_semantics(kb)
+    tbox = kb.profile("affordnav")
     for type_name, affs in AFFORDNAV.type_affordances.items():
         for bits in range(2 ** len(affs)):
             states = {a: (bits >> i) & 1 for i, a in enumerate(affs)}
-            expected = tbox.object_cost(type_name, {a: bool(v) for a, v in states.items()})
+            expected = semantics.cell_cost(tbox, type_name, {a: bool(v) for a, v in states.items()})
             assert AFFORDNAV.object_cost(type_name, states) == expected
     # the cabinet is cleared by either affordance, unlike the paper's rule
     assert AFFORDNAV.object_cost("cabinet", {"movable": 1, "openable": 0}) == 1.0
     assert PAPER.object_cost("cabinet", {"movable": 1, "openable": 0}) == math.inf
-    # edit the TBox data: the profile follows (no constant in the bench)
-    rule = tbox.rules["person"]
-    person = dataclasses.replace(rule, blocked_cost=3.5)
-    edited = dataclasses.replace(tbox, rules={**tbox.rules, "person": person})
-    fake = dataclasses.replace(vocab, profiles={**vocab.profiles, "affordnav": edited})
-    monkeypatch.setattr(profiles, "load_vocabulary", lambda: fake)
-    assert AFFORDNAV.object_cost("person", {"can_step_aside": 0}) == 3.5
+    # edit the TBox: the profile follows (no constant in the bench)
+    edited = edited_kb(tmp_path, [(
+        '<appliesToType rdf:resource="&an;Person"/>\n'
+        '        <blockedCost rdf:datatype="&xsd;double">8.0</blockedCost>',
+        '<appliesToType rdf:resource="&an;Person"/>\n'
+        '        <blockedCost rdf:datatype="&xsd;double">3.5</blockedCost>',
+    )])
+    assert AFFORDNAV.bind(edited).object_cost("person", {"can_step_aside": 0}) == 3.5
+    assert AFFORDNAV.object_cost("person", {"can_step_aside": 0}) == 8.0
 
 
 def test_person_can_step_aside_and_the_draws_stay_the_paper_s() -> None:
     assert AFFORDNAV.type_affordances["person"] == ("can_step_aside",)
-    assert AFFORDNAV.effort("person", "can_step_aside") == load_vocabulary().effort(
+    assert AFFORDNAV.effort("person", "can_step_aside") == bundled().vocabulary.effort(
         "person", "can_step_aside")
     for seed in range(50):
         a, p = make_environment(seed, AFFORDNAV), make_environment(seed, PAPER)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
+from affordnav.knowledge.base import bundled
 from affordnav.reasoning.candidates import admissible_candidates
 from affordnav.reasoning.rules import infer
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
@@ -19,7 +19,7 @@ LIBRARY = Path(__file__).resolve().parent.parent / "examples" / "library"
 
 def _random_scene(seed: int) -> Scene:
     rnd = random.Random(seed)
-    vocab = load_vocabulary()
+    vocab = bundled().vocabulary
     types = sorted(vocab.types)
     w, h = rnd.randint(3, 12), rnd.randint(3, 12)
     objects = []
@@ -34,7 +34,7 @@ def _random_scene(seed: int) -> Scene:
 
 def _pairs(scene: Scene, engine: str) -> list[tuple[str, str]]:
     g = scene_to_graph(scene)
-    found = admissible_candidates(g, infer(g), tbox_graph(), load_vocabulary(), engine=engine)
+    found = admissible_candidates(g, infer(g), bundled(), engine=engine)
     return [(p.object_id, p.affordance) for p in found]
 
 
@@ -62,14 +62,14 @@ def test_no_rule_inferences_no_candidates() -> None:
     g = scene_to_graph(scene)
     from rdflib import Graph
 
-    assert admissible_candidates(g, Graph(), tbox_graph(), load_vocabulary()) == []
+    assert admissible_candidates(g, Graph(), bundled()) == []
 
 
 def test_predicates_of_a_query() -> None:
     from rdflib import RDF, RDFS
     from rdflib.plugins.sparql import prepareQuery
 
-    from affordnav.reasoning.candidates import predicates_of
+    from affordnav.reasoning.sparql import predicates_of
 
     q = prepareQuery(
         "SELECT * WHERE { ?s a ?c . ?c <http://www.w3.org/2000/01/rdf-schema#subClassOf>+ ?d }"

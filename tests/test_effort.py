@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from affordnav.explanation import ranking
 from affordnav.explanation.explainer import explain
 from affordnav.explanation.result import Candidate
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.scene.relations import Relation
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "effort"
@@ -37,7 +37,7 @@ def _order(name: str, mode: ranking.Mode, beta: float = 1.0) -> list[tuple[str, 
 
 
 def test_efforts_come_from_the_tbox() -> None:
-    v = load_vocabulary()
+    v = bundled().vocabulary
     # the ordering: stepping aside < opening < moving a chair < moving a cabinet
     assert (
         v.effort("person", "can_step_aside")

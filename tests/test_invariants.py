@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import random
@@ -29,12 +30,12 @@ from affordnav.explanation.explainer import (
     reason,
     resolve_profile,
 )
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.scene.json_io import dumps
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import save_scene
 
-VOCAB = load_vocabulary()
+VOCAB = bundled().vocabulary
 TYPES = sorted(VOCAB.types)
 PROFILES = sorted(VOCAB.profiles)
 FAST = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -77,9 +78,10 @@ def scenes(draw: st.DrawFn) -> Scene:
 
 
 def _evaluate(scene: Scene, profile: str, connectivity: int):  # type: ignore[no-untyped-def]
-    reasoned = reason(scene, validate=False)
+    reasoned = reason(scene, resolve_profile(profile), validate=False)
     return reasoned, evaluate_candidates(
-        scene, reasoned.pairs, resolve_profile(profile), connectivity=connectivity
+        scene, reasoned.pairs, resolve_profile(profile), passable=reasoned.passable,
+        connectivity=connectivity,
     )
 
 
@@ -105,8 +107,9 @@ def test_fulfilling_an_affordance_never_raises_a_cost(
 @FAST
 @given(scenes(), st.sampled_from(PROFILES), st.floats(1.0, 1e6))
 def test_utilities_are_non_negative(scene: Scene, profile: str, lam: float) -> None:
-    reasoned = reason(scene, validate=False)
-    evaluated = evaluate_candidates(scene, reasoned.pairs, resolve_profile(profile), lam=lam)
+    reasoned = reason(scene, resolve_profile(profile), validate=False)
+    evaluated = evaluate_candidates(scene, reasoned.pairs, resolve_profile(profile),
+                                    passable=reasoned.passable, lam=lam)
     c0 = evaluated.baseline.cost
     for cand in evaluated.candidates:
         assert cand.utility >= 0.0
@@ -130,8 +133,7 @@ def test_ranking_is_total_and_deterministic(
     assert ranking.rank(shuffled) == ranked
     prof = resolve_profile(profile)
     a = assemble(scene, evaluated, prof, top_k=3)
-    b = assemble(scene, type(evaluated)(evaluated.base, evaluated.baseline, tuple(shuffled)),
-                 prof, top_k=3)
+    b = assemble(scene, dataclasses.replace(evaluated, candidates=tuple(shuffled)), prof, top_k=3)
     assert a.factors == b.factors and a.sentence == b.sentence
 
 

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from affordnav.explanation.explainer import scene_cost_map
 from affordnav.explanation.joint import (
     apply_members,
     build_problem,
@@ -19,7 +20,7 @@ from affordnav.explanation.joint import (
     explain_joint_from,
 )
 from affordnav.explanation.result import Status
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     Intervention,
@@ -34,7 +35,6 @@ from affordnav.planning.joint import (
     solve,
 )
 from affordnav.reasoning.candidates import CandidatePair
-from affordnav.reasoning.costs import cost_map
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 
 INF = math.inf
@@ -130,7 +130,7 @@ def test_layered_equals_exhaustive_large_budget(case: tuple[JointProblem, int]) 
 
 # -- scene-level random scenes: the problem against costs.py itself ------------------------------
 
-VOCAB = load_vocabulary()
+VOCAB = bundled().vocabulary
 TYPES = ["chair", "cart", "cabinet", "door", "person"]
 
 
@@ -174,14 +174,15 @@ def unfulfilled(scene: Scene) -> list[CandidatePair]:
 def brute_from_scene(
     scene: Scene, pairs: list[CandidatePair], k: int, profile: str, conn: int
 ) -> list[tuple[float, int, float, tuple[Any, ...], list[Any]]]:
-    """Every subset replanned on ``cost_map`` of the scene with those affordances fulfilled."""
+    """Every subset replanned on the rules' cost map of the scene with those affordances
+    fulfilled."""
     prof = VOCAB.profiles[profile]
     start, goal = scene.robot.cell, scene.task.goal
     out = []
     for r in range(1, k + 1):
         for combo in itertools.combinations(pairs, r):
             changed = apply_members(scene, combo)  # type: ignore[arg-type]
-            c = shortest_path(cost_map(changed, prof).costs, start, goal, conn).cost
+            c = shortest_path(scene_cost_map(changed, prof).costs, start, goal, conn).cost
             effort = sum(VOCAB.effort(scene.object(p.object_id).type, p.affordance) for p in combo)
             out.append((c, r, effort, combo, [(p.object_id, p.affordance) for p in combo]))
     return out
@@ -193,13 +194,14 @@ def test_scene_problem_matches_cost_map(case: tuple[Scene, int, str, int]) -> No
     scene, k, profile, conn = case
     prof = VOCAB.profiles[profile]
     pairs = unfulfilled(scene)
-    problem = build_problem(scene, pairs, prof, VOCAB, conn)
+    problem = build_problem(scene, pairs, prof, bundled(), conn)
     # the problem's cost map for every subset is costs.py's map of the changed scene
     for r in range(0, min(k, len(pairs)) + 1):
         for combo in itertools.combinations(problem.interventions, r):
-            expected = cost_map(apply_members(scene, combo), prof).costs
+            expected = scene_cost_map(apply_members(scene, combo), prof).costs
             np.testing.assert_array_equal(problem.costs_under(combo), expected)
-    result = explain_joint_from(scene, pairs, prof, VOCAB, max_changes=k, connectivity=conn)
+    result = explain_joint_from(scene, pairs, prof, bundled(), max_changes=k,
+                                connectivity=conn)
     ref = exhaustive(problem, k)
     assert [(m.object_id, m.affordance) for m in result.members] == names(ref)
     assert result.method == "layered"
@@ -235,7 +237,8 @@ def corridor(*objects: SceneObject) -> Scene:
 
 def run(scene: Scene, k: int = 3, profile: str = "affordnav", method: Any = "auto") -> Any:
     return explain_joint_from(
-        scene, unfulfilled(scene), VOCAB.profiles[profile], VOCAB, max_changes=k, method=method
+        scene, unfulfilled(scene), VOCAB.profiles[profile], bundled(), max_changes=k,
+        method=method,
     )
 
 

@@ -20,7 +20,8 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 
 from affordnav.errors import ReasonerError
-from affordnav.knowledge import tbox, vocab
+from affordnav.knowledge import model, vocab
+from affordnav.knowledge.base import bundled, load
 from affordnav.reasoning.java import (
     configure_owlready,
     java_with_compiler,
@@ -98,7 +99,7 @@ def build_scene() -> Graph:
         g.add((obj, vocab.hasDistance, vocab.near if index < 2 else vocab.far))
         g.add((obj, vocab.distanceToRobot, Literal(float(cells[0][0]), datatype=XSD.double)))
         for affordance, state in states.items():
-            name = tbox.snake_case(affordance)
+            name = model.snake_case(affordance)
             a = node(f"{oid}__{name}", AN[affordance], f"{oid} {name}")
             g.add((obj, vocab.hasAffordance, a))
             g.add((a, vocab.affordanceOf, obj))
@@ -147,7 +148,7 @@ def _ontology_ids(path: Path) -> set[str]:
 def test_catalog_entries_name_the_ontology_in_their_file(catalog: Path) -> None:
     entries = _catalog(catalog)
     assert entries[vocab.ONTOLOGY_IRI] == tbox_path().resolve()
-    version_iri = tbox.tbox_graph().value(URIRef(vocab.ONTOLOGY_IRI), OWL.versionIRI)
+    version_iri = bundled().tbox.value(URIRef(vocab.ONTOLOGY_IRI), OWL.versionIRI)
     assert entries[str(version_iri)] == tbox_path().resolve()
     for name, file in entries.items():
         assert file.is_file(), f"{catalog}: {name} → missing {file}"
@@ -173,7 +174,7 @@ def test_scenes_import_the_tbox(built_scene: Path) -> None:
 
 def _with_tbox(graph: Graph) -> Graph:
     merged = Graph()
-    for triple in tbox.tbox_graph():
+    for triple in bundled().tbox:
         merged.add(triple)
     for triple in graph:
         merged.add(triple)
@@ -192,7 +193,7 @@ def test_there_are_violation_checks() -> None:
 
 @pytest.mark.parametrize("query", check_queries(), ids=lambda p: p.stem)
 def test_checks_pass_on_the_tbox_and_every_scene(query: Path, built_scene: Path) -> None:
-    assert _rows(query, tbox.tbox_graph()) == [], "TBox"
+    assert _rows(query, bundled().tbox) == [], "TBox"
     for path in scene_files(built_scene):
         rows = _rows(query, _with_tbox(Graph().parse(str(path), format="xml")))
         assert rows == [], f"{path}: {rows[:5]}"
@@ -244,6 +245,8 @@ BREAKAGES: dict[str, Callable[[Graph], None]] = {
     "default-profile": _second_default,
     "affordance-class-without-data": _drop(AN.Openable, vocab.verb),
     "admitted-affordance-without-axiom": _add((AN.Door, vocab.admitsAffordance, AN.Movable)),
+    "admitted-affordance-without-only-axiom": _drop(AN.Chair, vocab.admitsAffordance),
+    "profile-without-passability": _drop(AN.allAffordancesFulfilled, vocab.passabilityQuery),
 }
 
 
@@ -378,7 +381,7 @@ def test_owlready2_loads_a_scene_and_its_tbox_import_offline(built_scene: Path) 
 def test_rdflib_parses_a_scene_and_the_tbox_offline(built_scene: Path) -> None:
     scene = Graph().parse(str(built_scene), format="xml")
     assert (URIRef(S + "door1"), RDF.type, AN.Door) in scene
-    assert tbox.read_vocabulary(tbox_path()).types.keys() == tbox.load_vocabulary().types.keys()
+    assert load(tbox_path()).vocabulary.types.keys() == bundled().vocabulary.types.keys()
     for path in EXAMPLE_SCENES:
         Graph().parse(str(path), format="xml")
 

@@ -17,7 +17,7 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 
 from affordnav.errors import OutputError, SceneError, ValidationFailed
 from affordnav.knowledge import vocab
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.outputs.atomic import atomic_write_bytes
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
@@ -25,7 +25,7 @@ from affordnav.scene.relations import relation_of
 from affordnav.validation import load
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_scenes"
-VOCAB = load_vocabulary()
+VOCAB = bundled().vocabulary
 
 
 def _scene(**changes: object) -> Scene:

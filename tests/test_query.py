@@ -74,7 +74,8 @@ def test_bundled_query_case(case: Path) -> None:
 
 
 def test_every_bundled_user_query_has_a_question_and_a_case() -> None:
-    names = set(query.bundled_queries()) - {"admissible-candidates"}  # the pipeline's own
+    # the pipeline's own: the candidate query and the paper profile's passability criterion
+    names = set(query.bundled_queries()) - {"admissible-candidates", "passable-all-fulfilled"}
     assert {"top-restoring-factor", "factors-in-front", "factors-per-type"} <= names
     cased = {p.stem for p in CASES} | {"factors-about-object"}  # that one: test_binding_*
     assert names <= cased

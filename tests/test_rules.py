@@ -9,19 +9,22 @@ import pytest
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, Namespace, URIRef
 
 import affordnav.knowledge.vocab as v
-from affordnav.errors import ReasonerError
-from affordnav.reasoning.rules import RuleError, bundled_tbox, compile_graphs, infer, load_rules
-from affordnav.reasoning.rules.native import canonical
-from affordnav.reasoning.rules.swrl import (
+from affordnav.errors import ReasonerError, TBoxError
+from affordnav.knowledge.base import bundled
+from affordnav.knowledge.rules import compile_rules
+from affordnav.knowledge.swrl import (
     SWRL,
     ClassAtom,
     DataPropertyAtom,
     DifferentFromAtom,
     ObjectPropertyAtom,
+    RuleError,
     SameAsAtom,
     Var,
     parse_rules,
 )
+from affordnav.reasoning.rules import infer
+from affordnav.reasoning.rules.native import canonical
 
 DATA = Path(__file__).parent / "data" / "rules"
 EX = Namespace("http://example.org/fixture#")
@@ -69,7 +72,7 @@ def test_parse_equality_atoms() -> None:
 
 
 def test_parse_real_tbox_rules() -> None:
-    rules = {r.name: r for r in load_rules()}
+    rules = {r.name: r for r in bundled().rules.rules}
     assert "R1_intervention_candidate" in rules
     r1 = rules["R1_intervention_candidate"]
     assert r1.head == (ClassAtom(v.InterventionCandidate, Var(
@@ -129,8 +132,8 @@ def test_native_rejects_variable_bound_only_by_sameas() -> None:
     g.add((atom, SWRL.argument1, URIRef("urn:swrl:var#x")))
     g.add((atom, SWRL.argument2, URIRef("urn:swrl:var#x")))
     _one_atom_rule(g, atom, EX.Flagged)
-    with pytest.raises(RuleError, match="only in sameAs/differentFrom"):
-        compile_graphs(g)
+    with pytest.raises(TBoxError, match="only in sameAs/differentFrom"):
+        compile_rules(g)
 
 
 # --- native engine on hand-made ABoxes -------------------------------------------------------
@@ -372,7 +375,7 @@ def test_native_real_tbox_hand_scene_exact() -> None:
 
 
 def test_native_merged_equals_per_scene() -> None:
-    tbox = bundled_tbox()
+    tbox = bundled().tbox
     types = admitted_affordances(tbox)
     rng = random.Random(7)
     merged = Graph()
@@ -424,7 +427,7 @@ def test_pellet_equals_native_equality_fixture() -> None:
 
 @pytest.mark.java
 def test_pellet_equals_native_on_200_random_scenes() -> None:
-    tbox = bundled_tbox()
+    tbox = bundled().tbox
     types = admitted_affordances(tbox)
     assert types, "the TBox names object types with admitted affordances"
     rng = random.Random(20240501)

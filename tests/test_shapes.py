@@ -14,8 +14,8 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import RDF, SH, XSD
 
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import bundled
 from affordnav.knowledge.shapes import shapes_graph
-from affordnav.knowledge.tbox import tbox_graph
 from affordnav.scene import owl_io
 from affordnav.validation.shacl import ANS, validate
 
@@ -373,7 +373,7 @@ def test_without_the_tbox_no_object_or_affordance_is_recognised() -> None:
 def test_pyshacl_with_the_tbox_as_ont_graph_agrees_with_validate() -> None:
     data = Graph().parse(BAD / "AdmittedAffordanceShape.owl", format="xml")
     conforms, report, _t = pyshacl.validate(
-        data, shacl_graph=shapes_graph(), ont_graph=tbox_graph()
+        data, shacl_graph=shapes_graph(), ont_graph=bundled().tbox
     )
     assert not conforms
     assert _source_shapes(report) == _source_shapes(validate(data).report_graph)

@@ -14,7 +14,7 @@ from rdflib import Graph
 
 from affordnav.cli import main
 from affordnav.errors import ValidationFailed
-from affordnav.explanation.explainer import explain, reason
+from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
     MoveObject,
@@ -26,7 +26,7 @@ from affordnav.explanation.stream import (
     diff,
     explain_series,
 )
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from affordnav.validation import load
@@ -55,7 +55,7 @@ def _check_equal(ex: Explainer, scene: Scene, validate: bool = False, **options:
     assert ex.scene == scene
     assert ex.explanation == explain(scene, validate=validate, **options)
     assert set(ex.abox()) == set(scene_to_graph(scene))
-    reasoned = reason(scene, validate=False)
+    reasoned = reason(scene, resolve_profile(options.get("profile")), validate=False)
     assert set(ex.inferred()) == set(reasoned.inferred)
     assert _pairs(ex.pairs) == _pairs(reasoned.pairs)
 
@@ -98,7 +98,7 @@ def _random_scene(rng: random.Random) -> Scene:
     walls = {(x, y) for x in range(size) for y in range(size)
              if x in (0, size - 1) or y in (0, size - 1) or (y == 7 and x % 5 != 2)}
     free = [(x, y) for x in range(size) for y in range(size) if (x, y) not in walls]
-    v = load_vocabulary()
+    v = bundled().vocabulary
     objects = []
     for i, cell in enumerate(rng.sample(free[2:-2], 10)):
         t = rng.choice(sorted(v.types))
@@ -112,7 +112,7 @@ def _random_scene(rng: random.Random) -> Scene:
 
 def _random_change(rng: random.Random, scene: Scene, free: list[tuple[int, int]],
                    serial: int) -> list:  # type: ignore[type-arg]
-    v = load_vocabulary()
+    v = bundled().vocabulary
     kind = rng.choice(["robot", "state", "move", "add", "remove", "state"])
     objs = list(scene.objects)
     if kind == "robot" or not objs:

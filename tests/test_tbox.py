@@ -14,7 +14,10 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
 from rdflib.namespace import OWL, RDF, RDFS, SKOS, XSD
 
-from affordnav.knowledge import tbox, vocab
+from affordnav.errors import TBoxError
+from affordnav.knowledge import model, tbox, vocab
+from affordnav.knowledge.base import bundled
+from affordnav.reasoning.semantics import object_semantics
 from affordnav.resources import tbox_path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,12 +49,12 @@ def _vocab_terms() -> list[tuple[str, URIRef]]:
 
 @pytest.fixture(scope="module")
 def g() -> Graph:
-    return tbox.tbox_graph()
+    return bundled().tbox
 
 
 @pytest.fixture(scope="module")
 def v() -> tbox.Vocabulary:
-    return tbox.load_vocabulary()
+    return bundled().vocabulary
 
 
 # -- declarations, labels, definitions -----------------------------------------------------
@@ -164,9 +167,9 @@ def test_helper_classes_below_semantic_object_are_not_types(v: tbox.Vocabulary) 
 
 
 def test_names_and_iris_round_trip(v: tbox.Vocabulary) -> None:
-    assert tbox.snake_case("CanStepAside") == "can_step_aside"
-    assert tbox.snake_case("GridMap") == "grid_map"
-    assert tbox.name_of(str(AN.Cabinet)) == "cabinet"
+    assert model.snake_case("CanStepAside") == "can_step_aside"
+    assert model.snake_case("GridMap") == "grid_map"
+    assert model.name_of(str(AN.Cabinet)) == "cabinet"
     for name in v.types:
         assert v.type_name(v.type_iri(name)) == name
     for name in v.affordances:
@@ -187,12 +190,11 @@ def test_affordance_state_names_and_verbs(v: tbox.Vocabulary) -> None:
         "stepped aside",
         "in the way",
     )
-    assert all(a.clears_passage for a in v.affordances.values())
 
 
 def test_vocabulary_is_cached_and_frozen(v: tbox.Vocabulary) -> None:
-    assert tbox.load_vocabulary() is v
-    assert tbox.tbox_graph() is tbox.tbox_graph()
+    assert bundled().vocabulary is v
+    assert bundled().tbox is bundled().tbox
     with pytest.raises(dataclasses.FrozenInstanceError):
         v.default_profile = "paper"  # type: ignore[misc]
     with pytest.raises(TypeError):
@@ -204,45 +206,44 @@ def test_vocabulary_is_cached_and_frozen(v: tbox.Vocabulary) -> None:
 
 def test_paper_costs(v: tbox.Vocabulary) -> None:
     paper = v.profile("paper")
-    assert paper.combination == tbox.ALL_FULFILLED
-    assert paper.object_cost("door", {"openable": False}) == 5.0
-    assert paper.object_cost("person", {"can_step_aside": False}) == 8.0
-    assert paper.object_cost("chair", {"movable": False}) == math.inf
-    assert paper.object_cost("cart", {"movable": False}) == math.inf
-    assert paper.object_cost("cabinet", {"movable": False, "openable": False}) == math.inf
-    assert paper.object_cost("door", {"openable": True}) == 1.0
-    assert paper.object_cost("chair", {"movable": True}) == 1.0
+    assert paper.criterion.query == "passable-all-fulfilled"
+    assert paper.criterion.passable_class is None
+    assert paper.free_cell_cost == 1.0
+    assert [paper.cell_cost("door", p) for p in (False, True)] == [5.0, 1.0]
+    assert [paper.cell_cost("person", p) for p in (False, True)] == [8.0, 1.0]
+    for impassable in ("chair", "cart", "cabinet"):
+        assert [paper.cell_cost(impassable, p) for p in (False, True)] == [math.inf, 1.0]
 
 
 def test_default_profile_is_affordnav(v: tbox.Vocabulary) -> None:
     assert v.default_profile == "affordnav"
     assert v.profile() is v.profiles["affordnav"]
-    assert v.profile().combination == tbox.ANY_CLEARING_FULFILLED
+    assert v.profile().criterion.passable_class == str(vocab.PassableObject)
+    assert v.profile().criterion.query is None
     assert not v.profiles["paper"].is_default
 
 
-def test_cabinet_opened_only_is_passable_under_affordnav_not_under_paper(
-    v: tbox.Vocabulary,
-) -> None:
+def test_cabinet_opened_only_is_passable_under_affordnav_not_under_paper() -> None:
+    """What the rules (R2, affordnav) and the query (paper) conclude, tabulated."""
+    kb = bundled()
+    semantics = object_semantics(kb)
     states = {"openable": True, "movable": False}
-    assert v.profile("affordnav").object_cost("cabinet", states) == 1.0
-    assert v.profile("paper").object_cost("cabinet", states) == math.inf
+    assert semantics.cell_cost(kb.profile("affordnav"), "cabinet", states) == 1.0
+    assert semantics.cell_cost(kb.profile("paper"), "cabinet", states) == math.inf
     both = {"openable": True, "movable": True}
-    assert v.profile("paper").object_cost("cabinet", both) == 1.0
+    assert semantics.cell_cost(kb.profile("paper"), "cabinet", both) == 1.0
 
 
-def test_object_without_affordance_states_stays_blocked(v: tbox.Vocabulary) -> None:
-    for name in v.profiles:
-        assert v.profile(name).object_cost("chair", {}) == math.inf
+def test_object_without_affordance_states_stays_blocked() -> None:
+    kb = bundled()
+    semantics = object_semantics(kb)
+    for profile in kb.vocabulary.profiles.values():
+        assert semantics.cell_cost(profile, "chair", {}) == math.inf
 
 
-def test_object_cost_rejects_inadmissible_affordances_and_unknown_types(
-    v: tbox.Vocabulary,
-) -> None:
-    with pytest.raises(ValueError, match="openable"):
-        v.profile().object_cost("chair", {"openable": True})
+def test_cell_cost_rejects_unknown_types_and_profiles(v: tbox.Vocabulary) -> None:
     with pytest.raises(KeyError, match="sofa"):
-        v.profile().object_cost("sofa", {})
+        v.profile().cell_cost("sofa", True)
     with pytest.raises(KeyError, match="nonsense"):
         v.profile("nonsense")
 
@@ -301,7 +302,7 @@ def test_an_infinite_blocked_cost_is_refused_with_the_fix() -> None:
 def _edited_tbox(extra: str) -> Graph:
     """The TBox plus some Turtle, as a knowledge engineer might add in Protégé."""
     graph = Graph()
-    for triple in tbox.tbox_graph():
+    for triple in bundled().tbox:
         graph.add(triple)
     graph.parse(
         data="@prefix an: <https://w3id.org/affordnav/affordnav.owl#> .\n"
@@ -319,25 +320,35 @@ def test_subtype_inherits_affordances_cost_rules_and_efforts() -> None:
     )
     v = tbox.vocabulary_from_graph(graph)
     assert v.types["office_chair"].affordances == ("movable",)
-    assert v.profile("paper").object_cost("office_chair", {"movable": False}) == math.inf
+    assert v.types["office_chair"].leaf and not v.types["chair"].leaf
+    assert v.profile("paper").cell_cost("office_chair", False) == math.inf
     assert v.effort("office_chair", "movable") == v.effort("chair", "movable")
-
-
-def test_explicit_clearing_affordance_restricts_the_default_profile() -> None:
-    graph = _edited_tbox("an:affordnav_cabinet an:clearingAffordance an:Movable .")
-    v = tbox.vocabulary_from_graph(graph)
-    assert v.profile().rule("cabinet").clearing_affordances == ("movable",)
-    assert v.profile().object_cost("cabinet", {"openable": True, "movable": False}) == math.inf
-    assert v.profile().object_cost("cabinet", {"openable": False, "movable": True}) == 1.0
 
 
 def test_costs_come_from_the_tbox_not_python() -> None:
     graph = _edited_tbox("")
     graph.set((AN.paper_door, vocab.blockedCost, Literal("7.5", datatype=XSD.double)))
-    assert (
-        tbox.vocabulary_from_graph(graph).profile("paper").object_cost("door", {"openable": False})
-        == 7.5
-    )
+    assert tbox.vocabulary_from_graph(graph).profile("paper").cell_cost("door", False) == 7.5
+
+
+@pytest.mark.parametrize(("edit", "term", "reason"), [
+    ("an:affordnav an:freeCellCost 2.0 .", "an:affordnav", "freeCellCost"),
+    ('an:allAffordancesFulfilled an:passableClass an:PassableObject .',
+     "an:allAffordancesFulfilled", "exactly one of"),
+    ('an:Sofa a owl:Class ; rdfs:subClassOf an:SemanticObject ; rdfs:label "sofa"@en ; '
+     "an:admitsAffordance an:Movable .", "an:Sofa", "has no cost rule in profile"),
+    ("an:Chair an:admitsAffordance an:Cell .", "an:Chair", "not an affordance class"),
+])
+def test_tbox_defects_name_the_term_and_the_reason(edit: str, term: str, reason: str) -> None:
+    graph = _edited_tbox(edit)
+    if "freeCellCost" in edit:  # a second value: the property is functional
+        graph.remove((AN.affordnav, vocab.freeCellCost, Literal(1.0)))
+        graph.set((AN.affordnav, vocab.freeCellCost, Literal(-1.0)))
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value).startswith(f"edited.owl: {term}: ")
+    assert reason in str(info.value)
+    assert info.value.exit_code == 2 and "\n" not in str(info.value)
 
 
 def test_two_default_profiles_are_rejected() -> None:
@@ -393,15 +404,3 @@ def test_rules_are_dl_safe_and_use_only_plain_atoms(g: Graph) -> None:
                     body_vars |= variables
                 else:
                     assert variables <= body_vars, f"unsafe head variable in {imp}"
-
-
-def test_passability_rules_agree_with_clears_passage(g: Graph, v: tbox.Vocabulary) -> None:
-    with_rule: set[str] = set()
-    for imp in g.subjects(RDF.type, URIRef(SWRL + "Imp")):
-        heads = {g.value(a, URIRef(SWRL + "classPredicate")) for a in _atoms(g, imp, "head")}
-        if vocab.PassableObject in heads:
-            for atom in _atoms(g, imp, "body"):
-                cls = g.value(atom, URIRef(SWRL + "classPredicate"))
-                if cls is not None:
-                    with_rule.add(v.affordance_name(str(cls)))
-    assert with_rule == {a for a, info in v.affordances.items() if info.clears_passage}

@@ -13,7 +13,7 @@ from types import ModuleType
 import pytest
 
 from affordnav.cli import main
-from affordnav.explanation.explainer import explain, reason
+from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.result import Candidate
 from affordnav.explanation.uncertainty import (
     explain_uncertain,
@@ -121,13 +121,14 @@ def test_candidate_set_per_world_is_the_query_answer() -> None:
     scene = _three_states()
     probs = uncertain_states(scene)
     pessimistic = world_scene(scene, {k: False for k in probs})
-    all_pairs = reason(pessimistic, validate=False).pairs
+    all_pairs = reason(pessimistic, resolve_profile(None), validate=False).pairs
     for values in itertools.product((False, True), repeat=len(probs)):
         states = dict(zip(probs, values, strict=True))
         world = world_scene(scene, states)
         filtered = [p.affordance + p.object_id for p in all_pairs
                     if not world.object(p.object_id).affordances[p.affordance]]
-        assert filtered == [p.affordance + p.object_id for p in reason(world, validate=False).pairs]
+        pairs = reason(world, resolve_profile(None), validate=False).pairs
+        assert filtered == [p.affordance + p.object_id for p in pairs]
 
 
 def test_irrelevant_states_are_ignored() -> None:

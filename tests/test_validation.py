@@ -146,10 +146,10 @@ def test_bulk_sparql_gives_what_pyshacl_gives_per_focus_node(path: Path) -> None
 
 
 def test_bulk_sparql_query_rows_are_limited_to_focus_nodes() -> None:
-    from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.knowledge.base import bundled
     from affordnav.validation.shacl import _bulk_sparql, _split_shapes
 
-    graph = Graph().parse(BAD / "ObjectIdUniqueShape.owl", format="xml") + tbox_graph()
+    graph = Graph().parse(BAD / "ObjectIdUniqueShape.owl", format="xml") + bundled().tbox
     _core, bulk = _split_shapes()
     chair = URIRef(NS + "chair_1")
     everyone = list(_bulk_sparql(graph, bulk, None))
@@ -175,7 +175,7 @@ def test_native_engine_returns_a_report_graph_like_pyshacl() -> None:
 
 def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.MonkeyPatch) -> None:
     import affordnav.validation.shacl as validation
-    from affordnav.explanation.explainer import reason
+    from affordnav.explanation.explainer import reason, resolve_profile
 
     engines: list[str] = []
     original = validation.validate
@@ -185,7 +185,7 @@ def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.Monk
         return original(*args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(validation, "validate", spy)
-    reason(owl_io.load_scene(BAD / "valid.owl"))
+    reason(owl_io.load_scene(BAD / "valid.owl"), resolve_profile(None))
     assert engines == ["native"]
 
 

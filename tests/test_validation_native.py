@@ -21,7 +21,7 @@ from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.knowledge import vocab
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import bundled
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.validation.native import NativeUnsupported, _index, _memory_spo, shapes
@@ -145,7 +145,7 @@ def test_a_graph_sharing_its_store_is_read_through_the_api() -> None:
 
 # -- random scenes and mutations -----------------------------------------------------------
 
-TYPES = sorted(load_vocabulary().types)
+TYPES = sorted(bundled().vocabulary.types)
 
 
 def random_scene(rnd: random.Random) -> Scene:
@@ -158,7 +158,7 @@ def random_scene(rnd: random.Random) -> Scene:
     if not free:
         rows[0] = "." + rows[0][1:]
         free = [(0, 0)]
-    voc = load_vocabulary()
+    voc = bundled().vocabulary
     objects = []
     for i in range(rnd.randint(0, 4)):
         kind = rnd.choice(TYPES)
@@ -639,11 +639,11 @@ def test_a_huge_width_does_not_crash_either_engine() -> None:
     graph.set((m, AN.width, Literal(10**12)))
     import pyshacl
 
+    from affordnav.knowledge.base import bundled
     from affordnav.knowledge.shapes import shapes_graph
-    from affordnav.knowledge.tbox import tbox_graph
 
     with pytest.raises(OverflowError):  # the reference itself, called directly
-        pyshacl.validate(graph + Graph(), shacl_graph=shapes_graph(), ont_graph=tbox_graph(),
+        pyshacl.validate(graph + Graph(), shacl_graph=shapes_graph(), ont_graph=bundled().tbox,
                          inference="none")
     assert validate(graph).conforms
     assert validate(graph, engine="native").conforms
@@ -657,7 +657,7 @@ def _previous_scene_to_graph(scene: Scene) -> Graph:
     ``Graph.add`` per statement, fresh terms each time. The oracle for the faster one."""
     from affordnav.scene.relations import relation_of
 
-    voc = load_vocabulary()
+    voc = bundled().vocabulary
     onto = URIRef(owl_io.scene_iri(scene))
     ns = str(onto) + "#"
     g = Graph()
@@ -751,7 +751,9 @@ def test_scene_to_graph_is_the_previous_graph(seed: int, ros: str | None, ids: l
     scene = replace(scene, objects=scene.objects + tuple(extra))
     new, order = owl_io._build(scene)
     old = _previous_scene_to_graph(scene)
-    assert list(new) == list(old)  # same statements, added in the same order
+    assert set(new) == set(old)  # the same statements (the stores iterate differently)
+    assert [o for o in new.objects(None, vocab.hasObject)] == [
+        o for o in old.objects(None, vocab.hasObject)]  # objects in scene order
     base = owl_io.scene_iri(scene)
     assert owl_io.graph_to_rdfxml(new, base=base, order=order) == owl_io.graph_to_rdfxml(
         old, base=base, order=order

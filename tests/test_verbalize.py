@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from affordnav.explanation import verbalize
 from affordnav.explanation.result import Candidate, Factor, Status
+from affordnav.knowledge.base import bundled
 from affordnav.scene.relations import Relation
 
 
@@ -172,9 +173,8 @@ def test_shortening_sentence_is_deterministic_and_well_formed(
 
 def test_real_tbox_labels() -> None:
     """With the TBox's own annotations the paper's sentences come out."""
-    from affordnav.knowledge import tbox
 
-    vocab = tbox.load_vocabulary()
+    vocab = bundled().vocabulary
     lib = cand("cabinet_1", "cabinet", "openable", FRONT, math.inf, 14.0)
     assert verbalize.suggestive(lib, "bookshelf", vocab=vocab) == (
         "Please open the cabinet in front of me so I can continue to the bookshelf."

@@ -23,7 +23,7 @@ from matplotlib.patches import FancyArrowPatch, FancyBboxPatch  # noqa: E402
 from rdflib import Graph, URIRef  # noqa: E402
 from rdflib.namespace import OWL, RDF, RDFS  # noqa: E402
 
-from affordnav.knowledge import tbox, vocab  # noqa: E402
+from affordnav.knowledge import model, tbox, vocab  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 # Top-level classes of the lower band (everything else goes to the upper band).
@@ -42,7 +42,7 @@ COLOURS = {"class": "#e8eef7", "inferred": "#fdf1dc", "edge": "#1f5fa8", "isa": 
 
 
 def _local(iri: object) -> str:
-    return tbox.local_name(str(iri))
+    return model.local_name(str(iri))
 
 
 def _classes(g: Graph) -> list[URIRef]:
@@ -224,11 +224,11 @@ def draw_affordance_model(g: Graph, out: Path) -> None:
             5.5,
             ay[a],
             f'verb "{info.verb}", states "{info.fulfilled_label}" / "{info.unfulfilled_label}"'
-            f"\ndefault effort {info.effort:g}, clears passage: {info.clears_passage}",
+            f"\ndefault effort {info.effort:g}",
             fontsize=7.5,
             va="center",
         )
-    combos = ";  ".join(f"{p}: {v.profiles[p].combination}" for p in sorted(v.profiles))
+    combos = ";  ".join(f"{p}: {v.profiles[p].criterion.label}" for p in sorted(v.profiles))
     ax.set_title(
         "Object types → admitted affordances (an:admitsAffordance), with blocked → cleared cell "
         f"costs per profile\n({combos}; default profile: {v.default_profile})",

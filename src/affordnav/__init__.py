@@ -1,8 +1,8 @@
 """affordnav: ontology-guided affordance explanations of robot navigation failures.
 
 The public surface is deliberately small (see docs/api.md): build or load a scene, explain
-it, read the factors. Engines (rules, planner, SHACL) load on first use, so that
-``import affordnav`` stays cheap.
+it, read the factors. Everything but the errors loads on first use, so that
+``import affordnav`` stays cheap (the command line starts in a fraction of a second).
 """
 
 from __future__ import annotations
@@ -23,16 +23,22 @@ from affordnav.errors import (
     SceneError,
     ValidationFailed,
 )
-from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 
 if TYPE_CHECKING:
     from affordnav.explanation.explainer import explain
     from affordnav.explanation.result import Candidate, Explanation, Factor, Status
+    from affordnav.knowledge.base import KnowledgeBase
+    from affordnav.knowledge.base import load as load_knowledge
     from affordnav.scene.io import save as save_scene
+    from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
     from affordnav.validation.load import load as load_scene
     from affordnav.validation.shacl import ValidationResult, validate
 
 _LAZY = {
+    **{name: ("affordnav.scene.model", name)
+       for name in ("Cell", "GridMap", "Heading", "Robot", "Scene", "SceneObject", "Task")},
+    "KnowledgeBase": ("affordnav.knowledge.base", "KnowledgeBase"),
+    "load_knowledge": ("affordnav.knowledge.base", "load"),
     "explain": ("affordnav.explanation.explainer", "explain"),
     "Explanation": ("affordnav.explanation.result", "Explanation"),
     "Factor": ("affordnav.explanation.result", "Factor"),
@@ -77,4 +83,6 @@ __all__ = [
     "save_scene",
     "validate",
     "ValidationResult",
+    "KnowledgeBase",
+    "load_knowledge",
 ]

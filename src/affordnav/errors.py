@@ -65,6 +65,29 @@ class ReasonerError(AffordnavError):
     exit_code = 4
 
 
+class KnowledgeError(AffordnavError):
+    """The TBox or the shapes file lacks or contradicts data affordnav needs (exit code 2).
+
+    The message names the file, the term and the reason, e.g. a bad edit made in Protégé.
+    """
+
+    exit_code = 2
+
+    def __init__(self, source: str, term: str, reason: str) -> None:
+        self.source = one_line(source)
+        self.term = one_line(term)
+        self.reason = one_line(reason)
+        super().__init__(f"{self.source}: {self.term}: {self.reason}")
+
+
+class TBoxError(KnowledgeError):
+    """A defect of the TBox (a missing cost rule, two default profiles, a bad SWRL rule...)."""
+
+
+class ShapesError(KnowledgeError):
+    """A defect of the SHACL shapes file (unreadable, or a constraint affordnav cannot run)."""
+
+
 class UsageError(AffordnavError):
     """A command-line option has a value the command cannot use (exit code 2)."""
 

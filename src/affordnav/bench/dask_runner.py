@@ -14,6 +14,7 @@ from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, coll
 from affordnav.bench.methods import EvalMethod
 from affordnav.bench.runner import Options, Progress, chunks, run_chunk
 from affordnav.bench.varied import MAX_SIZE
+from affordnav.knowledge.base import KnowledgeBase
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -46,6 +47,7 @@ def run_dask(
     oracle: bool = False,
     max_size: int = MAX_SIZE,
     progress: Progress | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> BenchResults:
     """Run ``experiments`` on every seed on the scheduler at ``address`` (or a ``Client``).
 
@@ -57,7 +59,7 @@ def run_dask(
     try:
         threads = max(1, sum(client.nthreads().values()))
         options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle,
-                          max_size)
+                          max_size, kb)
         parts = chunks(seeds, max(1, threads * CHUNKS_PER_THREAD // 4))
         futures: list[Any] = [
             client.submit(run_chunk, part, options, pure=False) for part in parts

@@ -28,6 +28,7 @@ from affordnav.bench.paper import BenchEnv, add_clutter, corrupt, make_environme
 from affordnav.bench.profiles import BenchProfile, get_profile
 from affordnav.bench.records import Reasoning
 from affordnav.bench.varied import MAX_SIZE, make_varied
+from affordnav.knowledge.base import KnowledgeBase
 
 #: the paper's experiments, in their order
 PAPER_EXPERIMENTS = ("main", "clutter", "noise")
@@ -259,8 +260,10 @@ def run_seed(
     shacl: bool = True,
     use_oracle: bool = False,
     max_size: int = MAX_SIZE,
+    kb: KnowledgeBase | None = None,
 ) -> SeedResult:
-    """Run the named experiments on one seed (a picklable unit of work).
+    """Run the named experiments on one seed (a picklable unit of work) with the knowledge
+    base ``kb`` (default: the bundled one).
 
     ``shacl`` applies to the ontology pipeline only (SHACL validation inside ``explain``).
     """
@@ -269,7 +272,7 @@ def run_seed(
         raise ValueError(f"unknown experiments: {sorted(unknown)}")
     if pipeline not in PIPELINES:
         raise ValueError(f"unknown pipeline {pipeline!r}; known: {', '.join(PIPELINES)}")
-    run = _Seed(get_profile(profile_name), method, pipeline, shacl, use_oracle)
+    run = _Seed(get_profile(profile_name, kb), method, pipeline, shacl, use_oracle)
     case, main, main_oracle = _main(seed, run) if "main" in experiments else (None, None, None)
     varied_case, varied = _varied(seed, run, max_size) if "varied" in experiments else (None, None)
     return SeedResult(

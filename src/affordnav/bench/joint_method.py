@@ -1,9 +1,8 @@
 """The method's joint explanation of an environment: ``affordnav.planning.joint`` with k = 2.
 
 Used only where no single change restores a route. The problem is built from the method's
-own cost map (``paper.cost_array``) and, per object, the profile's cost for every subset of
-its unmet affordances. ``affordnav.planning.joint`` is another module of the package; if it
-is not importable the bench reports no joint explanation (``None``) rather than inventing one.
+own cost map (``paper.cost_array``) and, per object, the cost the rules conclude for every
+subset of its admissible interventions fulfilled (``BenchProfile.object_cost``).
 """
 
 from __future__ import annotations
@@ -12,31 +11,19 @@ import itertools
 
 from affordnav.bench.paper import BenchEnv, cost_array
 from affordnav.bench.profiles import BenchProfile
+from affordnav.planning.joint import Intervention, JointObject, JointProblem, solve
 
 Key = tuple[str, str]
 MAX_CHANGES = 2
 
 
-def available() -> bool:
-    """Whether ``affordnav.planning.joint`` can be imported."""
-    try:
-        import affordnav.planning.joint  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...] | None:
-    """The method's preferred set of at most two changes (``()`` if none helps; ``None`` if n/a)."""
-    try:
-        from affordnav.planning.joint import Intervention, JointObject, JointProblem, solve
-    except ImportError:
-        return None
+def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...]:
+    """The method's preferred set of at most two changes (``()`` if none helps)."""
     costs = cost_array(env, profile)
     objects: list[JointObject] = []
     interventions: list[Intervention] = []
     for obj in env.objects:
-        affs = obj.unresolved()
+        affs = profile.candidates(obj.type_name, obj.states)
         table: dict[frozenset[str], float] = {}
         for r in range(len(affs) + 1):
             for subset in itertools.combinations(affs, r):
@@ -49,4 +36,3 @@ def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...] | No
     problem = JointProblem(costs, env.start, env.goal, objects, interventions)
     result = solve(problem, max_changes=MAX_CHANGES)
     return tuple((m.object_id, m.affordance) for m in result.members)
-

@@ -55,8 +55,10 @@ def _change(env: BenchEnv, obj: BenchObject, affordance: str, profile: BenchProf
 def interventions(
     env: BenchEnv, profile: BenchProfile
 ) -> tuple[list[tuple[BenchObject, str]], list[Change]]:
-    """Every h(x, a) with a unmet, in object then affordance order, and its cell change."""
-    pairs = [(obj, a) for obj in env.objects for a in obj.unresolved()]
+    """Every admissible h(x, a) (as the rules conclude for x), in object then affordance
+    order, and its cell change."""
+    pairs = [(obj, a) for obj in env.objects
+             for a in profile.candidates(obj.type_name, obj.states)]
     changes = [_change(env, obj, a, profile) for obj, a in pairs]
     return pairs, changes
 
@@ -137,11 +139,13 @@ def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[
     by object id under the profile's id key; no utility filter (the baseline knows nothing
     about routes). On the paper's map the line is the start's row: −|row − start row|.
     """
+    admissible = {obj.object_id: profile.candidates(obj.type_name, obj.states)
+                  for obj in env.objects}
     scored = [
         (-min(line_distance(env, c) for c in obj.footprint), obj.object_id,
-         obj.unresolved()[0])
+         admissible[obj.object_id][0])
         for obj in env.objects
-        if obj.unresolved()
+        if admissible[obj.object_id]
     ]
     scored.sort(key=lambda t: (-t[0], profile.id_key(t[1])))
     return [(oid, aff) for _, oid, aff in scored[:k]]

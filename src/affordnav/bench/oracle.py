@@ -54,7 +54,8 @@ class World:
         done: dict[str, set[str]] = {}
         for oid, aff in fulfilled:
             done.setdefault(oid, set()).add(aff)
-        costs = np.where(self.free, 1.0, math.inf)
+        free_cost = self.profile.free_cost
+        costs = np.where(self.free, free_cost, math.inf)
         worst: dict[tuple[int, int], float] = {}
         for obj in env.objects:
             mine = done.get(obj.object_id, set())
@@ -66,7 +67,7 @@ class World:
             if self.free[y, x]:
                 costs[y, x] = c
         for x, y in (env.start, env.goal):
-            costs[y, x] = 1.0
+            costs[y, x] = free_cost
         return costs
 
     def route(self, fulfilled: Iterable[Key] = ()) -> float:
@@ -145,7 +146,8 @@ def oracle(env: BenchEnv, profile: BenchProfile, *, pairs: bool = True) -> Oracl
     """Replan once per single change, and per connecting pair where no single change restores."""
     world = World(env, profile)
     base = world.route()
-    keys = [(o.object_id, a) for o in env.objects for a in o.affordances if o.states[a] == 0]
+    keys = [(o.object_id, a) for o in env.objects
+            for a in profile.candidates(o.type_name, o.states)]
     single = {k: world.route((k,)) for k in keys}
     best = _best(single)
     gt = _ties(single, best)

@@ -160,15 +160,18 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
 
 
 def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
-    """The cost map ``[y, x]``: free cells 1, object cells by the profile's rule, walls ∞.
+    """The cost map ``[y, x]``: free cells at the TBox's free-cell cost, object cells by what
+    the rules conclude for the object (``profile.object_cost``), walls ∞.
 
-    Start and goal are forced to 1, as in the reference. A cell covered by several objects
-    costs the most expensive of them (as in ``affordnav.reasoning.costs``); walls stay walls.
+    Start and goal are forced to the free-cell cost, as the reference forces them to 1. A cell
+    covered by several objects costs the most expensive of them (as in
+    ``affordnav.reasoning.costs``); walls stay walls.
     """
+    free_cost = profile.free_cost
     costs = np.full((env.size, env.size), math.inf)
     free = np.zeros((env.size, env.size), dtype=bool)
     for x, y in env.free_cells:
-        costs[y, x] = 1.0
+        costs[y, x] = free_cost
         free[y, x] = True
     occupied = np.zeros_like(free)
     for obj in env.objects:
@@ -178,5 +181,5 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
                 costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
                 occupied[y, x] = True
     for x, y in (env.start, env.goal):
-        costs[y, x] = 1.0
+        costs[y, x] = free_cost
     return costs

@@ -34,15 +34,6 @@ GOAL_LABEL = "bookshelf"
 Key = tuple[str, str]
 
 
-def shacl_available() -> bool:
-    """Whether ``affordnav.validation.shacl`` (SHACL) can be imported; ``explain`` needs it."""
-    try:
-        import affordnav.validation.shacl  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def env_to_scene(env: BenchEnv, profile: BenchProfile) -> Scene:
     """The environment as a scene at t = 0: walls off the free cells, the robot at the start."""
     walls = np.ones((env.size, env.size), dtype=bool)
@@ -70,16 +61,15 @@ def env_to_scene(env: BenchEnv, profile: BenchProfile) -> Scene:
 def explain_env(
     env: BenchEnv, profile: BenchProfile, method: EvalMethod = "fast", validate: bool = True
 ) -> Explanation:
-    """``explain`` on the environment's scene under the profile's TBox cost profile.
-
-    ``validate`` runs SHACL inside ``explain`` (when ``affordnav.validation.shacl`` exists).
-    """
+    """``explain`` on the environment's scene under the profile's knowledge base and TBox cost
+    profile; ``validate`` runs SHACL inside ``explain``."""
     return explain(
         env_to_scene(env, profile),
+        kb=profile.knowledge,
         profile=profile.tbox_profile,
         lam=profile.lam,
         method=method,
-        validate=validate and shacl_available(),
+        validate=validate,
     )
 
 
@@ -125,22 +115,18 @@ def reason_ontology(
 
 def joint_ontology(
     env: BenchEnv, profile: BenchProfile, reasoning: Reasoning
-) -> tuple[Key, ...] | None:
-    """``explanation.joint.explain_joint_from`` on the pipeline's candidates (``None`` if n/a)."""
-    try:
-        from affordnav.explanation.joint import explain_joint_from
-    except ImportError:
-        return None
-    from affordnav.knowledge.tbox import load_vocabulary
+) -> tuple[Key, ...]:
+    """``explanation.joint.explain_joint_from`` on the pipeline's candidates."""
+    from affordnav.explanation.joint import explain_joint_from
 
-    vocab = load_vocabulary()
+    kb = profile.knowledge
     scene = env_to_scene(env, profile)
     types = {o.object_id: o.type_name for o in env.objects}
     pairs = [
         _Pair(c.object_id, profile.ontology_name(types[c.object_id], c.affordance))
         for c in reasoning.ranked
     ]
-    j = explain_joint_from(scene, pairs, vocab.profile(profile.tbox_profile), vocab, max_changes=2)
+    j = explain_joint_from(scene, pairs, kb.profile(profile.tbox_profile), kb, max_changes=2)
     return tuple(
         (m.object_id, profile.bench_name(types[m.object_id], m.affordance)) for m in j.members
     )

@@ -1,28 +1,36 @@
 """Benchmark profiles: what a benchmark run may vary without touching the generator.
 
 A profile fixes the choices on which the paper's reference benchmark and affordnav differ:
-the affordances of each object type (and their names), the cost rule that turns an object's
-affordance states into the cost of entering its cell, the ranking key that orders the
-evaluated candidates, how ids compare, and which objects count as "shortcut" blockers. The
-random draws of the generator depend only on the *number* of affordances per type, so
-renaming an affordance changes no number.
+the TBox cost profile, the ranking key that orders the evaluated candidates, how ids compare,
+the names the outputs give affordances, and which objects count as "shortcut" blockers.
 
-``paper`` keeps every quirk of the reference; ``affordnav`` fixes them, taking its costs and
-efforts from the TBox (``tbox.load_vocabulary()``). The ``paper+…`` variants fix one quirk
-each, so that each fix's effect can be measured on its own (``docs/benchmark.md``).
+Everything about the domain comes from the knowledge base the profile is bound to
+(:meth:`BenchProfile.bind`): the affordances of each object type, what the rules conclude for
+an object in given states (admissible interventions, passable or not:
+``reasoning/semantics.py``) and so the cost of its cells, the free-cell cost and the efforts.
+The generator's random draws depend only on the *number* of affordances per type, so naming
+an affordance differently in the outputs changes no number.
+
+``paper`` keeps every quirk of the reference (string-ordered ids, its sentences and direction
+words, the name "movable" for a person's affordance in its outputs); ``affordnav`` fixes them.
+The ``paper+…`` variants fix one quirk each, so that each fix's effect can be measured on its
+own (``docs/benchmark.md``).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+from affordnav.errors import TBoxError
 from affordnav.explanation.ranking import DEFAULT_LAMBDA, natural_key
 from affordnav.explanation.ranking import ranking_key as affordnav_ranking_key
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.frozen import FrozenDict
+from affordnav.knowledge.model import CostProfile
+from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
 from affordnav.scene.model import Heading, Robot, SceneObject
 from affordnav.scene.relations import relation_of
 
@@ -32,8 +40,10 @@ if TYPE_CHECKING:
 #: the robot faces east: towards the goal on the paper's map; varied maps start it at the
 #: west end of a corridor
 ROBOT_HEADING = Heading.EAST
+#: the object types the paper's generator draws from, in its draw order (``random.choice``
+#: over this list decides every object's type, so the order is part of the benchmark)
+REFERENCE_TYPES = ("chair", "door", "cabinet", "person", "cart")
 
-CostRule = Callable[[str, Mapping[str, int]], float]
 RankingKey = Callable[["Candidate"], tuple[object, ...]]
 IdKey = Callable[[str], object]
 #: qualitative direction of an object cell seen from the robot cell, both (x, y)
@@ -45,58 +55,129 @@ class BenchProfile:
     """The interchangeable parts of a benchmark run (see the module docstring)."""
 
     name: str
-    #: object types in the generator's draw order, each with its affordances in order
-    type_affordances: Mapping[str, tuple[str, ...]]
-    object_cost: CostRule
     ranking_key: RankingKey
     #: tie-break on object ids wherever ids are compared (also in the semantic-only baseline)
     id_key: IdKey
     relation: Relation
     lam: float = DEFAULT_LAMBDA
-    #: the TBox cost profile the ontology pipeline uses (``explain(profile=...)``)
+    #: the TBox cost profile that costs the cells (and that the ontology pipeline uses)
     tbox_profile: str = "paper"
-    #: (type, bench affordance name) → TBox affordance name, where they differ
-    ontology_names: Mapping[tuple[str, str], str] = field(default_factory=dict)
+    #: (type, TBox affordance name) → the name the outputs use, where they differ
+    output_names: Mapping[tuple[str, str], str] = field(default_factory=FrozenDict)
     #: distractors that sit on the direct corridor count as blockers (by what they do)
     corridor_blockers: bool = False
     #: the ontology pipeline's own order is the ranking (else re-sorted by ``ranking_key``)
     ontology_ranks: bool = False
     #: the example sentence: the reference's wording, or affordnav's verbaliser
     affordnav_sentences: bool = False
+    #: draw, after the reference's types, every other object type of the TBox too
+    extra_types: bool = False
+    kb: KnowledgeBase | None = field(default=None, compare=False, repr=False)
+
+    # -- the knowledge base --------------------------------------------------------------
+
+    def bind(self, kb: KnowledgeBase) -> BenchProfile:
+        """This profile costing with ``kb``; a TBoxError if ``kb`` lacks what it needs."""
+        vocab = kb.vocabulary
+        if self.tbox_profile not in vocab.profiles:
+            raise TBoxError(kb.source, self.tbox_profile,
+                            f"benchmark profile {self.name!r} needs this cost profile")
+        missing = [t for t in REFERENCE_TYPES if t not in vocab.types]
+        if missing:
+            raise TBoxError(kb.source, ", ".join(missing),
+                            "the paper's benchmark draws these object types; the TBox has none")
+        return replace(self, kb=kb)
+
+    @property
+    def knowledge(self) -> KnowledgeBase:
+        return self.kb if self.kb is not None else bundled()
+
+    @property
+    def semantics(self) -> ObjectSemantics:
+        return object_semantics(self.knowledge)
+
+    @property
+    def cost_profile(self) -> CostProfile:
+        return self.knowledge.profile(self.tbox_profile)
 
     @property
     def types(self) -> tuple[str, ...]:
         """Object types in the order ``random.choice`` draws from."""
-        return tuple(self.type_affordances)
+        return _tables(self)[0]
+
+    @property
+    def type_affordances(self) -> Mapping[str, tuple[str, ...]]:
+        """Each drawn type's affordances (the TBox's, in its order), by their output names."""
+        return _tables(self)[1]
+
+    @property
+    def free_cost(self) -> float:
+        """What entering a free cell costs (the TBox profile's an:freeCellCost)."""
+        return self.cost_profile.free_cell_cost
+
+    # -- names ---------------------------------------------------------------------------
 
     def ontology_name(self, type_name: str, affordance: str) -> str:
-        """The TBox name of a bench affordance (``person``/``movable`` → ``can_step_aside``)."""
-        return self.ontology_names.get((type_name, affordance), affordance)
+        """The TBox name of an output name (``person``/``movable`` → ``can_step_aside``)."""
+        for (t, onto), out in self.output_names.items():
+            if t == type_name and out == affordance:
+                return onto
+        return affordance
 
     def bench_name(self, type_name: str, ontology_affordance: str) -> str:
-        """The inverse of :meth:`ontology_name`."""
-        for (t, bench), onto in self.ontology_names.items():
-            if t == type_name and onto == ontology_affordance:
-                return bench
-        return ontology_affordance
+        """The output name of a TBox affordance (the inverse of :meth:`ontology_name`)."""
+        return self.output_names.get((type_name, ontology_affordance), ontology_affordance)
+
+    def _states(self, type_name: str, states: Mapping[str, int]) -> dict[str, bool]:
+        return {self.ontology_name(type_name, a): bool(v) for a, v in states.items()}
+
+    # -- what the rules conclude ---------------------------------------------------------
+
+    def object_cost(self, type_name: str, states: Mapping[str, int]) -> float:
+        """The cost of entering a cell of an object of this type in these (0/1) states: the
+        TBox cost rule, passable or not as the rules and the criterion conclude."""
+        return self.semantics.cell_cost(
+            self.cost_profile, type_name, self._states(type_name, states)
+        )
+
+    def candidates(self, type_name: str, states: Mapping[str, int]) -> tuple[str, ...]:
+        """The admissible interventions the rules conclude for such an object, by output
+        name, in the order of ``states``."""
+        found = set(self.semantics.candidates(type_name, self._states(type_name, states)))
+        return tuple(a for a in states if self.ontology_name(type_name, a) in found)
 
     def effort(self, type_name: str, affordance: str) -> float:
         """The TBox intervention effort of h(x, a) for an object of ``type_name``."""
-        return load_vocabulary().effort(type_name, self.ontology_name(type_name, affordance))
+        return self.knowledge.vocabulary.effort(
+            type_name, self.ontology_name(type_name, affordance)
+        )
 
 
-_PERSON_PAPER = MappingProxyType({("person", "movable"): "can_step_aside"})
+_TABLES: dict[tuple[object, ...], tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = {}
 
 
-def paper_cost(type_name: str, states: Mapping[str, int]) -> float:
-    """The reference's rule: 1 once *all* affordances hold; else door 5, person 8, others ∞."""
-    if all(value == 1 for value in states.values()):
-        return 1.0
-    if type_name == "door":
-        return 5.0
-    if type_name == "person":
-        return 8.0
-    return math.inf
+def _tables(profile: BenchProfile) -> tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]:
+    key = (profile.knowledge.digest, profile.extra_types, tuple(profile.output_names.items()))
+    hit = _TABLES.get(key)
+    if hit is None:
+        hit = _TABLES[key] = _build_tables(profile)
+    return hit
+
+
+def _build_tables(
+    profile: BenchProfile,
+) -> tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]:
+    vocab = profile.knowledge.vocabulary
+    types = list(REFERENCE_TYPES)
+    if profile.extra_types:
+        types += sorted(t for t, info in vocab.types.items() if t not in types and info.leaf)
+    affordances = {
+        t: tuple(profile.bench_name(t, a) for a in vocab.types[t].affordances) for t in types
+    }
+    return tuple(types), MappingProxyType(affordances)
+
+
+# -- the reference's quirks ------------------------------------------------------------------
 
 
 def paper_relation(robot: tuple[int, int], cell: tuple[int, int]) -> str:
@@ -113,49 +194,6 @@ def paper_relation(robot: tuple[int, int], cell: tuple[int, int]) -> str:
 def paper_ranking_key(candidate: Candidate) -> tuple[object, ...]:
     """The reference's order: U descending, then object id *as a string* ("o10" < "o2")."""
     return (-candidate.utility, candidate.object_id, candidate.affordance)
-
-
-PAPER = BenchProfile(
-    name="paper",
-    type_affordances=MappingProxyType(
-        {
-            "chair": ("movable",),
-            "door": ("openable",),
-            "cabinet": ("movable", "openable"),
-            # The reference calls the person's affordance "movable"; the sentences it
-            # publishes say so, hence the paper profile keeps that name.
-            "person": ("movable",),
-            "cart": ("movable",),
-        }
-    ),
-    object_cost=paper_cost,
-    ranking_key=paper_ranking_key,
-    id_key=str,
-    relation=paper_relation,
-    tbox_profile="paper",
-    # affordnav's TBox admits only CanStepAside on a Person: the ontology pipeline asserts
-    # that and the bench maps it back to the reference's name
-    ontology_names=_PERSON_PAPER,
-)
-
-
-
-def tbox_cost(
-    profile_name: str, names: Mapping[tuple[str, str], str] | None = None
-) -> CostRule:
-    """The cost rule of a TBox cost profile (``CostProfile.object_cost``) on 0/1 states.
-
-    ``names`` maps (type, bench affordance) to the TBox's name where they differ.
-    """
-    renames = dict(names or {})
-
-    def cost(type_name: str, states: Mapping[str, int]) -> float:
-        vocab = load_vocabulary()
-        return vocab.profile(profile_name).object_cost(
-            type_name, {renames.get((type_name, a), a): bool(v) for a, v in states.items()}
-        )
-
-    return cost
 
 
 def affordnav_relation(robot: tuple[int, int], cell: tuple[int, int]) -> str:
@@ -178,20 +216,21 @@ def _natural_id(text: str) -> object:
     return natural_key(text)
 
 
-_AFFORDNAV_TYPES = MappingProxyType(
-    {
-        "chair": ("movable",),
-        "door": ("openable",),
-        "cabinet": ("movable", "openable"),
-        "person": ("can_step_aside",),
-        "cart": ("movable",),
-    }
+#: the reference calls the person's affordance "movable" (its published sentences say so);
+#: the TBox admits only CanStepAside on a Person, so the outputs rename it
+_PERSON_PAPER = FrozenDict({("person", "can_step_aside"): "movable"})
+
+PAPER = BenchProfile(
+    name="paper",
+    ranking_key=paper_ranking_key,
+    id_key=str,
+    relation=paper_relation,
+    tbox_profile="paper",
+    output_names=_PERSON_PAPER,
 )
 
 AFFORDNAV = BenchProfile(
     name="affordnav",
-    type_affordances=_AFFORDNAV_TYPES,
-    object_cost=tbox_cost("affordnav"),
     ranking_key=affordnav_ranking,
     id_key=_natural_id,
     relation=affordnav_relation,
@@ -199,17 +238,16 @@ AFFORDNAV = BenchProfile(
     corridor_blockers=True,
     ontology_ranks=True,
     affordnav_sentences=True,
+    extra_types=True,
 )
 
 #: the paper profile with one quirk fixed each (same draws, same world unless the cost changes)
 VARIANTS: tuple[BenchProfile, ...] = (
     replace(PAPER, name="paper+natural_ids", ranking_key=natural_ranking, id_key=_natural_id),
-    replace(PAPER, name="paper+step_aside", type_affordances=_AFFORDNAV_TYPES,
-            object_cost=tbox_cost("paper"), ontology_names={}),
+    replace(PAPER, name="paper+step_aside", output_names=FrozenDict()),
     replace(PAPER, name="paper+cost_ties", ranking_key=affordnav_ranking, id_key=_natural_id),
     replace(PAPER, name="paper+corridor_blockers", corridor_blockers=True),
-    replace(PAPER, name="paper+any_clearing",
-            object_cost=tbox_cost("affordnav", _PERSON_PAPER), tbox_profile="affordnav"),
+    replace(PAPER, name="paper+any_clearing", tbox_profile="affordnav"),
 )
 
 PROFILES: Mapping[str, BenchProfile] = MappingProxyType(
@@ -219,10 +257,12 @@ PROFILES: Mapping[str, BenchProfile] = MappingProxyType(
 MAIN_PROFILES = (PAPER.name, AFFORDNAV.name)
 
 
-def get_profile(name: str) -> BenchProfile:
-    """The profile called ``name``; ``KeyError`` names the known ones."""
+def get_profile(name: str, kb: KnowledgeBase | None = None) -> BenchProfile:
+    """The profile called ``name``, bound to ``kb`` (default: the bundled knowledge base);
+    ``KeyError`` names the known ones."""
     try:
-        return PROFILES[name]
+        profile = PROFILES[name]
     except KeyError:
         known = ", ".join(PROFILES)
         raise KeyError(f"unknown benchmark profile {name!r}; known: {known}") from None
+    return profile.bind(kb or bundled())

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, collect, run_seed
 from affordnav.bench.methods import EvalMethod
 from affordnav.bench.varied import MAX_SIZE
+from affordnav.knowledge.base import KnowledgeBase
 
 Progress = Callable[[int, int], None]
 
@@ -29,6 +30,8 @@ class Options:
     shacl: bool = True
     oracle: bool = False
     max_size: int = MAX_SIZE
+    #: the knowledge base (pickled as its file paths; None: the bundled one)
+    kb: KnowledgeBase | None = None
 
 
 def run_chunk(seeds: Sequence[int], options: Options) -> list[SeedResult]:
@@ -36,7 +39,7 @@ def run_chunk(seeds: Sequence[int], options: Options) -> list[SeedResult]:
     return [
         run_seed(s, options.experiments, options.profile, options.method,
                  pipeline=options.pipeline, shacl=options.shacl, use_oracle=options.oracle,
-                 max_size=options.max_size)
+                 max_size=options.max_size, kb=options.kb)
         for s in seeds
     ]
 
@@ -67,6 +70,7 @@ def run(
     oracle: bool = False,
     max_size: int = MAX_SIZE,
     progress: Progress | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> BenchResults:
     """Run ``experiments`` on every seed with ``jobs`` processes (default: all cores).
 
@@ -75,7 +79,7 @@ def run(
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise ValueError("jobs must be at least 1")
-    options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle, max_size)
+    options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle, max_size, kb)
     total = len(seeds)
     results: list[SeedResult] = []
     parts = chunks(seeds, jobs)

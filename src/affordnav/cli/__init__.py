@@ -16,24 +16,77 @@ import os
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from affordnav import __version__
 from affordnav.errors import AffordnavError
 
-_COMMANDS = ("validate", "info", "convert", "explain", "query", "render", "bench")
+if TYPE_CHECKING:
+    from affordnav.knowledge.base import KnowledgeBase
+
+#: every command: its module ``affordnav.cli.<name>`` and its one-line help. A command's
+#: module (and what it imports) loads only when that command runs, so ``affordnav --help``
+#: and ``--version`` start fast.
+COMMANDS: dict[str, str] = {
+    "validate": "check scene files (.owl or .json) against the SHACL shapes",
+    "info": "print a table of a scene's objects, affordance states and relations",
+    "convert": "convert a scene between .json and .owl",
+    "explain": "explain a scene: the baseline route and the top affordance changes",
+    "query": "run a read-only SPARQL query on a scene (bundled name or .rq file)",
+    "render": "explain a scene and draw map, objects, robot, paths and sentence as a PNG",
+    "bench": "reproduce the paper's benchmark and report our extra metrics",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``command`` only that command's module is imported (the others are
+    listed by name and help), with None every command's full parser is built."""
     parser = argparse.ArgumentParser(
         prog="affordnav",
         description="Explain why a robot cannot follow its route, and which change would help.",
     )
     parser.add_argument("--version", action="version", version=f"affordnav {__version__}")
+    add_knowledge_options(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in _COMMANDS:
-        importlib.import_module(f"affordnav.cli.{name}").register(sub)
+    for name, text in COMMANDS.items():
+        if command is None or name == command:
+            importlib.import_module(f"affordnav.cli.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=text)
     return parser
+
+
+def add_knowledge_options(parser: argparse.ArgumentParser) -> None:
+    """``--tbox`` and ``--shapes``: the knowledge base every command takes its domain from."""
+    parser.add_argument("--tbox", metavar="FILE", default=None,
+                        help="the TBox (RDF/XML) to use instead of the bundled one, e.g. a copy "
+                        "edited in Protégé")
+    parser.add_argument("--shapes", metavar="FILE", default=None,
+                        help="the SHACL shapes (Turtle) to use instead of the bundled ones")
+
+
+def knowledge(args: argparse.Namespace) -> KnowledgeBase:
+    """The knowledge base the command line asked for (the bundled one by default)."""
+    from affordnav.knowledge.base import load
+
+    return load(getattr(args, "tbox", None), getattr(args, "shapes", None))
+
+
+def _command_of(argv: Sequence[str]) -> str | None:
+    """The command named in ``argv`` (the first word that is one), skipping global options."""
+    skip = False
+    for word in argv:
+        if skip:
+            skip = False
+            continue
+        if word in ("--tbox", "--shapes"):
+            skip = True
+            continue
+        if word.startswith("-"):
+            continue
+        return word if word in COMMANDS else None
+    return None
 
 
 #: libraries that log warnings (rdflib: "does not look like a valid URI", tracebacks of
@@ -63,8 +116,9 @@ INTERNAL_ERROR = 70
 
 def main(argv: Sequence[str] | None = None) -> int:
     _silence_library_logging()
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command_of(words) or "")
+    args = parser.parse_args(words)
     try:
         return int(args.func(args))
     except AffordnavError as exc:

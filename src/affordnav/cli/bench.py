@@ -18,9 +18,10 @@ from affordnav.bench.outputs import (
     write_all,
 )
 from affordnav.bench.plots import render_plots
-from affordnav.bench.profiles import PROFILES
+from affordnav.bench.profiles import PROFILES, get_profile
 from affordnav.bench.runner import default_jobs, run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE
+from affordnav.cli import COMMANDS, knowledge
 from affordnav.errors import AffordnavError
 
 
@@ -33,7 +34,7 @@ class UsageError(AffordnavError):
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "bench",
-        help="reproduce the paper's benchmark and report our extra metrics",
+        help=COMMANDS["bench"],
         description="Run the procedural benchmark (seeds 0..N-1) and write the reference's "
         "CSV/JSON files, our extra files (oracle ground truth, varied maps) and PNG plots "
         "into --out. 'all' runs main, clutter, noise and varied.",
@@ -133,6 +134,8 @@ def run_command(args: argparse.Namespace) -> int:
         raise UsageError("--jobs must be at least 1")
     if not MIN_SIZE <= args.max_size <= MAX_SIZE:
         raise UsageError(f"--max-size must lie in {MIN_SIZE}..{MAX_SIZE}")
+    kb = knowledge(args)  # a bad TBox is reported before the long run
+    get_profile(args.profile, kb)
     out = prepare_out_dir(args.out)  # refuse a bad --out before the long run
     experiments = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     jobs = args.jobs or default_jobs()
@@ -145,12 +148,13 @@ def run_command(args: argparse.Namespace) -> int:
         results = run_dask(seeds, experiments, args.profile, address=args.dask,
                            method=args.method, pipeline=args.pipeline, shacl=not args.no_shacl,
                            oracle=not args.no_oracle, max_size=args.max_size,
-                           progress=progress)
+                           progress=progress, kb=kb)
         where = f"dask {args.dask}"
     else:
         results = run(seeds, experiments, args.profile, jobs=jobs, method=args.method,
                       pipeline=args.pipeline, shacl=not args.no_shacl,
-                      oracle=not args.no_oracle, max_size=args.max_size, progress=progress)
+                      oracle=not args.no_oracle, max_size=args.max_size, progress=progress,
+                      kb=kb)
         where = f"{jobs} jobs"
     plots = {} if args.no_plots else render_plots(results)
     written = write_all(results, out, plots)

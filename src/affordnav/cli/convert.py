@@ -7,6 +7,7 @@ import os
 from dataclasses import replace
 from pathlib import Path
 
+from affordnav.cli import COMMANDS
 from affordnav.errors import OutputError
 from affordnav.scene import io
 from affordnav.scene.model import GridMap, Scene
@@ -16,7 +17,7 @@ from affordnav.validation import load
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "convert",
-        help="convert a scene between .json and .owl",
+        help=COMMANDS["convert"],
         description="Read IN (validated) and write OUT atomically; the format follows each "
         "file's suffix. OUT may not be IN.",
     )
@@ -31,9 +32,12 @@ def run(args: argparse.Namespace) -> int:
     io.scene_format(dst)
     if dst.exists() and src.exists() and os.path.samefile(src, dst):
         raise OutputError(str(dst), "output is the input file; refusing to overwrite it")
-    scene = load.load(src, validate=not args.no_validate)
+    from affordnav.cli import knowledge
+
+    kb = knowledge(args)
+    scene = load.load(src, validate=not args.no_validate, engine="native", kb=kb)
     scene = _rebase_ros_map(scene, src.parent, dst.parent)
-    io.save(scene, dst)
+    io.save(scene, dst, kb)
     print(f"{src} -> {dst}")
     return 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from affordnav.cli import COMMANDS, knowledge
 from affordnav.cli.formats import to_json, to_text
 from affordnav.cli.output import report
 from affordnav.errors import UsageError
@@ -15,7 +16,7 @@ from affordnav.validation import load
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "explain",
-        help="explain a scene: the baseline route and the top affordance changes",
+        help=COMMANDS["explain"],
         description="Reads a .owl or .json scene, plans the route, evaluates every admissible "
         "unfulfilled affordance and prints the top explanation factors.",
     )
@@ -72,15 +73,17 @@ def run(args: argparse.Namespace) -> int:
 
         return uncertain.run(args)
 
-    scene = load.load(args.scene, validate=True)
+    kb = knowledge(args)
+    loaded = load.load_input(args.scene, kb=kb)  # one parse, validated once
+    scene = loaded.scene
     result = explain(
-        scene,
+        loaded,
+        kb=kb,
         top_k=args.top,
         profile=args.profile,
         connectivity=args.connectivity,
         reasoner=args.reasoner,
         lam=args.lam,
-        validate=False,  # io.load validated it already
         ranking=args.ranking,
         beta=args.beta,
     )
@@ -88,5 +91,5 @@ def run(args: argparse.Namespace) -> int:
 
     return report(
         args, result, to_json, to_text,
-        lambda out, source: write_explained(scene, result, out, source),
+        lambda out, source: write_explained(scene, result, out, source, kb),
     )

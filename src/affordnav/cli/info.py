@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.cli import COMMANDS
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import Scene
 from affordnav.scene.relations import relation_in
 from affordnav.validation import load
@@ -13,7 +14,7 @@ from affordnav.validation import load
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "info",
-        help="print a table of a scene's objects, affordance states and relations",
+        help=COMMANDS["info"],
     )
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("--no-validate", action="store_true", help="skip SHACL validation")
@@ -21,14 +22,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    scene = load.load(args.scene, validate=not args.no_validate)
-    print(describe(scene))
+    from affordnav.cli import knowledge
+
+    kb = knowledge(args)
+    scene = load.load(args.scene, validate=not args.no_validate, engine="native", kb=kb)
+    print(describe(scene, kb))
     return 0
 
 
-def describe(scene: Scene) -> str:
+def describe(scene: Scene, kb: KnowledgeBase | None = None) -> str:
     """The scene as text: a header and one table row per (object, affordance)."""
-    vocab = load_vocabulary()
+    vocab = (kb or bundled()).vocabulary
     m, r, t = scene.map, scene.robot, scene.task
     lines = [
         f"scene {scene.name}, timestep {scene.timestep}",

@@ -34,27 +34,30 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Explain one scene jointly and print, write or save the result."""
+    from affordnav.cli import knowledge
     from affordnav.explanation.joint import explain_joint
     from affordnav.validation import load
 
     for option, used in (("--series", args.series is not None), ("--uncertain", args.uncertain)):
         if used:
             raise UsageError("--joint", f"cannot be combined with {option}")
-    scene = load.load(args.scene, validate=True)
+    kb = knowledge(args)
+    loaded = load.load_input(args.scene, kb=kb)  # one parse, validated once
+    scene = loaded.scene
     result = explain_joint(
-        scene,
+        loaded,
+        kb=kb,
         max_changes=args.max_changes,
         profile=args.profile,
         connectivity=args.connectivity,
         reasoner=args.reasoner,
         method=args.method,
-        validate=False,  # io.load validated it already
     )
     from affordnav.outputs.writeback import write_explained_joint
 
     return report(
         args, result, to_json, to_text,
-        lambda out, source: write_explained_joint(scene, result, out, source),
+        lambda out, source: write_explained_joint(scene, result, out, source, kb),
     )
 
 

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from rdflib import Literal, URIRef
 from rdflib.term import Identifier, Node
 
+from affordnav.cli import COMMANDS
 from affordnav.errors import SceneError
 from affordnav.knowledge import vocab
 from affordnav.outputs.query import (
@@ -35,7 +36,7 @@ _PREFIXES = {
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "query",
-        help="run a read-only SPARQL query on a scene (bundled name or .rq file)",
+        help=COMMANDS["query"],
         description="Run QUERY (a .rq file or the name of a bundled query, see --list) on SCENE "
         "(.owl, explained or not, or .json) together with the TBox. UPDATE, FROM and SERVICE "
         "are refused; nothing is fetched from the network.",

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from affordnav.cli import COMMANDS
+
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "render",
-        help="explain a scene and draw map, objects, robot, paths and sentence as a PNG",
+        help=COMMANDS["render"],
     )
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-o", "--output", default=None, metavar="OUT.png",
@@ -23,6 +25,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.errors import UsageError
     from affordnav.explanation.explainer import explain
     from affordnav.outputs.atomic import refuse_inputs
@@ -34,10 +37,11 @@ def run(args: argparse.Namespace) -> int:
     source = Path(args.scene)
     target = Path(args.output) if args.output else source.with_suffix(".png")
     refuse_inputs(target, [source])
-    scene = load.load(source, validate=True)
-    result = explain(scene, top_k=args.top, profile=args.profile,
-                     connectivity=args.connectivity, validate=False)
-    written = render(scene, result, target)
+    kb = knowledge(args)
+    loaded = load.load_input(source, kb=kb)  # one parse, validated once
+    result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
+                     connectivity=args.connectivity)
+    written = render(loaded.scene, result, target, kb=kb)
     print(result.sentence)
     print(f"{source} -> {written}")
     return 0

@@ -32,16 +32,18 @@ def series_files(directory: Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json
     from affordnav.explanation.stream import explain_series
     from affordnav.scene import io
 
+    kb = knowledge(args)
     directory = Path(args.series)
     files = series_files(directory)
-    scenes = ((p.name, io.read(p)) for p in files)
+    scenes = ((p.name, io.read(p, kb)) for p in files)
     steps = explain_series(
         scenes, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
-        lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory,
+        lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory, kb=kb,
     )
     if args.format == "json":
         out: list[dict[str, Any]] = []

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from affordnav.cli import knowledge
 from affordnav.cli.output import emit
 from affordnav.errors import UsageError
 from affordnav.validation import load
@@ -20,11 +21,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--samples", "must be at least 1")
     if args.format == "owl":
         raise UsageError("--format", "--uncertain writes text or json")
-    scene = load.load(args.scene, validate=True)
+    kb = knowledge(args)
+    scene = load.load(args.scene, validate=True, engine="native", kb=kb)
     result = explain_uncertain(
         scene, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,
-        exact_limit=args.exact_limit, samples=args.samples, seed=args.seed,
+        exact_limit=args.exact_limit, samples=args.samples, seed=args.seed, kb=kb,
     )
     if args.format == "json":
         data: dict[str, Any] = to_json(result.explanation, Path(args.scene).name)

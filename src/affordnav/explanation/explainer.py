@@ -25,14 +25,17 @@ from affordnav.errors import AffordnavError, ValidationFailed
 from affordnav.explanation import ranking, verbalize
 from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
-from affordnav.knowledge.tbox import CostProfile, Vocabulary, load_vocabulary, tbox_graph
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.model import CostProfile
 from affordnav.planning.counterfactual import Change, evaluate
 from affordnav.planning.grid import PathResult, shortest_path
-from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
-from affordnav.reasoning.costs import CostMap, cells_after_change, cost_map
-from affordnav.scene import io
+from affordnav.reasoning.candidates import CandidatePair
+from affordnav.reasoning.costs import CostMap, cells_after_change, cost_map, object_costs
+from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
 from affordnav.scene.model import Cell, Scene
 from affordnav.scene.relations import Relation, relation_of
+from affordnav.validation.load import SceneInput
+from affordnav.validation.load import load_input as load_scene_input
 
 Reasoner = Literal["native", "pellet"]
 Method = Literal["fast", "brute"]
@@ -55,26 +58,30 @@ class Clock:
 
 @dataclass(frozen=True)
 class Reasoned:
-    """A scene after the ontology stages: its ABox, the rules' inferences, the candidates."""
+    """A scene after the ontology stages: its ABox, the rules' inferences, the candidates and
+    the objects the profile's passability criterion clears."""
 
     scene: Scene
     abox: Graph
     inferred: Graph
     pairs: tuple[CandidatePair, ...]
+    passable: frozenset[str]
 
 
 @dataclass(frozen=True, eq=False)
 class Evaluated:
-    """The planning stages' result: the cost map, the baseline and every candidate costed."""
+    """The planning stages' result: the cost map, the baseline and every candidate costed
+    (with the rule conclusions the hypothetical costs came from)."""
 
     base: CostMap
     baseline: PathResult
     candidates: tuple[Candidate, ...]
+    semantics: ObjectSemantics
 
 
-def resolve_profile(name: str | None, vocab: Vocabulary | None = None) -> CostProfile:
-    """The named cost profile of the TBox (its default when ``name`` is None)."""
-    vocab = vocab or load_vocabulary()
+def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
+    """The named cost profile of the knowledge base (its default when ``name`` is None)."""
+    vocab = (kb or bundled()).vocabulary
     profile_name = name or vocab.default_profile
     if profile_name not in vocab.profiles:
         known = ", ".join(sorted(vocab.profiles))
@@ -84,31 +91,40 @@ def resolve_profile(name: str | None, vocab: Vocabulary | None = None) -> CostPr
 
 def reason(
     scene: Scene,
+    profile: CostProfile,
     *,
+    kb: KnowledgeBase | None = None,
     reasoner: Reasoner = "native",
     validate: bool = True,
     source: str | None = None,
     clock: Clock | None = None,
+    abox: Graph | None = None,
 ) -> Reasoned:
-    """ABox, SHACL validation, SWRL rules and the SPARQL candidate query for one scene."""
+    """ABox, SHACL validation, SWRL rules, the SPARQL candidate query and the profile's
+    passability criterion for one scene. ``abox`` is the scene's graph when the caller has it
+    already (an ``.owl`` file as parsed), else it is built from the scene."""
+    from affordnav.reasoning.passability import scene_conclusions
     from affordnav.reasoning.rules import infer
     from affordnav.scene.owl_io import scene_to_graph
 
+    kb = kb or bundled()
     clock = clock or Clock()
-    with clock.stage("abox"):
-        abox = scene_to_graph(scene)
+    name = source or scene.name
+    if abox is None:
+        with clock.stage("abox"):
+            abox = scene_to_graph(scene, kb)
     if validate:
         from affordnav.validation.shacl import validate as shacl_validate
 
         with clock.stage("validation"):  # the native engine: pyshacl's report, per timestep
-            result = shacl_validate(abox, source=source or scene.name, engine="native")
+            result = shacl_validate(abox, source=name, engine="native", kb=kb)
         if not result.conforms:
-            raise ValidationFailed(source or scene.name, result.messages)
+            raise ValidationFailed(name, result.messages)
     with clock.stage("rules"):
-        inferred = infer(abox, reasoner=reasoner)
+        inferred = infer(abox, kb, reasoner=reasoner, source=name)
     with clock.stage("candidates"):
-        pairs = admissible_candidates(abox, inferred, tbox_graph(), load_vocabulary())
-    return Reasoned(scene, abox, inferred, tuple(pairs))
+        pairs, passable = scene_conclusions(abox, inferred, kb, profile)
+    return Reasoned(scene, abox, inferred, tuple(pairs), passable)
 
 
 def evaluate_candidates(
@@ -116,6 +132,9 @@ def evaluate_candidates(
     pairs: Sequence[CandidatePair],
     profile: CostProfile,
     *,
+    kb: KnowledgeBase | None = None,
+    passable: frozenset[str] | None = None,
+    semantics: ObjectSemantics | None = None,
     connectivity: int = 4,
     lam: float = ranking.DEFAULT_LAMBDA,
     method: Method = "fast",
@@ -125,16 +144,26 @@ def evaluate_candidates(
 ) -> Evaluated:
     """Cost map, baseline C0 and the hypothetical cost and utility of every candidate.
 
-    ``base`` (the scene's cost map) and ``changes`` (one ``cells_after_change`` per pair) may
-    be passed in when the caller already has them (the stream explainer patches both).
+    ``passable`` holds the ids of the objects the rules' conclusions clear under ``profile``
+    (``Reasoned.passable``); without it each object is costed by the tabulated conclusions
+    for its pattern (``semantics``, default: the native engine's table of ``kb``).
+    Hypothetical changes are always costed from ``semantics``. ``base`` (the scene's cost map)
+    and ``changes`` (one ``cells_after_change`` per pair) may be passed in when the caller
+    already has them (the stream explainer patches both).
     """
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
+    kb = kb or bundled()
     clock = clock or Clock()
-    vocab = load_vocabulary()
+    vocab = kb.vocabulary
+    semantics = semantics or object_semantics(kb)
     with clock.stage("cost_map"):
         if base is None:
-            base = cost_map(scene, profile)
+            costs_by_object = (
+                object_costs(scene, profile, passable) if passable is not None else
+                {o.id: semantics.cell_cost(profile, o.type, o.affordances) for o in scene.objects}
+            )
+            base = cost_map(scene, profile, costs_by_object)
     start, goal = scene.robot.cell, scene.task.goal
     with clock.stage("baseline"):
         baseline = shortest_path(base.costs, start, goal, connectivity=connectivity)
@@ -142,7 +171,8 @@ def evaluate_candidates(
     with clock.stage("interventions"):
         if changes is None:
             changes = [
-                Change(*cells_after_change(scene, profile, base, p.object_id, p.affordance))
+                Change(*cells_after_change(scene, profile, base, p.object_id, p.affordance,
+                                           semantics))
                 for p in pairs
             ]
         elif len(changes) != len(pairs):
@@ -171,14 +201,28 @@ def evaluate_candidates(
                     effort=vocab.effort(obj.type, p.affordance),
                 )
             )
-    return Evaluated(base, baseline, tuple(candidates))
+    return Evaluated(base, baseline, tuple(candidates), semantics)
+
+
+def scene_cost_map(
+    scene: Scene, profile: CostProfile | None = None, kb: KnowledgeBase | None = None,
+    reasoner: Reasoner = "native",
+) -> CostMap:
+    """M(O_t) of a scene with each object costed as the rules conclude on its own ABox (the
+    reference the tabulated conclusions of ``reasoning/semantics.py`` are tested against)."""
+    kb = kb or bundled()
+    profile = profile or kb.profile()
+    reasoned = reason(scene, profile, kb=kb, reasoner=reasoner, validate=False)
+    return cost_map(scene, profile, object_costs(scene, profile, reasoned.passable))
 
 
 def hypothetical_path(
-    scene: Scene, profile: CostProfile, base: CostMap, cand: Candidate, connectivity: int
+    scene: Scene, profile: CostProfile, base: CostMap, cand: Candidate, connectivity: int,
+    semantics: ObjectSemantics,
 ) -> tuple[Cell, ...]:
     """The route the robot would take after the candidate's change."""
-    cells, values = cells_after_change(scene, profile, base, cand.object_id, cand.affordance)
+    cells, values = cells_after_change(scene, profile, base, cand.object_id, cand.affordance,
+                                       semantics)
     costs = base.costs.copy()
     for (x, y), v in zip(cells, values, strict=True):
         costs[y, x] = v
@@ -196,6 +240,7 @@ def assemble(
     clock: Clock | None = None,
     ranking_mode: ranking.Mode = "utility",
     beta: float = ranking.DEFAULT_BETA,
+    kb: KnowledgeBase | None = None,
 ) -> Explanation:
     """Rank the candidates (or take ``order`` as given), pick the top factors, say them.
 
@@ -204,6 +249,7 @@ def assemble(
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
     clock = clock or Clock()
+    vocab = (kb or bundled()).vocabulary
     with clock.stage("ranking"):
         ranked = (
             list(order)
@@ -218,9 +264,9 @@ def assemble(
                 candidate=c,
                 baseline_path=evaluated.baseline.path,
                 hypothetical_path=hypothetical_path(
-                    scene, profile, evaluated.base, c, connectivity
+                    scene, profile, evaluated.base, c, connectivity, evaluated.semantics
                 ),
-                sentence=verbalize.factor_sentence(c, scene.task.goal_label),
+                sentence=verbalize.factor_sentence(c, scene.task.goal_label, vocab=vocab),
             )
             for i, c in enumerate(top)
         )
@@ -238,7 +284,7 @@ def assemble(
         sentence=(
             verbalize.arrived(scene.task.goal_label)
             if scene.robot.cell == scene.task.goal
-            else verbalize.summary_sentence(status, factors, scene.task.goal_label)
+            else verbalize.summary_sentence(status, factors, scene.task.goal_label, vocab=vocab)
         ),
         profile=profile.name,
         connectivity=connectivity,
@@ -246,13 +292,19 @@ def assemble(
     )
 
 
-def load_input(scene: Scene | str | Path, clock: Clock) -> tuple[Scene, str]:
-    """The scene to explain and the name its messages cite: a Scene as is, or a file read
-    unvalidated (:func:`reason` validates the ABox it builds)."""
+def load_input(
+    scene: Scene | SceneInput | str | Path, clock: Clock, kb: KnowledgeBase | None = None
+) -> tuple[Scene, str, Graph | None]:
+    """The scene to explain, the name its messages cite and its ABox when there is one: a
+    Scene as is (its ABox is built later), a loaded input as loaded, or a file read once and
+    unvalidated (:func:`reason` validates the ABox)."""
     with clock.stage("load"):
         if isinstance(scene, Scene):
-            return scene, scene.name
-        return io.read(scene), Path(scene).name
+            return scene, scene.name, None
+        if isinstance(scene, SceneInput):
+            return scene.scene, scene.source, scene.abox
+        loaded = load_scene_input(scene, kb=kb, validate=False)
+        return loaded.scene, Path(scene).name, loaded.abox
 
 
 def status_of(c0: float, factors: Sequence[object]) -> Status:
@@ -263,8 +315,9 @@ def status_of(c0: float, factors: Sequence[object]) -> Status:
 
 
 def explain(
-    scene: Scene | str | Path,
+    scene: Scene | SceneInput | str | Path,
     *,
+    kb: KnowledgeBase | None = None,
     top_k: int = 2,
     profile: str | None = None,
     connectivity: int = 4,
@@ -277,8 +330,11 @@ def explain(
 ) -> Explanation:
     """Explain why the robot cannot (or only slowly) reach its goal, and which change helps.
 
-    ``scene`` is a :class:`Scene` or the path of a ``.owl``/``.json`` scene file. ``profile``
-    names a cost profile of the TBox (default: the TBox's default profile). ``ranking``
+    ``scene`` is a :class:`Scene`, a loaded :class:`~affordnav.validation.load.SceneInput`
+    (its ABox is used as it is, and not validated again if it was) or the path of a
+    ``.owl``/``.json`` scene file. ``kb`` is the knowledge base (default: the bundled TBox and
+    shapes). ``profile`` names a cost profile of the TBox (default: the TBox's default
+    profile). ``ranking``
     orders the candidates: ``"utility"`` (the paper's, default), ``"effort"`` (U − β·effort)
     or ``"lexicographic"`` (kind of effect, then effort); see docs/effort.md.
     """
@@ -287,17 +343,21 @@ def explain(
     _check_mode(ranking, beta)
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
-    cost_profile = resolve_profile(profile)
+    kb = kb or bundled()
+    cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    scene, source = load_input(scene, clock)
-    reasoned = reason(scene, reasoner=reasoner, validate=validate, source=source, clock=clock)
+    validated = isinstance(scene, SceneInput) and scene.validated
+    scene, source, abox = load_input(scene, clock, kb)
+    reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
+                      validate=validate and not validated, source=source, clock=clock, abox=abox)
     evaluated = evaluate_candidates(
-        scene, reasoned.pairs, cost_profile, connectivity=connectivity, lam=lam, method=method,
-        clock=clock,
+        scene, reasoned.pairs, cost_profile, kb=kb, passable=reasoned.passable,
+        semantics=object_semantics(kb, reasoner), connectivity=connectivity, lam=lam,
+        method=method, clock=clock,
     )
     return assemble(
         scene, evaluated, cost_profile, top_k=top_k, connectivity=connectivity, clock=clock,
-        ranking_mode=ranking, beta=beta,
+        ranking_mode=ranking, beta=beta, kb=kb,
     )
 
 
@@ -312,5 +372,6 @@ __all__ = [
     "load_input",
     "reason",
     "resolve_profile",
+    "scene_cost_map",
     "status_of",
 ]

@@ -28,7 +28,8 @@ from affordnav.explanation.explainer import (
 from affordnav.explanation.ranking import natural_key
 from affordnav.explanation.result import Status
 from affordnav.explanation.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
-from affordnav.knowledge.tbox import CostProfile, Vocabulary, load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     DEFAULT_MAX_CHANGES,
@@ -39,9 +40,11 @@ from affordnav.planning.joint import (
     Method,
     solve,
 )
-from affordnav.reasoning.costs import CostMap, cost_map, object_cost
+from affordnav.reasoning.costs import CostMap, cost_map, object_costs
+from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
 from affordnav.scene.model import Cell, Scene
 from affordnav.scene.relations import Relation, relation_in
+from affordnav.validation.load import SceneInput
 
 
 class Pair(Protocol):
@@ -103,17 +106,23 @@ def build_problem(
     scene: Scene,
     pairs: Iterable[Pair],
     profile: CostProfile,
-    vocab: Vocabulary,
+    kb: KnowledgeBase,
     connectivity: int = 4,
     base: CostMap | None = None,
+    semantics: ObjectSemantics | None = None,
 ) -> JointProblem:
     """The joint problem of a scene: every object's cost for each combination of its candidates.
 
-    Each combination's cost is the profile's ``object_cost`` with those affordances fulfilled,
-    so a cabinet that the profile clears only when moved *and* opened stays blocked when one
-    of the two is done. Wall cells are left out of footprints (walls stay walls).
+    Each combination's cost is what the rules conclude for the object with those affordances
+    fulfilled (``reasoning/semantics.py``), so a cabinet that the profile clears only when moved
+    *and* opened stays blocked when one of the two is done. Wall cells are left out of
+    footprints (walls stay walls).
     """
-    base = base if base is not None else cost_map(scene, profile)
+    semantics = semantics or object_semantics(kb)
+    vocab = kb.vocabulary
+    if base is None:
+        base = cost_map(scene, profile, {
+            o.id: semantics.cell_cost(profile, o.type, o.affordances) for o in scene.objects})
     wanted: dict[str, set[str]] = {}
     for p in pairs:
         wanted.setdefault(p.object_id, set()).add(p.affordance)
@@ -127,7 +136,7 @@ def build_problem(
             for subset in itertools.combinations(affs, r):
                 states = dict(obj.affordances)
                 states.update(dict.fromkeys(subset, True))
-                table[frozenset(subset)] = object_cost(profile, obj, states)
+                table[frozenset(subset)] = semantics.cell_cost(profile, obj.type, states)
         objects.append(JointObject(obj.id, cells, table))
         interventions.extend(Intervention(obj.id, a, vocab.effort(obj.type, a)) for a in affs)
     if wanted:
@@ -263,7 +272,7 @@ def _status(result: JointResult) -> Status:
 
 
 def explain_joint(
-    scene: Scene | str | Path,
+    scene: Scene | SceneInput | str | Path,
     *,
     max_changes: int = DEFAULT_MAX_CHANGES,
     profile: str | None = None,
@@ -271,30 +280,38 @@ def explain_joint(
     reasoner: Reasoner = "native",
     method: Method = "auto",
     validate: bool = True,
+    kb: KnowledgeBase | None = None,
 ) -> JointExplanation:
     """The smallest set of at most ``max_changes`` changes restoring (or best shortening) the route.
 
-    ``scene`` is a :class:`Scene` or the path of a scene file; ``profile`` names a cost profile
-    (default: the TBox's default). ``method`` picks the solver (docs/joint.md); ``auto`` is exact.
+    ``scene`` is a :class:`Scene`, a loaded input or the path of a scene file; ``profile`` names
+    a cost profile (default: the TBox's default). ``method`` picks the solver (docs/joint.md);
+    ``auto`` is exact.
     """
     if max_changes < 1:
         raise ValueError("max_changes must be at least 1")
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
-    vocab = load_vocabulary()
-    cost_profile = resolve_profile(profile, vocab)
+    kb = kb or bundled()
+    cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    scene, source = load_input(scene, clock)
-    reasoned = reason(scene, reasoner=reasoner, validate=validate, source=source, clock=clock)
+    validated = isinstance(scene, SceneInput) and scene.validated
+    scene, source, abox = load_input(scene, clock, kb)
+    reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
+                      validate=validate and not validated, source=source, clock=clock, abox=abox)
+    semantics = object_semantics(kb, reasoner)
+    base = cost_map(scene, cost_profile, object_costs(scene, cost_profile, reasoned.passable))
     return explain_joint_from(
         scene,
         reasoned.pairs,
         cost_profile,
-        vocab,
+        kb,
         max_changes=max_changes,
         connectivity=connectivity,
         method=method,
         timings=clock.timings,
+        base=base,
+        semantics=semantics,
     )
 
 
@@ -302,18 +319,23 @@ def explain_joint_from(
     scene: Scene,
     pairs: Sequence[Pair],
     profile: CostProfile,
-    vocab: Vocabulary,
+    kb: KnowledgeBase | None = None,
     *,
     max_changes: int = DEFAULT_MAX_CHANGES,
     connectivity: int = 4,
     method: Method = "auto",
     timings: dict[str, float] | None = None,
+    base: CostMap | None = None,
+    semantics: ObjectSemantics | None = None,
 ) -> JointExplanation:
-    """:func:`explain_joint` from already enumerated candidates (no RDF, no rules)."""
+    """:func:`explain_joint` from already enumerated candidates (no new RDF; the costs come
+    from the rules' conclusions as tabulated for each object pattern)."""
+    kb = kb or bundled()
+    vocab = kb.vocabulary
     timings = {} if timings is None else timings
     clock = time.perf_counter()
-    base = cost_map(scene, profile)
-    problem = build_problem(scene, pairs, profile, vocab, connectivity, base)
+    problem = build_problem(scene, pairs, profile, kb, connectivity, base, semantics)
+    base = CostMap(problem.costs, {}) if base is None else base
     result = solve(problem, max_changes, method)
     timings["search"] = time.perf_counter() - clock
     start, goal = scene.robot.cell, scene.task.goal

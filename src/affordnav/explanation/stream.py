@@ -44,10 +44,11 @@ from affordnav.explanation.explainer import (
 )
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge import vocab
-from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
-from affordnav.reasoning.costs import FREE_CELL_COST, CostMap, cells_after_change, object_cost
+from affordnav.reasoning.costs import CostMap, cells_after_change
+from affordnav.reasoning.semantics import object_semantics
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject
 from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
@@ -186,6 +187,7 @@ class Explainer:
         beta: float = ranking_.DEFAULT_BETA,
         validate: bool = True,
         base_dir: str | Path | None = None,
+        kb: KnowledgeBase | None = None,
     ) -> None:
         if top_k < 1:
             raise ValueError("top_k must be at least 1")
@@ -195,7 +197,9 @@ class Explainer:
         self.top_k, self.connectivity, self.lam = top_k, connectivity, lam
         self.ranking, self.beta = ranking, beta
         self.validate, self.base_dir = validate, base_dir
-        self.profile = resolve_profile(profile)
+        self.kb = kb or bundled()
+        self.profile = resolve_profile(profile, self.kb)
+        self.semantics = object_semantics(self.kb)
         self.rebuilds = 0
         self._setup(scene)
 
@@ -260,14 +264,15 @@ class Explainer:
     def save(self, path: str | Path) -> Path:
         """Write the current timestep as its own ABox (``.owl``) or JSON scene."""
         target = Path(path)
-        io.save(self._scene, target)
+        io.save(self._scene, target, kb=self.kb)
         return target
 
     # -- building -------------------------------------------------------------------------
     def _setup(self, scene: Scene) -> None:
         """Everything from scratch (the first timestep, or after a map/task change)."""
         clock = Clock()
-        reasoned = reason(scene, validate=self.validate, source=scene.name, clock=clock)
+        reasoned = reason(scene, self.profile, kb=self.kb, validate=self.validate,
+                          source=scene.name, clock=clock)
         self._scene = scene
         self._ns_base = scene_iri(scene)
         self._ns = self._ns_base + "#"
@@ -304,20 +309,20 @@ class Explainer:
                           for o in scene.objects}
         full = set(reasoned.inferred)
         self._local = full == set(self._inf_context).union(*self._inferred.values())
-        self._rules_read_pose = _rules_read(RELATION_PROPS | ROBOT_PROPS)
+        self._rules_read_pose = _rules_read(self.kb, RELATION_PROPS | ROBOT_PROPS)
         self._pairs: dict[str, tuple[CandidatePair, ...]] = {o.id: () for o in scene.objects}
         for p in reasoned.pairs:
             self._pairs[p.object_id] = self._pairs[p.object_id] + (p,)
         # planning state
-        self._object_costs = {o.id: object_cost(self.profile, o, o.affordances)
-                              for o in scene.objects}
+        self._object_costs = {o.id: self._object_cost(o) for o in scene.objects}
         self._occupants: dict[Cell, set[str]] = {}
         for o in scene.objects:
             for c in o.cells:
                 self._occupants.setdefault(c, set()).add(o.id)
         import numpy as np
 
-        costs = np.full((scene.map.height, scene.map.width), FREE_CELL_COST, dtype=np.float64)
+        costs = np.full((scene.map.height, scene.map.width), self.profile.free_cell_cost,
+                        dtype=np.float64)
         for cell in self._occupants:
             self._set_cell(costs, scene.map, cell)
         costs[scene.map.walls] = math.inf
@@ -347,7 +352,7 @@ class Explainer:
                 else:
                     mini = Scene(GridMap.empty(1, 1), new.robot, new.task, (after[i],),
                                  self._t_ns, new.name)
-                    self._chunks[i] = self._chunk_of(scene_to_graph(mini), after[i])
+                    self._chunks[i] = self._chunk_of(scene_to_graph(mini, self.kb), after[i])
                     rebuilt.add(i)
                 self._cell_users.update(after[i].cells)
                 for c in after[i].cells:
@@ -400,8 +405,7 @@ class Explainer:
                 for t in set().union(*(self._inferred[i] for i in present)):
                     inferred.add(t)
                 found = admissible_candidates(
-                    ReadOnlyGraphAggregate(list(parts.values())), inferred, tbox_graph(),
-                    load_vocabulary(),
+                    ReadOnlyGraphAggregate(list(parts.values())), inferred, self.kb,
                 )
                 for i in present:
                     self._pairs[i] = ()
@@ -425,17 +429,22 @@ class Explainer:
                 key = (p.object_id, p.affordance)
                 if key not in self._changes:
                     self._changes[key] = Change(
-                        *cells_after_change(scene, self.profile, base, p.object_id, p.affordance)
+                        *cells_after_change(scene, self.profile, base, p.object_id, p.affordance,
+                                            self.semantics)
                     )
                 changes.append(self._changes[key])
         evaluated = evaluate_candidates(
-            scene, pairs, self.profile, connectivity=self.connectivity, lam=self.lam,
-            clock=clock, base=base, changes=changes,
+            scene, pairs, self.profile, kb=self.kb, semantics=self.semantics,
+            connectivity=self.connectivity, lam=self.lam, clock=clock, base=base, changes=changes,
         )
         self._explanation = assemble(
             scene, evaluated, self.profile, top_k=self.top_k, connectivity=self.connectivity,
-            clock=clock, ranking_mode=self.ranking, beta=self.beta,
+            clock=clock, ranking_mode=self.ranking, beta=self.beta, kb=self.kb,
         )
+
+    def _object_cost(self, obj: SceneObject) -> float:
+        """The object's cell cost, as the rules conclude for its type and states."""
+        return self.semantics.cell_cost(self.profile, obj.type, obj.affordances)
 
     # -- ABox pieces ----------------------------------------------------------------------
     def _cell_node(self, cell: Cell) -> URIRef:
@@ -537,11 +546,10 @@ class Explainer:
         return ReadOnlyGraphAggregate([self._ctx, *parts])
 
     # -- stages ---------------------------------------------------------------------------
-    @staticmethod
-    def _infer(graph: Graph) -> set[Triple]:
+    def _infer(self, graph: Graph) -> set[Triple]:
         from affordnav.reasoning.rules import infer
 
-        return set(infer(graph))
+        return set(infer(graph, self.kb))
 
     def _infer_chunk(self, object_id: str, part: Graph) -> set[Triple]:
         return self._infer(self._view(part)) - self._inf_context
@@ -568,7 +576,7 @@ class Explainer:
                          if isinstance(o, URIRef))
         # the engine reason() uses for a from-scratch timestep
         result = shacl_validate(g, source=new.name, base_dir=self.base_dir, focus_nodes=focus,
-                                engine="native")
+                                engine="native", kb=self.kb)
         if not result.conforms:
             raise ValidationFailed(new.name, result.messages)
 
@@ -577,7 +585,8 @@ class Explainer:
         if not grid.contains(cell):
             return
         users = self._occupants.get(cell)
-        value = max(self._object_costs[i] for i in users) if users else FREE_CELL_COST
+        value = max(self._object_costs[i] for i in users) if users else (
+            self.profile.free_cell_cost)
         costs[y, x] = math.inf if grid.walls[y, x] else value  # type: ignore[index]
 
     def _patch_costs(
@@ -598,7 +607,7 @@ class Explainer:
                 del self._object_costs[i]
             if i in after:
                 obj = after[i]
-                self._object_costs[i] = object_cost(self.profile, obj, obj.affordances)
+                self._object_costs[i] = self._object_cost(obj)
                 for c in obj.cells:
                     self._occupants.setdefault(c, set()).add(i)
                     dirty.add(c)
@@ -636,11 +645,9 @@ def scene_to_graph_prefixes(graph: Graph) -> list[tuple[str, str]]:
     return [(p, str(ns)) for p, ns in graph.namespace_manager.namespaces()]
 
 
-def _rules_read(props: frozenset[URIRef]) -> bool:
+def _rules_read(kb: KnowledgeBase, props: frozenset[URIRef]) -> bool:
     """Whether any TBox rule body mentions one of ``props``."""
-    from affordnav.reasoning.rules import load_rules
-
-    for rule in load_rules():
+    for rule in kb.rules.rules:
         for atom in rule.body:
             if getattr(atom, "prop", None) in props:
                 return True
@@ -686,9 +693,11 @@ class SeriesStep:
         return f"t={self.timestep}: {'; '.join(self.events)}. {self.explanation.sentence}"
 
 
-def describe(change: SceneChange, before: Scene, after: Scene) -> str:
+def describe(
+    change: SceneChange, before: Scene, after: Scene, kb: KnowledgeBase | None = None
+) -> str:
     """What a change means, in words: "the cabinet was opened", "a person appeared …"."""
-    v = load_vocabulary()
+    v = (kb or bundled()).vocabulary
 
     def label(scene: Scene, object_id: str) -> str:
         t = scene.object(object_id).type
@@ -746,7 +755,7 @@ def explain_series(
         events = (
             ("the map or the task changed",)
             if delta is None
-            else tuple(describe(c, before, explainer.scene) for c in changes)
+            else tuple(describe(c, before, explainer.scene, explainer.kb) for c in changes)
         )
         yield SeriesStep(
             explainer.scene.timestep, source, result, changes, events,

@@ -43,8 +43,10 @@ from affordnav.explanation.explainer import (
     status_of,
 )
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
-from affordnav.knowledge.tbox import CostProfile
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.reasoning.candidates import CandidatePair
+from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
 from affordnav.scene import io
 from affordnav.scene.model import Scene, SceneObject
 
@@ -116,13 +118,17 @@ def uncertain_states(scene: Scene) -> dict[State, float]:
     }
 
 
-def relevant(scene: Scene, profile: CostProfile, states: Mapping[State, float]) -> list[State]:
+def relevant(
+    scene: Scene, profile: CostProfile, states: Mapping[State, float],
+    semantics: ObjectSemantics | None = None,
+) -> list[State]:
     """The uncertain states that can change some cell's cost (the others change nothing).
 
     (x, a) is irrelevant when x's cost is the same with a fulfilled and unfulfilled under
     every assignment of x's other uncertain states: then no route, and no other candidate's
     utility, depends on it, and h(x, a) itself is worth 0 in every world.
     """
+    semantics = semantics or object_semantics(bundled())
     fixed = certain_states(scene)
     out = []
     for (oid, a) in states:
@@ -131,8 +137,8 @@ def relevant(scene: Scene, profile: CostProfile, states: Mapping[State, float]) 
         base = {b: fixed[(oid, b)] for b in obj.affordances if (oid, b) in fixed}
         for values in itertools.product((False, True), repeat=len(others)):
             st = dict(base, **dict(zip(others, values, strict=True)))
-            if profile.object_cost(obj.type, {**st, a: True}) != profile.object_cost(
-                obj.type, {**st, a: False}
+            if semantics.cell_cost(profile, obj.type, {**st, a: True}) != semantics.cell_cost(
+                profile, obj.type, {**st, a: False}
             ):
                 out.append((oid, a))
                 break
@@ -215,6 +221,7 @@ def explain_uncertain(
     delta: float = DEFAULT_DELTA,
     samples: int | None = None,
     seed: int = 0,
+    kb: KnowledgeBase | None = None,
 ) -> UncertainExplanation:
     """Explain a scene with uncertain affordance states by expected utility (module doc).
 
@@ -226,19 +233,23 @@ def explain_uncertain(
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
     ranking_.check_mode(ranking, beta)
-    cost_profile = resolve_profile(profile)
+    kb = kb or bundled()
+    vocab = kb.vocabulary
+    semantics = object_semantics(kb)
+    cost_profile = resolve_profile(profile, kb)
     if not isinstance(scene, Scene):
         scene = io.read(scene)
     clock = Clock()
     probs = uncertain_states(scene)
-    keep = relevant(scene, cost_profile, probs)
+    keep = relevant(scene, cost_profile, probs, semantics)
     ignored = tuple(s for s in probs if s not in keep)
     fixed = certain_states(scene)
     # irrelevant states are fixed unfulfilled: they stay candidates, worth 0 in every world
     fixed.update({s: False for s in ignored})
     variables = tuple(keep)
     pessimistic = world_scene(scene, {**fixed, **{s: False for s in variables}})
-    reasoned = reason(pessimistic, validate=validate, source=scene.name, clock=clock)
+    reasoned = reason(pessimistic, cost_profile, kb=kb, validate=validate, source=scene.name,
+                      clock=clock)
     pairs = reasoned.pairs
 
     def evaluate_world(values: tuple[bool, ...]) -> tuple[Scene, Evaluated]:
@@ -246,7 +257,8 @@ def explain_uncertain(
         world = world_scene(scene, states)
         open_pairs = [p for p in pairs if not states[(p.object_id, p.affordance)]]
         return world, evaluate_candidates(
-            world, open_pairs, cost_profile, connectivity=connectivity, lam=lam, clock=clock
+            world, open_pairs, cost_profile, kb=kb, semantics=semantics,
+            connectivity=connectivity, lam=lam, clock=clock,
         )
 
     def probability(values: tuple[bool, ...]) -> float:
@@ -329,8 +341,9 @@ def explain_uncertain(
             rank=i + 1,
             candidate=c,
             baseline_path=ev.baseline.path,
-            hypothetical_path=hypothetical_path(world, cost_profile, ev.base, c, connectivity),
-            sentence=hedged(c, scene.task.goal_label, u.p_unfulfilled),
+            hypothetical_path=hypothetical_path(world, cost_profile, ev.base, c, connectivity,
+                                                semantics),
+            sentence=hedged(c, scene.task.goal_label, u.p_unfulfilled, vocab),
         ))
     modal_world, modal = evaluate_world(tuple(
         probs[s] > 0.5 or (probs[s] == 0.5 and scene.object(s[0]).affordances[s[1]])
@@ -339,7 +352,7 @@ def explain_uncertain(
     status = _status(modal.baseline.cost, factors)
     sentence = (
         factors[0].sentence if factors
-        else verbalize.summary_sentence(status, (), scene.task.goal_label)
+        else verbalize.summary_sentence(status, (), scene.task.goal_label, vocab=vocab)
     )
     explanation = Explanation(
         scene_name=scene.name,
@@ -400,15 +413,18 @@ def likelihood_word(p_unfulfilled: float) -> str | None:
     return "possibly"
 
 
-def hedged(candidate: Candidate, goal_label: str, p_unfulfilled: float) -> str:
+def hedged(
+    candidate: Candidate, goal_label: str, p_unfulfilled: float,
+    vocab: Vocabulary | None = None,
+) -> str:
     """"The door ahead is probably closed; please open it so …" — plain when certain."""
     word = likelihood_word(p_unfulfilled)
     if word is None:
-        return verbalize.factor_sentence(candidate, goal_label)
-    request = verbalize.suggestive(candidate, goal_label)
+        return verbalize.factor_sentence(candidate, goal_label, vocab=vocab)
+    request = verbalize.suggestive(candidate, goal_label, vocab=vocab)
     purpose = request[request.index(" so ") + 1 : -1]  # "so I can continue to the bookshelf"
     # the words of the request (verbalize keeps them private; see docs/uncertainty.md)
-    parts = verbalize._Parts(candidate, None)
+    parts = verbalize._Parts(candidate, vocab)
     thing = parts.thing[0].upper() + parts.thing[1:]
     if parts.agentive:
         return f"{thing} is {word} {parts.state}; could they please {parts.verb} {purpose}?"

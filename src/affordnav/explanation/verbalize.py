@@ -83,9 +83,9 @@ def steps(cost: float) -> str:
 def _vocab(vocab: Labels | None) -> Labels:
     if vocab is not None:
         return vocab
-    from affordnav.knowledge.tbox import load_vocabulary
+    from affordnav.knowledge.base import bundled
 
-    return load_vocabulary()
+    return bundled().vocabulary
 
 
 def mid_sentence(label: str) -> str:

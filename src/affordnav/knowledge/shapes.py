@@ -1,17 +1,15 @@
-"""The SHACL shapes graph (``shapes/scene.shapes.ttl``), parsed once."""
+"""The SHACL shapes of the bundled knowledge base (``shapes/scene.shapes.ttl``)."""
 
 from __future__ import annotations
 
-from functools import cache
+from typing import TYPE_CHECKING
 
-from rdflib import Graph
+from affordnav.knowledge.base import bundled
 
-from affordnav.resources import shapes_path
+if TYPE_CHECKING:
+    from rdflib import Graph
 
 
-@cache
 def shapes_graph() -> Graph:
-    """The parsed shapes (cached; do not modify)."""
-    graph = Graph()
-    graph.parse(shapes_path(), format="turtle")
-    return graph
+    """The parsed bundled shapes (shared: do not modify)."""
+    return bundled().shapes

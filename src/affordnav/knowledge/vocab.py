@@ -76,14 +76,15 @@ restoresFeasibility = AN.restoresFeasibility
 sentence = AN.sentence
 blockedCost = AN.blockedCost
 impassableWhileBlocked = AN.impassableWhileBlocked
+freeCellCost = AN.freeCellCost
 clearedCost = AN.clearedCost
 
 # annotation properties (TBox data about classes)
 admitsAffordance = AN.admitsAffordance
 appliesToType = AN.appliesToType
 appliesToAffordance = AN.appliesToAffordance
-clearingAffordance = AN.clearingAffordance
-clearsPassage = AN.clearsPassage
+passableClass = AN.passableClass
+passabilityQuery = AN.passabilityQuery
 interventionEffort = AN.interventionEffort
 verb = AN.verb
 pastParticiple = AN.pastParticiple

@@ -282,7 +282,7 @@ def with_tbox(abox: Graph) -> Graph:
     merged.bind("an", vocab.AN, override=True)
     merged += abox
     if (None, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in abox:
-        from affordnav.knowledge.tbox import tbox_graph
+        from affordnav.knowledge.base import bundled
 
-        merged += tbox_graph()
+        merged += bundled().tbox
     return merged

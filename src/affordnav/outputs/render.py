@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import math
 import textwrap
+from collections.abc import Mapping
 from pathlib import Path
 
 from matplotlib.axes import Axes
@@ -21,7 +22,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
 from affordnav.explanation.result import Explanation
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.model import AffordanceInfo
 from affordnav.scene.model import Cell, Scene
 
 # Known types keep their colour whatever else is in the scene; others take the spare ones
@@ -46,32 +48,39 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
     return styles
 
 
-def render(scene: Scene, explanation: Explanation, out_path: str | Path) -> Path:
-    """Draw ``explanation`` over ``scene`` and write a PNG atomically; return the path."""
+def render(
+    scene: Scene, explanation: Explanation, out_path: str | Path,
+    kb: KnowledgeBase | None = None,
+) -> Path:
+    """Draw ``explanation`` over ``scene`` and write a PNG atomically; return the path. The
+    words (state names, verbs) come from ``kb`` (default: the bundled knowledge base)."""
     from affordnav.outputs.atomic import atomic_write_bytes
 
-    data = render_png(scene, explanation)
+    data = render_png(scene, explanation, kb=kb)
     return atomic_write_bytes(Path(out_path), data)
 
 
-def render_png(scene: Scene, explanation: Explanation, dpi: int = 100) -> bytes:
+def render_png(
+    scene: Scene, explanation: Explanation, dpi: int = 100, kb: KnowledgeBase | None = None
+) -> bytes:
     """The picture as PNG bytes."""
-    fig = figure(scene, explanation)
+    fig = figure(scene, explanation, kb)
     buffer = io.BytesIO()
     FigureCanvasAgg(fig)
     fig.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
     return buffer.getvalue()
 
 
-def figure(scene: Scene, explanation: Explanation) -> Figure:
+def figure(scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it)."""
+    labels = (kb or bundled()).vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = max(0.3, min(0.6, 8.0 / max(w, h)))
     fig = Figure(figsize=(w * cell_in + 3.6, h * cell_in + 1.6), layout="constrained")
     ax = fig.add_subplot()
     _draw_map(ax, scene)
-    handles = _draw_objects(ax, scene)
-    handles += _draw_paths(ax, scene, explanation)
+    handles = _draw_objects(ax, scene, labels)
+    handles += _draw_paths(ax, scene, explanation, labels)
     handles += _draw_poses(ax, scene)
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)  # y grows downwards, as in the scene model
@@ -102,10 +111,11 @@ def _draw_map(ax: Axes, scene: Scene) -> None:
         ax.axhline(y - 0.5, color="#dddddd", linewidth=0.5, zorder=0.5)
 
 
-def _state_text(scene: Scene, object_id: str) -> tuple[str, bool]:
+def _state_text(
+    scene: Scene, object_id: str, labels: Mapping[str, AffordanceInfo]
+) -> tuple[str, bool]:
     """The object's states in words ("closed, not moved") and whether any is unfulfilled."""
     obj = scene.object(object_id)
-    labels = load_vocabulary().affordances
     words = []
     for name, state in sorted(obj.affordances.items()):
         info = labels.get(name)
@@ -116,11 +126,13 @@ def _state_text(scene: Scene, object_id: str) -> tuple[str, bool]:
     return ", ".join(words), not all(obj.affordances.values())
 
 
-def _draw_objects(ax: Axes, scene: Scene) -> list[Patch | Line2D]:
+def _draw_objects(
+    ax: Axes, scene: Scene, labels: Mapping[str, AffordanceInfo]
+) -> list[Patch | Line2D]:
     styles = type_styles({o.type for o in scene.objects})
     for obj in scene.objects:
         colour, marker = styles[obj.type]
-        states, blocked = _state_text(scene, obj.id)
+        states, blocked = _state_text(scene, obj.id, labels)
         for x, y in obj.cells:
             ax.add_patch(Rectangle(
                 (x - 0.5, y - 0.5), 1, 1, facecolor=colour, alpha=0.55 if blocked else 0.25,
@@ -154,7 +166,9 @@ def _line(ax: Axes, path: tuple[Cell, ...], shift: float = 0.0, **style: object)
     ax.plot(xs, ys, **style)  # type: ignore[arg-type]
 
 
-def _draw_paths(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch | Line2D]:
+def _draw_paths(
+    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+) -> list[Patch | Line2D]:
     handles: list[Patch | Line2D] = []
     if explanation.baseline_path:
         _line(ax, explanation.baseline_path, color=BASELINE_COLOUR, linewidth=2.5,
@@ -177,15 +191,15 @@ def _draw_paths(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch 
             c = top.candidate
             handles.append(Line2D(
                 [], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0, linestyle=(0, (4, 2)),
-                label=f"route if {c.object_id} {_done(c.affordance)} "
+                label=f"route if {c.object_id} {_done(c.affordance, labels)} "
                 f"(cost {c.hypothetical_cost:g})",
             ))
     return handles
 
 
-def _done(affordance: str) -> str:
+def _done(affordance: str, labels: Mapping[str, AffordanceInfo]) -> str:
     """The affordance as fulfilled, in words: "opened", "stepped aside"."""
-    info = load_vocabulary().affordances.get(affordance)
+    info = labels.get(affordance)
     return info.past_participle if info is not None else affordance.replace("_", " ")
 
 

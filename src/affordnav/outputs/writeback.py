@@ -20,6 +20,7 @@ from rdflib.term import Node
 from affordnav.errors import OutputError
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
@@ -49,19 +50,23 @@ def scene_ontology_iri(graph: Graph) -> URIRef:
     return found[0]
 
 
-def explanation_graph(scene: Scene, explanation: Explanation) -> Graph:
+def explanation_graph(
+    scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None
+) -> Graph:
     """The scene ABox (``owl_io.scene_to_graph``) with the explanation's factors added."""
+    kb = kb or bundled()
     graph, ns = _explained_scene(
         scene, explanation.scene_name, explanation.timestep, explanation.sentence,
-        EXPLAINED_SUFFIX,
+        EXPLAINED_SUFFIX, kb,
     )
     for factor in explanation.factors:
-        _add_factor(graph, ns, factor)
+        _add_factor(graph, ns, factor, kb)
     return graph
 
 
 def _explained_scene(
-    scene: Scene, scene_name: str, timestep: int, sentence: str, suffix: str
+    scene: Scene, scene_name: str, timestep: int, sentence: str, suffix: str,
+    kb: KnowledgeBase,
 ) -> tuple[Graph, Namespace]:
     """The scene ABox re-headed as ``<scene IRI><suffix>``, and the namespace for factors."""
     from affordnav.scene.owl_io import scene_to_graph
@@ -71,7 +76,7 @@ def _explained_scene(
             f"explanation of {scene_name!r} t={timestep} does not "
             f"belong to scene {scene.name!r} t={scene.timestep}"
         )
-    graph = scene_to_graph(scene)
+    graph = scene_to_graph(scene, kb)
     source = scene_ontology_iri(graph)
     target = URIRef(str(source) + suffix)
     for p, o in list(graph.predicate_objects(source)):
@@ -89,7 +94,9 @@ def _explained_scene(
     return graph, ns
 
 
-def joint_explanation_graph(scene: Scene, joint: JointExplanation) -> Graph:
+def joint_explanation_graph(
+    scene: Scene, joint: JointExplanation, kb: KnowledgeBase | None = None
+) -> Graph:
     """The scene ABox with the joint set as one ``an:ExplanationFactor`` (rank 1).
 
     The factor has an ``an:aboutObject`` per distinct member object and an
@@ -99,8 +106,9 @@ def joint_explanation_graph(scene: Scene, joint: JointExplanation) -> Graph:
     """
     from affordnav.explanation.ranking import utility
 
+    kb = kb or bundled()
     graph, ns = _explained_scene(
-        scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX
+        scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX, kb
     )
     if not joint.members:
         return graph
@@ -115,7 +123,7 @@ def joint_explanation_graph(scene: Scene, joint: JointExplanation) -> Graph:
             objects[m.object_id] = _object_individual(graph, m.object_id)
             graph.add((node, vocab.aboutObject, objects[m.object_id]))
     for m in joint.members:
-        aff = _affordance_individual(graph, objects[m.object_id], m.object_id, m.affordance)
+        aff = _affordance_individual(graph, objects[m.object_id], m.object_id, m.affordance, kb)
         graph.add((node, vocab.aboutAffordance, aff))
     c0, c = joint.baseline_cost, joint.resulting_cost
     graph.add((node, vocab.rank, Literal(1, datatype=XSD.integer)))
@@ -129,10 +137,10 @@ def joint_explanation_graph(scene: Scene, joint: JointExplanation) -> Graph:
     return graph
 
 
-def _add_factor(graph: Graph, ns: Namespace, factor: Factor) -> None:
+def _add_factor(graph: Graph, ns: Namespace, factor: Factor, kb: KnowledgeBase) -> None:
     cand = factor.candidate
     obj = _object_individual(graph, cand.object_id)
-    aff = _affordance_individual(graph, obj, cand.object_id, cand.affordance)
+    aff = _affordance_individual(graph, obj, cand.object_id, cand.affordance, kb)
     node = ns[f"factor_{factor.rank}"]
     if (node, RDF.type, vocab.ExplanationFactor) in graph:
         raise ValueError(f"two explanation factors share rank {factor.rank}")
@@ -164,10 +172,10 @@ def _object_individual(graph: Graph, object_id: str) -> URIRef:
     return found.pop()
 
 
-def _affordance_individual(graph: Graph, obj: URIRef, object_id: str, name: str) -> URIRef:
-    from affordnav.knowledge.tbox import load_vocabulary
-
-    info = load_vocabulary().affordances.get(name)
+def _affordance_individual(
+    graph: Graph, obj: URIRef, object_id: str, name: str, kb: KnowledgeBase
+) -> URIRef:
+    info = kb.vocabulary.affordances.get(name)
     if info is None:
         raise ValueError(f"affordance {name!r} is not in the TBox")
     cls = URIRef(info.iri)
@@ -190,6 +198,7 @@ def write_explained(
     explanation: Explanation,
     out_path: str | Path | None = None,
     input_path: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> Path:
     """Write the explained scene as RDF/XML, atomically; return the path written.
 
@@ -197,7 +206,7 @@ def write_explained(
     to write over the input file.
     """
     return _write(
-        lambda: explained_rdfxml(scene, explanation), out_path, input_path, explained_path
+        lambda: explained_rdfxml(scene, explanation, kb), out_path, input_path, explained_path
     )
 
 
@@ -211,21 +220,22 @@ def write_explained_joint(
     joint: JointExplanation,
     out_path: str | Path | None = None,
     input_path: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> Path:
     """Write the joint write-back as RDF/XML, atomically; return the path written.
 
     Like :func:`write_explained`; ``out_path`` defaults to :func:`explained_joint_path`.
     """
     return _write(
-        lambda: joint_rdfxml(scene, joint), out_path, input_path, explained_joint_path
+        lambda: joint_rdfxml(scene, joint, kb), out_path, input_path, explained_joint_path
     )
 
 
-def joint_rdfxml(scene: Scene, joint: JointExplanation) -> bytes:
+def joint_rdfxml(scene: Scene, joint: JointExplanation, kb: KnowledgeBase | None = None) -> bytes:
     """The joint write-back's file content, laid out like :func:`explained_rdfxml`'s."""
     from affordnav.scene.owl_io import graph_to_rdfxml, scene_iri
 
-    graph = joint_explanation_graph(scene, joint)
+    graph = joint_explanation_graph(scene, joint, kb)
     header = URIRef(scene_iri(scene) + JOINT_SUFFIX)
     factors = sorted(graph.subjects(RDF.type, vocab.ExplanationFactor), key=_rank_of(graph))
     return graph_to_rdfxml(graph, base=scene_iri(scene), order=[header, *factors])
@@ -252,14 +262,16 @@ def _write(
     return atomic_write_bytes(target, content(), inputs=inputs)
 
 
-def explained_rdfxml(scene: Scene, explanation: Explanation) -> bytes:
+def explained_rdfxml(
+    scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None
+) -> bytes:
     """The file content: deterministic RDF/XML in the scene files' (Protégé's) layout.
 
     The ontology header comes first, then the factors by rank, then the scene's individuals.
     """
     from affordnav.scene.owl_io import graph_to_rdfxml, scene_iri
 
-    graph = explanation_graph(scene, explanation)
+    graph = explanation_graph(scene, explanation, kb)
     header = URIRef(scene_iri(scene) + EXPLAINED_SUFFIX)
     factors = sorted(graph.subjects(RDF.type, vocab.ExplanationFactor), key=_rank_of(graph))
     return graph_to_rdfxml(graph, base=scene_iri(scene), order=[header, *factors])

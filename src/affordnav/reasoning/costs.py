@@ -1,28 +1,30 @@
 """The cost map M(O_t): what entering each cell costs, induced from the scene and the TBox.
 
-Free cells cost 1, walls are impassable (``inf``), and every cell an object covers costs what
-the active cost profile (TBox data, see docs/cost-semantics.md) gives for that object's type
-and affordance states. Where objects overlap, a cell costs the most expensive of them: a cell
-is only as passable as its worst occupant.
+Free cells cost the profile's ``an:freeCellCost``, walls cannot be entered (``inf``), and every
+cell an object covers costs what the profile's cost rule for the object's type gives for a
+passable or a blocked object. Whether an object is passable is not decided here: the caller
+passes each object's cost, read off the rules' conclusions for the scene
+(``reasoning/passability.py``), and a hypothetical change is costed from what the rules
+conclude for the changed object (``reasoning/semantics.py``). Where objects overlap, a cell
+costs the most expensive of them: a cell is only as passable as its worst occupant.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from affordnav.knowledge.tbox import CostProfile
+from affordnav.knowledge.model import CostProfile
+from affordnav.reasoning.semantics import ObjectSemantics
 from affordnav.scene.model import Cell, Scene, SceneObject
-
-FREE_CELL_COST = 1.0
 
 
 @dataclass(frozen=True, eq=False)
 class CostMap:
-    """The cost array ``costs[y, x]`` and, per object id, its cells and current cost."""
+    """The cost array ``costs[y, x]`` and, per object id, its current cell cost."""
 
     costs: np.ndarray
     object_costs: Mapping[str, float]
@@ -32,27 +34,47 @@ class CostMap:
         return float(self.costs[y, x])
 
 
-def object_cost(profile: CostProfile, obj: SceneObject, states: Mapping[str, bool]) -> float:
-    return float(profile.object_cost(obj.type, states))
+def object_costs(
+    scene: Scene, profile: CostProfile, passable: Collection[str]
+) -> dict[str, float]:
+    """Each object's cell cost under ``profile``, given the ids of the passable objects."""
+    return {o.id: profile.cell_cost(o.type, o.id in passable) for o in scene.objects}
 
 
-def cost_map(scene: Scene, profile: CostProfile) -> CostMap:
-    """M(O_t) under ``profile``."""
-    costs = np.full((scene.map.height, scene.map.width), FREE_CELL_COST, dtype=np.float64)
+def cost_map(scene: Scene, profile: CostProfile, costs_by_object: Mapping[str, float]) -> CostMap:
+    """M(O_t) under ``profile`` with each object's cell cost as given."""
+    costs = np.full((scene.map.height, scene.map.width), profile.free_cell_cost,
+                    dtype=np.float64)
     occupied = np.zeros(costs.shape, dtype=bool)
-    per_object: dict[str, float] = {}
     for obj in scene.objects:
-        c = object_cost(profile, obj, obj.affordances)
-        per_object[obj.id] = c
+        c = costs_by_object[obj.id]
         for x, y in obj.cells:
             costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
             occupied[y, x] = True
     costs[scene.map.walls] = math.inf
-    return CostMap(costs, per_object)
+    return CostMap(costs, dict(costs_by_object))
+
+
+def semantic_cost_map(scene: Scene, profile: CostProfile, semantics: ObjectSemantics) -> CostMap:
+    """M(O_t) with each object costed by the tabulated rule conclusions for its pattern
+    (equal to the rules run on the scene's ABox, as a test checks)."""
+    return cost_map(scene, profile, {
+        o.id: semantics.cell_cost(profile, o.type, o.affordances) for o in scene.objects
+    })
+
+
+def changed_cost(
+    semantics: ObjectSemantics, profile: CostProfile, obj: SceneObject, affordance: str
+) -> float:
+    """The cell cost of ``obj`` after h(x, a): ``affordance`` fulfilled, as the rules say."""
+    states = dict(obj.affordances)
+    states[affordance] = True
+    return semantics.cell_cost(profile, obj.type, states)
 
 
 def cells_after_change(
-    scene: Scene, profile: CostProfile, base: CostMap, object_id: str, affordance: str
+    scene: Scene, profile: CostProfile, base: CostMap, object_id: str, affordance: str,
+    semantics: ObjectSemantics,
 ) -> tuple[tuple[Cell, ...], tuple[float, ...]]:
     """The footprint of h(x, a) and the new cost of each of its cells.
 
@@ -61,9 +83,7 @@ def cells_after_change(
     """
     objects, occupants = _occupancy(scene)
     obj = objects[object_id]
-    states = dict(obj.affordances)
-    states[affordance] = True
-    new = object_cost(profile, obj, states)
+    new = changed_cost(semantics, profile, obj, affordance)
     others: dict[Cell, float] = {}
     for cell in obj.cells:
         for other_id in occupants[cell]:

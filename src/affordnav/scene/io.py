@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from affordnav.errors import SceneError
+from affordnav.knowledge.base import KnowledgeBase
 from affordnav.scene.model import Scene
 
 OWL_SUFFIXES = (".owl", ".rdf", ".xml")
@@ -27,26 +28,26 @@ def scene_format(path: str | Path) -> str:
     )
 
 
-def read(path: str | Path) -> Scene:
+def read(path: str | Path, kb: KnowledgeBase | None = None) -> Scene:
     """Read a scene file in the format its suffix names (not validated: that is
     :func:`affordnav.validation.load.load`). Raises SceneError."""
     if scene_format(path) == "owl":
         from affordnav.scene.owl_io import load_scene
 
-        return load_scene(path)
+        return load_scene(path, kb)
     from affordnav.scene.json_io import load_json_scene
 
     return load_json_scene(path)
 
 
-def save(scene: Scene, path: str | Path) -> None:
+def save(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) -> None:
     """Write a scene atomically in the format of ``path``'s suffix."""
     fmt = scene_format(path)
     if fmt == "owl":
         from affordnav.scene.owl_io import save_scene
 
         try:
-            save_scene(scene, path)
+            save_scene(scene, path, kb)
         except ValueError as exc:  # a name the TBox lacks, text XML cannot carry
             reason = " ".join(str(exc).split())
             raise SceneError(Path(path).name, f"cannot be written as OWL: {reason}") from None

@@ -16,7 +16,7 @@ import json
 import math
 import re
 import xml.parsers.expat
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator
 from functools import cache, lru_cache
 from pathlib import Path
 from urllib.parse import quote, unquote
@@ -28,6 +28,7 @@ from rdflib.term import Node
 
 from affordnav.errors import SceneError
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_of
 
@@ -93,12 +94,13 @@ def _scene_name_from_iri(iri: str, source: str) -> tuple[str, int | None]:
 # -- scene → graph -------------------------------------------------------------------------
 
 
-def scene_to_graph(scene: Scene) -> Graph:
-    """The ABox of ``scene`` exactly as docs/architecture.md lays it out."""
-    return _build(scene)[0]
+def scene_to_graph(scene: Scene, kb: KnowledgeBase | None = None) -> Graph:
+    """The ABox of ``scene`` exactly as docs/architecture.md lays it out; type and affordance
+    classes come from ``kb`` (default: the bundled knowledge base)."""
+    return _build(scene, kb)[0]
 
 
-def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
+def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[URIRef]]:
     """The ABox graph and its individuals in reading order (for the writer).
 
     The statements are collected in a list in the order they are written and added in one
@@ -106,12 +108,12 @@ def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
     (integers, booleans, classes, properties) are built once per process. A robot builds
     this graph every timestep.
     """
-    from affordnav.knowledge.tbox import load_vocabulary
-
-    voc = load_vocabulary()
+    voc = (kb or bundled()).vocabulary
     onto = URIRef(scene_iri(scene))
     ns = str(onto) + "#"
-    g = Graph()
+    # SimpleMemory: no quad contexts (an ABox needs none), several times faster to fill;
+    # rdflib's default bindings would cost more than the graph
+    g = Graph(store="SimpleMemory", bind_namespaces="none")
     for prefix, namespace in _PREFIXES.items():
         g.bind(prefix, namespace)
 
@@ -365,20 +367,20 @@ def _comment(value: str) -> str:
 # -- saving --------------------------------------------------------------------------------
 
 
-def scene_to_owl_bytes(scene: Scene) -> bytes:
+def scene_to_owl_bytes(scene: Scene, kb: KnowledgeBase | None = None) -> bytes:
     """The RDF/XML file content of ``scene``."""
-    graph, order = _build(scene)
+    graph, order = _build(scene, kb)
     return graph_to_rdfxml(graph, base=scene_iri(scene), order=order)
 
 
-def save_scene(scene: Scene, path: str | Path) -> None:
+def save_scene(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) -> None:
     """Write ``scene`` as an RDF/XML ``.owl`` file, atomically (OutputError on failure).
 
     A ROS map reference (``scene.map.ros_map``) is written as it is: relative to the file.
     """
     from affordnav.outputs.atomic import atomic_write_bytes
 
-    atomic_write_bytes(path, scene_to_owl_bytes(scene))
+    atomic_write_bytes(path, scene_to_owl_bytes(scene, kb))
 
 
 # -- parsing -------------------------------------------------------------------------------
@@ -636,31 +638,16 @@ def _curie(iri: URIRef) -> str:
     return f"<{text}>"
 
 
-@cache
-def _leaf_types() -> Mapping[str, str]:
-    """Object type class IRI → name, for the types no other object type specialises."""
-    from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
-
-    voc = load_vocabulary()
-    g = tbox_graph()
-    iris = {URIRef(info.iri): info.name for info in voc.types.values()}
-    leaves = {
-        str(iri): name
-        for iri, name in iris.items()
-        if not any(sub in iris and sub != iri for sub in g.subjects(RDFS.subClassOf, iri))
-    }
-    return leaves
-
-
-def graph_to_scene(graph: Graph, source: str, base_dir: str | Path | None = None) -> Scene:
+def graph_to_scene(
+    graph: Graph, source: str, base_dir: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
+) -> Scene:
     """The scene of an ABox graph. Relations in the graph are ignored (recomputed on use).
 
     ``source`` names the file in errors; an ``an:rosMap`` path is resolved against
     ``base_dir`` (default: the directory of ``source``).
     """
-    from affordnav.knowledge.tbox import load_vocabulary
-
-    voc = load_vocabulary()
+    voc = (kb or bundled()).vocabulary
     rd = _Reader(graph, source)
     scene_node = check_scene_document(graph, source)
     onto = next(iter(graph.subjects(OWL.imports, URIRef(vocab.ONTOLOGY_IRI))))
@@ -686,7 +673,7 @@ def graph_to_scene(graph: Graph, source: str, base_dir: str | Path | None = None
         goal_label=rd.string(task_node, vocab.goalLabel),
     )
 
-    leaves = _leaf_types()
+    leaves = {info.iri: info.name for info in voc.types.values() if info.leaf}
     affordance_names = {info.iri: info.name for info in voc.affordances.values()}
     objects = []
     for node in _ordered_unique(graph.objects(scene_node, vocab.hasObject)):
@@ -763,17 +750,20 @@ def _read_map(rd: _Reader, node: Node, directory: Path) -> GridMap:
 # -- loading -------------------------------------------------------------------------------
 
 
-def load_scene(path: str | Path) -> Scene:
+def load_scene(path: str | Path, kb: KnowledgeBase | None = None) -> Scene:
     """Read an RDF/XML scene file (not validated: :func:`affordnav.validation.load.load`
     validates). Raises SceneError (unreadable, not a scene)."""
-    return graph_to_scene(read_scene_graph(path), str(path))
+    return graph_to_scene(read_scene_graph(path), str(path), kb=kb)
 
 
-def scene_from_owl_bytes(data: bytes, source: str = "<bytes>", base_dir: str | Path = ".") -> Scene:
+def scene_from_owl_bytes(
+    data: bytes, source: str = "<bytes>", base_dir: str | Path = ".",
+    kb: KnowledgeBase | None = None,
+) -> Scene:
     """A scene from RDF/XML bytes (as ``load_scene`` does for a file; not validated)."""
     graph = parse_owl_bytes(data, source)
     check_scene_document(graph, source)
-    return graph_to_scene(graph, source, base_dir=base_dir)
+    return graph_to_scene(graph, source, base_dir=base_dir, kb=kb)
 
 
 def scene_from_owl_text(text: str, source: str = "<text>", base_dir: str | Path = ".") -> Scene:

@@ -6,31 +6,68 @@ scene that leaves it is known to conform (or the caller asked not to check).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from rdflib import Graph
 
 from affordnav.errors import SceneError, ValidationFailed
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene import io
 from affordnav.scene.model import Scene
 from affordnav.validation.shacl import Engine, validate
 
 
-def load(path: str | Path, validate: bool = True, engine: Engine = "shacl") -> Scene:
+@dataclass(frozen=True, eq=False)
+class SceneInput:
+    """A scene read once: the model, the ABox graph the rules and queries run on, and the
+    name messages cite. ``validated`` tells whether the shapes were checked on this ABox."""
+
+    scene: Scene
+    abox: Graph
+    source: str
+    validated: bool
+
+
+def load_input(
+    path: str | Path, *, kb: KnowledgeBase | None = None, validate: bool = True,
+    engine: Engine = "shacl",
+) -> SceneInput:
+    """Read a scene file once: an ``.owl`` file's graph as parsed is the ABox (it is not
+    rebuilt from the model); a ``.json`` scene's ABox is built once. With ``validate`` the
+    shapes are checked on that ABox (ValidationFailed), once."""
+    from affordnav.scene.owl_io import graph_to_scene, read_scene_graph
+
+    kb = kb or bundled()
+    directory = Path(path).parent
+    if io.scene_format(path) == "owl":
+        source = str(path)
+        graph = read_scene_graph(path)
+        if validate:
+            _raise_unless_conforms(graph, source, directory, engine, kb)
+        return SceneInput(graph_to_scene(graph, source, kb=kb), graph, source, validate)
+    source = Path(path).name
+    scene = io.read(path)
+    if validate:
+        unknown = unknown_names(scene, source, kb)
+        if unknown:
+            raise ValidationFailed(source, unknown)
+    graph = _graph_of(scene, source, kb)
+    if validate:
+        # a relative an:rosMap is resolved against the scene's directory, not the cwd
+        _raise_unless_conforms(graph, source, directory, engine, kb)
+    return SceneInput(scene, graph, source, validate)
+
+
+def load(
+    path: str | Path, validate: bool = True, engine: Engine = "shacl",
+    kb: KnowledgeBase | None = None,
+) -> Scene:
     """Load a scene file; with ``validate`` the SHACL shapes are checked (ValidationFailed)
     by pyshacl (``engine="shacl"``) or by the equivalent native check (``"native"``)."""
     if not validate:
         return io.read(path)
-    if io.scene_format(path) == "owl":
-        from affordnav.scene.owl_io import graph_to_scene, read_scene_graph
-
-        graph = read_scene_graph(path)
-        _raise_unless_conforms(graph, str(path), Path(path).parent, engine)
-        return graph_to_scene(graph, str(path))
-    scene = io.read(path)
-    # a relative an:rosMap is resolved against the scene's directory, not the cwd
-    check(scene, Path(path).name, base_dir=Path(path).parent, engine=engine)
-    return scene
+    return load_input(path, kb=kb, validate=True, engine=engine).scene
 
 
 def scene_from_owl_bytes(
@@ -47,8 +84,9 @@ def scene_from_owl_bytes(
 
 
 def check(
-    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "shacl"
-) -> None:
+    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "shacl",
+    kb: KnowledgeBase | None = None,
+) -> Graph:
     """Validate an in-memory scene through its ABox graph; raise ValidationFailed if it fails.
 
     A type or affordance name the TBox does not know has no class to put in the ABox, so it is
@@ -56,31 +94,37 @@ def check(
     ``.owl`` scene (exit code 1). Text that XML cannot carry is a SceneError (exit code 2).
     ``base_dir`` resolves a relative ROS map reference (default: the directory of ``source``).
     """
-    from affordnav.scene.owl_io import scene_to_graph
-
-    unknown = unknown_names(scene, source)
+    kb = kb or bundled()
+    unknown = unknown_names(scene, source, kb)
     if unknown:
         raise ValidationFailed(source, unknown)
+    graph = _graph_of(scene, source, kb)
+    _raise_unless_conforms(graph, source, base_dir, engine, kb)
+    return graph
+
+
+def _graph_of(scene: Scene, source: str, kb: KnowledgeBase) -> Graph:
+    """The scene's ABox; text that XML cannot carry is a SceneError."""
+    from affordnav.scene.owl_io import scene_to_graph
+
     try:
-        graph = scene_to_graph(scene)
+        return scene_to_graph(scene, kb)
     except ValueError as exc:
         raise SceneError(source, " ".join(str(exc).split())) from None
-    _raise_unless_conforms(graph, source, base_dir, engine)
 
 
 def _raise_unless_conforms(
-    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "shacl"
+    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "shacl",
+    kb: KnowledgeBase | None = None,
 ) -> None:
-    result = validate(graph, source=source, base_dir=base_dir, engine=engine)
+    result = validate(graph, source=source, base_dir=base_dir, engine=engine, kb=kb)
     if not result.conforms:
         raise ValidationFailed(source, result.messages)
 
 
-def unknown_names(scene: Scene, source: str) -> list[str]:
+def unknown_names(scene: Scene, source: str, kb: KnowledgeBase | None = None) -> list[str]:
     """One line per object type or affordance name of ``scene`` that the TBox lacks."""
-    from affordnav.knowledge.tbox import load_vocabulary
-
-    voc = load_vocabulary()
+    voc = (kb or bundled()).vocabulary
     lines = []
     for obj in scene.objects:
         if obj.type not in voc.types:

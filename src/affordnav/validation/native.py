@@ -41,10 +41,11 @@ from typing import Any
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
-from rdflib.plugins.stores.memory import Memory
+from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import KnowledgeBase, bundled
 
 _RDF_TYPE = RDF.type
 _ADMITS = vocab.AN.admitsAffordance
@@ -111,6 +112,9 @@ def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | 
     """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
     holds this graph's triples and nothing else; else None."""
     store = graph.store
+    if type(store) is SimpleMemory:  # holds one graph's triples by construction
+        spo = getattr(store, "_SimpleMemory__spo", None)
+        return spo if isinstance(spo, dict) else None
     if type(store) is not Memory:
         return None
     spo = getattr(store, "_Memory__spo", None)
@@ -305,9 +309,9 @@ Row = tuple[Node, dict[str, Node]]
 @cache
 def shapes() -> tuple[_Shape, ...]:
     """The shapes of ``shapes/scene.shapes.ttl``, ready for native evaluation (cached)."""
-    from affordnav.knowledge.shapes import shapes_graph
+    from affordnav.knowledge.base import bundled
 
-    sg = shapes_graph()
+    sg = bundled().shapes
     found: list[_Shape] = []
     candidates = {s for s in sg.subjects(RDF.type, SH.PropertyShape)} | {
         s for s in sg.subjects(RDF.type, SH.NodeShape)
@@ -395,17 +399,21 @@ def _predicates() -> tuple[Node, ...]:
     return tuple(sorted(wanted, key=str))
 
 
-@cache
-def _tbox() -> tuple[Index, _Schema]:
-    """The TBox's statements for the predicates read, and its schema facts (once)."""
-    from affordnav.knowledge.tbox import tbox_graph
-
-    index = _index(tbox_graph(), _predicates())
-    return index, _schema(index)
+_TBOXES: dict[str, tuple[Index, _Schema]] = {}
 
 
-def _view(graph: Graph) -> _View:
-    tbox_index, tbox_schema = _tbox()
+def _tbox(kb: KnowledgeBase | None) -> tuple[Index, _Schema]:
+    """The TBox's statements for the predicates read, and its schema facts (once per KB)."""
+    kb = kb or bundled()
+    hit = _TBOXES.get(kb.digest)
+    if hit is None:
+        index = _index(kb.tbox, _predicates())
+        hit = _TBOXES[kb.digest] = (index, _schema(index))
+    return hit
+
+
+def _view(graph: Graph, kb: KnowledgeBase | None = None) -> _View:
+    tbox_index, tbox_schema = _tbox(kb)
     index = _index(graph, _predicates())
     own_schema = any(index[p] for p in _SCHEMA_PREDICATES)  # the scene says something
     _merge(index, tbox_index)
@@ -415,13 +423,16 @@ def _view(graph: Graph) -> _View:
 # -- evaluation ---------------------------------------------------------------------------
 
 
-def check(graph: Graph, focus_nodes: Iterable[Node] | None = None) -> list[NativeFinding]:
-    """Every violation of the scene shapes in ``graph`` (scene ABox; the TBox is added here).
+def check(
+    graph: Graph, focus_nodes: Iterable[Node] | None = None, kb: KnowledgeBase | None = None
+) -> list[NativeFinding]:
+    """Every violation of the scene shapes in ``graph`` (scene ABox; the TBox of ``kb`` is
+    added here).
 
     ``focus_nodes`` keeps only the results about those nodes (each is still checked against
     every shape that targets it).
     """
-    view = _view(graph)
+    view = _view(graph, kb)
     wanted = set(focus_nodes) if focus_nodes is not None else None
     findings: list[NativeFinding] = []
     known: dict[tuple[tuple[Node, ...], tuple[Node, ...]], set[Node]] = {}

@@ -29,7 +29,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 from typing import Literal as TypingLiteral
@@ -42,7 +42,7 @@ from rdflib.term import Node
 
 from affordnav.errors import SceneError
 from affordnav.knowledge import vocab
-from affordnav.knowledge.shapes import shapes_graph
+from affordnav.knowledge.base import KnowledgeBase, bundled
 
 ANS = Namespace("https://w3id.org/affordnav/shapes#")
 #: the sh:sourceConstraintComponent of results found by the Python geometry check
@@ -98,10 +98,13 @@ _BULK_TARGETS = {SH.targetClass, SH.targetObjectsOf}
 _OTHER_TARGETS = {SH.targetNode, SH.targetSubjectsOf, SH.target}
 
 
-@cache
-def _split_shapes() -> tuple[Graph, tuple[_SparqlShape, ...]]:
+def _split_shapes(sg: Graph | None = None) -> tuple[Graph, tuple[_SparqlShape, ...]]:
     """The shapes pyshacl runs (all but the bulk SPARQL ones), and the bulk SPARQL shapes."""
-    sg = shapes_graph()
+    return _split(sg if sg is not None else bundled().shapes)
+
+
+@lru_cache(maxsize=4)
+def _split(sg: Graph) -> tuple[Graph, tuple[_SparqlShape, ...]]:
     bulk: list[_SparqlShape] = []
     for shape in sorted({s for s in sg.subjects(SH.sparql, None) if isinstance(s, URIRef)}):
         constraints = list(sg.objects(shape, SH.sparql))
@@ -190,6 +193,7 @@ def validate(
     focus_nodes: Iterable[URIRef] | None = None,
     bulk_sparql: bool = True,
     engine: Engine = "shacl",
+    kb: KnowledgeBase | None = None,
 ) -> ValidationResult:
     """Validate a scene graph or scene file against the shapes; report every violation.
 
@@ -222,36 +226,34 @@ def validate(
 
     focus = list(focus_nodes) if focus_nodes is not None else None
     if engine == "native":
-        return _validate_native(scene_graph, name, directory, focus)
+        return _validate_native(scene_graph, name, directory, focus, kb)
 
     try:
-        return _validate_shacl(scene_graph, name, directory, focus, bulk_sparql)
+        return _validate_shacl(scene_graph, name, directory, focus, bulk_sparql, kb or bundled())
     except (RecursionError, OverflowError, TypeError):
         # rdflib's SPARQL evaluation breaks inside pyshacl on a few ill-formed literals
         # (an "abc"^^xsd:integer coordinate, a width of 10**12; docs/shapes.md): report what
         # SPARQL defines there, which the native engine computes, rather than crash.
-        return _validate_native(scene_graph, name, directory, focus)
+        return _validate_native(scene_graph, name, directory, focus, kb)
 
 
 def _validate_shacl(
     scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None,
-    bulk_sparql: bool,
+    bulk_sparql: bool, kb: KnowledgeBase,
 ) -> ValidationResult:
     """``validate`` with pyshacl, the reference semantics."""
     import pyshacl
-
-    from affordnav.knowledge.tbox import tbox_graph
 
     # a private copy: pyshacl mixes the TBox into the graph it validates
     combined = _PreparedGraph()
     combined.addN((s, p, o, combined) for s, p, o in scene_graph)
     # with a few focus nodes, per-node evaluation is cheaper than whole-scene queries
     use_bulk = bulk_sparql and focus is None
-    core, bulk = _split_shapes() if use_bulk else (shapes_graph(), ())
+    core, bulk = _split_shapes(kb.shapes) if use_bulk else (kb.shapes, ())
     conforms, report, _text = pyshacl.validate(
         combined,
         shacl_graph=core,
-        ont_graph=tbox_graph(),
+        ont_graph=kb.tbox,
         inference="none",
         inplace=True,
         advanced=False,
@@ -263,7 +265,7 @@ def _validate_shacl(
     extra: list[_Finding] = []
     if bulk:
         if not any(True for _ in combined.triples((None, RDF.type, OWL.Class))):
-            combined += tbox_graph()  # pyshacl mixes the TBox in place today; do not rely on it
+            combined += kb.tbox  # pyshacl mixes the TBox in place today; do not rely on it
         extra.extend(_bulk_sparql(combined, bulk, focus))
     extra.extend(_geometry_check(scene_graph, directory, focus))
     if extra:
@@ -274,14 +276,15 @@ def _validate_shacl(
 
 
 def _validate_native(
-    scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None
+    scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None,
+    kb: KnowledgeBase | None = None,
 ) -> ValidationResult:
     """``validate`` with the plain-Python evaluator: the same report, without pyshacl."""
     from affordnav.validation.native import check
 
     findings = [
         _Finding(f.focus, f.shape, f.message, f.component, f.value, f.severity, f.path)
-        for f in check(scene_graph, focus)
+        for f in check(scene_graph, focus, kb)
     ]
     findings.extend(_geometry_check(scene_graph, directory, focus))
     report = Graph()
@@ -445,7 +448,7 @@ def _geometry_check(data: Graph, directory: Path, focus: list[URIRef] | None) ->
 
 def _copy_path(report: Graph, result: Node, path: Node) -> None:
     """sh:resultPath of a blank-node path (e.g. ``[ sh:inversePath an:hasRobot ]``)."""
-    sg = shapes_graph()
+    sg = bundled().shapes
     copy = BNode()
     report.add((result, SH.resultPath, copy))
     for p, o in sg.predicate_objects(path):

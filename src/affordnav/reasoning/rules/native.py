@@ -4,7 +4,7 @@ Why a hand-written join: the rules are few and small, the scene ABox is an rdfli
 the only facts a rule can ever use are the ones over its vocabulary. The engine therefore
 loads just those triples through rdflib's predicate index (a few hundred to a few thousand
 lookups even for a large scene), keeps them in hash indexes, saturates them under the TBox
-axioms of :mod:`affordnav.reasoning.rules.schema`, and runs each rule as a nested-loop join that
+axioms of :mod:`affordnav.knowledge.schema`, and runs each rule as a nested-loop join that
 picks the cheapest next atom for the current bindings. Derived facts are fed back until no rule
 adds anything (naive iteration; the rule chains are short).
 
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
 from functools import lru_cache
 from math import inf
 
@@ -27,8 +26,10 @@ from rdflib.collection import Collection
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
-from affordnav.reasoning.rules.schema import Schema
-from affordnav.reasoning.rules.swrl import (
+from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
+from affordnav.knowledge.rules import rule_vocabulary as vocabulary
+from affordnav.knowledge.schema import Schema
+from affordnav.knowledge.swrl import (
     Atom,
     ClassAtom,
     DataPropertyAtom,
@@ -39,7 +40,6 @@ from affordnav.reasoning.rules.swrl import (
     SameAsAtom,
     Term,
     Var,
-    atom_variables,
 )
 
 TYPE = RDF.type
@@ -68,104 +68,6 @@ def _canonical_literal(value: Literal) -> Node:
             except Exception:  # a value rdflib cannot re-serialise: keep the original form
                 return value
     return value
-
-
-@dataclass(frozen=True)
-class Vocabulary:
-    """What the engine must load (``classes``/``properties``) and what it reports (``head_*``)."""
-
-    classes: frozenset[URIRef]
-    properties: frozenset[URIRef]
-    head_classes: frozenset[URIRef]
-    head_properties: frozenset[URIRef]
-
-
-def _check_bindable(rule: Rule) -> None:
-    """Every body variable must be bound by a class or property atom (or by sameAs from a
-    bound term); the engine never enumerates "all individuals"."""
-    bound: set[Var] = set()
-    for atom in rule.body:
-        if isinstance(atom, (ClassAtom, ObjectPropertyAtom, DataPropertyAtom)):
-            bound |= atom_variables(atom)
-    changed = True
-    while changed:
-        changed = False
-        for atom in rule.body:
-            if isinstance(atom, SameAsAtom):
-                vs = atom_variables(atom)
-                left_ok = not isinstance(atom.left, Var) or atom.left in bound
-                right_ok = not isinstance(atom.right, Var) or atom.right in bound
-                if (left_ok or right_ok) and not vs <= bound:
-                    bound |= vs
-                    changed = True
-    free = rule.body_variables() - bound
-    if free:
-        names = ", ".join(sorted(map(str, free)))
-        raise RuleError(f"rule {rule.name}: variable(s) {names} occur only in sameAs/"
-                        "differentFrom atoms; the native engine needs a class or property atom "
-                        "to bind them")
-    for atom in rule.body + rule.head:
-        if isinstance(atom, ClassAtom) and atom.cls == OWL.Thing:
-            raise RuleError(f"rule {rule.name}: owl:Thing atoms are not supported by the native "
-                            "engine")
-
-
-def vocabulary(rules: Sequence[Rule], schema: Schema) -> Vocabulary:
-    """The facts the rules can use or produce, closed backwards under the schema."""
-    classes: set[URIRef] = set()
-    props: set[URIRef] = {SAME}
-    head_c: set[URIRef] = set()
-    head_p: set[URIRef] = set()
-    uses_different = False
-    for rule in rules:
-        _check_bindable(rule)
-        for part, is_head in ((rule.body, False), (rule.head, True)):
-            for atom in part:
-                if isinstance(atom, ClassAtom):
-                    classes.add(atom.cls)
-                    if is_head:
-                        head_c.add(atom.cls)
-                elif isinstance(atom, (ObjectPropertyAtom, DataPropertyAtom)):
-                    props.add(atom.prop)
-                    if is_head:
-                        head_p.add(atom.prop)
-                        if isinstance(atom, ObjectPropertyAtom):
-                            head_p.update(schema.inverses.get(atom.prop, ()))
-                elif isinstance(atom, SameAsAtom):
-                    if is_head:
-                        head_p.add(SAME)
-                else:
-                    uses_different = True
-                    if is_head:
-                        head_p.add(DIFFERENT)
-    props |= head_p
-    if uses_different:
-        props.add(DIFFERENT)
-        for c, d in schema.disjoint:
-            classes.update((c, d))
-    while True:
-        before = (len(classes), len(props))
-        for c in list(classes):
-            classes |= schema.subs(c)
-        for c, conj in schema.intersections:
-            if c in classes:
-                classes |= conj
-        for k, p, d in schema.some:
-            if k in classes:
-                classes.add(d)
-                props.add(p)
-        for k, p, d in schema.only:
-            if d in classes:
-                classes.add(k)
-                props.add(p)
-        for p in list(props):
-            props |= schema.subprops(p)
-            props |= schema.inverses.get(p, frozenset())
-        for table in (schema.domains, schema.ranges):
-            props.update(p for p, cs in table.items() if cs & classes)
-        if (len(classes), len(props)) == before:
-            break
-    return Vocabulary(frozenset(classes), frozenset(props), frozenset(head_c), frozenset(head_p))
 
 
 class FactStore:
@@ -201,24 +103,32 @@ class FactStore:
 
     # -- loading ---------------------------------------------------------------------------
 
-    def load(self, graphs: Iterable[Graph]) -> None:
-        """Read every stated fact over the vocabulary from ``graphs`` and saturate."""
+    def load(self, graphs: Iterable[Graph], fixed: Sequence[Graph] = ()) -> None:
+        """Read every stated fact over the vocabulary from ``graphs`` and ``fixed`` and
+        saturate. The facts of a ``fixed`` graph (the TBox: shared, never modified) are read
+        once per graph and vocabulary and reused."""
         pending: list[Fact] = []
-        graphs = list(graphs)
         for g in graphs:
-            for cls in self.vocab.classes:
-                pending.extend((s, TYPE, cls) for s in g.subjects(TYPE, cls)
-                               if isinstance(s, URIRef))
-            for prop in self.vocab.properties:
-                pending.extend((s, prop, canonical(o)) for s, o in g.subject_objects(prop)
-                               if isinstance(s, URIRef) and isinstance(o, (URIRef, Literal)))
-            if DIFFERENT in self.vocab.properties:
-                pending.extend(self._all_different(g))
+            pending.extend(self._facts(g))
+        for g in fixed:
+            pending.extend(_fixed_facts(self, g))
         self.stated = set(pending)
         for cls, members in self.schema.enumerations:
             if cls in self.vocab.classes:
                 pending.extend((m, TYPE, cls) for m in members)
         self.saturate(pending)
+
+    def _facts(self, g: Graph) -> list[Fact]:
+        """The stated facts of ``g`` over the vocabulary."""
+        out: list[Fact] = []
+        for cls in self.vocab.classes:
+            out.extend((s, TYPE, cls) for s in g.subjects(TYPE, cls) if isinstance(s, URIRef))
+        for prop in self.vocab.properties:
+            out.extend((s, prop, canonical(o)) for s, o in g.subject_objects(prop)
+                       if isinstance(s, URIRef) and isinstance(o, (URIRef, Literal)))
+        if DIFFERENT in self.vocab.properties:
+            out.extend(self._all_different(g))
+        return out
 
     @staticmethod
     def _all_different(g: Graph) -> Iterator[Fact]:
@@ -560,16 +470,31 @@ def run_rules(store: FactStore, rules: Sequence[Rule]) -> None:
     store.check_equality()
 
 
+_FIXED: dict[tuple[int, int, int], tuple[Graph, list[Fact]]] = {}
+
+
+def _fixed_facts(store: FactStore, g: Graph) -> list[Fact]:
+    """``store._facts(g)`` for a graph that does not change (the TBox), computed once."""
+    key = (id(g), len(g), id(store.vocab))
+    hit = _FIXED.get(key)
+    if hit is None or hit[0] is not g:
+        if len(_FIXED) > 8:
+            _FIXED.clear()
+        hit = _FIXED[key] = (g, store._facts(g))
+    return hit[1]
+
+
 def evaluate(graphs: Sequence[Graph], rules: Sequence[Rule], schema: Schema,
-             vocab: Vocabulary | None = None) -> Graph:
-    """The inferred triples (see module docstring) of ``rules`` over ``graphs``."""
+             vocab: Vocabulary | None = None, fixed: Sequence[Graph] = ()) -> Graph:
+    """The inferred triples (see module docstring) of ``rules`` over ``graphs`` and the
+    unchanging graphs ``fixed`` (the TBox)."""
     vocab = vocab or vocabulary(rules, schema)
     store = FactStore(schema, vocab)
     log: list[Fact] = []
     store.log = log
-    store.load(graphs)
+    store.load(graphs, fixed)
     run_rules(store, rules)
-    out = Graph()
+    out = Graph(store="SimpleMemory", bind_namespaces="none")
     for fact in log:
         s, p, o = fact
         if ((o in vocab.head_classes) if p == TYPE else (p in vocab.head_properties)) and (

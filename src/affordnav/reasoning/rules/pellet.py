@@ -28,7 +28,9 @@ from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, URIRef
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
-from affordnav.reasoning.rules.native import Fact, Vocabulary, canonical
+from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
+from affordnav.knowledge.swrl import without_disabled_rules
+from affordnav.reasoning.rules.native import Fact, canonical
 
 _ABOX_FALLBACK_IRI = "urn:x-affordnav-rules:abox"
 
@@ -163,6 +165,7 @@ def infer_pellet(abox: Graph, tbox: Graph, vocab: Vocabulary) -> Graph:
     from affordnav.reasoning.java import configure_owlready, make_world_java_safe
 
     configure_owlready()
+    tbox = without_disabled_rules(tbox)
     world = owlready2.World()
     try:
         with _local_onto_path():

@@ -19,16 +19,17 @@ from dataclasses import dataclass
 from rdflib import RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.term import Node
 
-from affordnav.errors import ReasonerError
+from affordnav.errors import AffordnavError
 
 SWRL = Namespace("http://www.w3.org/2003/11/swrl#")
+SWRLA = Namespace("http://swrl.stanford.edu/ontologies/3.3/swrla.owl#")
 
 
-class RuleError(ReasonerError):
-    """A SWRL rule is malformed, not DL-safe or uses an unsupported construct.
+class RuleError(AffordnavError):
+    """A SWRL rule is malformed, not DL-safe or uses an unsupported construct (exit code 2:
+    the ontology that holds it is bad input; the compiler reports it as a TBoxError)."""
 
-    A subclass of :class:`ReasonerError`: the reasoning step cannot run (exit code 4).
-    """
+    exit_code = 2
 
 
 @dataclass(frozen=True, order=True)
@@ -308,6 +309,36 @@ def parse_rule(graph: Graph, node: Node) -> Rule:
     return rule
 
 
+def is_enabled(graph: Graph, node: Node) -> bool:
+    """False for a rule switched off in Protégé's SWRLTab (``swrla:isRuleEnabled false``)."""
+    flag = graph.value(node, SWRLA.isRuleEnabled)
+    return not (isinstance(flag, Literal) and flag.toPython() is False)
+
+
+def without_disabled_rules(graph: Graph) -> Graph:
+    """``graph`` itself when every rule is enabled, else a copy without the disabled rules
+    (their ``swrl:Imp`` node and the blank-node atom lists below it), for reasoners such as
+    Pellet that would otherwise apply them."""
+    disabled = [n for n in graph.subjects(RDF.type, SWRL.Imp) if not is_enabled(graph, n)]
+    if not disabled:
+        return graph
+    drop: set[Node] = set()
+    frontier: list[Node] = list(disabled)
+    while frontier:
+        node = frontier.pop()
+        if node in drop:
+            continue
+        drop.add(node)
+        frontier.extend(o for o in graph.objects(node, None)
+                        if isinstance(o, BNode) and o not in drop)
+    out = Graph()
+    for prefix, namespace in graph.namespace_manager.namespaces():
+        out.bind(prefix, namespace)
+    out.addN((s, p, o, out) for s, p, o in graph if s not in drop)
+    return out
+
+
 def parse_rules(graph: Graph) -> tuple[Rule, ...]:
-    """Every ``swrl:Imp`` rule of ``graph``, parsed and checked."""
-    return tuple(parse_rule(graph, node) for node in iter_rule_nodes(graph))
+    """Every enabled ``swrl:Imp`` rule of ``graph``, parsed and checked."""
+    return tuple(parse_rule(graph, node) for node in iter_rule_nodes(graph)
+                 if is_enabled(graph, node))

@@ -1,0 +1,262 @@
+"""What the rules and queries conclude about one object, by its type and affordance states.
+
+The explainer asks, for every hypothetical change h(x, a), "would x be passable with a
+fulfilled?" — a question about a scene that does not exist. Asking the rule engine and the
+passability query on a changed copy of the ABox for every candidate would be exact but slow;
+instead this module asks them once per *object pattern* (a type and the states of the
+affordances present) and keeps the answers:
+
+- ``candidates``: the affordances the candidate query returns as admissible interventions
+  (the rules' ``an:InterventionCandidate`` conclusions, filtered by what the type admits);
+- ``passable``: per cost profile, whether the profile's criterion holds (its
+  ``an:passableClass`` concluded by the rules, or its ``an:passabilityQuery`` answered).
+
+The answers come from running the real engines — :func:`affordnav.reasoning.rules.infer`
+(native or Pellet), :func:`~affordnav.reasoning.candidates.admissible_candidates`,
+:func:`~affordnav.reasoning.passability.passable_objects` — on an ABox written by the scene
+writer that holds one object per pattern. That is exact as long as an object's conclusions
+depend only on its own type and states; :func:`check_object_local` proves that of the rule
+program before anything is tabulated (a TBoxError names the rule otherwise), and a test
+compares the table with full inference on random scenes.
+
+For the native engine the table over every pattern of every type is computed once per
+knowledge base and cached with it (``KnowledgeBase.derived``), so a fast path needs neither
+rdflib nor the engines at run time.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from affordnav.errors import TBoxError
+from affordnav.knowledge.base import KnowledgeBase
+from affordnav.knowledge.frozen import FrozenDict
+from affordnav.knowledge.model import CostProfile
+
+if TYPE_CHECKING:
+    from affordnav.knowledge.rules import RuleProgram
+
+#: patterns per type computed ahead of use; a type with more (many affordances) is tabulated
+#: lazily, pattern by pattern, as scenes need them
+MAX_EAGER_PATTERNS = 729
+Reasoner = str  # "native" | "pellet" (reasoning.rules.Reasoner)
+
+
+@dataclass(frozen=True, order=True)
+class Pattern:
+    """An object as the rules see it: its type and the states of its affordances."""
+
+    type_name: str
+    states: tuple[tuple[str, bool], ...]
+
+    @staticmethod
+    def of(type_name: str, states: Mapping[str, bool]) -> Pattern:
+        return Pattern(type_name, tuple(sorted((a, bool(s)) for a, s in states.items())))
+
+    def with_fulfilled(self, affordance: str) -> Pattern:
+        """This pattern after h(x, a): ``affordance`` fulfilled."""
+        states = dict(self.states)
+        states[affordance] = True
+        return Pattern.of(self.type_name, states)
+
+
+@dataclass(frozen=True)
+class Conclusions:
+    """What the engines concluded for one pattern."""
+
+    #: admissible interventions: affordance names, sorted
+    candidates: tuple[str, ...]
+    #: profile name → passable under that profile
+    passable: Mapping[str, bool]
+
+
+# -- locality ------------------------------------------------------------------------------
+
+
+def check_object_local(program: RuleProgram, source: str) -> None:
+    """A TBoxError unless every rule concludes about one object from that object's type, its
+    affordances and their states alone (plus its membership of the scene).
+
+    Allowed body atoms: class atoms; ``hasAffordance``/``affordanceOf``/``hasObject`` between
+    variables; ``fulfilled`` data atoms. Every variable must be joined to one object variable
+    through them, and no head atom may be about the scene individual.
+    """
+    from affordnav.knowledge import vocab
+    from affordnav.knowledge.swrl import ClassAtom, DataPropertyAtom, ObjectPropertyAtom, Var
+
+    local_links = frozenset({vocab.hasAffordance, vocab.affordanceOf, vocab.hasObject})
+    local_data = frozenset({vocab.fulfilled})
+    for rule in program.rules:
+        objects: set[Var] = set()
+        scenes: set[Var] = set()
+        edges: dict[Var, set[Var]] = {}
+        variables = rule.body_variables()
+        for atom in rule.body:
+            if isinstance(atom, ClassAtom):
+                continue
+            if isinstance(atom, DataPropertyAtom) and atom.prop in local_data:
+                continue
+            if isinstance(atom, ObjectPropertyAtom) and atom.prop in local_links and all(
+                isinstance(t, Var) for t in (atom.subject, atom.object)
+            ):
+                s, o = atom.subject, atom.object
+                assert isinstance(s, Var) and isinstance(o, Var)
+                edges.setdefault(s, set()).add(o)
+                edges.setdefault(o, set()).add(s)
+                if atom.prop == vocab.hasAffordance:
+                    objects.add(s)
+                elif atom.prop == vocab.affordanceOf:
+                    objects.add(o)
+                else:
+                    objects.add(o)
+                    scenes.add(s)
+                continue
+            raise TBoxError(
+                source, f"SWRL rule {rule.name}",
+                f"uses {_describe(atom)}: affordnav costs a hypothetical change from the "
+                "object's type and affordance states alone, so a rule may only read those "
+                "(class atoms, hasAffordance/affordanceOf/hasObject, fulfilled); docs/rules.md",
+            )
+        if len(objects) > 1:
+            raise TBoxError(source, f"SWRL rule {rule.name}",
+                            "joins two objects; a rule may conclude about one object from "
+                            "that object alone (docs/rules.md)")
+        if variables and objects:
+            seen, frontier = set(objects), list(objects)
+            while frontier:
+                for nxt in edges.get(frontier.pop(), ()):
+                    if nxt not in seen:
+                        seen.add(nxt)
+                        frontier.append(nxt)
+            if variables - seen:
+                names = ", ".join(sorted(map(str, variables - seen)))
+                raise TBoxError(source, f"SWRL rule {rule.name}",
+                                f"variable(s) {names} are not tied to the object")
+        elif len(variables) > 1:
+            raise TBoxError(source, f"SWRL rule {rule.name}",
+                            "relates several individuals that are not one object and its "
+                            "affordances")
+        if scenes & rule.head_variables():
+            raise TBoxError(source, f"SWRL rule {rule.name}",
+                            "concludes about the scene individual, not an object")
+
+
+def _describe(atom: object) -> str:
+    from affordnav.knowledge.swrl import format_atom
+
+    return format_atom(atom)  # type: ignore[arg-type]
+
+
+# -- computing conclusions -----------------------------------------------------------------
+
+
+def _all_patterns(kb: KnowledgeBase) -> list[Pattern]:
+    """Every pattern of every type: each non-empty subset of its admitted affordances (an
+    incomplete description drops some) in every combination of states."""
+    out: list[Pattern] = []
+    for info in kb.vocabulary.types.values():
+        affs = info.affordances
+        if 3 ** len(affs) > MAX_EAGER_PATTERNS:
+            continue
+        for k in range(1, len(affs) + 1):
+            for subset in itertools.combinations(affs, k):
+                for states in itertools.product((False, True), repeat=k):
+                    out.append(Pattern(info.name, tuple(zip(subset, states, strict=True))))
+    return out
+
+
+def conclude(
+    kb: KnowledgeBase, patterns: Iterable[Pattern], reasoner: Reasoner = "native"
+) -> dict[Pattern, Conclusions]:
+    """Run the rules, the candidate query and every profile's passability criterion on one
+    ABox holding one object per pattern, and read each pattern's conclusions back."""
+    import numpy as np
+
+    from affordnav.reasoning.candidates import admissible_candidates
+    from affordnav.reasoning.passability import passable_objects
+    from affordnav.reasoning.rules import infer
+    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+    from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
+
+    todo = sorted(set(patterns))
+    if not todo:
+        return {}
+    check_object_local(kb.rules, kb.source)
+    objects = tuple(
+        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
+        for i, p in enumerate(todo)
+    )
+    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
+                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    abox = scene_to_graph(scene, kb)
+    inferred = infer(abox, kb, reasoner, source="object patterns")  # type: ignore[arg-type]
+    by_id: dict[str, list[str]] = {}
+    for pair in admissible_candidates(abox, inferred, kb):
+        by_id.setdefault(pair.object_id, []).append(pair.affordance)
+    ns = scene_iri(scene) + "#"
+    passable = {
+        profile.name: passable_objects(abox, inferred, kb, profile)
+        for profile in kb.vocabulary.profiles.values()
+    }
+    out: dict[Pattern, Conclusions] = {}
+    for obj, pattern in zip(objects, todo, strict=True):
+        iri = ns + object_local_name(obj.id)
+        out[pattern] = Conclusions(
+            candidates=tuple(sorted(by_id.get(obj.id, ()))),
+            passable=FrozenDict({name: iri in found for name, found in passable.items()}),
+        )
+    return out
+
+
+def _table(kb: KnowledgeBase) -> dict[Pattern, Conclusions]:
+    return conclude(kb, _all_patterns(kb))
+
+
+class ObjectSemantics:
+    """The conclusions for object patterns, tabulated once per knowledge base and reasoner."""
+
+    def __init__(self, kb: KnowledgeBase, reasoner: Reasoner = "native") -> None:
+        self.kb = kb
+        self.reasoner = reasoner
+        if reasoner == "native":
+            self._table = dict(kb.derived("object-semantics/1", _table))
+        else:
+            self._table = {}
+
+    def conclusions(self, pattern: Pattern) -> Conclusions:
+        hit = self._table.get(pattern)
+        if hit is None:
+            self.prepare([pattern])
+            hit = self._table[pattern]
+        return hit
+
+    def prepare(self, patterns: Iterable[Pattern]) -> None:
+        """Compute the patterns not known yet, in one engine run."""
+        missing = [p for p in set(patterns) if p not in self._table]
+        if missing:
+            self._table.update(conclude(self.kb, missing, self.reasoner))
+
+    def passable(self, profile: CostProfile, type_name: str, states: Mapping[str, bool]) -> bool:
+        return self.conclusions(Pattern.of(type_name, states)).passable[profile.name]
+
+    def cell_cost(self, profile: CostProfile, type_name: str, states: Mapping[str, bool]) -> float:
+        """What a cell of an object of this type in these states costs under ``profile``."""
+        return profile.cell_cost(type_name, self.passable(profile, type_name, states))
+
+    def candidates(self, type_name: str, states: Mapping[str, bool]) -> tuple[str, ...]:
+        return self.conclusions(Pattern.of(type_name, states)).candidates
+
+
+_semantics: dict[tuple[str, str], ObjectSemantics] = {}
+
+
+def object_semantics(kb: KnowledgeBase, reasoner: Reasoner = "native") -> ObjectSemantics:
+    """The shared :class:`ObjectSemantics` of ``kb`` for ``reasoner``."""
+    key = (kb.digest, reasoner)
+    hit = _semantics.get(key)
+    if hit is None or hit.kb is not kb:
+        hit = _semantics[key] = ObjectSemantics(kb, reasoner)
+    return hit

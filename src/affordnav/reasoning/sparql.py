@@ -1,0 +1,215 @@
+"""Bundled SELECT queries over one reasoned scene: the ABox, the rules' inferences, the TBox.
+
+The pipeline asks the scene questions in SPARQL — which affordances are admissible
+interventions (``admissible-candidates.rq``), which objects a passability criterion clears
+(e.g. ``passable-all-fulfilled.rq``) — and this module answers them with one of two engines:
+pyoxigraph (default; a Rust store, about ten times faster here, which matters when a robot
+re-explains every timestep) or rdflib (the reference). A test checks they return the same rows.
+
+pyoxigraph keeps one store per TBox graph with the TBox in a named graph; each question loads
+the scene triples whose predicates the query can match into the default graph (loading is the
+costly part; a triple with another predicate matches no pattern, so the answer is the same),
+asks with the union of all graphs as the default graph, and clears the default graph again.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterable, Mapping, Sequence
+from functools import lru_cache
+from typing import Literal as Engine
+
+import pyoxigraph as ox
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.graph import ReadOnlyGraphAggregate
+from rdflib.paths import AlternativePath, InvPath, MulPath, SequencePath
+from rdflib.plugins.sparql import prepareQuery
+from rdflib.plugins.sparql.sparql import Query
+from rdflib.term import Node
+
+Row = tuple[str, ...]
+QueryEngine = Engine["oxigraph", "rdflib"]
+
+
+@lru_cache(maxsize=64)
+def prepared(text: str) -> Query:
+    """The query parsed by rdflib, once per text."""
+    return prepareQuery(text)
+
+
+@lru_cache(maxsize=64)
+def _variables(text: str) -> tuple[str, ...]:
+    return tuple(str(v) for v in prepared(text).algebra["PV"])
+
+
+@lru_cache(maxsize=64)
+def _query_predicates(text: str) -> frozenset[Node] | None:
+    return predicates_of(prepared(text))
+
+
+def predicates_of(query: Query) -> frozenset[Node] | None:
+    """Every predicate a prepared query's triple patterns and paths name; None when some
+    pattern could match any predicate (a variable, a negated property set)."""
+    found: set[Node] = set()
+
+    def add_path(p: object) -> bool:
+        if isinstance(p, URIRef):
+            found.add(p)
+            return True
+        if isinstance(p, (InvPath, MulPath)):
+            return add_path(p.arg if isinstance(p, InvPath) else p.path)
+        if isinstance(p, (SequencePath, AlternativePath)):
+            return all(add_path(a) for a in p.args)
+        return False  # a variable, a negated property set, anything unforeseen
+
+    def walk(node: object) -> bool:
+        if isinstance(node, Mapping):
+            for key, value in node.items():
+                if key == "triples":
+                    if not all(add_path(pred) for _s, pred, _o in value):
+                        return False
+                elif not walk(value):
+                    return False
+        elif isinstance(node, list | tuple):
+            return all(walk(x) for x in node)
+        return True
+
+    return frozenset(found) if walk(query.algebra) else None
+
+
+class _Converter:
+    """rdflib terms → pyoxigraph terms, memoised (scene graphs repeat the same IRIs a lot)."""
+
+    def __init__(self) -> None:
+        self._memo: dict[Node, ox.NamedNode | ox.BlankNode | ox.Literal] = {}
+
+    def __len__(self) -> int:
+        return len(self._memo)
+
+    def term(self, t: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
+        hit = self._memo.get(t)
+        if hit is not None:
+            return hit
+        out: ox.NamedNode | ox.BlankNode | ox.Literal
+        if isinstance(t, URIRef):
+            out = ox.NamedNode(str(t))
+        elif isinstance(t, BNode):
+            out = ox.BlankNode(str(t))
+        elif isinstance(t, Literal):
+            if t.language:
+                out = ox.Literal(str(t), language=t.language)
+            elif t.datatype is not None:
+                out = ox.Literal(str(t), datatype=ox.NamedNode(str(t.datatype)))
+            else:
+                out = ox.Literal(str(t))
+        else:
+            raise TypeError(f"cannot convert RDF term {t!r}")
+        self._memo[t] = out
+        return out
+
+    def quads_of(self, graph: Graph, predicates: frozenset[Node] | None) -> list[ox.Quad]:
+        """The graph's triples with one of ``predicates`` (all of them for None) as quads."""
+        if predicates is None:
+            return self.quads(graph)
+        out: list[ox.Quad] = []
+        for pred in predicates:
+            out.extend(self.quads(graph.triples((None, pred, None))))
+        return out
+
+    def quads(self, graph: Iterable[tuple[Node, Node, Node]]) -> list[ox.Quad]:
+        term = self.term
+        return [ox.Quad(term(s), term(p), term(o)) for s, p, o in graph]  # type: ignore[arg-type]
+
+
+_TBOX_GRAPH = ox.NamedNode("urn:affordnav:tbox")
+_MEMO_LIMIT = 500_000
+
+
+def _value(term: object) -> str:
+    return str(getattr(term, "value", term))
+
+
+class _TBoxStore:
+    """One pyoxigraph store holding a TBox in a named graph (see the module docstring)."""
+
+    def __init__(self, tbox: Graph) -> None:
+        self.tbox = tbox
+        self.size = len(tbox)
+        self.store = ox.Store()
+        conv = _Converter()
+        self.store.bulk_extend(
+            [ox.Quad(q.subject, q.predicate, q.object, _TBOX_GRAPH) for q in conv.quads(tbox)]
+        )
+        self.lock = threading.Lock()
+        # terms recur from one timestep to the next (object, cell, class IRIs): keep the
+        # converted ones, within a bound
+        self.conv = _Converter()
+
+    def rows(self, texts: Sequence[str], graphs: Iterable[Graph]) -> list[list[Row]]:
+        """Each query's rows, the scene loaded once for all of them."""
+        needed: set[Node] | None = set()
+        for text in texts:
+            preds = _query_predicates(text)
+            needed = None if preds is None or needed is None else needed | preds
+        with self.lock:
+            conv = self.conv
+            if len(conv) > _MEMO_LIMIT:
+                conv = self.conv = _Converter()
+            wanted = frozenset(needed) if needed is not None else None
+            for g in graphs:
+                self.store.bulk_extend(conv.quads_of(g, wanted))
+            try:
+                out = []
+                for text in texts:
+                    names = _variables(text)
+                    solutions = self.store.query(text, use_default_graph_as_union=True)
+                    out.append([
+                        tuple(_value(sol[n]) if sol[n] is not None else "" for n in names)
+                        for sol in solutions  # type: ignore[union-attr]
+                    ])
+                return out
+            finally:
+                self.store.clear_graph(ox.DefaultGraph())
+
+
+_stores: dict[int, _TBoxStore] = {}
+_stores_lock = threading.Lock()
+
+
+def _store_for(tbox: Graph) -> _TBoxStore:
+    with _stores_lock:
+        hit = _stores.get(id(tbox))
+        if hit is None or hit.tbox is not tbox or hit.size != len(tbox):
+            hit = _TBoxStore(tbox)
+            _stores.clear()
+            _stores[id(tbox)] = hit
+        return hit
+
+
+def select(
+    text: str,
+    abox: Graph,
+    inferred: Graph,
+    tbox: Graph,
+    engine: QueryEngine = "oxigraph",
+) -> list[Row]:
+    """The rows of the SELECT query ``text`` over scene, inferences and TBox together, each a
+    tuple of the projected variables' values as text ("" where unbound)."""
+    return select_all([text], abox, inferred, tbox, engine)[0]
+
+
+def select_all(
+    texts: Sequence[str],
+    abox: Graph,
+    inferred: Graph,
+    tbox: Graph,
+    engine: QueryEngine = "oxigraph",
+) -> list[list[Row]]:
+    """:func:`select` for several queries over the same scene (loaded into the store once)."""
+    if engine == "oxigraph":
+        return _store_for(tbox).rows(texts, (abox, inferred))
+    union = ReadOnlyGraphAggregate([abox, inferred, tbox])
+    return [[
+        tuple("" if v is None else str(v) for v in row)  # type: ignore[union-attr]
+        for row in union.query(prepared(text))
+    ] for text in texts]

@@ -1,0 +1,355 @@
+"""Editing the TBox changes every path the same way: the ontology is the only source.
+
+Each test edits a copy of ``ontology/affordnav.owl`` the way a knowledge engineer would (a
+cost, an admitted affordance, a SWRL rule switched off in SWRLTab, a new object type) and
+checks that every way of asking follows the edit: ``explain`` (Python and CLI), the joint,
+uncertain and streaming explainers, ``render``, ``validate``, ``info`` and both benchmark
+pipelines. Nothing in Python is edited, so a Python copy of the knowledge would show up as a
+path that did not change.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from affordnav.bench.experiments import run_seed
+from affordnav.bench.profiles import get_profile
+from affordnav.explanation.explainer import explain
+from affordnav.explanation.joint import explain_joint
+from affordnav.explanation.stream import Explainer, SetState
+from affordnav.explanation.uncertainty import explain_uncertain
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.outputs.render import figure
+from affordnav.scene.json_io import dumps
+from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from kb_edits import edited_kb, edited_tbox
+
+# -- the scene: a corridor, one object on the way ------------------------------------------
+
+ROWS = ["#########", "#.......#", "#########"]
+START, GOAL, BLOCKER = (1, 1), (7, 1), (4, 1)
+
+
+def corridor(obj: SceneObject, name: str = "corridor") -> Scene:
+    walls = np.array([[c == "#" for c in row] for row in ROWS])
+    return Scene(GridMap(walls), Robot(START, Heading.EAST), Task(START, GOAL, "goal"),
+                 (obj,), 0, name)
+
+
+DOOR = SceneObject("door_1", "door", (BLOCKER,), {"openable": False})
+#: entering the six cells from the start to the goal: five free ones and the blocker's
+FREE_STEPS = 5
+
+
+def cli(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "affordnav", *map(str, args)],
+                          capture_output=True, text=True, timeout=600, cwd=cwd)
+
+
+def save_json(scene: Scene, folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{scene.name}.json"
+    path.write_text(dumps(scene), encoding="utf-8")
+    return path
+
+
+def every_baseline_cost(scene: Scene, kb: KnowledgeBase, profile: str, tmp: Path) -> set[float]:
+    """C0 as every path reports it (they must agree, so the set has one element)."""
+    costs = {
+        explain(scene, kb=kb, profile=profile).baseline_cost,
+        explain_joint(scene, kb=kb, profile=profile).baseline_cost,
+        explain_uncertain(scene, kb=kb, profile=profile).explanation.baseline_cost,
+        Explainer(scene, kb=kb, profile=profile).explanation.baseline_cost,
+    }
+    path = save_json(scene, tmp / "scene")
+    tbox = ["--tbox", str(kb.tbox_path)]
+    for extra in ([], ["--joint"], ["--uncertain"]):
+        done = cli(*tbox, "explain", path, "--profile", profile, "--format", "json", *extra)
+        assert done.returncode == 0, done.stderr
+        value = json.loads(done.stdout)["baseline_cost"]
+        costs.add(math.inf if value is None else float(value))
+    return costs
+
+
+def legend(scene: Scene, kb: KnowledgeBase, profile: str) -> list[str]:
+    fig = figure(scene, explain(scene, kb=kb, profile=profile), kb)
+    return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+
+
+def bench_rows(kb: KnowledgeBase | None, profile: str, pipeline: str, seeds: int) -> list[object]:
+    return [run_seed(s, ("main", "noise"), profile, pipeline=pipeline, kb=kb)
+            for s in range(seeds)]
+
+
+# -- 1. a cost -----------------------------------------------------------------------------
+
+DOOR_5 = ('<appliesToType rdf:resource="&an;Door"/>\n'
+          '        <blockedCost rdf:datatype="&xsd;double">5.0</blockedCost>')
+DOOR_50 = DOOR_5.replace(">5.0<", ">50.0<")
+
+
+def test_the_paper_door_cost_5_to_50_changes_every_path(tmp_path: Path) -> None:
+    kb = edited_kb(tmp_path / "tbox", [(DOOR_5, DOOR_50)])  # both profiles' door rules
+    scene = corridor(DOOR)
+    assert every_baseline_cost(scene, bundled(), "paper", tmp_path / "a") == {FREE_STEPS + 5.0}
+    assert every_baseline_cost(scene, kb, "paper", tmp_path / "b") == {FREE_STEPS + 50.0}
+    assert f"route now (cost {FREE_STEPS + 50:g})" in legend(scene, kb, "paper")
+    # the benchmark's fast path costs doors by the same rule, and agrees with the ontology
+    fast = bench_rows(kb, "paper", "fast", 12)
+    assert fast == bench_rows(kb, "paper", "ontology", 12)
+    before = bench_rows(None, "paper", "fast", 12)
+    changed = [(a.case.base_cost, b.case.base_cost) for a, b in zip(before, fast, strict=True)
+               if a.case.base_cost != b.case.base_cost]
+    assert changed, "no environment's baseline passes a closed door"
+    for old, new in changed:  # each closed door on the route now costs 45 more
+        assert new > old and math.isclose((new - old) % 45, 0) or math.isinf(old)
+
+
+def test_the_bench_command_follows_the_tbox(tmp_path: Path) -> None:
+    tbox = edited_tbox(tmp_path / "tbox", [(DOOR_5, DOOR_50)])
+    outs = {}
+    for name, extra in (("bundled", []), ("edited", ["--tbox", str(tbox)])):
+        done = cli(*extra, "bench", "--experiment", "main", "--seeds", "12", "--jobs", "1",
+                   "--no-plots", "--no-oracle", "--out", tmp_path / name)
+        assert done.returncode == 0, done.stderr
+        with (tmp_path / name / "benchmark_cases.csv").open(newline="") as fh:
+            outs[name] = [row["base_cost"] for row in csv.DictReader(fh)]
+    assert outs["bundled"] != outs["edited"]
+
+
+# -- 2. an admitted affordance -------------------------------------------------------------
+
+CABINET_MOVABLE = [
+    ('''        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:someValuesFrom rdf:resource="&an;Movable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:someValuesFrom rdf:resource="&an;Openable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:allValuesFrom>
+                    <owl:Class>
+                        <owl:unionOf rdf:parseType="Collection">
+                            <rdf:Description rdf:about="&an;Movable"/>
+                            <rdf:Description rdf:about="&an;Openable"/>
+                        </owl:unionOf>
+                    </owl:Class>
+                </owl:allValuesFrom>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <admitsAffordance rdf:resource="&an;Movable"/>
+        <admitsAffordance rdf:resource="&an;Openable"/>''',
+     '''        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:someValuesFrom rdf:resource="&an;Openable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:allValuesFrom rdf:resource="&an;Openable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <admitsAffordance rdf:resource="&an;Openable"/>'''),
+]
+
+
+def test_an_affordance_removed_from_a_type_is_gone_from_every_path(tmp_path: Path) -> None:
+    kb = edited_kb(tmp_path / "tbox", CABINET_MOVABLE)
+    assert kb.vocabulary.types["cabinet"].affordances == ("openable",)
+    both = corridor(SceneObject("cabinet_1", "cabinet", (BLOCKER,),
+                                {"movable": False, "openable": False}), "both")
+    only = corridor(SceneObject("cabinet_1", "cabinet", (BLOCKER,), {"openable": False}), "only")
+    tbox = ["--tbox", str(kb.tbox_path)]
+    paths = {name: save_json(s, tmp_path / name) for name, s in (("both", both), ("only", only))}
+    # validation: a movable cabinet is valid only while the TBox admits it (an object may
+    # lack an admitted affordance: descriptions may be incomplete, docs/shapes.md)
+    assert cli("validate", paths["both"]).returncode == 0
+    assert cli(*tbox, "validate", paths["only"]).returncode == 0
+    invalid = cli(*tbox, "validate", paths["both"])
+    assert invalid.returncode == 1 and "movable" in invalid.stderr
+    # candidates: the cabinet can be opened, no longer moved, on every path
+    for found in (
+        {(c.object_id, c.affordance) for c in explain(only, kb=kb).candidates},
+        {(c.object_id, c.affordance)
+         for c in Explainer(only, kb=kb).explanation.candidates},
+        set(explain_joint(only, kb=kb).candidates),
+    ):
+        assert found == {("cabinet_1", "openable")}
+    done = cli(*tbox, "info", paths["only"])
+    assert done.returncode == 0 and "movable" not in done.stdout and "openable" in done.stdout
+    # the benchmark draws one affordance for a cabinet now, and both pipelines agree
+    fast = bench_rows(kb, "affordnav", "fast", 12)
+    assert fast == bench_rows(kb, "affordnav", "ontology", 12)
+    profile = get_profile("affordnav", kb)
+    assert profile.type_affordances["cabinet"] == ("openable",)
+
+
+# -- 3. a SWRL rule switched off -----------------------------------------------------------
+
+R2A_ON = ('<rdfs:label>R2a_passable_when_opened</rdfs:label>\n'
+          '        <rdfs:comment xml:lang="en">An object whose openable affordance is fulfilled '
+          '(it is open) is passable (default profile: any passage-clearing affordance '
+          'suffices).</rdfs:comment>\n'
+          '        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>')
+R2A_OFF = R2A_ON.replace(">true</swrla", ">false</swrla")
+
+
+def test_a_disabled_rule_changes_every_path(tmp_path: Path) -> None:
+    kb = edited_kb(tmp_path / "tbox", [(R2A_ON, R2A_OFF)])
+    assert "R2a_passable_when_opened" not in {r.name for r in kb.rules.rules}
+    scene = corridor(DOOR)
+    # with R2a, opening the door saves 4; without it an open door is still "blocked" (cost 5)
+    bundled_top = explain(scene)
+    assert [(f.object_id, f.affordance, f.utility) for f in bundled_top.factors] == [
+        ("door_1", "openable", 4.0)]
+    for explanation in (explain(scene, kb=kb), Explainer(scene, kb=kb).explanation,
+                        explain_uncertain(scene, kb=kb).explanation):
+        assert explanation.factors == ()
+        assert explanation.candidates[0].hypothetical_cost == explanation.baseline_cost
+    assert explain_joint(scene, kb=kb).members == ()
+    # the stream: opening the door changes nothing now
+    stream = Explainer(scene, kb=kb)
+    after = stream.update([SetState("door_1", "openable", True)])
+    assert after.baseline_cost == FREE_STEPS + 5.0
+    assert Explainer(scene).update([SetState("door_1", "openable", True)]).baseline_cost == 6.0
+    path = save_json(scene, tmp_path / "scene")
+    done = cli("--tbox", kb.tbox_path, "render", path, "-o", tmp_path / "door.png")
+    assert done.returncode == 0, done.stderr
+    assert "open the door" not in done.stdout.lower()
+    fast = bench_rows(kb, "affordnav", "fast", 12)
+    assert fast == bench_rows(kb, "affordnav", "ontology", 12)
+    assert fast != bench_rows(None, "affordnav", "fast", 12)
+
+
+@pytest.mark.java
+def test_pellet_skips_a_disabled_rule_too(tmp_path: Path) -> None:
+    kb = edited_kb(tmp_path / "tbox", [(R2A_ON, R2A_OFF)])
+    scene = corridor(SceneObject("door_1", "door", (BLOCKER,), {"openable": True}))
+    assert explain(scene, kb=kb, reasoner="pellet").baseline_cost == FREE_STEPS + 5.0
+    assert explain(scene, reasoner="pellet").baseline_cost == 6.0
+
+
+# -- 4. a new object type, only in the TBox ------------------------------------------------
+
+SOFA = '''
+    <owl:Class rdf:about="&an;Sofa">
+        <rdfs:subClassOf rdf:resource="&an;SemanticObject"/>
+        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:someValuesFrom rdf:resource="&an;Movable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <rdfs:subClassOf>
+            <owl:Restriction>
+                <owl:onProperty rdf:resource="&an;hasAffordance"/>
+                <owl:allValuesFrom rdf:resource="&an;Movable"/>
+            </owl:Restriction>
+        </rdfs:subClassOf>
+        <admitsAffordance rdf:resource="&an;Movable"/>
+        <rdfs:label xml:lang="en">sofa</rdfs:label>
+        <skos:definition xml:lang="en">A sofa; it can be moved, with some effort.</skos:definition>
+    </owl:Class>
+    <owl:NamedIndividual rdf:about="&an;paper_sofa">
+        <rdf:type rdf:resource="&an;CostRule"/>
+        <inProfile rdf:resource="&an;paper"/>
+        <appliesToType rdf:resource="&an;Sofa"/>
+        <blockedCost rdf:datatype="&xsd;double">30.0</blockedCost>
+        <clearedCost rdf:datatype="&xsd;double">2.0</clearedCost>
+        <rdfs:label xml:lang="en">paper: sofa</rdfs:label>
+        <skos:definition xml:lang="en">Paper: climbing over a sofa costs 30.</skos:definition>
+    </owl:NamedIndividual>
+    <owl:NamedIndividual rdf:about="&an;affordnav_sofa">
+        <rdf:type rdf:resource="&an;CostRule"/>
+        <inProfile rdf:resource="&an;affordnav"/>
+        <appliesToType rdf:resource="&an;Sofa"/>
+        <blockedCost rdf:datatype="&xsd;double">30.0</blockedCost>
+        <clearedCost rdf:datatype="&xsd;double">2.0</clearedCost>
+        <rdfs:label xml:lang="en">affordnav: sofa</rdfs:label>
+        <skos:definition xml:lang="en">Default: climbing over a sofa costs 30.</skos:definition>
+    </owl:NamedIndividual>
+'''
+
+
+def test_a_new_object_type_added_only_in_the_tbox_works_everywhere(tmp_path: Path) -> None:
+    kb = edited_kb(tmp_path / "tbox", insert=SOFA)
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(SceneObject("sofa_1", "sofa", (BLOCKER,), {"movable": False}), "sofa")
+    path = save_json(scene, tmp_path / "scene")
+    assert cli("validate", path).returncode == 1  # the bundled TBox knows no sofa
+    assert cli(*tbox, "validate", path).returncode == 0
+    info = cli(*tbox, "info", path)
+    assert info.returncode == 0 and "sofa" in info.stdout and "not moved" in info.stdout
+    explained = explain(scene, kb=kb)
+    assert explained.baseline_cost == FREE_STEPS + 30.0  # costed by its own rule
+    assert explained.factors[0].hypothetical_cost == FREE_STEPS + 2.0
+    assert explained.sentence == (
+        "Please move the sofa in front of me so my route to the goal is 28 steps shorter."
+    )
+    done = cli(*tbox, "explain", path, "--format", "json")
+    assert done.returncode == 0 and json.loads(done.stdout)["factors"][0]["type"] == "sofa"
+    owl = tmp_path / "sofa.owl"
+    assert cli(*tbox, "convert", path, owl).returncode == 0
+    assert cli(*tbox, "validate", owl).returncode == 0
+    done = cli(*tbox, "render", owl, "-o", tmp_path / "sofa.png")
+    assert done.returncode == 0, done.stderr
+    assert "sofa" in done.stdout
+    # the benchmark's affordnav profile draws the sofa too and costs it by its rule
+    profile = get_profile("affordnav", kb)
+    assert "sofa" in profile.types
+    assert profile.object_cost("sofa", {"movable": 0}) == 30.0
+    fast = bench_rows(kb, "affordnav", "fast", 15)
+    assert fast == bench_rows(kb, "affordnav", "ontology", 15)
+    done = cli(*tbox, "bench", "--profile", "affordnav", "--experiment", "main", "--seeds", "15",
+               "--jobs", "1", "--no-plots", "--out", tmp_path / "bench")
+    assert done.returncode == 0, done.stderr
+    cases = (tmp_path / "bench" / "benchmark_cases.csv").read_text(encoding="utf-8")
+    assert "sofa" in cases
+
+
+# -- 5. checking an edited TBox ------------------------------------------------------------
+
+
+def test_validate_without_scenes_checks_the_knowledge_base(tmp_path: Path) -> None:
+    ok = cli("validate")
+    assert ok.returncode == 0 and "valid knowledge base" in ok.stdout
+    # the annotation and the OWL axiom state the chair's affordance twice: drop one
+    drifted = edited_tbox(tmp_path / "a", [(
+        '<admitsAffordance rdf:resource="&an;Movable"/>\n'
+        '        <rdfs:label xml:lang="en">chair</rdfs:label>',
+        '<rdfs:label xml:lang="en">chair</rdfs:label>',
+    )])
+    done = cli("--tbox", drifted, "validate")
+    assert done.returncode == 1
+    assert f"{drifted}: admitted-affordance-without-only-axiom: an:Chair, an:Movable" in (
+        done.stderr.splitlines())
+    # a defect the compiler cannot work around: one line naming file, term and reason, exit 2
+    two_defaults = edited_tbox(tmp_path / "b", [(
+        '<isDefaultProfile rdf:datatype="&xsd;boolean">false</isDefaultProfile>',
+        '<isDefaultProfile rdf:datatype="&xsd;boolean">true</isDefaultProfile>',
+    )])
+    for args in (["validate"], ["explain", "examples/library/scene_t000.owl"]):
+        done = cli("--tbox", two_defaults, *args, cwd=Path(__file__).parent.parent)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.strip().splitlines() == [
+            f"affordnav: {two_defaults}: an:isDefaultProfile: exactly one cost profile must be "
+            "the default, found 2 (affordnav, paper)"
+        ]
