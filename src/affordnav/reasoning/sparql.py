@@ -14,18 +14,21 @@ asks with the union of all graphs as the default graph, and clears the default g
 
 from __future__ import annotations
 
+import hashlib
 import threading
 from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
+from typing import TYPE_CHECKING
 from typing import Literal as Engine
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.paths import AlternativePath, InvPath, MulPath, SequencePath
-from rdflib.plugins.sparql import prepareQuery
-from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
+
+if TYPE_CHECKING:
+    from rdflib.plugins.sparql.sparql import Query
 
 Row = tuple[str, ...]
 QueryEngine = Engine["oxigraph", "rdflib"]
@@ -34,17 +37,37 @@ QueryEngine = Engine["oxigraph", "rdflib"]
 @lru_cache(maxsize=64)
 def prepared(text: str) -> Query:
     """The query parsed by rdflib, once per text."""
+    from rdflib.plugins.sparql import prepareQuery
+
     return prepareQuery(text)
 
 
 @lru_cache(maxsize=64)
+def _outline(text: str) -> tuple[tuple[str, ...], frozenset[str] | None]:
+    """The query's projected variables and the predicates it can match (None: any), read from
+    rdflib's algebra once per query text and kept in the knowledge-base cache, so that a run
+    answered by pyoxigraph need not load rdflib's SPARQL parser at all."""
+    from affordnav.knowledge import cache
+
+    name = "query-outline-" + hashlib.sha256(text.encode()).hexdigest()[:32]
+    hit = cache.read(name)
+    if hit is None:
+        query = prepared(text)
+        preds = predicates_of(query)
+        hit = (tuple(str(v) for v in query.algebra["PV"]),
+               None if preds is None else frozenset(str(p) for p in preds))
+        cache.write(name, hit)
+    return hit
+
+
 def _variables(text: str) -> tuple[str, ...]:
-    return tuple(str(v) for v in prepared(text).algebra["PV"])
+    return _outline(text)[0]
 
 
 @lru_cache(maxsize=64)
 def _query_predicates(text: str) -> frozenset[Node] | None:
-    return predicates_of(prepared(text))
+    preds = _outline(text)[1]
+    return None if preds is None else frozenset(URIRef(p) for p in preds)
 
 
 def predicates_of(query: Query) -> frozenset[Node] | None:
