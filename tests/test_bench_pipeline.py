@@ -1,12 +1,13 @@
 """The ontology pipeline (every environment through ``explain``) agrees with the fast path.
 
-Seed for seed — 100 seeds per experiment for the paper profile, 40 for the affordnav profile
-(each ontology environment costs ≈ 50 ms, ≈ 250 ms with SHACL): the same C0, candidate set,
-hypothetical costs, utilities, ranking, sentences, role and oracle outcomes and joint
-explanations. The main experiment runs with SHACL validation; clutter and noise without
-(SHACL only accepts or rejects a scene, it changes no number) to keep the suite fast; a
-corrupted scene is validated on its own. Also: the Dask executor against a LocalCluster on
-loopback.
+The fast path costs environments from the compiled knowledge base's tabulated rule
+conclusions, the ontology pipeline builds each one's ABox, validates it with SHACL, runs the
+rules and the SPARQL queries on it: they must give the same files. All 1000 seeds of the
+paper's main, clutter and noise experiments (paper profile, SHACL on, about a minute on two
+cores); with the oracle's outcomes and joint explanations too on 100 seeds per experiment for
+the paper profile and 40 for the affordnav profile: the same C0, candidate set, hypothetical
+costs, utilities, ranking, sentences, roles. Also: the Dask executor against a LocalCluster
+on loopback.
 """
 
 from __future__ import annotations
@@ -40,6 +41,15 @@ def _same(ontology: BenchResults, fast: BenchResults) -> None:
     assert files_o == files_f
 
 
+def test_every_paper_seed_of_main_clutter_and_noise_matches_the_fast_path() -> None:
+    seeds = range(1000)
+    exps = ("main", "clutter", "noise")
+    fast = run(seeds, exps, "paper", jobs=2)
+    onto = run(seeds, exps, "paper", jobs=2, pipeline="ontology", shacl=True)
+    assert len(onto.cases) == 1000 and sorted(onto.noise) == [0.0, 0.1, 0.2, 0.3]
+    _same(onto, fast)
+
+
 @pytest.mark.parametrize("profile", ["paper", "affordnav"])
 def test_main_with_shacl_matches_the_fast_path(profile: str) -> None:
     seeds = SEEDS[profile]
@@ -57,7 +67,7 @@ def test_clutter_and_noise_match_the_fast_path(profile: str) -> None:
     exps = ("clutter", "noise")
     seeds = SEEDS[profile]
     fast = run(seeds, exps, profile, jobs=2, oracle=True)
-    onto = run(seeds, exps, profile, jobs=2, pipeline="ontology", shacl=False, oracle=True)
+    onto = run(seeds, exps, profile, jobs=2, pipeline="ontology", shacl=True, oracle=True)
     assert sorted(onto.clutter) == [0.0, 2.0, 4.0, 6.0, 8.0]
     assert all(len(v) == 2 * len(seeds) for v in onto.noise.values())
     _same(onto, fast)

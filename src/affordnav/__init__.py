@@ -21,6 +21,7 @@ from affordnav.errors import (
     OutputError,
     ReasonerError,
     SceneError,
+    TBoxError,
     ValidationFailed,
 )
 
@@ -66,6 +67,7 @@ __all__ = [
     "OutputError",
     "ReasonerError",
     "SceneError",
+    "TBoxError",
     "ValidationFailed",
     "Cell",
     "GridMap",
