@@ -64,12 +64,11 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args()
 
-    from affordnav.explanation.explainer import explain, resolve_profile
+    from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
     from affordnav.planning.grid import shortest_path
-    from affordnav.reasoning.costs import cost_map
 
     scene = make_scene(args.objects, args.size)
-    costs = cost_map(scene, resolve_profile(None)).costs
+    costs = scene_cost_map(scene, resolve_profile(None)).costs
     start, goal = scene.robot.cell, scene.task.goal
     dijkstra = median_time(lambda: shortest_path(costs, start, goal), max(25, args.repeats))
 

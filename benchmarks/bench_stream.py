@@ -24,11 +24,10 @@ from functools import partial
 
 import numpy as np
 
-from affordnav.explanation.explainer import explain, resolve_profile
+from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
 from affordnav.explanation.stream import Explainer, MoveRobot, SetState
 from affordnav.knowledge.base import bundled
 from affordnav.planning.grid import shortest_path
-from affordnav.reasoning.costs import cost_map
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 
 
@@ -86,7 +85,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
     scene = make_scene(args.objects, args.size)
-    costs = cost_map(scene, resolve_profile(None)).costs
+    costs = scene_cost_map(scene, resolve_profile(None)).costs
     start, goal = scene.robot.cell, scene.task.goal
 
     def dijkstra() -> object:

@@ -9,6 +9,8 @@ refused rather than tabulated wrongly.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -96,7 +98,36 @@ NON_LOCAL = '''
 '''
 
 
-def test_a_rule_that_is_not_object_local_is_refused(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_a_rule_that_is_not_object_local_is_refused(tmp_path: Path) -> None:
     kb = edited_kb(tmp_path, insert=NON_LOCAL)
     with pytest.raises(TBoxError, match="X_blocked_by_a_neighbour.*hasDirection"):
         object_semantics(kb)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scenes())
+def test_the_compiled_rules_give_the_engine_s_triples(scene: Scene) -> None:
+    """``infer_scene`` (the rules' conclusions instantiated per object pattern) equals the
+    native engine run on the scene's own ABox, triple for triple."""
+    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.scene.owl_io import scene_to_graph
+
+    abox = scene_to_graph(scene, KB)
+    assert set(infer_scene(scene, abox, KB)) == set(infer(abox, KB))
+
+
+def test_the_compiled_rules_follow_a_disabled_rule(tmp_path: Path) -> None:
+    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.scene.owl_io import scene_to_graph
+
+    on = ('<rdfs:label>R1_intervention_candidate</rdfs:label>\n'
+          '        <rdfs:comment xml:lang="en">An unfulfilled affordance of an object in the '
+          'scene is an intervention candidate.</rdfs:comment>\n'
+          '        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>')
+    kb = edited_kb(tmp_path, [(on, on.replace(">true<", ">false<"))])
+    scene = Scene(GridMap.empty(4, 1), Robot((0, 0)), Task((0, 0), (3, 0), "bookshelf"),
+                  (SceneObject("door_1", "door", ((1, 0),), {"openable": False}),), 0, "d")
+    abox = scene_to_graph(scene, kb)
+    compiled = set(infer_scene(scene, abox, kb))
+    assert compiled == set(infer(abox, kb))
+    assert not any("InterventionCandidate" in str(o) for _s, _p, o in compiled)

@@ -104,12 +104,13 @@ def reason(
     passability criterion for one scene. ``abox`` is the scene's graph when the caller has it
     already (an ``.owl`` file as parsed), else it is built from the scene."""
     from affordnav.reasoning.passability import scene_conclusions
-    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.rules import infer, infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     kb = kb or bundled()
     clock = clock or Clock()
     name = source or scene.name
+    built = abox is None  # our own ABox of the scene: the compiled rule program applies
     if abox is None:
         with clock.stage("abox"):
             abox = scene_to_graph(scene, kb)
@@ -121,7 +122,8 @@ def reason(
         if not result.conforms:
             raise ValidationFailed(name, result.messages)
     with clock.stage("rules"):
-        inferred = infer(abox, kb, reasoner=reasoner, source=name)
+        inferred = (infer_scene(scene, abox, kb) if built and reasoner == "native"
+                    else infer(abox, kb, reasoner=reasoner, source=name))
     with clock.stage("candidates"):
         pairs, passable = scene_conclusions(abox, inferred, kb, profile)
     return Reasoned(scene, abox, inferred, tuple(pairs), passable)

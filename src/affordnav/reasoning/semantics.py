@@ -260,3 +260,58 @@ def object_semantics(kb: KnowledgeBase, reasoner: Reasoner = "native") -> Object
     if hit is None or hit.kb is not kb:
         hit = _semantics[key] = ObjectSemantics(kb, reasoner)
     return hit
+
+
+# -- the rules' conclusions as fact templates ------------------------------------------------
+
+#: where a template puts the object, one of its affordances (with its name), the scene
+OBJECT, SCENE = "object", "scene"
+Slot = object  # OBJECT | SCENE | ("affordance", name) | an RDF term
+
+
+def _templates(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, Slot], ...]] | None:
+    """Per object pattern, the facts the native engine infers about the object, its
+    affordances (and the scene), with those individuals as slots; None when the pattern ABox
+    yields a conclusion about anything else (then the engine must run on each scene)."""
+    return fact_templates(kb, _all_patterns(kb))
+
+
+def fact_templates(
+    kb: KnowledgeBase, patterns: Iterable[Pattern]
+) -> dict[Pattern, tuple[tuple[Slot, object, Slot], ...]] | None:
+    import numpy as np
+    from rdflib import URIRef
+
+    from affordnav.reasoning.rules import infer
+    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+    from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
+
+    todo = sorted(set(patterns))
+    check_object_local(kb.rules, kb.source)
+    objects = tuple(
+        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
+        for i, p in enumerate(todo)
+    )
+    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
+                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    ns = scene_iri(scene) + "#"
+    slots: dict[object, tuple[int, Slot]] = {URIRef(ns + "scene"): (-1, SCENE)}
+    for i, obj in enumerate(objects):
+        local = object_local_name(obj.id)
+        slots[URIRef(ns + local)] = (i, OBJECT)
+        for name in obj.affordances:
+            slots[URIRef(f"{ns}{local}__{name}")] = (i, ("affordance", name))
+    out: dict[int, list[tuple[Slot, object, Slot]]] = {i: [] for i in range(len(todo))}
+    for s, p, o in infer(scene_to_graph(scene, kb), kb, source="object patterns"):
+        owners = {slots[t][0] for t in (s, o) if t in slots and slots[t][0] >= 0}
+        if len(owners) != 1 or (s not in slots and o not in slots):
+            return None  # a conclusion about the context or about two objects
+        (i,) = owners
+        out[i].append((slots[s][1] if s in slots else s, p, slots[o][1] if o in slots else o))
+    return {p: tuple(sorted(out[i], key=repr)) for i, p in enumerate(todo)}
+
+
+def object_facts(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, Slot], ...]] | None:
+    """The fact templates of every pattern of every type, computed once per knowledge base
+    and cached with it (None: the rules conclude about more than one object at a time)."""
+    return kb.derived("object-facts/1", _templates)
