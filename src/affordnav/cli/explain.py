@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         return uncertain.run(args)
 
     kb = knowledge(args)
-    loaded = load.load_input(args.scene, kb=kb)  # one parse, validated once
+    loaded = load.load_input(args.scene, kb=kb, engine="native")  # one parse, validated once
     scene = loaded.scene
     result = explain(
         loaded,

@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         if used:
             raise UsageError("--joint", f"cannot be combined with {option}")
     kb = knowledge(args)
-    loaded = load.load_input(args.scene, kb=kb)  # one parse, validated once
+    loaded = load.load_input(args.scene, kb=kb, engine="native")  # one parse, validated once
     scene = loaded.scene
     result = explain_joint(
         loaded,

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     target = Path(args.output) if args.output else source.with_suffix(".png")
     refuse_inputs(target, [source])
     kb = knowledge(args)
-    loaded = load.load_input(source, kb=kb)  # one parse, validated once
+    loaded = load.load_input(source, kb=kb, engine="native")  # one parse, validated once
     result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
                      connectivity=args.connectivity)
     written = render(loaded.scene, result, target, kb=kb)

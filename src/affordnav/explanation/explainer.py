@@ -14,7 +14,7 @@ import math
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
@@ -99,10 +99,12 @@ def reason(
     source: str | None = None,
     clock: Clock | None = None,
     abox: Graph | None = None,
+    abox_from_scene: bool = False,
 ) -> Reasoned:
     """ABox, SHACL validation, SWRL rules, the SPARQL candidate query and the profile's
     passability criterion for one scene. ``abox`` is the scene's graph when the caller has it
-    already (an ``.owl`` file as parsed), else it is built from the scene."""
+    already (an ``.owl`` file as parsed, or built from the scene: ``abox_from_scene``), else
+    it is built from the scene here."""
     from affordnav.reasoning.passability import scene_conclusions
     from affordnav.reasoning.rules import infer, infer_scene
     from affordnav.scene.owl_io import scene_to_graph
@@ -110,7 +112,7 @@ def reason(
     kb = kb or bundled()
     clock = clock or Clock()
     name = source or scene.name
-    built = abox is None  # our own ABox of the scene: the compiled rule program applies
+    built = abox is None or abox_from_scene  # our own ABox: the compiled rules apply
     if abox is None:
         with clock.stage("abox"):
             abox = scene_to_graph(scene, kb)
@@ -296,17 +298,17 @@ def assemble(
 
 def load_input(
     scene: Scene | SceneInput | str | Path, clock: Clock, kb: KnowledgeBase | None = None
-) -> tuple[Scene, str, Graph | None]:
-    """The scene to explain, the name its messages cite and its ABox when there is one: a
-    Scene as is (its ABox is built later), a loaded input as loaded, or a file read once and
-    unvalidated (:func:`reason` validates the ABox)."""
+) -> SceneInput:
+    """The scene to explain as a loaded input: a Scene as is (its ABox is built later, so
+    ``abox`` is empty), a loaded input as loaded, or a file read once and unvalidated
+    (:func:`reason` validates the ABox)."""
     with clock.stage("load"):
         if isinstance(scene, Scene):
-            return scene, scene.name, None
+            return SceneInput(scene, Graph(), scene.name, validated=False, built=True)
         if isinstance(scene, SceneInput):
-            return scene.scene, scene.source, scene.abox
+            return scene
         loaded = load_scene_input(scene, kb=kb, validate=False)
-        return loaded.scene, Path(scene).name, loaded.abox
+        return replace(loaded, source=Path(scene).name)
 
 
 def status_of(c0: float, factors: Sequence[object]) -> Status:
@@ -348,10 +350,12 @@ def explain(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    validated = isinstance(scene, SceneInput) and scene.validated
-    scene, source, abox = load_input(scene, clock, kb)
+    loaded = load_input(scene, clock, kb)
+    scene = loaded.scene
     reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not validated, source=source, clock=clock, abox=abox)
+                      validate=validate and not loaded.validated, source=loaded.source,
+                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                      abox_from_scene=loaded.built)
     evaluated = evaluate_candidates(
         scene, reasoned.pairs, cost_profile, kb=kb, passable=reasoned.passable,
         semantics=object_semantics(kb, reasoner), connectivity=connectivity, lam=lam,

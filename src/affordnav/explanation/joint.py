@@ -295,10 +295,12 @@ def explain_joint(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    validated = isinstance(scene, SceneInput) and scene.validated
-    scene, source, abox = load_input(scene, clock, kb)
+    loaded = load_input(scene, clock, kb)
+    scene = loaded.scene
     reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not validated, source=source, clock=clock, abox=abox)
+                      validate=validate and not loaded.validated, source=loaded.source,
+                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                      abox_from_scene=loaded.built)
     semantics = object_semantics(kb, reasoner)
     base = cost_map(scene, cost_profile, object_costs(scene, cost_profile, reasoned.passable))
     return explain_joint_from(

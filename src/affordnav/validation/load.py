@@ -21,12 +21,14 @@ from affordnav.validation.shacl import Engine, validate
 @dataclass(frozen=True, eq=False)
 class SceneInput:
     """A scene read once: the model, the ABox graph the rules and queries run on, and the
-    name messages cite. ``validated`` tells whether the shapes were checked on this ABox."""
+    name messages cite. ``validated`` tells whether the shapes were checked on this ABox;
+    ``built`` that the ABox was written from the model (a ``.json`` scene), not parsed."""
 
     scene: Scene
     abox: Graph
     source: str
     validated: bool
+    built: bool = False
 
 
 def load_input(
@@ -56,7 +58,7 @@ def load_input(
     if validate:
         # a relative an:rosMap is resolved against the scene's directory, not the cwd
         _raise_unless_conforms(graph, source, directory, engine, kb)
-    return SceneInput(scene, graph, source, validate)
+    return SceneInput(scene, graph, source, validate, built=True)
 
 
 def load(
