@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from affordnav.planning import engine
 from affordnav.planning.counterfactual import Change, evaluate, evaluate_fast
 from affordnav.planning.grid import shortest_path
 
@@ -120,16 +121,25 @@ def test_u_shaped_footprint_needs_the_re_search() -> None:
 
 
 def test_methods_are_chosen_per_change() -> None:
+    # the fallback engine relaxes small footprints in closed form; the C engine re-searches
+    # every change that lowers a cell (exact for any footprint, and cheaper in C)
     costs = np.array([[1, 1, 1], [5, 5, 5], [1, 1, 1]], dtype=float)
     changes = [
         Change(((1, 1),), (1.0,)),
         Change(((0, 0),), (1.0,)),
         Change(((0, 1), (1, 1)), (1, 1)),
     ]
-    _, methods = evaluate_fast(costs, (0, 0), (2, 2), changes)
+    py = engine.python()
+    _, methods = evaluate_fast(costs, (0, 0), (2, 2), changes, engine=py)
     assert methods == ["relax", "noop", "relax"]
-    _, methods = evaluate_fast(np.where(costs == 5, INF, costs), (0, 0), (2, 2), changes, 8)
+    opened = np.where(costs == 5, INF, costs)
+    _, methods = evaluate_fast(opened, (0, 0), (2, 2), changes, 8, engine=py)
     assert methods[0] == "search"  # opening a cell may legalise diagonals around it
+    c_engine = engine.compiled()
+    if c_engine is not None:
+        fast, methods = evaluate_fast(costs, (0, 0), (2, 2), changes, engine=c_engine)
+        assert methods == ["search", "noop", "search"]
+        assert list(fast) == list(evaluate_fast(costs, (0, 0), (2, 2), changes, engine=py)[0])
 
 
 def test_start_and_goal_inside_footprint() -> None:

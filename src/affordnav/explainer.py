@@ -26,8 +26,9 @@ from affordnav.candidates import CandidatePair, admissible_candidates
 from affordnav.costs import CostMap, cells_after_change, cost_map
 from affordnav.errors import AffordnavError, ValidationFailed
 from affordnav.explanation import Candidate, Explanation, Factor, Status
-from affordnav.planning.counterfactual import Change, evaluate
-from affordnav.planning.grid import PathResult, shortest_path
+from affordnav.planning.baseline import Baseline
+from affordnav.planning.counterfactual import Change, evaluate, evaluate_on, route_after
+from affordnav.planning.grid import PathResult
 from affordnav.ranking import check_mode as _check_mode
 from affordnav.scene import io
 from affordnav.scene.model import Cell, Scene
@@ -65,11 +66,18 @@ class Reasoned:
 
 @dataclass(frozen=True, eq=False)
 class Evaluated:
-    """The planning stages' result: the cost map, the baseline and every candidate costed."""
+    """The planning stages' result: the cost map, the baseline and every candidate costed.
+
+    ``plan`` holds the baseline's distance fields, planned once and shared by the baseline
+    route, every candidate's cost and the factors' routes; ``changes`` are the candidates'
+    cell changes, in candidate order.
+    """
 
     base: CostMap
     baseline: PathResult
     candidates: tuple[Candidate, ...]
+    plan: Baseline | None = None
+    changes: tuple[Change, ...] = ()
 
 
 def resolve_profile(name: str | None, vocab: Vocabulary | None = None) -> CostProfile:
@@ -136,8 +144,9 @@ def evaluate_candidates(
         if base is None:
             base = cost_map(scene, profile)
     start, goal = scene.robot.cell, scene.task.goal
-    with clock.stage("baseline"):
-        baseline = shortest_path(base.costs, start, goal, connectivity=connectivity)
+    with clock.stage("baseline"):  # both distance fields, once; the route read off d_s
+        plan = Baseline.plan(base.costs, start, goal, connectivity)
+        baseline = plan.route()
     c0 = baseline.cost
     with clock.stage("interventions"):
         if changes is None:
@@ -147,11 +156,14 @@ def evaluate_candidates(
             ]
         elif len(changes) != len(pairs):
             raise ValueError("changes must hold one change per candidate pair")
-        costs = (
-            evaluate(base.costs, start, goal, changes, connectivity=connectivity, method=method)
-            if changes
-            else np.zeros(0)
-        )
+        if not changes:
+            costs = np.zeros(0)
+        elif method == "brute":
+            costs = evaluate(base.costs, start, goal, changes, connectivity, method="brute")
+        else:
+            if method != "fast":
+                raise ValueError(f"method must be 'fast' or 'brute', not {method!r}")
+            costs = evaluate_on(plan, changes)[0]
         objects = {o.id: o for o in scene.objects}  # Scene.object() is a linear scan
         relations: dict[str, Relation] = {}
         candidates = []
@@ -171,18 +183,44 @@ def evaluate_candidates(
                     effort=vocab.effort(obj.type, p.affordance),
                 )
             )
-    return Evaluated(base, baseline, tuple(candidates))
+    return Evaluated(base, baseline, tuple(candidates), plan, tuple(changes))
 
 
 def hypothetical_path(
-    scene: Scene, profile: CostProfile, base: CostMap, cand: Candidate, connectivity: int
+    scene: Scene,
+    profile: CostProfile,
+    base: CostMap,
+    cand: Candidate,
+    connectivity: int,
+    evaluated: Evaluated | None = None,
 ) -> tuple[Cell, ...]:
-    """The route the robot would take after the candidate's change."""
-    cells, values = cells_after_change(scene, profile, base, cand.object_id, cand.affordance)
-    costs = base.costs.copy()
-    for (x, y), v in zip(cells, values, strict=True):
-        costs[y, x] = v
-    return shortest_path(costs, scene.robot.cell, scene.task.goal, connectivity=connectivity).path
+    """The route the robot would take after the candidate's change.
+
+    Read off the baseline's distance fields by one bounded re-search (route_after): those of
+    ``evaluated`` (the stage that costed ``cand`` on the same map) when given, else planned
+    here. Either way the same route comes out, whatever else was evaluated.
+    """
+    shared = _shared_change(evaluated, cand, connectivity)
+    if shared is not None and evaluated is not None and evaluated.plan is not None:
+        return route_after(evaluated.plan, shared).path
+    change = Change(*cells_after_change(scene, profile, base, cand.object_id, cand.affordance))
+    plan = Baseline.plan(base.costs, scene.robot.cell, scene.task.goal, connectivity)
+    return route_after(plan, change).path
+
+
+def _shared_change(
+    evaluated: Evaluated | None, cand: Candidate, connectivity: int
+) -> Change | None:
+    """The change ``evaluated`` costed for ``cand``, if its fields fit (same connectivity)."""
+    if evaluated is None or evaluated.plan is None or evaluated.plan.connectivity != connectivity:
+        return None
+    if len(evaluated.changes) != len(evaluated.candidates):
+        return None
+    key = (cand.object_id, cand.affordance)
+    for c, change in zip(evaluated.candidates, evaluated.changes, strict=True):
+        if (c.object_id, c.affordance) == key:
+            return change
+    return None
 
 
 def assemble(
@@ -218,7 +256,7 @@ def assemble(
                 candidate=c,
                 baseline_path=evaluated.baseline.path,
                 hypothetical_path=hypothetical_path(
-                    scene, profile, evaluated.base, c, connectivity
+                    scene, profile, evaluated.base, c, connectivity, evaluated
                 ),
                 sentence=verbalize.factor_sentence(c, scene.task.goal_label),
             )

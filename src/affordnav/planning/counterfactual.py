@@ -12,6 +12,13 @@ change the cheapest method that is provably exact for it:
 - ``search``: everything else, and every uncertified relaxation → bounded decrease-only
   re-search seeded at the footprint.
 
+With the compiled engine every change that lowers a cell goes straight to the re-search,
+in C: exact for any footprint (Theorem 3), and on every measured size cheaper than the
+vectorised relaxation's numpy overhead (docs/planner.md). The pure-Python fallback keeps the
+``relax`` closed form, which saves it most Python-level searches.
+
+:func:`evaluate_on` evaluates on a :class:`Baseline` planned once (the explainer shares it
+between the baseline route, the candidates and the factors' routes, :func:`route_after`).
 See docs/counterfactual.md for the proofs and the float tolerance.
 """
 
@@ -26,12 +33,22 @@ from numpy.typing import ArrayLike, NDArray
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.brute import evaluate_brute
 from affordnav.planning.change import Change, Footprints, footprints
+from affordnav.planning.engine import Engine
 from affordnav.planning.footprint import relax
-from affordnav.planning.grid import FloatArray, GridGraph
+from affordnav.planning.grid import FloatArray, GridGraph, PathResult
 from affordnav.planning.research import Searcher
 from affordnav.scene.model import Cell
 
-__all__ = ["Change", "Method", "evaluate", "evaluate_fast", "methods_for"]
+__all__ = [
+    "Baseline",
+    "Change",
+    "Method",
+    "evaluate",
+    "evaluate_fast",
+    "evaluate_on",
+    "methods_for",
+    "route_after",
+]
 
 MAX_RELAX = 16
 Method = Literal["noop", "relax", "search"]
@@ -68,12 +85,53 @@ def evaluate_fast(
     goal: Cell,
     changes: Sequence[Change],
     connectivity: int = 4,
+    engine: Engine | None = None,
 ) -> tuple[FloatArray, list[Method]]:
-    """The fast evaluation and the method that decided each change."""
-    graph = GridGraph(costs, connectivity)
-    base = Baseline.of(graph, graph.index(start), graph.index(goal))
-    fps = footprints(changes, graph.costs)
-    methods = methods_for(fps, connectivity)
+    """The fast evaluation and the method that decided each change (``engine``: default
+    :func:`affordnav.planning.engine.default`)."""
+    return evaluate_on(Baseline.plan(costs, start, goal, connectivity, engine), changes)
+
+
+def evaluate_on(
+    base: Baseline, changes: Sequence[Change]
+) -> tuple[FloatArray, list[Method]]:
+    """Every change's exact route cost on the baseline's map, and the method used."""
+    if base.engine.name == "c":
+        out, kinds = base.engine.search(
+            base.costs, base.d_s, base.d_g, base.width, base.start, base.connectivity,
+            base.min_cost, [(c.cells, c.new_costs) for c in changes], base.c0,
+        )
+        return out, ["noop" if k == "n" else "search" for k in kinds]
+    return _evaluate_relaxing(base, changes)
+
+
+def route_after(base: Baseline, change: Change) -> PathResult:
+    """The cheapest route with ``change`` applied, read off the baseline's fields.
+
+    The re-search that costs the change also leaves its route: the improved labels back to
+    the original ``d_s`` field, then the original ``d_g`` field to the goal (both walks are
+    routes on the changed map too, since costs only drop). A change that improves nothing
+    keeps the baseline route.
+    """
+    cost, nodes = base.engine.search_path(
+        base.costs, base.d_s, base.d_g, base.width, base.start, base.goal, base.connectivity,
+        base.min_cost, (change.cells, change.new_costs), base.c0,
+    )
+    if nodes is not None:
+        return PathResult(cost, tuple(base.cell(i) for i in nodes))
+    if cost < base.c0:  # labels that absorbed a weight: replan on the changed map
+        return GridGraph(change.apply(base.grid), base.connectivity, base.engine).shortest_path(
+            base.cell(base.start), base.cell(base.goal)
+        )
+    return base.route()
+
+
+def _evaluate_relaxing(
+    base: Baseline, changes: Sequence[Change]
+) -> tuple[FloatArray, list[Method]]:
+    """noop / relax / search, with the relaxation vectorised in numpy (fallback engine)."""
+    fps = footprints(changes, base.grid)
+    methods = methods_for(fps, base.connectivity)
     out = np.full(len(changes), base.c0)
 
     relaxing = np.flatnonzero(np.array(methods) == "relax")

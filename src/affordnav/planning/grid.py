@@ -1,31 +1,39 @@
-"""Shortest paths on a grid cost map with scipy's sparse Dijkstra.
+"""Shortest paths on a grid cost map.
 
 A cost map ``costs[y, x]`` (float64) holds the cost of *entering* a cell: ``inf`` means
 impassable, every finite cost is > 0. A path's cost is the sum of the costs of the cells it
 enters (the start is not paid, the goal is). On 8-connected grids a diagonal step costs
 √2 × the entered cell's cost and is forbidden when either orthogonal cell it passes is
-impassable (no corner cutting).
+impassable (no corner cutting). Edges leave every cell, impassable ones included, but only
+enter passable cells: so a start inside an impassable object can leave it, nothing else can
+enter it, and an impassable goal is unreachable (cost ``inf``) unless it is the start itself
+(cost 0, nothing is entered).
 
-The graph is a directed CSR matrix whose edge ``u → v`` weighs what entering ``v`` costs.
-It stores only finite, strictly positive weights and at most one entry per ``(u, v)``,
-because scipy sums duplicate entries and treats an explicit 0 as an edge. Edges leave every
-cell, impassable ones included, but only enter passable cells: so a start inside an
-impassable object can leave it, nothing else can enter it, and an impassable goal is
-unreachable (cost ``inf``) unless it is the start itself (cost 0, nothing is entered).
+The searches run on the cost array itself, in the planning engine
+(:mod:`affordnav.planning.engine`: a compiled C kernel, or scipy where none can be built;
+docs/planner.md). The same graph as a directed CSR matrix, whose edge ``u → v`` weighs what
+entering ``v`` costs, is :func:`csr_graph` (``GridGraph.graph``): the scipy engine searches it
+and the tests compare the kernel with scipy on it. It stores only finite, strictly positive
+weights and at most one entry per ``(u, v)``, because scipy sums duplicate entries and treats
+an explicit 0 as an edge.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse.csgraph import dijkstra
 
 from affordnav.scene.model import Cell
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+    from affordnav.planning.engine import Engine
 
 SQRT2 = math.sqrt(2.0)
 
@@ -45,6 +53,7 @@ class Step:
         return self.dx != 0 and self.dy != 0
 
 
+@lru_cache(maxsize=2)
 def steps(connectivity: int) -> tuple[Step, ...]:
     """The moves of a 4- or 8-connected grid, ordered by flat offset ``dy * width + dx``.
 
@@ -88,13 +97,15 @@ class PathResult:
     path: tuple[Cell, ...]
 
 
-def _csr(costs: FloatArray, connectivity: int) -> sp.csr_array:
-    """The grid graph as CSR, built with array operations only.
+def csr_graph(costs: FloatArray, connectivity: int) -> sp.csr_array:
+    """The grid graph as scipy CSR, built with array operations only.
 
     Row ``r`` lists the edges ``r → n`` into passable neighbours ``n``, weighted
     ``f · cost[n]`` (``f`` = √2 for a diagonal step). An impassable ``r`` keeps its edges out:
     it can be a path's first cell, whose cost is never paid.
     """
+    import scipy.sparse as sp
+
     h, w = costs.shape
     n = h * w
     padded = np.pad(costs, 1, constant_values=np.inf)
@@ -123,17 +134,33 @@ def _csr(costs: FloatArray, connectivity: int) -> sp.csr_array:
 
 
 class GridGraph:
-    """The directed grid graph of one cost map, built once and queried many times."""
+    """The directed grid graph of one cost map, built once and queried many times.
 
-    def __init__(self, costs: ArrayLike, connectivity: int = 4) -> None:
+    Searches run in ``engine`` (default: :func:`affordnav.planning.engine.default`) on the
+    cost array; the CSR matrix (``graph``, ``transposed``) is built only when asked for.
+    """
+
+    def __init__(
+        self, costs: ArrayLike, connectivity: int = 4, engine: Engine | None = None
+    ) -> None:
         steps(connectivity)
         self.costs = as_cost_array(costs)
         self.connectivity = connectivity
-        self.graph = _csr(self.costs, connectivity)
+        if engine is None:
+            from affordnav.planning.engine import default
+
+            engine = default()
+        self.engine = engine
+        self.flat = self.costs.ravel()
 
     @property
     def shape(self) -> tuple[int, int]:
         return (int(self.costs.shape[0]), int(self.costs.shape[1]))
+
+    @cached_property
+    def graph(self) -> sp.csr_array:
+        """The graph as a scipy CSR matrix (:func:`csr_graph`)."""
+        return csr_graph(self.costs, self.connectivity)
 
     @cached_property
     def transposed(self) -> sp.csr_array:
@@ -157,8 +184,8 @@ class GridGraph:
 
     def distances_from(self, cell: Cell) -> FloatArray:
         """``d[y, x]`` = cost of the cheapest path from ``cell`` to ``(x, y)``."""
-        d = dijkstra(self.graph, indices=self.index(cell))
-        return np.asarray(d, dtype=np.float64).reshape(self.shape)
+        d = self.engine.distances(self.flat, self.shape[1], self.index(cell), self.connectivity)
+        return d.reshape(self.shape)
 
     def distances_to(self, cell: Cell) -> FloatArray:
         """``d[y, x]`` = cost of the cheapest path from ``(x, y)`` to ``cell``.
@@ -166,34 +193,49 @@ class GridGraph:
         The cost of ``(x, y)`` itself is not included (it is that path's start), so an
         impassable cell has a finite distance if it can step out onto a route.
         """
-        d = dijkstra(self.transposed, indices=self.index(cell))
-        d = np.asarray(d, dtype=np.float64).reshape(self.shape)
-        return leave_costs(self.costs, d, self.cell(self.index(cell)), self.connectivity)
+        d = self.engine.distances(
+            self.flat, self.shape[1], self.index(cell), self.connectivity, reverse=True
+        )
+        return d.reshape(self.shape)
 
     def distance_fields(self, start: Cell, goal: Cell) -> tuple[FloatArray, FloatArray]:
-        """``(distances_from(start), distances_to(goal))``.
-
-        Two single-source runs: on scipy 1.17 they are faster than one ``min_only`` run
-        from both sources over the disjoint union of the graph and its transpose (see
-        docs/counterfactual.md), and give the same labels.
-        """
-        return self.distances_from(start), self.distances_to(goal)
+        """``(distances_from(start), distances_to(goal))``, in one engine call."""
+        d_s, d_g = self.engine.fields(
+            self.flat, self.shape[1], self.index(start), self.index(goal), self.connectivity
+        )
+        return d_s.reshape(self.shape), d_g.reshape(self.shape)
 
     def cost(self, start: Cell, goal: Cell) -> float:
         """The cheapest path cost from ``start`` to ``goal`` (``inf`` if unreachable)."""
         s, g = self.index(start), self.index(goal)
-        return float(dijkstra(self.graph, indices=s)[g])
+        return float(self.engine.distances(self.flat, self.shape[1], s, self.connectivity,
+                                           target=g)[g])
 
     def shortest_path(self, start: Cell, goal: Cell) -> PathResult:
         """The cheapest path from ``start`` to ``goal`` and its cost."""
         s, g = self.index(start), self.index(goal)
-        dist, pred = dijkstra(self.graph, indices=s, return_predecessors=True)
+        w = self.shape[1]
+        dist = self.engine.distances(self.flat, w, s, self.connectivity, target=g)
+        return self.route(dist, s, g)
+
+    def route(self, dist: FloatArray, s: int, g: int) -> PathResult:
+        """The route to ``g`` read off ``dist``, a field from ``s`` (settled up to ``g``)."""
         if not math.isfinite(dist[g]):
             return PathResult(math.inf, ())
+        w = self.shape[1]
+        nodes = self.engine.walk(dist, self.flat, w, s, g, self.connectivity, False)
+        if nodes is None:  # labels that absorbed a weight (costs 1e16 apart): predecessors
+            nodes = self._predecessor_route(s, g)
+        return PathResult(float(dist[g]), tuple((i % w, i // w) for i in nodes))
+
+    def _predecessor_route(self, s: int, g: int) -> list[int]:
+        from scipy.sparse.csgraph import dijkstra
+
+        _, pred = dijkstra(self.graph, indices=s, return_predecessors=True)
         nodes = [g]
         while nodes[-1] != s:
             nodes.append(int(pred[nodes[-1]]))
-        return PathResult(float(dist[g]), tuple(self.cell(i) for i in reversed(nodes)))
+        return nodes[::-1]
 
 
 def leave_costs(
