@@ -22,11 +22,16 @@ from pathlib import Path
 SOURCE = Path(__file__).with_name("_kernel.c")
 MODULE = "_kernel"
 COMPILE_TIMEOUT_S = 300.0
+MAX_SOURCE_BYTES = 1 << 20
 
 
 def source_digest(source: Path = SOURCE) -> str:
     """SHA-256 of the C source; the built module carries it as ``SOURCE_SHA256``."""
-    return hashlib.sha256(source.read_bytes()).hexdigest()
+    with source.open("rb") as fh:
+        data = fh.read(MAX_SOURCE_BYTES + 1)
+    if len(data) > MAX_SOURCE_BYTES:
+        raise RuntimeError(f"{source} is larger than {MAX_SOURCE_BYTES} bytes")
+    return hashlib.sha256(data).hexdigest()
 
 
 def module_filename() -> str:
@@ -88,6 +93,7 @@ def build(output: Path, source: Path = SOURCE) -> str | None:
             if done.returncode != 0:
                 lines = (done.stderr or done.stdout).strip().splitlines() or ["?"]
                 return f"compiling {source.name} failed: {lines[0][:300]}"
+            os.chmod(tmp, 0o755)
             os.replace(tmp, output)
         finally:
             tmp.unlink(missing_ok=True)

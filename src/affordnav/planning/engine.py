@@ -19,7 +19,7 @@ The C kernel (``_kernel.c``) is built by ``pip install``/``pip install -e`` (hat
 Where it is missing or older than its source (a source checkout, an install made before it
 changed), it is compiled once into a per-user cache (``$AFFORDNAV_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/affordnav``, else ``~/.cache/affordnav``) and loaded from there; a failed
-compile is remembered there too, so it is not retried on every command. Without a C compiler
+compile is remembered there for a day, so it is not retried on every command. Without a C compiler
 the pure-Python/scipy engine (:mod:`affordnav.planning.pyengine`) is used.
 ``AFFORDNAV_PLANNER=python`` forces the fallback, ``AFFORDNAV_PLANNER=c`` makes a missing
 kernel an error (CI sets neither). See docs/planner.md for the measurements behind the choice.
@@ -31,6 +31,7 @@ import importlib.util
 import os
 import sys
 import sysconfig
+import time
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -47,6 +48,8 @@ ChangeSpec = tuple[Sequence[tuple[int, int]], Sequence[float]]
 """A change as the engines take it: ``(cells, new_costs)``, cells as ``(x, y)`` tuples."""
 
 ENV_ENGINE = "AFFORDNAV_PLANNER"
+RETRY_FAILED_BUILD_S = 24 * 3600.0
+"""A failed compile is retried after a day (a compiler may have been installed since)."""
 
 
 class Engine(Protocol):
@@ -159,7 +162,10 @@ def _current(module: ModuleType, digest: str | None) -> bool:
 @lru_cache(maxsize=1)
 def load_kernel() -> tuple[ModuleType | None, str]:
     """The compiled kernel if one for the current source can be had, and how it was found."""
-    digest = _build.source_digest() if _build.SOURCE.is_file() else None
+    try:
+        digest = _build.source_digest() if _build.SOURCE.is_file() else None
+    except (OSError, RuntimeError):
+        digest = None
     try:
         from affordnav.planning import _kernel  # type: ignore[attr-defined]
     except ImportError:
@@ -168,12 +174,21 @@ def load_kernel() -> tuple[ModuleType | None, str]:
         return _kernel, "installed"
     if digest is None:
         return None, "no compiled kernel and no source to build it from"
+    try:
+        return _cached_kernel(digest)
+    except (OSError, RuntimeError) as exc:  # no home directory, unreadable cache, …
+        return None, f"no kernel cache: {exc}"
+
+
+def _cached_kernel(digest: str) -> tuple[ModuleType | None, str]:
+    """The kernel from the per-user cache, compiled there first if need be."""
     folder = cache_dir() / "kernel" / f"{digest[:16]}-{sysconfig.get_config_var('SOABI')}"
     target = folder / _build.module_filename()
     failed = folder / "build-failed.txt"
     if not target.is_file():
-        if failed.is_file():
-            return None, failed.read_text(encoding="utf-8", errors="replace")[:300].strip()
+        if failed.is_file() and time.time() - failed.stat().st_mtime < RETRY_FAILED_BUILD_S:
+            with failed.open("rb") as fh:
+                return None, fh.read(300).decode("utf-8", "replace").strip()
         reason = _build.build(target)
         if reason is not None:
             try:
