@@ -54,17 +54,19 @@ def grids(draw: st.DrawFn, max_side: int = 10) -> Grid:
     return costs, draw(node), draw(node), draw(st.sampled_from([4, 8]))
 
 
+def cell(index: int, width: int) -> tuple[int, int]:
+    return (index % width, index // width)
+
+
 def all_pairs(costs: np.ndarray, conn: int) -> np.ndarray:
     """scipy's cost from every cell to every cell: ``[u, v]``."""
     return np.asarray(dijkstra(csr_graph(costs, conn)))
 
 
-def route_cost(costs: np.ndarray, nodes: list[int], conn: int) -> float:
+def route_cost(costs: np.ndarray, cells: list[tuple[int, int]], conn: int) -> float:
     """Re-add a route's cost step by step, checking that every step is a legal move."""
-    h, w = costs.shape
     total = 0.0
-    for a, b in zip(nodes, nodes[1:], strict=False):
-        (ya, xa), (yb, xb) = divmod(a, w), divmod(b, w)
+    for (xa, ya), (xb, yb) in zip(cells, cells[1:], strict=False):
         dx, dy = xb - xa, yb - ya
         assert max(abs(dx), abs(dy)) == 1 and (conn == 8 or abs(dx) + abs(dy) == 1)
         assert math.isfinite(costs[yb, xb])
@@ -106,13 +108,13 @@ def test_walks_are_legal_cheapest_routes(eng: Engine, grid: Grid) -> None:
     if math.isinf(d_s[g]):
         assert forward == []
     else:
-        assert forward is not None and forward[0] == s and forward[-1] == g
+        assert forward is not None and forward[0] == cell(s, w) and forward[-1] == cell(g, w)
         assert route_cost(costs, forward, conn) == pytest.approx(d_s[g], rel=1e-12)
     onward = eng.walk(d_g, flat, w, g, s, conn, True)  # from s along the to-goal field
     if math.isinf(d_g[s]):
         assert onward == []
     else:
-        assert onward is not None and onward[0] == s and onward[-1] == g
+        assert onward is not None and onward[0] == cell(s, w) and onward[-1] == cell(g, w)
         assert route_cost(costs, onward, conn) == pytest.approx(d_g[s], rel=1e-12)
 
 
@@ -159,9 +161,8 @@ def test_search_equals_scipy_replanning(
         route = route_after(base, change)
         assert math.isinf(route.cost) == math.isinf(replanned)
         if math.isfinite(replanned):
-            nodes = [y * w + x for x, y in route.path]
-            assert nodes[0] == s and nodes[-1] == g
-            assert route_cost(after, nodes, conn) == pytest.approx(replanned, rel=1e-9)
+            assert route.path[0] == cell(s, w) and route.path[-1] == cell(g, w)
+            assert route_cost(after, list(route.path), conn) == pytest.approx(replanned, rel=1e-9)
         else:
             assert route.path == ()
 

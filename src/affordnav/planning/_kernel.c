@@ -355,6 +355,12 @@ static Py_ssize_t step_on(const double *to, const double *costs, Py_ssize_t widt
     return -1;
 }
 
+/* A cell as the (x, y) tuple Python uses. */
+static PyObject *cell_of(Py_ssize_t v, Py_ssize_t width) {
+    const Py_ssize_t y = v / width;
+    return Py_BuildValue("(nn)", v - y * width, y);
+}
+
 /* Append the cells from `from` back to the field's source (excluded) to `list`, nearest
  * first; returns 0, 1 if the walk got stuck (labels absorbed a weight), -1 on error. */
 static int walk_back_into(PyObject *list, const double *dist, const double *costs,
@@ -362,7 +368,7 @@ static int walk_back_into(PyObject *list, const double *dist, const double *cost
                           Py_ssize_t from) {
     Py_ssize_t v = from, steps = 0;
     while (v != source) {
-        PyObject *item = PyLong_FromSsize_t(v);
+        PyObject *item = cell_of(v, width);
         if (!item || PyList_Append(list, item) < 0) {
             Py_XDECREF(item);
             return -1;
@@ -381,7 +387,7 @@ static int walk_on_into(PyObject *list, const double *to, const double *costs, P
     while (v != target) {
         v = step_on(to, costs, width, n / width, conn, v);
         if (v < 0 || ++steps > n) return 1;
-        PyObject *item = PyLong_FromSsize_t(v);
+        PyObject *item = cell_of(v, width);
         if (!item || PyList_Append(list, item) < 0) {
             Py_XDECREF(item);
             return -1;
@@ -396,7 +402,8 @@ static int reverse_list(PyObject *list) { return PyList_Reverse(list); }
 /* walk(dist, costs, width, source, end, connectivity, reverse) -> list | None
  * reverse = 0: `dist` is from `source`; the route source ... end.
  * reverse = 1: `dist` is to `source`; the route end ... source.
- * [] when `end` is unreachable; None if the field cannot be walked (absorbed weights). */
+ * The route as (x, y) cells; [] when `end` is unreachable; None if the field cannot be
+ * walked (labels that absorbed a weight). */
 static PyObject *py_walk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
     if (nargs != 7) {
@@ -426,13 +433,13 @@ static PyObject *py_walk(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     if (!reverse) {
         rc = walk_back_into(list, dist, costs, n, width, (int)conn, source, end);
         if (rc == 0) {
-            PyObject *item = PyLong_FromSsize_t(source);
+            PyObject *item = cell_of(source, width);
             if (!item || PyList_Append(list, item) < 0) rc = -1;
             Py_XDECREF(item);
         }
         if (rc == 0 && reverse_list(list) < 0) rc = -1;
     } else {
-        PyObject *item = PyLong_FromSsize_t(end);
+        PyObject *item = cell_of(end, width);
         rc = (!item || PyList_Append(list, item) < 0) ? -1 : 0;
         Py_XDECREF(item);
         if (rc == 0) rc = walk_on_into(list, dist, costs, n, width, (int)conn, source, end);
@@ -934,7 +941,7 @@ done:
 }
 
 /* search_path(costs, d_s, d_g, width, start, goal, connectivity, min_cost, change, best)
- * -> (cost, route | None): the changed route's cost and cells (flat indices, start first),
+ * -> (cost, route | None): the changed route's cost and (x, y) cells, start first,
  * or None for the route when no cell of the change gives a route cheaper than `best` (the
  * caller's own route then stays optimal) or the labels cannot be walked. */
 static PyObject *py_search_path(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
@@ -992,7 +999,7 @@ static PyObject *py_search_path(PyObject *self, PyObject *const *args, Py_ssize_
         Py_ssize_t v = s.meet, steps = 0;
         int rc = 0;
         while (rc == 0 && v != start && s.lstamp[v] == s.stamp) {
-            PyObject *item = PyLong_FromSsize_t(v);
+            PyObject *item = cell_of(v, width);
             if (!item || PyList_Append(route, item) < 0) rc = -1;
             Py_XDECREF(item);
             v = s.parent[v];
@@ -1001,7 +1008,7 @@ static PyObject *py_search_path(PyObject *self, PyObject *const *args, Py_ssize_
         if (rc == 0 && v != start) rc = walk_back_into(route, d_s, costs, n, width, (int)conn,
                                                        start, v);
         if (rc == 0) {
-            PyObject *item = PyLong_FromSsize_t(start);
+            PyObject *item = cell_of(start, width);
             if (!item || PyList_Append(route, item) < 0) rc = -1;
             Py_XDECREF(item);
         }

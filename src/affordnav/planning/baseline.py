@@ -101,14 +101,14 @@ class Baseline:
         """The baseline route, read off ``d_s`` (no new search)."""
         if math.isinf(self.c0):
             return PathResult(math.inf, ())
-        nodes = self.engine.walk(
+        cells = self.engine.walk(
             self.d_s, self.costs, self.width, self.start, self.goal, self.connectivity, False
         )
-        if nodes is None:  # labels absorbed a weight: plan it the slow, sure way
+        if cells is None:  # labels absorbed a weight: plan it the slow, sure way
             return GridGraph(self.grid, self.connectivity, self.engine).shortest_path(
                 self.cell(self.start), self.cell(self.goal)
             )
-        return PathResult(self.c0, tuple(self.cell(i) for i in nodes))
+        return PathResult(self.c0, tuple(cells))
 
     @cached_property
     def passable(self) -> np.ndarray:

@@ -113,12 +113,12 @@ def route_after(base: Baseline, change: Change) -> PathResult:
     routes on the changed map too, since costs only drop). A change that improves nothing
     keeps the baseline route.
     """
-    cost, nodes = base.engine.search_path(
+    cost, cells = base.engine.search_path(
         base.costs, base.d_s, base.d_g, base.width, base.start, base.goal, base.connectivity,
         base.min_cost, (change.cells, change.new_costs), base.c0,
     )
-    if nodes is not None:
-        return PathResult(cost, tuple(base.cell(i) for i in nodes))
+    if cells is not None:
+        return PathResult(cost, tuple(cells))
     if cost < base.c0:  # labels that absorbed a weight: replan on the changed map
         return GridGraph(change.apply(base.grid), base.connectivity, base.engine).shortest_path(
             base.cell(base.start), base.cell(base.goal)

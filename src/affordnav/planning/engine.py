@@ -10,7 +10,7 @@ checks this against scipy's ``csgraph.dijkstra`` and brute-force replanning):
 - ``fields(costs, width, start, goal, connectivity)``: both fields of a counterfactual
   baseline, ``(d_s, d_g)``, in one call;
 - ``walk(dist, costs, width, source, end, connectivity, reverse)``: a cheapest route read
-  off a field (flat indices; ``[]`` if unreachable);
+  off a field (``(x, y)`` cells; ``[]`` if unreachable);
 - ``search(...)``: the exact cost of each hypothetical change by the bounded re-search of
   docs/counterfactual.md;
 - ``search_path(...)``: one change's cost and route from the same search.
@@ -47,6 +47,9 @@ FloatArray = NDArray[np.float64]
 ChangeSpec = tuple[Sequence[tuple[int, int]], Sequence[float]]
 """A change as the engines take it: ``(cells, new_costs)``, cells as ``(x, y)`` tuples."""
 
+Route = list[tuple[int, int]]
+"""A route as the engines give it: ``(x, y)`` cells, start first."""
+
 ENV_ENGINE = "AFFORDNAV_PLANNER"
 RETRY_FAILED_BUILD_S = 24 * 3600.0
 """A failed compile is retried after a day (a compiler may have been installed since)."""
@@ -69,7 +72,7 @@ class Engine(Protocol):
     def walk(
         self, dist: FloatArray, costs: FloatArray, width: int, source: int, end: int,
         connectivity: int, reverse: bool,
-    ) -> list[int] | None: ...
+    ) -> Route | None: ...
 
     def search(
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
@@ -79,7 +82,7 @@ class Engine(Protocol):
     def search_path(
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
         goal: int, connectivity: int, min_cost: float, change: ChangeSpec, best: float,
-    ) -> tuple[float, list[int] | None]: ...
+    ) -> tuple[float, Route | None]: ...
 
 
 class CEngine:
@@ -109,8 +112,8 @@ class CEngine:
     def walk(
         self, dist: FloatArray, costs: FloatArray, width: int, source: int, end: int,
         connectivity: int, reverse: bool,
-    ) -> list[int] | None:
-        route: list[int] | None = self.kernel.walk(
+    ) -> Route | None:
+        route: Route | None = self.kernel.walk(
             dist, costs, width, source, end, connectivity, reverse
         )
         return route
@@ -128,7 +131,7 @@ class CEngine:
     def search_path(
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
         goal: int, connectivity: int, min_cost: float, change: ChangeSpec, best: float,
-    ) -> tuple[float, list[int] | None]:
+    ) -> tuple[float, Route | None]:
         cost, route = self.kernel.search_path(
             costs, d_s, d_g, width, start, goal, connectivity, min_cost, change, best
         )

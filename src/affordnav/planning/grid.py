@@ -73,9 +73,9 @@ def as_cost_array(costs: ArrayLike) -> FloatArray:
     arr = np.array(costs, dtype=np.float64, copy=True)
     if arr.ndim != 2 or arr.size == 0:
         raise ValueError("a cost map must be a non-empty two-dimensional array")
-    if np.isnan(arr).any():
-        raise ValueError("a cost map may not hold NaN")
-    if (arr <= 0).any():
+    if not (arr > 0).all():  # one pass; NaN fails it too
+        if np.isnan(arr).any():
+            raise ValueError("a cost map may not hold NaN")
         raise ValueError("costs must be > 0 (inf = impassable)")
     arr.setflags(write=False)
     return arr
@@ -223,10 +223,10 @@ class GridGraph:
         if not math.isfinite(dist[g]):
             return PathResult(math.inf, ())
         w = self.shape[1]
-        nodes = self.engine.walk(dist, self.flat, w, s, g, self.connectivity, False)
-        if nodes is None:  # labels that absorbed a weight (costs 1e16 apart): predecessors
-            nodes = self._predecessor_route(s, g)
-        return PathResult(float(dist[g]), tuple((i % w, i // w) for i in nodes))
+        cells = self.engine.walk(dist, self.flat, w, s, g, self.connectivity, False)
+        if cells is None:  # labels that absorbed a weight (costs 1e16 apart): predecessors
+            cells = [self.cell(i) for i in self._predecessor_route(s, g)]
+        return PathResult(float(dist[g]), tuple(cells))
 
     def _predecessor_route(self, s: int, g: int) -> list[int]:
         from scipy.sparse.csgraph import dijkstra

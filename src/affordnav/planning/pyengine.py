@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from affordnav.planning.change import Change, footprints
-from affordnav.planning.engine import ChangeSpec, FloatArray
+from affordnav.planning.engine import ChangeSpec, FloatArray, Route
 from affordnav.planning.grid import csr_graph, leave_costs, steps
 from affordnav.planning.research import Searcher
 
@@ -58,7 +58,7 @@ class PyEngine:
     def walk(
         self, dist: FloatArray, costs: FloatArray, width: int, source: int, end: int,
         connectivity: int, reverse: bool,
-    ) -> list[int] | None:
+    ) -> Route | None:
         if math.isinf(dist[end]):
             return []
         d, c = dist.tolist(), costs.tolist()
@@ -99,7 +99,7 @@ class PyEngine:
                 return None
             route.append(nxt)
             v = nxt
-        return route if reverse else route[::-1]
+        return [_cell(i, width) for i in (route if reverse else route[::-1])]
 
     def search(
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
@@ -128,7 +128,7 @@ class PyEngine:
     def search_path(
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
         goal: int, connectivity: int, min_cost: float, change: ChangeSpec, best: float,
-    ) -> tuple[float, list[int] | None]:
+    ) -> tuple[float, Route | None]:
         """Replans on the changed map (the fallback needs no path bookkeeping)."""
         grid = costs.reshape(-1, width)
         changed = Change(tuple(change[0]), tuple(change[1]))
