@@ -23,6 +23,7 @@ import numpy as np
 import scipy
 from timing import median_time  # benchmarks/timing.py, beside this script
 
+from affordnav.planning import engine
 from affordnav.planning.counterfactual import Change, evaluate, evaluate_fast
 from affordnav.planning.grid import GridGraph
 
@@ -99,8 +100,10 @@ def main() -> None:
     print(f"date {date.today().isoformat()}  {platform.platform()}  {platform.processor()}")
     print(
         f"python {platform.python_version()}  cpus {os.cpu_count()}  numpy {np.__version__}"
-        f"  scipy {scipy.__version__}"
+        f"  scipy {scipy.__version__}  load {os.getloadavg()[0]:.2f}"
     )
+    # AFFORDNAV_PLANNER=python measures the pure-Python/scipy fallback engine instead
+    print(f"planner engine: {engine.describe()}")
     rng = np.random.default_rng(args.seed)
     small, _ = office(100, rng)
     g = GridGraph(small)

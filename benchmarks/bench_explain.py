@@ -2,9 +2,18 @@
 
 Builds a reproducible 100-object scene on a 100×100 map, runs ``explain`` warm (caches filled,
 as on a robot re-explaining every timestep), and reports the median time of each stage and of
-the whole call as a multiple of one baseline Dijkstra measured in the same run. Also reports the
-cold command-line wall time of ``affordnav explain`` on the library example and the import
-cost of the package.
+the whole call as a multiple of one Dijkstra measured in the same run. The unit is what the
+tables have always used: one scipy ``csgraph.dijkstra`` from the start on that map, including
+its CSR build (validation, ``planning.grid.csr_graph``, ``dijkstra(..., return_predecessors=
+True)``) — the planner's own C kernel is not the unit, so numbers before and after compare.
+
+Planning is then broken down stage by stage on the same scene, each stage called on its own
+(``planning ·`` rows): both distance fields (``Baseline.plan``), the baseline route read off
+them, the candidates' cell changes, their exact costs (``evaluate_on``), the top two factors'
+routes (``route_after``). ``planning (explain)`` is the explainer's own planning share, the sum
+of its ``baseline``, ``interventions`` and ``factors`` stages. Also reports the cold
+command-line wall time of ``affordnav explain`` on the library example, the import cost of the
+package, and of ``rdflib, numpy, scipy.sparse.csgraph, pyoxigraph`` for comparison.
 
     python benchmarks/bench_explain.py [--objects 100] [--size 100] [--repeats 9]
 """
@@ -57,6 +66,56 @@ def make_scene(n_objects: int, size: int, seed: int = 1):  # type: ignore[no-unt
 
 
 
+def scipy_unit(costs: np.ndarray, start: tuple[int, int]) -> object:
+    """The unit: one scipy Dijkstra from ``start`` including its CSR build (the planner before
+    its C kernel, ``shortest_path`` without the path walk)."""
+    from scipy.sparse.csgraph import dijkstra
+
+    from affordnav.planning.grid import as_cost_array
+
+    try:
+        from affordnav.planning.grid import csr_graph
+    except ImportError:  # a tree from before the C kernel
+        from affordnav.planning.grid import _csr as csr_graph  # type: ignore[attr-defined]
+
+    arr = as_cost_array(costs)
+    return dijkstra(csr_graph(arr, 4), indices=start[1] * arr.shape[1] + start[0],
+                    return_predecessors=True)
+
+
+def planning_stages(scene, result, repeats: int):  # type: ignore[no-untyped-def]
+    """Each planning stage of one explain, called on its own: (name, median seconds)."""
+    try:
+        from affordnav.planning.baseline import Baseline
+        from affordnav.planning.counterfactual import evaluate_on, route_after
+    except ImportError:  # a tree from before the shared Baseline: no breakdown
+        return []
+    from affordnav.costs import cells_after_change, cost_map
+    from affordnav.explainer import resolve_profile
+    from affordnav.planning.counterfactual import Change
+
+    profile = resolve_profile(None)
+    base = cost_map(scene, profile)
+    start, goal = scene.robot.cell, scene.task.goal
+    plan = Baseline.plan(base.costs, start, goal)
+    pairs = [(c.object_id, c.affordance) for c in result.candidates]
+
+    def changes() -> list[Change]:
+        return [Change(*cells_after_change(scene, profile, base, o, a)) for o, a in pairs]
+
+    made = changes()
+    top = [made[pairs.index((f.object_id, f.affordance))] for f in result.factors]
+    reps = max(25, repeats)
+    return [
+        ("fields (2 searches)", median_time(lambda: Baseline.plan(base.costs, start, goal), reps)),
+        ("baseline route", median_time(plan.route, reps)),
+        (f"{len(made)} changes", median_time(changes, reps)),
+        (f"{len(made)} counterfactuals", median_time(lambda: evaluate_on(plan, made), reps)),
+        (f"{len(top)} factor routes",
+         median_time(lambda: [route_after(plan, c) for c in top], reps)),
+    ]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--objects", type=int, default=100)
@@ -66,12 +125,11 @@ def main() -> None:
 
     from affordnav.costs import cost_map
     from affordnav.explainer import explain, resolve_profile
-    from affordnav.planning.grid import shortest_path
 
     scene = make_scene(args.objects, args.size)
     costs = cost_map(scene, resolve_profile(None)).costs
-    start, goal = scene.robot.cell, scene.task.goal
-    dijkstra = median_time(lambda: shortest_path(costs, start, goal), max(25, args.repeats))
+    start = scene.robot.cell
+    dijkstra = median_time(lambda: scipy_unit(costs, start), max(25, args.repeats))
 
     explain(scene)  # warm the caches (TBox, shapes, compiled rules, prepared queries)
     runs = []
@@ -89,12 +147,17 @@ def main() -> None:
     print(f"scene: {args.objects} objects on {args.size}x{args.size}, "
           f"{len(result.candidates)} candidates, C0 = {result.baseline_cost:g}")
     print(f"one Dijkstra (unit): {dijkstra * 1e3:.2f} ms")
-    print(f"{'stage':<14}{'ms':>9}{'Dijkstras':>11}")
+    print(f"{'stage':<28}{'ms':>9}{'Dijkstras':>11}")
     for name, seconds in stages.items():
-        print(f"{name:<14}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.1f}")
-    print(f"{'explain':<14}{total * 1e3:>9.2f}{total / dijkstra:>11.1f}")
-    print(f"{'no SHACL':<14}{no_shacl * 1e3:>9.2f}{no_shacl / dijkstra:>11.1f}")
-    print(f"{'brute method':<14}{brute * 1e3:>9.2f}{brute / dijkstra:>11.1f}")
+        print(f"{name:<28}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.1f}")
+    print(f"{'explain':<28}{total * 1e3:>9.2f}{total / dijkstra:>11.1f}")
+    print(f"{'no SHACL':<28}{no_shacl * 1e3:>9.2f}{no_shacl / dijkstra:>11.1f}")
+    print(f"{'brute method':<28}{brute * 1e3:>9.2f}{brute / dijkstra:>11.1f}")
+    planning = sum(stages.get(k, 0.0) for k in ("baseline", "interventions", "factors"))
+    print(f"{'planning (explain)':<28}{planning * 1e3:>9.2f}{planning / dijkstra:>11.1f}"
+          "   = baseline + interventions + factors")
+    for name, seconds in planning_stages(scene, result, args.repeats):
+        print(f"{'planning · ' + name:<28}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.2f}")
 
     example = ROOT / "examples" / "library" / "scene_t000.owl"
     cli = median_time(
@@ -106,8 +169,14 @@ def main() -> None:
     bare = median_time(
         lambda: subprocess.run([sys.executable, "-c", "pass"], check=True, capture_output=True),
         3)
+    deps = median_time(
+        lambda: subprocess.run(
+            [sys.executable, "-c", "import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph"],
+            check=True, capture_output=True), 3)
     print(f"cold CLI explain (library t0): {cli:.2f} s wall; import affordnav.explainer: "
-          f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s)")
+          f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s); "
+          f"python -c 'import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph': {deps:.2f} s "
+          f"(CLI / that: {cli / deps:.2f})")
 
 
 if __name__ == "__main__":
