@@ -23,7 +23,8 @@ the paper's 15 × 15 maps (``bench.paper.make_environment``). Compared:
   dict grid, replanned for every change), written here from docs/results.md;
 - ``affordnav``: today's bench call pattern, ``shortest_path(...).cost`` + ``evaluate(...)``;
 - ``affordnav (one Baseline)``: ``Baseline.plan`` (both fields in one call), ``c0``,
-  ``evaluate_on`` — the API for many small maps;
+  ``evaluate_on``;
+- ``affordnav (evaluate_many)``: all environments in one call (the batch API);
 - ``python engine``: the same through the pure-Python/scipy fallback.
 
 All outputs are checked equal (rtol 1e-9) before the ratios are printed.
@@ -356,7 +357,12 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
     from affordnav.bench.profiles import PAPER
     from affordnav.planning import engine
     from affordnav.planning.baseline import Baseline
-    from affordnav.planning.counterfactual import evaluate, evaluate_fast, evaluate_on
+    from affordnav.planning.counterfactual import (
+        evaluate,
+        evaluate_fast,
+        evaluate_many,
+        evaluate_on,
+    )
     from affordnav.planning.grid import GridGraph, shortest_path
 
     envs = []
@@ -392,12 +398,16 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
             out.append([base.c0, *evaluate_on(base, ch)[0]])
         return out
 
+    def many() -> list[list[float]]:
+        return [[c0, *after] for c0, after in evaluate_many(envs)]
+
     def python_engine() -> list[list[float]]:
         return [[GridGraph(c, 4, py).cost(s, g), *evaluate_fast(c, s, g, ch, engine=py)[0]]
                 for c, s, g, ch in envs]
 
     methods = {"heapq reference": reference, "affordnav": affordnav_calls,
-               "affordnav (one Baseline)": one_baseline, "python engine": python_engine}
+               "affordnav (one Baseline)": one_baseline, "affordnav (evaluate_many)": many,
+               "python engine": python_engine}
     results = {name: fn() for name, fn in methods.items()}
     ref = results["heapq reference"]
     for name, got in results.items():

@@ -29,7 +29,7 @@ from scipy.sparse.csgraph import dijkstra
 from affordnav.planning import _build
 from affordnav.planning import engine as engines
 from affordnav.planning.baseline import Baseline
-from affordnav.planning.counterfactual import Change, evaluate_on, route_after
+from affordnav.planning.counterfactual import Change, evaluate_many, evaluate_on, route_after
 from affordnav.planning.engine import Engine
 from affordnav.planning.grid import SQRT2, csr_graph
 
@@ -287,3 +287,45 @@ def test_a_source_checkout_compiles_once_and_falls_back_without_a_compiler(
         b = [float(c) for c in compiled["costs"]]  # type: ignore[attr-defined]
         np.testing.assert_allclose(a, b, rtol=1e-9)
     assert sysconfig.get_config_var("EXT_SUFFIX") in built.name
+
+
+@pytest.mark.parametrize("eng", ENGINES, ids=[e.name for e in ENGINES])
+@settings(max_examples=100, deadline=None)
+@given(cases=st.lists(changed_grids(), min_size=1, max_size=4))
+def test_evaluate_many_equals_evaluate_per_map(
+    eng: Engine, cases: list[tuple[np.ndarray, int, int, int, list[Change]]]
+) -> None:
+    for conn in (4, 8):
+        problems = [(costs, cell(s, costs.shape[1]), cell(g, costs.shape[1]), changes)
+                    for costs, s, g, _, changes in cases]
+        got = evaluate_many(problems, conn, eng)
+        assert len(got) == len(problems)
+        for (costs, start, goal, changes), (c0, after) in zip(problems, got, strict=True):
+            base = Baseline.plan(costs, start, goal, conn, eng)
+            assert c0 == base.c0
+            expected, _ = evaluate_on(base, changes)
+            if eng.name == "c":  # the same re-search, so the same floats
+                assert after == tuple(float(c) for c in expected)
+            else:  # the fallback's evaluate_on relaxes small footprints in closed form
+                got_a = np.array(after, dtype=float)
+                assert (np.isinf(got_a) == np.isinf(expected)).all()
+                np.testing.assert_allclose(got_a[np.isfinite(got_a)],
+                                           expected[np.isfinite(expected)], rtol=1e-9)
+
+
+def test_evaluate_many_rejects_what_evaluate_rejects() -> None:
+    ok = np.ones((2, 3))
+    for eng in ENGINES:
+        with pytest.raises(ValueError, match="outside"):
+            evaluate_many([(ok, (0, 0), (3, 0), [])], engine=eng)
+        with pytest.raises(ValueError, match="> 0"):
+            evaluate_many([(np.zeros((2, 2)), (0, 0), (1, 1), [])], engine=eng)
+        with pytest.raises(ValueError, match="NaN"):
+            evaluate_many([(np.array([[1.0, np.nan]]), (0, 0), (1, 0), [])], engine=eng)
+        with pytest.raises(ValueError, match="lower"):
+            evaluate_many([(ok, (0, 0), (1, 1), [Change(((1, 1),), (2.0,))])], engine=eng)
+        with pytest.raises(ValueError, match="outside"):
+            evaluate_many([(ok, (0, 0), (1, 1), [Change(((5, 1),), (1.0,))])], engine=eng)
+        with pytest.raises(ValueError, match="connectivity"):
+            evaluate_many([(ok, (0, 0), (1, 1), [])], 6, engine=eng)
+        assert evaluate_many([], engine=eng) == []

@@ -13,6 +13,8 @@
  * - walk(dist, costs, width, source, end, connectivity, reverse) reads a route off a field.
  * - search(...) / search_path(...) evaluate hypothetical cost decreases by the bounded
  *   decrease-only re-search of docs/counterfactual.md ("Method search"), proved exact there.
+ * - evaluate_many(problems, connectivity) does fields, C0 and search for many small maps in
+ *   one call.
  *
  * No weight is ever formed differently from the Python engine: an orthogonal step weighs
  * cost(v), a diagonal one cost(v) * sqrt(2), and a label is label(u) + weight.
@@ -1034,6 +1036,161 @@ done:
     return result;
 }
 
+/* ------------------------------------------------------------------ many small maps */
+
+/* Parse an (x, y) cell of a width-by-height map into its flat index. */
+static int read_cell(PyObject *cell, Py_ssize_t width, Py_ssize_t height, Py_ssize_t *out) {
+    if (!PyTuple_Check(cell) || PyTuple_GET_SIZE(cell) != 2) {
+        PyErr_SetString(PyExc_TypeError, "a cell must be an (x, y) tuple");
+        return -1;
+    }
+    Py_ssize_t x, y;
+    if (get_index(PyTuple_GET_ITEM(cell, 0), &x) < 0 ||
+        get_index(PyTuple_GET_ITEM(cell, 1), &y) < 0)
+        return -1;
+    if (x < 0 || x >= width || y < 0 || y >= height) {
+        PyErr_Format(PyExc_ValueError, "cell (%zd, %zd) lies outside the %zdx%zd map", x, y,
+                     width, height);
+        return -1;
+    }
+    *out = y * width + x;
+    return 0;
+}
+
+/* One problem of evaluate_many: returns a new (c0, [cost, ...]) tuple or NULL. */
+static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
+    PyObject *items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
+    if (!items) return NULL;
+    PyObject *result = NULL, *changes = NULL, *costs_out = NULL;
+    Py_buffer cb;
+    int have_c = 0, have_search = 0;
+    int32_t *cells = NULL;
+    double *newc = NULL;
+    Py_ssize_t ccap = 0;
+    Search s;
+    if (PySequence_Fast_GET_SIZE(items) != 4) {
+        PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
+        goto done;
+    }
+    if (PyObject_GetBuffer(PySequence_Fast_GET_ITEM(items, 0), &cb,
+                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
+        goto done;
+    have_c = 1;
+    const char *fmt = cb.format ? cb.format : "B";
+    if (*fmt == '<' || *fmt == '=' || *fmt == '@') fmt++;
+    if (cb.itemsize != 8 || strcmp(fmt, "d") != 0 || cb.ndim != 2 || cb.len == 0) {
+        PyErr_SetString(PyExc_ValueError,
+                        "a cost map must be a non-empty two-dimensional float64 array");
+        goto done;
+    }
+    const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
+    const double *costs = (const double *)cb.buf;
+    if (check_grid(n, width, conn) < 0) goto done;
+    double min_cost = INFINITY;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        const double c = costs[i];
+        if (!(c > 0.0)) {
+            PyErr_SetString(PyExc_ValueError, c != c ? "a cost map may not hold NaN"
+                                                     : "costs must be > 0 (inf = impassable)");
+            goto done;
+        }
+        if (c < min_cost) min_cost = c;
+    }
+    Py_ssize_t start, goal;
+    if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
+        read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0)
+        goto done;
+    changes = PySequence_Fast(PySequence_Fast_GET_ITEM(items, 3), "changes must be a sequence");
+    if (!changes) goto done;
+    const Py_ssize_t count = PySequence_Fast_GET_SIZE(changes);
+    int opens;
+    for (Py_ssize_t k = 0; k < count; k++) { /* validate everything first */
+        if (read_change(PySequence_Fast_GET_ITEM(changes, k), costs, width, height, &cells,
+                        &newc, &ccap, &opens, 1) < 0)
+            goto done;
+    }
+    if (2 * n > *cap) {
+        double *grown = (double *)realloc(*scratch, (size_t)(2 * n) * sizeof(double));
+        if (!grown) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        *scratch = grown;
+        *cap = 2 * n;
+    }
+    double *d_s = *scratch, *d_g = *scratch + n;
+    if (run_dijkstra(costs, n, width, start, conn, 0, d_s, -1) < 0 ||
+        run_dijkstra(costs, n, width, goal, conn, 1, d_g, -1) < 0)
+        goto done;
+    const double c0 = d_s[goal];
+    costs_out = PyTuple_New(count);
+    if (!costs_out) goto done;
+    for (Py_ssize_t k = 0; k < count; k++) {
+        Py_ssize_t m = read_change(PySequence_Fast_GET_ITEM(changes, k), costs, width, height,
+                                   &cells, &newc, &ccap, &opens, 0);
+        if (m < 0) goto done;
+        double best = c0;
+        if (m > 0) {
+            if (!have_search) {
+                if (search_init(&s, costs, d_s, d_g, n, width, start, conn, min_cost) < 0)
+                    goto done;
+                have_search = 1;
+            }
+            if (search_one(&s, cells, newc, m, &best) < 0) goto done;
+        }
+        PyObject *f = PyFloat_FromDouble(best);
+        if (!f) goto done;
+        PyTuple_SET_ITEM(costs_out, k, f);
+    }
+    result = Py_BuildValue("(dN)", c0, costs_out);
+    costs_out = NULL;
+done:
+    Py_XDECREF(costs_out);
+    if (have_search) search_free(&s);
+    free(cells);
+    free(newc);
+    Py_XDECREF(changes);
+    if (have_c) PyBuffer_Release(&cb);
+    Py_DECREF(items);
+    return result;
+}
+
+/* evaluate_many(problems, connectivity) -> [(c0, (cost, ...)), ...]
+ * Each problem is (costs, start, goal, changes): a 2-D float64 C-contiguous cost map, two
+ * (x, y) cells and a sequence of (cells, new_costs) changes. Per problem: both distance
+ * fields, C0 and every change's exact cost, as evaluate() gives them, with no Python in
+ * between (the paper benchmark's thousands of 15 x 15 maps). */
+static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "evaluate_many(problems, connectivity)");
+        return NULL;
+    }
+    Py_ssize_t conn;
+    if (get_index(args[1], &conn) < 0) return NULL;
+    if (conn != 4 && conn != 8) {
+        PyErr_SetString(PyExc_ValueError, "connectivity must be 4 or 8");
+        return NULL;
+    }
+    PyObject *seq = PySequence_Fast(args[0], "problems must be a sequence");
+    if (!seq) return NULL;
+    const Py_ssize_t count = PySequence_Fast_GET_SIZE(seq);
+    PyObject *out = PyList_New(count);
+    double *scratch = NULL;
+    Py_ssize_t cap = 0;
+    for (Py_ssize_t i = 0; out && i < count; i++) {
+        PyObject *one = evaluate_one(PySequence_Fast_GET_ITEM(seq, i), (int)conn, &scratch, &cap);
+        if (!one) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, one);
+    }
+    free(scratch);
+    Py_DECREF(seq);
+    return out;
+}
+
 /* ------------------------------------------------------------------ module */
 
 static PyMethodDef METHODS[] = {
@@ -1047,6 +1204,8 @@ static PyMethodDef METHODS[] = {
      "search(costs, d_s, d_g, width, start, connectivity, min_cost, changes, best, out)"},
     {"search_path", (PyCFunction)(void (*)(void))py_search_path, METH_FASTCALL,
      "search_path(costs, d_s, d_g, width, start, goal, connectivity, min_cost, change, best)"},
+    {"evaluate_many", (PyCFunction)(void (*)(void))py_evaluate_many, METH_FASTCALL,
+     "evaluate_many(problems, connectivity) -> [(c0, (cost, ...)), ...]"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -24,7 +24,7 @@ See docs/counterfactual.md for the proofs and the float tolerance.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Literal, cast
 
 import numpy as np
@@ -33,9 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.brute import evaluate_brute
 from affordnav.planning.change import Change, Footprints, footprints
-from affordnav.planning.engine import Engine
+from affordnav.planning.engine import Engine, default
 from affordnav.planning.footprint import relax
-from affordnav.planning.grid import FloatArray, GridGraph, PathResult
+from affordnav.planning.grid import FloatArray, GridGraph, PathResult, steps
 from affordnav.planning.research import Searcher
 from affordnav.scene.model import Cell
 
@@ -45,6 +45,7 @@ __all__ = [
     "Method",
     "evaluate",
     "evaluate_fast",
+    "evaluate_many",
     "evaluate_on",
     "methods_for",
     "route_after",
@@ -103,6 +104,27 @@ def evaluate_on(
         )
         return out, ["noop" if k == "n" else "search" for k in kinds]
     return _evaluate_relaxing(base, changes)
+
+
+def evaluate_many(
+    problems: Iterable[tuple[ArrayLike, Cell, Cell, Sequence[Change]]],
+    connectivity: int = 4,
+    engine: Engine | None = None,
+) -> list[tuple[float, tuple[float, ...]]]:
+    """For many maps at once: each problem's C0 and every change's exact route cost.
+
+    A problem is ``(costs, start, goal, changes)`` as for :func:`evaluate`; the result per
+    problem is ``(C0, (cost after change 0, …))``, equal to ``evaluate``'s. With the C
+    engine the whole list is one call: no Python runs between two maps, which is what the
+    paper benchmark's thousands of 15 × 15 maps need (docs/planner.md).
+    """
+    steps(connectivity)
+    specs = [
+        (np.ascontiguousarray(costs, dtype=np.float64), start, goal,
+         [(c.cells, c.new_costs) for c in changes])
+        for costs, start, goal, changes in problems
+    ]
+    return (engine or default()).evaluate_many(specs, connectivity)
 
 
 def route_after(base: Baseline, change: Change) -> PathResult:

@@ -13,7 +13,9 @@ checks this against scipy's ``csgraph.dijkstra`` and brute-force replanning):
   off a field (``(x, y)`` cells; ``[]`` if unreachable);
 - ``search(...)``: the exact cost of each hypothetical change by the bounded re-search of
   docs/counterfactual.md;
-- ``search_path(...)``: one change's cost and route from the same search.
+- ``search_path(...)``: one change's cost and route from the same search;
+- ``evaluate_many(problems, connectivity)``: fields, C0 and every change's cost for many
+  small maps in one call.
 
 The C kernel (``_kernel.c``) is built by ``pip install``/``pip install -e`` (hatch_build.py).
 Where it is missing or older than its source (a source checkout, an install made before it
@@ -46,6 +48,11 @@ from affordnav.planning import _build
 FloatArray = NDArray[np.float64]
 ChangeSpec = tuple[Sequence[tuple[int, int]], Sequence[float]]
 """A change as the engines take it: ``(cells, new_costs)``, cells as ``(x, y)`` tuples."""
+
+Problem = tuple[FloatArray, tuple[int, int], tuple[int, int], Sequence[ChangeSpec]]
+"""One map of ``evaluate_many``: 2-D float64 costs, start and goal ``(x, y)``, changes."""
+Many = list[tuple[float, tuple[float, ...]]]
+"""``evaluate_many``'s result: per problem, C0 and each change's cost."""
 
 Route = list[tuple[int, int]]
 """A route as the engines give it: ``(x, y)`` cells, start first."""
@@ -83,6 +90,8 @@ class Engine(Protocol):
         self, costs: FloatArray, d_s: FloatArray, d_g: FloatArray, width: int, start: int,
         goal: int, connectivity: int, min_cost: float, change: ChangeSpec, best: float,
     ) -> tuple[float, Route | None]: ...
+
+    def evaluate_many(self, problems: Sequence[Problem], connectivity: int) -> Many: ...
 
 
 class CEngine:
@@ -136,6 +145,10 @@ class CEngine:
             costs, d_s, d_g, width, start, goal, connectivity, min_cost, change, best
         )
         return float(cost), route
+
+    def evaluate_many(self, problems: Sequence[Problem], connectivity: int) -> Many:
+        result: Many = self.kernel.evaluate_many(problems, connectivity)
+        return result
 
 
 def cache_dir() -> Path:

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from affordnav.planning.change import Change, footprints
-from affordnav.planning.engine import ChangeSpec, FloatArray, Route
-from affordnav.planning.grid import csr_graph, leave_costs, steps
+from affordnav.planning.engine import ChangeSpec, FloatArray, Many, Problem, Route
+from affordnav.planning.grid import as_cost_array, check_cell, csr_graph, leave_costs, steps
 from affordnav.planning.research import Searcher
 
 
@@ -140,3 +140,17 @@ class PyEngine:
         if not dist[goal] < best:
             return best, None
         return float(dist[goal]), self.walk(dist, after, width, start, goal, connectivity, False)
+
+    def evaluate_many(self, problems: Sequence[Problem], connectivity: int) -> Many:
+        out: Many = []
+        for costs, start, goal, changes in problems:
+            grid = as_cost_array(costs)
+            (sx, sy), (gx, gy) = check_cell(start, grid.shape), check_cell(goal, grid.shape)
+            w = grid.shape[1]
+            flat = grid.ravel()
+            d_s, d_g = self.fields(flat, w, sy * w + sx, gy * w + gx, connectivity)
+            c0 = float(d_s[gy * w + gx])
+            got, _ = self.search(flat, d_s, d_g, w, sy * w + sx, connectivity,
+                                 float(flat.min()), changes, c0)
+            out.append((c0, tuple(float(c) for c in got)))
+        return out
