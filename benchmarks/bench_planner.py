@@ -29,8 +29,13 @@ the paper's 15 × 15 maps (``bench.paper.make_environment``). Compared:
 
 All outputs are checked equal (rtol 1e-9) before the ratios are printed.
 
+Part 3 (``relax``): why the C engine sends every change to the re-search: on the same
+Baseline (C fields), ``evaluate_on`` (the C re-search for every change that lowers a cell)
+against the fallback's ``noop/relax/search`` split (numpy closed form for small footprints,
+the Python re-search for the rest), on random maps with K random 1×1–2×2 footprints.
+
     python benchmarks/bench_planner.py [--sizes 15,100,300,1000,2000] [--rounds 5]
-        [--seeds 1000] [--json out.json] [--only solve|paper]
+        [--seeds 1000] [--json out.json] [--only solve|paper|relax]
 """
 
 from __future__ import annotations
@@ -430,13 +435,54 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
     return {"seeds": args.seeds, "changes": n_changes, "cpu_s": med}
 
 
+def bench_relax(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from affordnav.planning import engine
+    from affordnav.planning.baseline import Baseline
+    from affordnav.planning.counterfactual import Change, _evaluate_relaxing, evaluate_on
+
+    c_engine = engine.compiled()
+    rng = np.random.default_rng(0)
+    rows = []
+    print("\ncounterfactuals on one Baseline: C re-search for all vs numpy relax + Python "
+          "search (CPU ms per evaluation, median)")
+    print(f"{'map':>10} {'K':>5} {'C search':>10} {'relax/py':>10} {'ratio':>7}")
+    for size in (15, 100, 300):
+        costs = rng.choice([1.0, 1.0, 1.0, 2.0, 40.0, np.inf], size=(size, size))
+        costs[0, 0] = costs[-1, -1] = 1.0
+        base = Baseline.plan(costs, (0, 0), (size - 1, size - 1), 4, c_engine)
+        for k in (10, 100, 500):
+            changes = []
+            for _ in range(k):
+                x, y = int(rng.integers(size - 1)), int(rng.integers(size - 1))
+                side = int(rng.integers(1, 3))
+                cells = [(x + i, y + j) for i in range(side) for j in range(side)]
+                changes.append(Change(tuple(cells), tuple(min(1.0, costs[b, a])
+                                                          for a, b in cells)))
+            a, b = evaluate_on(base, changes)[0], _evaluate_relaxing(base, changes)[0]
+            assert (np.isinf(a) == np.isinf(b)).all()
+            np.testing.assert_allclose(a[np.isfinite(a)], b[np.isfinite(b)], rtol=1e-9)
+            reps = max(3, 3000 // k)
+            times: dict[str, list[float]] = {"c": [], "relax": []}
+            for _ in range(args.rounds):
+                for name, fn in (("c", evaluate_on), ("relax", _evaluate_relaxing)):
+                    t = time.process_time()
+                    for _ in range(reps):
+                        fn(base, changes)
+                    times[name].append((time.process_time() - t) / reps)
+            med = {n: statistics.median(v) * 1e3 for n, v in times.items()}
+            rows.append({"size": size, "k": k, "ms": med})
+            print(f"{f'{size}x{size}':>10} {k:>5} {med['c']:>10.3f} {med['relax']:>10.3f} "
+                  f"{med['relax'] / med['c']:>7.1f}", flush=True)
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="15,100,300,1000,2000")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--heapq-max", type=int, default=300)
     ap.add_argument("--seeds", type=int, default=1000)
-    ap.add_argument("--only", choices=["solve", "paper"], default=None)
+    ap.add_argument("--only", choices=["solve", "paper", "relax"], default=None)
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     args.sizes = [int(s) for s in args.sizes.split(",")]
@@ -451,6 +497,8 @@ def main() -> None:
         out["solve"] = bench_solves(args)
     if args.only in (None, "paper"):
         out["paper"] = bench_paper(args)
+    if args.only in (None, "relax"):
+        out["relax"] = bench_relax(args)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
