@@ -4,7 +4,9 @@ Builds random 300×300 office-like cost maps (rooms behind walls, closed doors, 
 furniture, clutter), draws K candidate interventions (doors opened, persons stepping aside,
 furniture moved, several objects at once), and times ``evaluate(method="fast")`` against
 ``evaluate(method="brute")`` in the same run. Prints a table with medians over repeats, the
-speedup, and whether the results agree.
+speedup, and whether the results agree. Brute force replans with the planner's engine (the C
+kernel, stopping at the goal); ``scipy brute`` is the same replanning on the pure-Python/scipy
+engine (CSR build + scipy Dijkstra per change), the reference of the tables before the kernel.
 
     python3 benchmarks/bench_counterfactual.py [--size 300] [--ks 20 100 500] [--repeats 3]
 """
@@ -24,6 +26,7 @@ import scipy
 from timing import median_time  # benchmarks/timing.py, beside this script
 
 from affordnav.planning import engine
+from affordnav.planning.brute import evaluate_brute
 from affordnav.planning.counterfactual import Change, evaluate, evaluate_fast
 from affordnav.planning.grid import GridGraph
 
@@ -115,11 +118,13 @@ def main() -> None:
         f"\n{args.size}x{args.size}, {args.connectivity}-connected, {args.maps} maps per K, "
         f"median of {args.repeats} repeats per map"
     )
-    header = f"{'K':>5} {'brute s':>9} {'fast s':>8} {'speedup':>8} {'K/3':>6} {'same':>5}  methods"
+    header = (f"{'K':>5} {'brute s':>9} {'fast s':>8} {'speedup':>8} {'K/3':>6} "
+              f"{'scipy brute s':>14} {'speedup':>8} {'same':>5}  methods")
     print(header)
     print("-" * len(header))
     for k in args.ks:
         brute_t, fast_t, same, methods = 0.0, 0.0, True, Counter[str]()
+        scipy_t = 0.0
         for _ in range(args.maps):
             costs, doors = office(args.size, rng)
             free = np.argwhere(np.isfinite(costs))
@@ -135,10 +140,13 @@ def main() -> None:
             run = partial(evaluate, costs, start, goal, changes, conn)
             fast_t += median_time(run, args.repeats)
             brute_t += median_time(partial(run, method="brute"), max(1, args.repeats // 3))
+            scipy_t += median_time(
+                partial(evaluate_brute, costs, start, goal, changes, conn, engine.python()), 1)
         mix = " ".join(f"{m}={n}" for m, n in sorted(methods.items()))
         print(
             f"{k:>5} {brute_t / args.maps:>9.3f} {fast_t / args.maps:>8.4f} "
-            f"{brute_t / fast_t:>8.1f} {k / 3:>6.1f} {'yes' if same else 'NO':>5}  {mix}"
+            f"{brute_t / fast_t:>8.1f} {k / 3:>6.1f} {scipy_t / args.maps:>14.3f} "
+            f"{scipy_t / fast_t:>8.1f} {'yes' if same else 'NO':>5}  {mix}"
         )
 
 

@@ -5,11 +5,13 @@ every 50 rows with a door-sized gap, 20 doors, every other one closed) and each 
 (this one, and ``--before SRC`` if given, e.g. a ``git archive`` of main before the C kernel,
 run with ``PYTHONPATH=SRC``), in fresh subprocesses, interleaved round by round:
 
-- ``explain()``: ``explain(scene, validate=False)`` after loading, its wall time, the planner's
-  stages from ``Explanation.timings`` (baseline, interventions, factors) and the process's
-  peak RSS;
+- ``explain()``: ``explain(scene, validate=False)`` after loading, its wall and CPU time, the
+  planner's stages from ``Explanation.timings`` (baseline, interventions, factors; wall) and
+  the process's peak RSS;
 - ``CLI``: the whole ``python -m affordnav explain scene.json`` command (load, pyshacl
-  validation, explain, output), wall time and peak RSS (``os.wait4``).
+  validation, explain, output), wall time, CPU time and peak RSS (``os.wait4``).
+
+On a shared machine wall times grow with the load; CPU times much less.
 
 Medians over ``--rounds``; the ratios before / after are of runs in the same session.
 
@@ -41,10 +43,11 @@ from affordnav.scene import io
 t = time.perf_counter()
 scene = io.load(sys.argv[1], validate=False)
 load = time.perf_counter() - t
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 result = explain(scene, validate=False)
-seconds = time.perf_counter() - t
-print(json.dumps({"load": load, "explain": seconds, "stages": result.timings,
+seconds, cpu = time.perf_counter() - t, time.process_time() - c
+print(json.dumps({"load": load, "explain": seconds, "explain_cpu": cpu,
+                  "stages": result.timings,
                   "status": result.status.value, "candidates": len(result.candidates),
                   "c0": result.baseline_cost,
                   "factors": [(f.object_id, f.affordance, f.candidate.hypothetical_cost,
@@ -78,7 +81,8 @@ def run_cli(scene: Path, src: Path | None) -> dict[str, Any]:
     if proc.returncode != 0:
         err = proc.stderr.read().decode() if proc.stderr else ""
         raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: {err[-300:]}")
-    return {"wall": wall, "peak_rss_mib": usage.ru_maxrss / 1024}
+    return {"wall": wall, "cpu": usage.ru_utime + usage.ru_stime,
+            "peak_rss_mib": usage.ru_maxrss / 1024}
 
 
 def main() -> None:
@@ -118,10 +122,12 @@ def main() -> None:
                 stages = ("baseline", "interventions", "factors")
                 summary[name] = {
                     "explain_s": statistics.median(x["explain"] for x in ex),
+                    "explain_cpu_s": statistics.median(x["explain_cpu"] for x in ex),
                     "explain_peak_mib": max(x["peak_rss_mib"] for x in ex),
                     "planning_s": statistics.median(
                         sum(x["stages"].get(k, 0.0) for k in stages) for x in ex),
                     "cli_s": statistics.median(x["wall"] for x in cli),
+                    "cli_cpu_s": statistics.median(x["cpu"] for x in cli),
                     "cli_peak_mib": max(x["peak_rss_mib"] for x in cli),
                 }
                 for k in stages:
@@ -131,15 +137,16 @@ def main() -> None:
             print(f"\n{size}x{size}, 20 doors: {first['candidates']} candidates, "
                   f"C0 = {first['c0']:g}, {first['status']}; same factors in every tree: "
                   f"{'yes' if len(same) == 1 else 'NO'}")
-            cols = ("explain_s", "planning_s", "baseline_s", "interventions_s", "factors_s",
-                    "explain_peak_mib", "cli_s", "cli_peak_mib")
-            print(f"{'tree':<8}" + "".join(f"{c:>17}" for c in cols))
+            cols = ("explain_s", "explain_cpu_s", "planning_s", "baseline_s",
+                    "interventions_s", "factors_s", "explain_peak_mib", "cli_s", "cli_cpu_s",
+                    "cli_peak_mib")
+            print(f"{'tree':<13}" + "".join(f"{c.replace('_', ' '):>11}" for c in cols))
             for name, row in summary.items():
-                print(f"{name:<8}" + "".join(f"{row[c]:>17.3f}" for c in cols))
+                print(f"{name:<13}" + "".join(f"{row[c]:>11.3f}" for c in cols))
             if "before" in summary:
                 b, a = summary["before"], summary["after"]
-                print(f"{'before/after':<8}" + "".join(
-                    f"{b[c] / a[c]:>17.2f}" if a[c] else f"{'-':>17}" for c in cols))
+                print(f"{'before/after':<13}" + "".join(
+                    f"{b[c] / a[c]:>11.2f}" if a[c] else f"{'-':>11}" for c in cols))
     print(f"\nload average at the end: {os.getloadavg()[0]:.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2))
