@@ -2,7 +2,9 @@
 
 Builds a reproducible 100-object scene on a 100×100 map, runs ``explain`` warm (caches filled,
 as on a robot re-explaining every timestep), and reports the median time of each stage and of
-the whole call as a multiple of one Dijkstra measured in the same run. The unit is what the
+the whole call as a multiple of one Dijkstra measured in the same run (a unit is timed right
+before every timed call and each ratio is the median of the per-call ratios, so that a load
+that comes and goes on the shared machine cancels out). The unit is what the
 tables have always used: one scipy ``csgraph.dijkstra`` from the start on that map, including
 its CSR build (validation, ``planning.grid.csr_graph``, ``dijkstra(..., return_predecessors=
 True)``) — the planner's own C kernel is not the unit, so numbers before and after compare.
@@ -83,8 +85,8 @@ def scipy_unit(costs: np.ndarray, start: tuple[int, int]) -> object:
                     return_predecessors=True)
 
 
-def planning_stages(scene, result, repeats: int):  # type: ignore[no-untyped-def]
-    """Each planning stage of one explain, called on its own: (name, median seconds)."""
+def planning_stages(scene, result):  # type: ignore[no-untyped-def]
+    """Each planning stage of one explain, to be called on its own: (name, function)."""
     try:
         from affordnav.planning.baseline import Baseline
         from affordnav.planning.counterfactual import evaluate_on, route_after
@@ -105,14 +107,12 @@ def planning_stages(scene, result, repeats: int):  # type: ignore[no-untyped-def
 
     made = changes()
     top = [made[pairs.index((f.object_id, f.affordance))] for f in result.factors]
-    reps = max(25, repeats)
     return [
-        ("fields (2 searches)", median_time(lambda: Baseline.plan(base.costs, start, goal), reps)),
-        ("baseline route", median_time(plan.route, reps)),
-        (f"{len(made)} changes", median_time(changes, reps)),
-        (f"{len(made)} counterfactuals", median_time(lambda: evaluate_on(plan, made), reps)),
-        (f"{len(top)} factor routes",
-         median_time(lambda: [route_after(plan, c) for c in top], reps)),
+        ("fields (2 searches)", lambda: Baseline.plan(base.costs, start, goal)),
+        ("baseline route", plan.route),
+        (f"{len(made)} changes", changes),
+        (f"{len(made)} counterfactuals", lambda: evaluate_on(plan, made)),
+        (f"{len(top)} factor routes", lambda: [route_after(plan, c) for c in top]),
     ]
 
 
@@ -129,35 +129,60 @@ def main() -> None:
     scene = make_scene(args.objects, args.size)
     costs = cost_map(scene, resolve_profile(None)).costs
     start = scene.robot.cell
-    dijkstra = median_time(lambda: scipy_unit(costs, start), max(25, args.repeats))
+    def unit() -> float:  # measured right before each timed call: the machine is shared
+        return median_time(lambda: scipy_unit(costs, start), 5)
 
     explain(scene)  # warm the caches (TBox, shapes, compiled rules, prepared queries)
     runs = []
     for _ in range(args.repeats):
+        u = unit()
         t = time.perf_counter()
         result = explain(scene)
-        runs.append((time.perf_counter() - t, result.timings))
-    total = statistics.median(r[0] for r in runs)
-    stages = {k: statistics.median(r[1][k] for r in runs) for k in runs[0][1]}
-    brute = median_time(lambda: explain(scene, method="brute"), max(3, args.repeats // 3))
-    no_shacl = median_time(lambda: explain(scene, validate=False), args.repeats)
+        runs.append((u, time.perf_counter() - t, result.timings))
+    dijkstra = statistics.median(r[0] for r in runs)
+    total = statistics.median(r[1] for r in runs)
+    total_units = statistics.median(r[1] / r[0] for r in runs)
+    stages = {k: statistics.median(r[2][k] for r in runs) for k in runs[0][2]}
+    units = {k: statistics.median(r[2][k] / r[0] for r in runs) for k in runs[0][2]}
+
+    def timed_in_units(fn: object, repeats: int) -> tuple[float, float]:
+        pairs = []
+        for _ in range(max(1, repeats)):
+            u = unit()
+            t = time.perf_counter()
+            fn()  # type: ignore[operator]
+            pairs.append((time.perf_counter() - t, u))
+        return (statistics.median(p[0] for p in pairs),
+                statistics.median(p[0] / p[1] for p in pairs))
+
+    brute, brute_units = timed_in_units(lambda: explain(scene, method="brute"),
+                                        max(3, args.repeats // 3))
+    no_shacl, no_shacl_units = timed_in_units(lambda: explain(scene, validate=False),
+                                              args.repeats)
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python "
-          f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}")
+          f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"load {os.getloadavg()[0]:.2f}")
     print(f"scene: {args.objects} objects on {args.size}x{args.size}, "
           f"{len(result.candidates)} candidates, C0 = {result.baseline_cost:g}")
-    print(f"one Dijkstra (unit): {dijkstra * 1e3:.2f} ms")
+    print(f"one Dijkstra (unit, scipy with its CSR build): {dijkstra * 1e3:.2f} ms (median; "
+          "each ratio below is the median of per-run ratios to a unit timed just before)")
     print(f"{'stage':<28}{'ms':>9}{'Dijkstras':>11}")
     for name, seconds in stages.items():
-        print(f"{name:<28}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.1f}")
-    print(f"{'explain':<28}{total * 1e3:>9.2f}{total / dijkstra:>11.1f}")
-    print(f"{'no SHACL':<28}{no_shacl * 1e3:>9.2f}{no_shacl / dijkstra:>11.1f}")
-    print(f"{'brute method':<28}{brute * 1e3:>9.2f}{brute / dijkstra:>11.1f}")
-    planning = sum(stages.get(k, 0.0) for k in ("baseline", "interventions", "factors"))
-    print(f"{'planning (explain)':<28}{planning * 1e3:>9.2f}{planning / dijkstra:>11.1f}"
+        print(f"{name:<28}{seconds * 1e3:>9.2f}{units[name]:>11.1f}")
+    print(f"{'explain':<28}{total * 1e3:>9.2f}{total_units:>11.1f}")
+    print(f"{'no SHACL':<28}{no_shacl * 1e3:>9.2f}{no_shacl_units:>11.1f}")
+    print(f"{'brute method':<28}{brute * 1e3:>9.2f}{brute_units:>11.1f}")
+    plan_keys = ("baseline", "interventions", "factors")
+    planning = statistics.median(sum(r[2].get(k, 0.0) for k in plan_keys) for r in runs)
+    planning_units = statistics.median(
+        sum(r[2].get(k, 0.0) for k in plan_keys) / r[0] for r in runs)
+    print(f"{'planning (explain)':<28}{planning * 1e3:>9.2f}{planning_units:>11.2f}"
           "   = baseline + interventions + factors")
-    for name, seconds in planning_stages(scene, result, args.repeats):
-        print(f"{'planning · ' + name:<28}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.2f}")
+    for name, fn in planning_stages(scene, result):
+        seconds, in_units = timed_in_units(fn, max(25, args.repeats))
+        print(f"{'planning · ' + name:<28}{seconds * 1e3:>9.2f}{in_units:>11.2f}")
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
     example = ROOT / "examples" / "library" / "scene_t000.owl"
     cli = median_time(
