@@ -140,7 +140,9 @@ def main() -> None:
             cols = ("explain_s", "explain_cpu_s", "planning_s", "baseline_s",
                     "interventions_s", "factors_s", "explain_peak_mib", "cli_s", "cli_cpu_s",
                     "cli_peak_mib")
-            print(f"{'tree':<13}" + "".join(f"{c.replace('_', ' '):>11}" for c in cols))
+            labels = ("explain s", "cpu s", "planning", "baseline", "interv.", "factors",
+                      "peak MiB", "CLI s", "CLI cpu", "CLI MiB")
+            print(f"{'tree':<13}" + "".join(f"{c:>11}" for c in labels))
             for name, row in summary.items():
                 print(f"{name:<13}" + "".join(f"{row[c]:>11.3f}" for c in cols))
             if "before" in summary:
