@@ -63,14 +63,6 @@ class Baseline:
         d_s, d_g = engine.fields(grid.ravel(), width, s, g, connectivity)
         return cls(grid, connectivity, s, g, d_s, d_g, engine)
 
-    @classmethod
-    def of(cls, graph: GridGraph, start: int, goal: int) -> Baseline:
-        """The baseline on an existing graph's cost map and engine."""
-        d_s, d_g = graph.engine.fields(
-            graph.flat, graph.shape[1], start, goal, graph.connectivity
-        )
-        return cls(graph.costs, graph.connectivity, start, goal, d_s, d_g, graph.engine)
-
     @property
     def costs(self) -> FloatArray:
         """The cost map, flat."""
