@@ -25,6 +25,9 @@ the paper's 15 × 15 maps (``bench.paper.make_environment``). Compared:
 - ``affordnav (one Baseline)``: ``Baseline.plan`` (both fields in one call), ``c0``,
   ``evaluate_on``;
 - ``affordnav (evaluate_many)``: all environments in one call (the batch API);
+- ``C replanning (route_costs)``: the reference's algorithm (a fresh search per changed map,
+  stopping at the goal) on the C kernel, all maps in one call — what an independent oracle
+  can use (the changed maps are built before timing);
 - ``python engine``: the same through the pure-Python/scipy fallback.
 
 All outputs are checked equal (rtol 1e-9) before the ratios are printed.
@@ -368,7 +371,7 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
         evaluate_many,
         evaluate_on,
     )
-    from affordnav.planning.grid import GridGraph, shortest_path
+    from affordnav.planning.grid import GridGraph, route_costs, shortest_path
 
     envs = []
     for seed in range(args.seeds):
@@ -406,13 +409,23 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
     def many() -> list[list[float]]:
         return [[c0, *after] for c0, after in evaluate_many(envs)]
 
+    replans = [[(c, s, g), *((ch.apply(c), s, g) for ch in chs)] for c, s, g, chs in envs]
+
+    def replanning() -> list[list[float]]:
+        flat = route_costs([p for env in replans for p in env])
+        out, i = [], 0
+        for env in replans:
+            out.append(flat[i:i + len(env)])
+            i += len(env)
+        return out
+
     def python_engine() -> list[list[float]]:
         return [[GridGraph(c, 4, py).cost(s, g), *evaluate_fast(c, s, g, ch, engine=py)[0]]
                 for c, s, g, ch in envs]
 
     methods = {"heapq reference": reference, "affordnav": affordnav_calls,
                "affordnav (one Baseline)": one_baseline, "affordnav (evaluate_many)": many,
-               "python engine": python_engine}
+               "C replanning (route_costs)": replanning, "python engine": python_engine}
     results = {name: fn() for name, fn in methods.items()}
     ref = results["heapq reference"]
     for name, got in results.items():
@@ -428,9 +441,9 @@ def bench_paper(args: argparse.Namespace) -> dict[str, Any]:
     print(f"\npaper main experiment planning: {args.seeds} environments (15x15), "
           f"{n_changes} changes; CPU, median of {args.rounds} interleaved rounds; "
           "identical costs checked")
-    print(f"{'method':<26}{'total s':>10}{'per env us':>12}{'reference / method':>20}")
+    print(f"{'method':<28}{'total s':>10}{'per env us':>12}{'reference / method':>20}")
     for name, v in med.items():
-        print(f"{name:<26}{v:>10.3f}{v / args.seeds * 1e6:>12.1f}"
+        print(f"{name:<28}{v:>10.3f}{v / args.seeds * 1e6:>12.1f}"
               f"{med['heapq reference'] / v:>20.1f}")
     return {"seeds": args.seeds, "changes": n_changes, "cpu_s": med}
 

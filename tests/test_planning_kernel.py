@@ -31,7 +31,7 @@ from affordnav.planning import engine as engines
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change, evaluate_many, evaluate_on, route_after
 from affordnav.planning.engine import Engine
-from affordnav.planning.grid import SQRT2, csr_graph
+from affordnav.planning.grid import SQRT2, csr_graph, route_costs
 
 INF = math.inf
 C_ENGINE = engines.compiled()
@@ -329,3 +329,26 @@ def test_evaluate_many_rejects_what_evaluate_rejects() -> None:
         with pytest.raises(ValueError, match="connectivity"):
             evaluate_many([(ok, (0, 0), (1, 1), [])], 6, engine=eng)
         assert evaluate_many([], engine=eng) == []
+
+
+@pytest.mark.parametrize("eng", ENGINES, ids=[e.name for e in ENGINES])
+@settings(max_examples=150, deadline=None)
+@given(maps=st.lists(grids(), min_size=1, max_size=5))
+def test_route_costs_equal_shortest_path(eng: Engine, maps: list[Grid]) -> None:
+    for conn in (4, 8):
+        problems = [(costs, cell(s, costs.shape[1]), cell(g, costs.shape[1]))
+                    for costs, s, g, _ in maps]
+        got = route_costs(problems, conn, eng)
+        for (costs, s, g, _), cost in zip(maps, got, strict=True):
+            assert cost == float(all_pairs(costs, conn)[s, g])
+
+
+def test_route_costs_reject_bad_maps() -> None:
+    for eng in ENGINES:
+        with pytest.raises(ValueError, match="outside"):
+            route_costs([(np.ones((2, 3)), (0, 0), (0, 2))], engine=eng)
+        with pytest.raises(ValueError, match="NaN"):
+            route_costs([(np.array([[1.0, np.nan]]), (0, 0), (1, 0))], engine=eng)
+        with pytest.raises(ValueError, match="> 0"):
+            route_costs([(np.array([[1.0, -1.0]]), (0, 0), (1, 0))], engine=eng)
+        assert route_costs([], engine=eng) == []

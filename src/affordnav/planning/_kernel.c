@@ -14,7 +14,7 @@
  * - search(...) / search_path(...) evaluate hypothetical cost decreases by the bounded
  *   decrease-only re-search of docs/counterfactual.md ("Method search"), proved exact there.
  * - evaluate_many(problems, connectivity) does fields, C0 and search for many small maps in
- *   one call.
+ *   one call; route_costs(problems, connectivity) one plain start-goal search per map.
  *
  * No weight is ever formed differently from the Python engine: an orthogonal step weighs
  * cost(v), a diagonal one cost(v) * sqrt(2), and a label is label(u) + weight.
@@ -1057,6 +1057,39 @@ static int read_cell(PyObject *cell, Py_ssize_t width, Py_ssize_t height, Py_ssi
     return 0;
 }
 
+/* Get a problem's 2-D float64 cost map and check it like planning.grid.as_cost_array
+ * (non-empty, no NaN, every cost > 0); sets *min_cost to its cheapest cost. */
+static int read_cost_map(PyObject *obj, Py_buffer *view, int conn, double *min_cost) {
+    if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) return -1;
+    const char *fmt = view->format ? view->format : "B";
+    if (*fmt == '<' || *fmt == '=' || *fmt == '@') fmt++;
+    if (view->itemsize != 8 || strcmp(fmt, "d") != 0 || view->ndim != 2 || view->len == 0) {
+        PyErr_SetString(PyExc_ValueError,
+                        "a cost map must be a non-empty two-dimensional float64 array");
+        PyBuffer_Release(view);
+        return -1;
+    }
+    const Py_ssize_t n = view->shape[0] * view->shape[1];
+    if (check_grid(n, view->shape[1], conn) < 0) {
+        PyBuffer_Release(view);
+        return -1;
+    }
+    const double *costs = (const double *)view->buf;
+    double low = INFINITY;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        const double c = costs[i];
+        if (!(c > 0.0)) {
+            PyErr_SetString(PyExc_ValueError, c != c ? "a cost map may not hold NaN"
+                                                     : "costs must be > 0 (inf = impassable)");
+            PyBuffer_Release(view);
+            return -1;
+        }
+        if (c < low) low = c;
+    }
+    *min_cost = low;
+    return 0;
+}
+
 /* One problem of evaluate_many: returns a new (c0, [cost, ...]) tuple or NULL. */
 static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
     PyObject *items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
@@ -1072,30 +1105,11 @@ static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_
         PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
         goto done;
     }
-    if (PyObject_GetBuffer(PySequence_Fast_GET_ITEM(items, 0), &cb,
-                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
-        goto done;
+    double min_cost;
+    if (read_cost_map(PySequence_Fast_GET_ITEM(items, 0), &cb, conn, &min_cost) < 0) goto done;
     have_c = 1;
-    const char *fmt = cb.format ? cb.format : "B";
-    if (*fmt == '<' || *fmt == '=' || *fmt == '@') fmt++;
-    if (cb.itemsize != 8 || strcmp(fmt, "d") != 0 || cb.ndim != 2 || cb.len == 0) {
-        PyErr_SetString(PyExc_ValueError,
-                        "a cost map must be a non-empty two-dimensional float64 array");
-        goto done;
-    }
     const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
     const double *costs = (const double *)cb.buf;
-    if (check_grid(n, width, conn) < 0) goto done;
-    double min_cost = INFINITY;
-    for (Py_ssize_t i = 0; i < n; i++) {
-        const double c = costs[i];
-        if (!(c > 0.0)) {
-            PyErr_SetString(PyExc_ValueError, c != c ? "a cost map may not hold NaN"
-                                                     : "costs must be > 0 (inf = impassable)");
-            goto done;
-        }
-        if (c < min_cost) min_cost = c;
-    }
     Py_ssize_t start, goal;
     if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
         read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0)
@@ -1191,6 +1205,78 @@ static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssiz
     return out;
 }
 
+/* route_costs(problems, connectivity) -> [cost, ...]
+ * Each problem is (costs, start, goal): the cheapest route cost, by a plain forward Dijkstra
+ * that stops at the goal (no fields, no re-search: what an independent oracle replans). */
+static PyObject *py_route_costs(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "route_costs(problems, connectivity)");
+        return NULL;
+    }
+    Py_ssize_t conn;
+    if (get_index(args[1], &conn) < 0) return NULL;
+    if (conn != 4 && conn != 8) {
+        PyErr_SetString(PyExc_ValueError, "connectivity must be 4 or 8");
+        return NULL;
+    }
+    PyObject *seq = PySequence_Fast(args[0], "problems must be a sequence");
+    if (!seq) return NULL;
+    const Py_ssize_t count = PySequence_Fast_GET_SIZE(seq);
+    PyObject *out = PyList_New(count);
+    double *dist = NULL;
+    Py_ssize_t cap = 0;
+    for (Py_ssize_t i = 0; out && i < count; i++) {
+        PyObject *items = PySequence_Fast(PySequence_Fast_GET_ITEM(seq, i),
+                                          "a problem is (costs, start, goal)");
+        if (!items) {
+            Py_CLEAR(out);
+            break;
+        }
+        Py_buffer cb;
+        double min_cost, cost = 0.0;
+        int ok = PySequence_Fast_GET_SIZE(items) == 3;
+        if (!ok) PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal)");
+        if (ok && read_cost_map(PySequence_Fast_GET_ITEM(items, 0), &cb, (int)conn,
+                                &min_cost) < 0)
+            ok = 0;
+        else if (ok) {
+            const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
+            Py_ssize_t start, goal;
+            if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
+                read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0) {
+                ok = 0;
+            } else {
+                if (n > cap) {
+                    double *grown = (double *)realloc(dist, (size_t)n * sizeof(double));
+                    if (!grown) {
+                        PyErr_NoMemory();
+                        ok = 0;
+                    } else {
+                        dist = grown;
+                        cap = n;
+                    }
+                }
+                if (ok && run_dijkstra((const double *)cb.buf, n, width, start, (int)conn, 0,
+                                       dist, goal) < 0)
+                    ok = 0;
+                if (ok) cost = dist[goal];
+            }
+            PyBuffer_Release(&cb);
+        }
+        Py_DECREF(items);
+        PyObject *f = ok ? PyFloat_FromDouble(cost) : NULL;
+        if (!f) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, f);
+    }
+    free(dist);
+    Py_DECREF(seq);
+    return out;
+}
+
 /* ------------------------------------------------------------------ module */
 
 static PyMethodDef METHODS[] = {
@@ -1206,6 +1292,8 @@ static PyMethodDef METHODS[] = {
      "search_path(costs, d_s, d_g, width, start, goal, connectivity, min_cost, change, best)"},
     {"evaluate_many", (PyCFunction)(void (*)(void))py_evaluate_many, METH_FASTCALL,
      "evaluate_many(problems, connectivity) -> [(c0, (cost, ...)), ...]"},
+    {"route_costs", (PyCFunction)(void (*)(void))py_route_costs, METH_FASTCALL,
+     "route_costs(problems, connectivity) -> [cost, ...]"},
     {NULL, NULL, 0, NULL},
 };
 

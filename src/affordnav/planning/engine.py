@@ -15,7 +15,9 @@ checks this against scipy's ``csgraph.dijkstra`` and brute-force replanning):
   docs/counterfactual.md;
 - ``search_path(...)``: one change's cost and route from the same search;
 - ``evaluate_many(problems, connectivity)``: fields, C0 and every change's cost for many
-  small maps in one call.
+  small maps in one call;
+- ``route_costs(problems, connectivity)``: one plain start–goal search per map, many maps in
+  one call.
 
 The C kernel (``_kernel.c``) is built by ``pip install``/``pip install -e`` (hatch_build.py).
 Where it is missing or older than its source (a source checkout, an install made before it
@@ -93,6 +95,11 @@ class Engine(Protocol):
 
     def evaluate_many(self, problems: Sequence[Problem], connectivity: int) -> Many: ...
 
+    def route_costs(
+        self, problems: Sequence[tuple[FloatArray, tuple[int, int], tuple[int, int]]],
+        connectivity: int,
+    ) -> list[float]: ...
+
 
 class CEngine:
     """The compiled kernel: thin wrappers that allocate the outputs."""
@@ -148,6 +155,13 @@ class CEngine:
 
     def evaluate_many(self, problems: Sequence[Problem], connectivity: int) -> Many:
         result: Many = self.kernel.evaluate_many(problems, connectivity)
+        return result
+
+    def route_costs(
+        self, problems: Sequence[tuple[FloatArray, tuple[int, int], tuple[int, int]]],
+        connectivity: int,
+    ) -> list[float]:
+        result: list[float] = self.kernel.route_costs(problems, connectivity)
         return result
 
 

@@ -21,6 +21,7 @@ an explicit 0 as an edge.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING
@@ -271,3 +272,23 @@ def leave_costs(
 def shortest_path(costs: ArrayLike, start: Cell, goal: Cell, connectivity: int = 4) -> PathResult:
     """The cheapest path from ``start`` to ``goal`` on the cost map ``costs[y, x]``."""
     return GridGraph(costs, connectivity).shortest_path(start, goal)
+
+
+def route_costs(
+    problems: Iterable[tuple[ArrayLike, Cell, Cell]],
+    connectivity: int = 4,
+    engine: Engine | None = None,
+) -> list[float]:
+    """The cheapest route cost of each ``(costs, start, goal)``, ``inf`` where unreachable.
+
+    Each is a plain search from the start that stops at the goal (equal to
+    ``shortest_path(...).cost``); with the C engine all maps are one call, for callers that
+    replan thousands of small maps on their own (an independent oracle).
+    """
+    steps(connectivity)
+    if engine is None:
+        from affordnav.planning.engine import default
+
+        engine = default()
+    specs = [(np.ascontiguousarray(c, dtype=np.float64), s, g) for c, s, g in problems]
+    return engine.route_costs(specs, connectivity)

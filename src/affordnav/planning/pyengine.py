@@ -154,3 +154,16 @@ class PyEngine:
                                  float(flat.min()), changes, c0)
             out.append((c0, tuple(float(c) for c in got)))
         return out
+
+    def route_costs(
+        self, problems: Sequence[tuple[FloatArray, tuple[int, int], tuple[int, int]]],
+        connectivity: int,
+    ) -> list[float]:
+        out = []
+        for costs, start, goal in problems:
+            grid = as_cost_array(costs)
+            (sx, sy), (gx, gy) = check_cell(start, grid.shape), check_cell(goal, grid.shape)
+            w = grid.shape[1]
+            d = self.distances(grid.ravel(), w, sy * w + sx, connectivity, target=gy * w + gx)
+            out.append(float(d[gy * w + gx]))
+        return out
