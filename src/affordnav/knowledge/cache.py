@@ -21,6 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from affordnav import resources
+
 #: bump when the layout of a cached entry changes
 FORMAT = 3
 #: a cache entry larger than this is not read (the bundled TBox compiles to well under 1 MiB)
@@ -28,15 +30,8 @@ MAX_ENTRY_BYTES = 64 * 1024 * 1024
 
 
 def cache_dir() -> Path | None:
-    """Where entries live, or None when caching is off."""
-    configured = os.environ.get("AFFORDNAV_CACHE_DIR")
-    if configured is not None:
-        if configured.strip().lower() in ("", "off", "0", "no", "false"):
-            return None
-        return Path(configured)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    base = Path(xdg) if xdg else Path.home() / ".cache"
-    return base / "affordnav"
+    """Where entries live (``resources.cache_dir()``), or None when caching is off."""
+    return resources.cache_dir()
 
 
 def _trusted(path: Path) -> bool:
