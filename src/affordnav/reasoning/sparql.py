@@ -180,19 +180,22 @@ class _TBoxStore:
                 conv = self.conv = _Converter()
             wanted = frozenset(needed) if needed is not None else None
             for g in graphs:
-                self.store.bulk_extend(conv.quads_of(g, wanted))
+                self.store.extend(conv.quads_of(g, wanted))  # small: extend beats bulk_extend
             try:
-                out = []
-                for text in texts:
-                    names = _variables(text)
-                    solutions = self.store.query(text, use_default_graph_as_union=True)
-                    out.append([
-                        tuple(_value(sol[n]) if sol[n] is not None else "" for n in names)
-                        for sol in solutions  # type: ignore[union-attr]
-                    ])
-                return out
+                return [self._select(text) for text in texts]
             finally:
                 self.store.clear_graph(ox.DefaultGraph())
+
+
+    def _select(self, text: str) -> list[Row]:
+        """One query's rows; its result iterator is gone before the scene is cleared (a live
+        one keeps a snapshot of the store, which makes the clear copy it)."""
+        names = _variables(text)
+        solutions = self.store.query(text, use_default_graph_as_union=True)
+        return [
+            tuple(_value(sol[n]) if sol[n] is not None else "" for n in names)
+            for sol in solutions  # type: ignore[union-attr]
+        ]
 
 
 _stores: dict[int, _TBoxStore] = {}
