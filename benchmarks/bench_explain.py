@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-from timing import median_time  # benchmarks/timing.py, beside this script
+from timing import median_time, scipy_unit  # benchmarks/timing.py, beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -66,23 +66,6 @@ def make_scene(n_objects: int, size: int, seed: int = 1):  # type: ignore[no-unt
                  0, "bench")
 
 
-
-
-def scipy_unit(costs: np.ndarray, start: tuple[int, int]) -> object:
-    """The unit: one scipy Dijkstra from ``start`` including its CSR build (the planner before
-    its C kernel, ``shortest_path`` without the path walk)."""
-    from scipy.sparse.csgraph import dijkstra
-
-    from affordnav.planning.grid import as_cost_array
-
-    try:
-        from affordnav.planning.grid import csr_graph
-    except ImportError:  # a tree from before the C kernel
-        from affordnav.planning.grid import _csr as csr_graph  # type: ignore[attr-defined]
-
-    arr = as_cost_array(costs)
-    return dijkstra(csr_graph(arr, 4), indices=start[1] * arr.shape[1] + start[0],
-                    return_predecessors=True)
 
 
 def planning_stages(scene, result):  # type: ignore[no-untyped-def]

@@ -5,8 +5,9 @@ Run: python benchmarks/bench_stream.py [--objects 100] [--size 100] [--repeat 9]
 The scene: a ``size``² grid with four walls across it (four gaps each), ``objects`` objects
 of every TBox type on random free cells with random states (seeded). One update step changes
 one object's state (a person opens a cabinet, ...), cycling through the objects; a second
-series moves the robot one cell. The unit is one ``planning.grid.shortest_path`` on the
-scene's cost map (building the graph, Dijkstra, the path), measured in the same run.
+series moves the robot one cell. The unit is one scipy ``csgraph.dijkstra`` with its CSR
+build (``timing.scipy_unit``, the planner before its C kernel) on the scene's cost map,
+measured in the same run.
 Times are CPU time of this process (``time.process_time``; wall time is shown too): each step is
 timed right after one Dijkstra (the better of two) and the median ratio over ``repeat`` runs
 is reported, so other processes on the machine do not distort the figures.
@@ -23,11 +24,11 @@ from collections.abc import Callable, Iterator
 from functools import partial
 
 import numpy as np
+from timing import scipy_unit  # benchmarks/timing.py, beside this script
 
 from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
 from affordnav.explanation.stream import Explainer, MoveRobot, SetState
 from affordnav.knowledge.base import bundled
-from affordnav.planning.grid import shortest_path
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 
 
@@ -86,10 +87,10 @@ def main() -> None:
     args = ap.parse_args()
     scene = make_scene(args.objects, args.size)
     costs = scene_cost_map(scene, resolve_profile(None)).costs
-    start, goal = scene.robot.cell, scene.task.goal
+    start = scene.robot.cell
 
     def dijkstra() -> object:
-        return shortest_path(costs, start, goal)
+        return scipy_unit(costs, start)
 
     dijkstra()
     unit_ms = statistics.median(timed(dijkstra)[1] * 1000 for _ in range(21))
@@ -134,7 +135,7 @@ def main() -> None:
                                   max(3, args.repeat // 3))))
 
     print(f"scene: {args.objects} objects, {args.size}x{args.size} map; "
-          f"one Dijkstra (planning.grid.shortest_path) = {unit_ms:.2f} ms CPU (median)")
+          f"one Dijkstra (scipy csgraph with its CSR build) = {unit_ms:.2f} ms CPU (median)")
     print(f"{'step':70} {'wall ms':>8} {'CPU ms':>8} {'Dijkstras':>10}")
     for name, wall, cpu, ratio in rows:
         print(f"{name:70} {wall:8.2f} {cpu:8.2f} {ratio:10.2f}")
