@@ -109,7 +109,8 @@ def test_a_rule_that_is_not_object_local_is_refused(tmp_path: Path) -> None:
 def test_the_compiled_rules_give_the_engine_s_triples(scene: Scene) -> None:
     """``infer_scene`` (the rules' conclusions instantiated per object pattern) equals the
     native engine run on the scene's own ABox, triple for triple."""
-    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.semantics import infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     abox = scene_to_graph(scene, KB)
@@ -117,7 +118,8 @@ def test_the_compiled_rules_give_the_engine_s_triples(scene: Scene) -> None:
 
 
 def test_the_compiled_rules_follow_a_disabled_rule(tmp_path: Path) -> None:
-    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.semantics import infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     on = ('<rdfs:label>R1_intervention_candidate</rdfs:label>\n'

@@ -114,7 +114,8 @@ def reason(
     already (an ``.owl`` file as parsed, or built from the scene: ``abox_from_scene``), else
     it is built from the scene here."""
     from affordnav.reasoning.passability import scene_conclusions
-    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.semantics import infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     kb = kb or bundled()

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from affordnav.planning.grid import FloatArray, check_cell
+from affordnav.planning.lattice import FloatArray, check_cell
 from affordnav.scene.model import Cell
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from affordnav.planning.baseline import Baseline
-from affordnav.planning.grid import FloatArray
+from affordnav.planning.lattice import FloatArray
 
 INF = np.inf
 

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from affordnav.planning.change import Change, footprints
-from affordnav.planning.engine import ChangeSpec, FloatArray, Many, Problem, Route
-from affordnav.planning.grid import as_cost_array, check_cell, csr_graph, leave_costs, steps
+from affordnav.planning.lattice import as_cost_array, check_cell, csr_graph, leave_costs, steps
+from affordnav.planning.protocol import ChangeSpec, FloatArray, Many, Problem, Route
 from affordnav.planning.research import Searcher
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Callable, Mapping, Sequence
 
-from affordnav.planning.grid import Step
+from affordnav.planning.lattice import Step
 
 
 class Searcher:

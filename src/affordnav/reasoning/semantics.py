@@ -37,7 +37,10 @@ from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.model import CostProfile
 
 if TYPE_CHECKING:
+    from rdflib import Graph
+
     from affordnav.knowledge.rules import RuleProgram
+    from affordnav.scene.model import Scene
 
 #: patterns per type computed ahead of use; a type with more (many affordances) is tabulated
 #: lazily, pattern by pattern, as scenes need them
@@ -315,3 +318,45 @@ def object_facts(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, S
     """The fact templates of every pattern of every type, computed once per knowledge base
     and cached with it (None: the rules conclude about more than one object at a time)."""
     return kb.derived("object-facts/1", _templates)
+
+
+def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> Graph:
+    """:func:`infer` with the native engine for an ABox that ``scene_to_graph(scene, kb)``
+    built, from the rules' conclusions compiled per object pattern
+    (``reasoning/semantics.object_facts``): the same triples, without running the engine on
+    every scene. Falls back to the engine when the program concludes about more than one
+    object at a time, or a pattern is not tabulated."""
+    from rdflib import Graph, URIRef
+
+    from affordnav.knowledge.base import bundled
+    from affordnav.reasoning.rules import infer
+    from affordnav.scene.owl_io import object_local_name, scene_iri
+
+    kb = kb or bundled()
+    templates = object_facts(kb)
+    if templates is None:
+        return infer(abox, kb)
+    ns = scene_iri(scene) + "#"
+    scene_node = URIRef(ns + "scene")
+    out = Graph(store="SimpleMemory", bind_namespaces="none")
+    for obj in scene.objects:
+        facts = templates.get(Pattern.of(obj.type, obj.affordances))
+        if facts is None:
+            return infer(abox, kb)
+        local = object_local_name(obj.id)
+        node = URIRef(ns + local)
+
+        def place(slot: object, node: URIRef = node, local: str = local) -> object:
+            if slot == OBJECT:
+                return node
+            if slot == SCENE:
+                return scene_node
+            if isinstance(slot, tuple):
+                return URIRef(f"{ns}{local}__{slot[1]}")
+            return slot
+
+        for s, p, o in facts:
+            triple = (place(s), p, place(o))
+            if triple not in abox:  # type: ignore[operator]
+                out.add(triple)  # type: ignore[arg-type]
+    return out

@@ -21,9 +21,8 @@ from affordnav.knowledge.rules import RuleProgram, compile_rules
 from affordnav.knowledge.schema import has_schema
 from affordnav.knowledge.swrl import SWRL
 from affordnav.reasoning.rules.native import evaluate
-from affordnav.scene.model import Scene
 
-__all__ = ["infer", "infer_scene", "Reasoner"]
+__all__ = ["infer", "Reasoner"]
 
 Reasoner = Literal["native", "pellet"]
 
@@ -78,43 +77,3 @@ def infer(abox: Graph, kb: KnowledgeBase | Graph | None = None, reasoner: Reason
             abox.add(triple)
     return result
 
-
-def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> Graph:
-    """:func:`infer` with the native engine for an ABox that ``scene_to_graph(scene, kb)``
-    built, from the rules' conclusions compiled per object pattern
-    (``reasoning/semantics.object_facts``): the same triples, without running the engine on
-    every scene. Falls back to the engine when the program concludes about more than one
-    object at a time, or a pattern is not tabulated."""
-    from rdflib import URIRef
-
-    from affordnav.reasoning.semantics import OBJECT, SCENE, Pattern, object_facts
-    from affordnav.scene.owl_io import object_local_name, scene_iri
-
-    kb = kb or bundled()
-    templates = object_facts(kb)
-    if templates is None:
-        return infer(abox, kb)
-    ns = scene_iri(scene) + "#"
-    scene_node = URIRef(ns + "scene")
-    out = Graph(store="SimpleMemory", bind_namespaces="none")
-    for obj in scene.objects:
-        facts = templates.get(Pattern.of(obj.type, obj.affordances))
-        if facts is None:
-            return infer(abox, kb)
-        local = object_local_name(obj.id)
-        node = URIRef(ns + local)
-
-        def place(slot: object, node: URIRef = node, local: str = local) -> object:
-            if slot == OBJECT:
-                return node
-            if slot == SCENE:
-                return scene_node
-            if isinstance(slot, tuple):
-                return URIRef(f"{ns}{local}__{slot[1]}")
-            return slot
-
-        for s, p, o in facts:
-            triple = (place(s), p, place(o))
-            if triple not in abox:  # type: ignore[operator]
-                out.add(triple)  # type: ignore[arg-type]
-    return out
