@@ -4,6 +4,11 @@ Free cells cost 1, walls are impassable (``inf``), and every cell an object cove
 the active cost profile (TBox data, see docs/cost-semantics.md) gives for that object's type
 and affordance states. Where objects overlap, a cell costs the most expensive of them: a cell
 is only as passable as its worst occupant.
+
+A map may carry per-cell base costs (``GridMap.base_costs``, e.g. a Nav2 costmap's inflation):
+then a free cell costs its base cost instead of 1, and an occupied cell the higher of its base
+cost and its occupants' costs, so clearing an object never makes its cells cheaper than the
+map says they are (:func:`free_costs`; docs/cost-semantics.md, "Base costs").
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from affordnav.knowledge.tbox import CostProfile
-from affordnav.scene.model import Cell, Scene, SceneObject
+from affordnav.scene.model import Cell, GridMap, Scene, SceneObject
 
 FREE_CELL_COST = 1.0
 
@@ -36,16 +41,36 @@ def object_cost(profile: CostProfile, obj: SceneObject, states: Mapping[str, boo
     return float(profile.object_cost(obj.type, states))
 
 
+def free_costs(grid: GridMap) -> np.ndarray:
+    """What entering each cell costs with no object on it (a new array; walls not set).
+
+    The free-cell cost everywhere, or the map's base costs (in units of it) where it has them.
+    """
+    if grid.base_costs is None:
+        return np.full((grid.height, grid.width), FREE_CELL_COST, dtype=np.float64)
+    return grid.base_costs * FREE_CELL_COST
+
+
+def occupied_cell_cost(floor: float, occupant_costs: float) -> float:
+    """An occupied cell's cost: its occupants' (highest) cost, or its base cost if higher."""
+    return max(floor, occupant_costs)
+
+
 def cost_map(scene: Scene, profile: CostProfile) -> CostMap:
     """M(O_t) under ``profile``."""
-    costs = np.full((scene.map.height, scene.map.width), FREE_CELL_COST, dtype=np.float64)
+    free = free_costs(scene.map)
+    based = scene.map.base_costs is not None
+    costs = free.copy()
     occupied = np.zeros(costs.shape, dtype=bool)
     per_object: dict[str, float] = {}
     for obj in scene.objects:
         c = object_cost(profile, obj, obj.affordances)
         per_object[obj.id] = c
         for x, y in obj.cells:
-            costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
+            if occupied[y, x]:
+                costs[y, x] = max(costs[y, x], c)
+            else:
+                costs[y, x] = occupied_cell_cost(free[y, x], c) if based else c
             occupied[y, x] = True
     costs[scene.map.walls] = math.inf
     return CostMap(costs, per_object)
@@ -70,6 +95,7 @@ def cells_after_change(
             if other_id != object_id:
                 cost = base.object_costs[other_id]
                 others[cell] = max(others[cell], cost) if cell in others else cost
+    base_costs = scene.map.base_costs
     cells: list[Cell] = []
     values: list[float] = []
     for cell in obj.cells:
@@ -77,6 +103,8 @@ def cells_after_change(
         if scene.map.walls[y, x]:
             continue
         value = max(new, others[cell]) if cell in others else new
+        if base_costs is not None:
+            value = occupied_cell_cost(float(base_costs[y, x]) * FREE_CELL_COST, value)
         if value != base.costs[y, x]:
             cells.append(cell)
             values.append(value)

@@ -59,10 +59,17 @@ class GridMap:
 
     ``walls`` is a read-only boolean array indexed ``[y, x]``. ``ros_map`` records the ROS
     map_server YAML the walls came from (as written in the scene), if any.
+
+    ``base_costs`` (optional, read-only float array ``[y, x]``, every value finite and ≥ 1)
+    is what entering each free cell costs, in units of the free-cell cost, instead of that
+    constant: a Nav2 costmap's inflation read by ``affordnav.rosbag`` (docs/rosbag.md). A cell
+    an object covers costs the higher of its base cost and the object's (docs/cost-semantics.md).
+    The scene file formats do not carry base costs.
     """
 
     walls: np.ndarray
     ros_map: str | None = None
+    base_costs: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         walls = np.array(self.walls, dtype=bool, copy=True)
@@ -70,6 +77,14 @@ class GridMap:
             raise ValueError("a grid map must be two-dimensional")
         walls.setflags(write=False)
         object.__setattr__(self, "walls", walls)
+        if self.base_costs is not None:
+            base = np.array(self.base_costs, dtype=np.float64, copy=True)
+            if base.shape != walls.shape:
+                raise ValueError(f"base costs of shape {base.shape} for a map of {walls.shape}")
+            if not (np.isfinite(base).all() and (base >= 1.0).all()):
+                raise ValueError("base costs must be finite and >= 1")
+            base.setflags(write=False)
+            object.__setattr__(self, "base_costs", base)
 
     @property
     def height(self) -> int:
@@ -125,18 +140,31 @@ class GridMap:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, GridMap):
             return NotImplemented
-        return self.ros_map == other.ros_map and np.array_equal(self.walls, other.walls)
+        if self is other:
+            return True
+        if (self.base_costs is None) != (other.base_costs is None):
+            return False
+        return (
+            self.ros_map == other.ros_map
+            and np.array_equal(self.walls, other.walls)
+            and (self.base_costs is None or np.array_equal(self.base_costs, other.base_costs))
+        )
 
     def __hash__(self) -> int:
-        return hash((self.walls.shape, self.walls.tobytes(), self.ros_map))
+        base = None if self.base_costs is None else self.base_costs.tobytes()
+        return hash((self.walls.shape, self.walls.tobytes(), self.ros_map, base))
 
-    def __reduce__(self) -> tuple[type[GridMap], tuple[np.ndarray, str | None]]:
-        # through __post_init__, so a pickled or deep-copied map keeps read-only walls
-        return (type(self), (np.array(self.walls), self.ros_map))
+    def __reduce__(
+        self,
+    ) -> tuple[type[GridMap], tuple[np.ndarray, str | None, np.ndarray | None]]:
+        # through __post_init__, so a pickled or deep-copied map keeps read-only arrays
+        base = None if self.base_costs is None else np.array(self.base_costs)
+        return (type(self), (np.array(self.walls), self.ros_map, base))
 
     def __repr__(self) -> str:
         src = f", ros_map={self.ros_map!r}" if self.ros_map else ""
-        return f"GridMap({self.width}x{self.height}, {int(self.walls.sum())} walls{src})"
+        base = ", base costs" if self.base_costs is not None else ""
+        return f"GridMap({self.width}x{self.height}, {int(self.walls.sum())} walls{src}{base})"
 
 
 @dataclass(frozen=True)
