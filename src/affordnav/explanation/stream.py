@@ -47,7 +47,13 @@ from affordnav.knowledge import vocab
 from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
-from affordnav.reasoning.costs import FREE_CELL_COST, CostMap, cells_after_change, object_cost
+from affordnav.reasoning.costs import (
+    CostMap,
+    cells_after_change,
+    free_costs,
+    object_cost,
+    occupied_cell_cost,
+)
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject
 from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
@@ -315,9 +321,8 @@ class Explainer:
         for o in scene.objects:
             for c in o.cells:
                 self._occupants.setdefault(c, set()).add(o.id)
-        import numpy as np
-
-        costs = np.full((scene.map.height, scene.map.width), FREE_CELL_COST, dtype=np.float64)
+        self._free = free_costs(scene.map)
+        costs = self._free.copy()
         for cell in self._occupants:
             self._set_cell(costs, scene.map, cell)
         costs[scene.map.walls] = math.inf
@@ -577,7 +582,13 @@ class Explainer:
         if not grid.contains(cell):
             return
         users = self._occupants.get(cell)
-        value = max(self._object_costs[i] for i in users) if users else FREE_CELL_COST
+        free = float(self._free[y, x])
+        if users:
+            value = max(self._object_costs[i] for i in users)
+            if grid.base_costs is not None:
+                value = occupied_cell_cost(free, value)
+        else:
+            value = free
         costs[y, x] = math.inf if grid.walls[y, x] else value  # type: ignore[index]
 
     def _patch_costs(
