@@ -241,6 +241,14 @@ class Explainer:
         else:
             t = self._scene.timestep + 1 if timestep is None else timestep
             new = replace(apply_changes(self._scene, changes), timestep=t)
+        if _only_timestep_differs(self._scene, new):
+            # the same world at a later time: the explanation is the same but for its timestep
+            # (a recorded run republishes unchanged perception many times a second)
+            if new.timestep != self._scene.timestep:
+                self._patch_timestep(new)
+            self._scene = new
+            self._explanation = replace(self._explanation, timestep=new.timestep, timings={})
+            return self._explanation
         self._patch(new)
         return self._explanation
 
@@ -621,6 +629,13 @@ class Explainer:
         # the order admissible_candidates returns: object id, then affordance name
         return tuple(sorted((p for ps in self._pairs.values() for p in ps),
                             key=lambda p: (p.object_id, p.affordance)))
+
+
+def _only_timestep_differs(a: Scene, b: Scene) -> bool:
+    """Same map, robot, task, name and objects (the timestep may differ)."""
+    return (a.robot, a.task, a.name, a.objects) == (b.robot, b.task, b.name, b.objects) and (
+        a.map == b.map
+    )
 
 
 def _only_states_differ(a: SceneObject, b: SceneObject) -> bool:
