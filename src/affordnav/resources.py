@@ -1,7 +1,7 @@
 """The one place that knows where affordnav's data files live.
 
 Works from a wheel (files under ``affordnav/_data``), an editable install and a source
-checkout (files at the repository root: ``ontology/``, ``shapes/``).
+checkout (files at the repository root: ``ontology/``, ``shapes/``, ``ros/``).
 """
 
 from __future__ import annotations
@@ -53,6 +53,11 @@ def query_path(name: str) -> Path:
 
 def query_text(name: str) -> str:
     return query_path(name).read_text(encoding="utf-8")
+
+
+def ros_msg_dir() -> Path:
+    """The ``.msg`` files of the ROS 2 interface package ``affordnav_msgs`` (``ros/``)."""
+    return data_root() / "ros" / "affordnav_msgs" / "msg"
 
 
 def check_queries() -> list[Path]:
