@@ -180,6 +180,9 @@ class Explainer:
     scratch.
     """
 
+    _scene: Scene
+    _explanation: Explanation
+
     def __init__(
         self,
         scene: Scene,

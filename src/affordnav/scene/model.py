@@ -142,12 +142,13 @@ class GridMap:
             return NotImplemented
         if self is other:
             return True
-        if (self.base_costs is None) != (other.base_costs is None):
-            return False
-        return (
-            self.ros_map == other.ros_map
-            and np.array_equal(self.walls, other.walls)
-            and (self.base_costs is None or np.array_equal(self.base_costs, other.base_costs))
+        mine, theirs = self.base_costs, other.base_costs
+        if mine is None or theirs is None:
+            same_base = mine is None and theirs is None
+        else:
+            same_base = np.array_equal(mine, theirs)
+        return same_base and self.ros_map == other.ros_map and np.array_equal(
+            self.walls, other.walls
         )
 
     def __hash__(self) -> int:
