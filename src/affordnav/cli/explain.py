@@ -43,9 +43,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="--uncertain: worlds to sample beyond the limit (Hoeffding default)")
     p.add_argument("--seed", type=int, default=0, help="--uncertain: sampling seed (0)")
-    from affordnav.cli import joint
+    from affordnav.cli import joint, rosbag
 
     joint.add_arguments(p)  # --joint, --max-changes, --method (docs/joint.md)
+    rosbag.add_arguments(p)  # --rosbag BAG and its topics (docs/rosbag.md)
     p.add_argument("-o", "--output", default=None, metavar="OUT",
                    help="write the result here instead of stdout (owl: default "
                    "<scene>.explained.owl beside the input)")
@@ -57,8 +58,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--top", "must be at least 1")
     if not (math.isfinite(args.beta) and args.beta >= 0):
         raise UsageError("--beta", "must be a finite number >= 0")
-    if (args.scene is None) == (args.series is None):
-        raise UsageError("SCENE", "give either a scene file or --series DIR")
+    if [args.scene, args.series, args.rosbag].count(None) != 2:
+        raise UsageError("SCENE", "give one of a scene file, --series DIR or --rosbag BAG")
+    if args.rosbag is not None:
+        from affordnav.cli import rosbag
+
+        return rosbag.run(args)
     if args.joint:
         from affordnav.cli import joint
 
