@@ -204,6 +204,9 @@ class Bag:
             stream = self._reader.messages(connections=conns)
         except Exception as exc:  # noqa: BLE001
             raise SceneError(self.name, f"cannot read the bag: {_why(exc)}") from None
+        # a message whose bytes after its header stamp equal the previous one's on the same
+        # topic decodes to the same value: perception republishes unchanged snapshots at 10 Hz
+        last: dict[int, tuple[bytes, Body]] = {}
         while True:
             try:
                 item = next(stream, None)
@@ -218,6 +221,14 @@ class Bag:
             if len(raw) > MAX_MESSAGE_BYTES:
                 raise SceneError(self.name, f"{where}: message of {len(raw)} bytes exceeds the "
                                  f"limit of {MAX_MESSAGE_BYTES}")
+            stamped = conn.msgtype in _STAMPED
+            if stamped:
+                # CDR: 4 bytes of encapsulation, then std_msgs/Header's stamp (2 x 4 bytes)
+                rest = bytes(raw[_STAMP_END:])
+                seen = last.get(conn.id)
+                if seen is not None and seen[0] == rest:
+                    yield Message(role, conn.topic, int(time_ns), seen[1])
+                    continue
             try:
                 msg = store.deserialize_cdr(raw, conn.msgtype)
             except Exception as exc:  # noqa: BLE001 - rosbags' SerdeError and the like
@@ -227,12 +238,18 @@ class Bag:
                 body = _decode(role, msg)
             except GeometryError as exc:
                 raise SceneError(self.name, f"{where}: {exc}") from None
+            if stamped:
+                last[conn.id] = (rest, body)
             yield Message(role, conn.topic, int(time_ns), body)
 
     def seconds(self, time_ns: int) -> float:
         """Seconds since the bag's first message."""
         return (time_ns - self.start_ns) / 1e9
 
+
+#: the types read here that begin with a std_msgs/Header, and where its stamp ends in CDR
+_STAMPED = frozenset({m.OCCUPANCY_GRID, m.POSE_WITH_COVARIANCE, m.POSE_STAMPED, m.OBJECT_ARRAY})
+_STAMP_END = 12
 
 _ROLE_NAMES = {"map": "map (nav_msgs/msg/OccupancyGrid)",
                "pose": "robot pose (geometry_msgs/msg/PoseWithCovarianceStamped)",

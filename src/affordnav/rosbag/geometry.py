@@ -173,6 +173,15 @@ class MapFrame:
                             self.height - 1)) for i, j in pts}, key=lambda c: (-c[1], c[0]))
         return tuple((i, self.height - 1 - j) for i, j in cells)
 
+    def cells_inside(self, points: Sequence[tuple[float, float]]) -> tuple[Cell, ...]:
+        """The cells whose centres lie inside the polygon (even–odd, half-open), clipped to
+        the map; no checks and no fallback (:meth:`footprint_cells` adds both)."""
+        pts = np.array([self.to_grid(float(x), float(y)) for x, y in points], dtype=np.float64)
+        if pts.size == 0:
+            return ()
+        cells = _scanline(pts[:, 0], pts[:, 1], self.width, self.height)
+        return tuple((i, self.height - 1 - j) for i, j in cells)
+
 
 def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[tuple[int, int]]:
     """Grid cells ``(i, j)`` whose centres lie inside the polygon (even–odd, half-open).
@@ -186,12 +195,18 @@ def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[t
     j1 = min(height - 1, math.floor(float(gy.max()) - 0.5))
     if j1 < j0:
         return []
-    x1, y1 = gx, gy
-    x2, y2 = np.roll(gx, -1), np.roll(gy, -1)
+    # each edge from its lower to its upper end, so an edge two polygons share gives both the
+    # same crossings to the last bit
+    xa, ya, xb, yb = gx, gy, np.roll(gx, -1), np.roll(gy, -1)
+    up = ya <= yb
+    x1, y1 = np.where(up, xa, xb), np.where(up, ya, yb)
+    x2, y2 = np.where(up, xb, xa), np.where(up, yb, ya)
     cy = np.arange(j1, j0 - 1, -1, dtype=np.float64)[:, None] + 0.5  # top row first
     crosses = (y1[None, :] > cy) != (y2[None, :] > cy)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = x1[None, :] + (cy - y1[None, :]) * (x2 - x1)[None, :] / (y2 - y1)[None, :]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # where an edge crosses the line, t lies in [0, 1]; elsewhere xc is not used
+        t = (cy - y1[None, :]) / (y2 - y1)[None, :]
+        xc = x1[None, :] + t * (x2 - x1)[None, :]
     out: list[tuple[int, int]] = []
     for r in range(cy.shape[0]):
         row = np.sort(xc[r][crosses[r]])

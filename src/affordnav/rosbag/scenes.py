@@ -100,7 +100,8 @@ class RunReader:
         self._goal: Message | None = None
         self._task: Task | None = None
         self._objects: Message | None = None
-        self._converted: dict[str, tuple[RawObject, SceneObject]] = {}
+        # per object id: the last message, its scene object, its cells on the grid's walls
+        self._converted: dict[str, tuple[RawObject, SceneObject, tuple[Cell, ...]]] = {}
         self._footprints: dict[tuple[tuple[float, float], ...], tuple[Cell, ...]] = {}
         self._seen: set[str] = set()
 
@@ -217,19 +218,21 @@ class RunReader:
             goal_cell = self._cell(frame, goal, f"{self._at(self._goal)}: goal")
             self._task = Task(robot_cell, goal_cell, self.options.topics.goal_label)
         where = f"at {self._s(self._objects.time_ns)}"
-        objects = tuple(self._object(frame, o, where) for o in snapshot.objects)
+        converted = [self._object(frame, o, where) for o in snapshot.objects]
+        objects = tuple(c[1] for c in converted)
+        freed = frozenset(cell for c in converted for cell in c[2])
         try:
-            scene = Scene(self._map_for(objects), robot, self._task, objects, timestep,
+            scene = Scene(self._map_for(freed), robot, self._task, objects, timestep,
                           self.name)
         except ValueError as exc:
             raise SceneError(str(self.path), f"{self._at(self._objects)}: {exc}") from None
         return TimedScene(time_ns, self._s_float(time_ns), scene)
 
-    def _map_for(self, objects: tuple[SceneObject, ...]) -> GridMap:
-        """The map of this moment: the grid's walls less the cells objects cover."""
+    def _map_for(self, freed: frozenset[Cell]) -> GridMap:
+        """The map of this moment: the grid's walls less ``freed``, the wall cells that objects
+        cover."""
         assert self._walls is not None and self._base is not None
         walls = self._walls
-        freed = frozenset(c for o in objects for c in o.cells if walls[c[1], c[0]])
         grid = self._maps.get(freed)
         if grid is None:
             if len(self._maps) > 64:  # objects keep moving over walls: keep the cache small
@@ -241,10 +244,12 @@ class RunReader:
             self._maps[freed] = grid
         return grid
 
-    def _object(self, frame: MapFrame, raw: RawObject, where: str) -> SceneObject:
+    def _object(self, frame: MapFrame, raw: RawObject, where: str
+                ) -> tuple[RawObject, SceneObject, tuple[Cell, ...]]:
+        """The scene object of a recorded one, and its cells that are walls of the grid."""
         hit = self._converted.get(raw.id)
-        if hit is not None and hit[0] == raw:
-            return hit[1]
+        if hit is not None and (hit[0] is raw or hit[0] == raw):
+            return hit
         topic = self.options.topics.objects
         info = self._vocab.types.get(raw.type)
         if info is None:
@@ -278,8 +283,11 @@ class RunReader:
                               {n: p for n, _, p in raw.states if p is not None})
         except ValueError as exc:
             raise SceneError(str(self.path), f"{topic} {where}: {exc}") from None
-        self._converted[raw.id] = (raw, obj)
-        return obj
+        assert self._walls is not None
+        on_walls = tuple(c for c in obj.cells if self._walls[c[1], c[0]])
+        entry = (raw, obj, on_walls)
+        self._converted[raw.id] = entry
+        return entry
 
     # -- frames and poses -----------------------------------------------------------------
     def _map_frame(self) -> str:

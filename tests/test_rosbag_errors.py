@@ -1,0 +1,333 @@
+"""Bad bags: one line on stderr, exit 2, nothing written (docs/rosbag.md, "When a bag is bad")."""
+
+from __future__ import annotations
+
+import math
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from affordnav.cli import main
+from affordnav.rosbag.topics import Topics
+from affordnav.rosbag.writer import BagWriter, ObjectRecord
+
+RES = 0.5
+ROWS = ["##########", "#........#", "#........#", "#........#", "##########"]
+H, W = len(ROWS), len(ROWS[0])
+
+
+def centre(x: int, y: int) -> tuple[float, float]:
+    return ((x + 0.5) * RES, (H - 1 - y + 0.5) * RES)
+
+
+def square(x: int, y: int) -> list[tuple[float, float]]:
+    cx, cy = centre(x, y)
+    d = 0.3 * RES
+    return [(cx - d, cy - d), (cx + d, cy - d), (cx + d, cy + d), (cx - d, cy + d)]
+
+
+DOOR = ObjectRecord("door_1", "door", square(5, 2), {"openable": False})
+
+
+def grid_values() -> np.ndarray:
+    return np.flipud(np.array([[100 if c == "#" else 0 for c in r] for r in ROWS])).astype(
+        np.int8).ravel()
+
+
+def bag(path: Path, storage: str = "sqlite3", *, skip: tuple[str, ...] = (),
+        tweak: Callable[[BagWriter], None] | None = None, pose: tuple[float, float] | None = None,
+        goal: tuple[float, float] | None = None, objects: list[ObjectRecord] | None = None,
+        frames: dict[str, str] | None = None, origin_yaw: float = 0.0,
+        tilt: bool = False) -> Path:
+    frames = frames or {}
+    with BagWriter(path, storage) as w:  # type: ignore[arg-type]
+        if "map" not in skip:
+            if tilt:
+                t = w.store.types
+                info = t["nav_msgs/msg/MapMetaData"](
+                    map_load_time=w._header(0, "map").stamp, resolution=RES, width=W, height=H,
+                    origin=t["geometry_msgs/msg/Pose"](
+                        position=t["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+                        orientation=t["geometry_msgs/msg/Quaternion"](
+                            x=math.sin(0.2), y=0.0, z=0.0, w=math.cos(0.2))))
+                msg = t["nav_msgs/msg/OccupancyGrid"](header=w._header(0, "map"), info=info,
+                                                      data=grid_values())
+                w.write("/map", "nav_msgs/msg/OccupancyGrid", 0, msg)
+            else:
+                w.map(0, grid_values(), W, H, RES, origin_yaw=origin_yaw)
+        if "goal" not in skip:
+            w.goal(10, *(goal or centre(8, 2)), frame=frames.get("goal", "map"))
+        if "pose" not in skip:
+            w.pose(20, *(pose or centre(1, 2)), 0.0, frame=frames.get("pose", "map"))
+        if "objects" not in skip:
+            w.objects(30, objects if objects is not None else [DOOR],
+                      frame=frames.get("objects", "map"))
+        if tweak:
+            tweak(w)
+    return path
+
+
+def run(capsys: pytest.CaptureFixture[str], tmp_path: Path, bag_path: Path, *extra: str
+        ) -> tuple[int, str]:
+    out = tmp_path / "out"
+    code = main(["explain", "--rosbag", str(bag_path), "-o", str(out), *extra])
+    err = capsys.readouterr().err
+    assert not out.exists(), "nothing may be left behind"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")], "no temp dirs"
+    return code, err
+
+
+def one_line(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_good_bag_passes(tmp_path: Path, capsys: pytest.CaptureFixture[str], storage: str):
+    b = bag(tmp_path / "good", storage)
+    assert main(["explain", "--rosbag", str(b), "-o", str(tmp_path / "o")]) == 0
+    assert "1 timesteps" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("missing,topic", [("objects", "/semantic_objects"),
+                                           ("pose", "/amcl_pose"), ("map", "/map"),
+                                           ("goal", "/goal_pose")])
+def test_a_missing_topic_lists_the_topics_the_bag_has(tmp_path, capsys, missing, topic):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", skip=(missing,)))
+    line = one_line(err)
+    assert code == 2
+    assert f"no topic {topic!r}" in line and "the bag has:" in line
+    present = [t for t in ("/map", "/goal_pose", "/amcl_pose", "/semantic_objects") if t != topic]
+    for t in present:
+        assert t in line
+
+
+def test_topic_names_from_yaml_and_options(tmp_path, capsys):
+    b = bag(tmp_path / "b")
+    cfg = tmp_path / "topics.yaml"
+    cfg.write_text("objects: /perception/objects\n")
+    code, err = run(capsys, tmp_path, b, "--topics", str(cfg))
+    assert code == 2 and "no topic '/perception/objects'" in one_line(err)
+    code, err = run(capsys, tmp_path, b, "--topics", str(cfg), "--objects-topic",
+                    "/semantic_objects", "-o", str(tmp_path / "fine"))
+    # -o given twice: the last wins, so this run writes to tmp_path/fine
+    assert code == 0 and (tmp_path / "fine" / "timeline.json").is_file()
+
+
+def test_a_topic_of_the_wrong_type(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        t = w.store.types
+        w.write("/semantic_objects_str", "std_msgs/msg/String", 40, t["std_msgs/msg/String"](
+            data="door"))
+
+    b = bag(tmp_path / "b", tweak=tweak)
+    code, err = run(capsys, tmp_path, b, "--objects-topic", "/semantic_objects_str")
+    assert code == 2
+    assert ("topic '/semantic_objects_str' has type std_msgs/msg/String (expected "
+            "affordnav_msgs/msg/SemanticObjectArray)") in one_line(err)
+
+
+def test_an_unknown_message_type(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        conn = w._writer.add_connection("/things", "my_msgs/msg/Thing",
+                                        msgdef="string name\n", rihs01="RIHS01_" + "0" * 64)
+        w._writer.write(conn, 40, b"\x00\x01\x00\x00\x01\x00\x00\x00\x00")
+
+    b = bag(tmp_path / "b", "mcap", tweak=tweak)
+    code, err = run(capsys, tmp_path, b, "--objects-topic", "/things")
+    assert code == 2
+    assert "has type my_msgs/msg/Thing, a type affordnav does not know" in one_line(err)
+
+
+def test_affordnav_msgs_recorded_with_another_definition(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        conn = w._writer.add_connection(
+            "/other_objects", "affordnav_msgs/msg/SemanticObjectArray",
+            msgdef="std_msgs/Header header\nstring[] names\n", rihs01="RIHS01_" + "1" * 64)
+        w._writer.write(conn, 40, b"\x00\x01\x00\x00" + b"\x00" * 16)
+
+    b = bag(tmp_path / "b", "mcap", tweak=tweak)
+    code, err = run(capsys, tmp_path, b, "--objects-topic", "/other_objects")
+    assert code == 2 and "was recorded with another definition" in one_line(err)
+
+
+@pytest.mark.parametrize("role,topic", [("pose", "/amcl_pose"), ("goal", "/goal_pose"),
+                                        ("objects", "/semantic_objects")])
+def test_a_frame_other_than_the_maps(tmp_path, capsys, role, topic):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", frames={role: "odom"}))
+    assert code == 2
+    line = one_line(err)
+    assert f"{topic} at " in line and "frame 'odom' is not the map's frame 'map'" in line
+
+
+@pytest.mark.parametrize("kwargs,what", [
+    ({"pose": (-1.0, 1.0)}, "robot pose (-1, 1) m lies outside the map"),
+    ({"pose": (W * RES, 1.0)}, "robot pose (5, 1) m lies outside the map"),
+    ({"goal": (1.0, 99.0)}, "goal (1, 99) m lies outside the map"),
+    ({"objects": [ObjectRecord("door_1", "door", [(4.0, 1.0), (6.0, 1.0), (6.0, 2.0)],
+                               {"openable": False})]},
+     "object 'door_1': footprint vertex (6, 1) m lies outside the map"),
+])
+def test_a_pose_or_object_outside_the_map(tmp_path, capsys, kwargs, what):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", **kwargs))
+    assert code == 2 and what in one_line(err)
+
+
+def test_a_tilted_map_origin_is_refused_a_rotated_one_is_read(tmp_path, capsys):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", tilt=True))
+    assert code == 2 and "tilts out of the floor plane" in one_line(err)
+    # rotated about z: read (positions are rotated into the grid); here the pose lands off it
+    code, err = run(capsys, tmp_path, bag(tmp_path / "c", origin_yaw=math.pi / 2))
+    assert code == 2 and "lies outside the map" in one_line(err)
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_truncated_bag(tmp_path, capsys, storage):
+    b = bag(tmp_path / "b", storage)
+    (data,) = [p for p in b.iterdir() if p.suffix in (".db3", ".mcap")]
+    blob = data.read_bytes()
+    data.write_bytes(blob[: len(blob) // 2])
+    code, err = run(capsys, tmp_path, b)
+    assert code == 2 and "cannot read the bag" in one_line(err)
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_corrupt_storage_file(tmp_path, capsys, storage):
+    b = bag(tmp_path / "b", storage)
+    (data,) = [p for p in b.iterdir() if p.suffix in (".db3", ".mcap")]
+    blob = bytearray(data.read_bytes())
+    for i in range(64, len(blob), 7):
+        blob[i] ^= 0x5A
+    data.write_bytes(bytes(blob))
+    code, err = run(capsys, tmp_path, b)
+    assert code == 2 and "cannot" in one_line(err)
+
+
+def test_a_message_that_does_not_decode(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        w.write_raw("/semantic_objects", "affordnav_msgs/msg/SemanticObjectArray", 50,
+                    b"\x00\x01\x00\x00" + b"\xff" * 40)
+
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", tweak=tweak))
+    line = one_line(err)
+    assert code == 2
+    assert "/semantic_objects at " in line and "cannot decode" in line
+
+
+def test_an_object_type_the_tbox_does_not_know(tmp_path, capsys):
+    objs = [ObjectRecord("sofa_1", "sofa", square(5, 2), {"movable": False})]
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=objs))
+    line = one_line(err)
+    assert code == 2
+    assert "object 'sofa_1' has type 'sofa', which the TBox does not know (known: " in line
+    assert "door" in line
+
+
+def test_an_affordance_the_type_does_not_admit(tmp_path, capsys):
+    objs = [ObjectRecord("door_1", "door", square(5, 2), {"movable": False})]
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=objs))
+    assert code == 2 and "has affordance 'movable'; the TBox admits openable" in one_line(err)
+
+
+def test_two_objects_with_one_id(tmp_path, capsys):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=[DOOR, DOOR]))
+    assert code == 2 and "two objects share the id 'door_1'" in one_line(err)
+
+
+def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        pass
+
+    # the objects come before the goal and the pose, and never again
+    path = tmp_path / "b"
+    with BagWriter(path, "sqlite3") as w:
+        w.map(0, grid_values(), W, H, RES)
+        w.objects(5, [DOOR])
+        w.goal(10, *centre(8, 2))
+        w.pose(20, *centre(1, 2), 0.0)
+    code, err = run(capsys, tmp_path, path)
+    assert code == 2 and "no timestep to explain" in one_line(err)
+
+
+@pytest.mark.parametrize("make,what", [
+    (lambda p: p, "bag not found"),
+    (lambda p: (p.mkdir(), p)[1], "not a rosbag2 directory (no metadata.yaml)"),
+    (lambda p: (p.with_suffix(".txt").write_text("x"), p.with_suffix(".txt"))[1],
+     "not a rosbag2 bag"),
+    (lambda p: (p.with_suffix(".mcap").write_bytes(b"not an mcap"), p.with_suffix(".mcap"))[1],
+     "cannot read the bag"),
+])
+def test_not_a_bag(tmp_path, capsys, make, what):
+    code, err = run(capsys, tmp_path, make(tmp_path / "nothing"))
+    assert code == 2 and what in one_line(err)
+
+
+def test_a_bad_metadata_yaml(tmp_path, capsys):
+    b = bag(tmp_path / "b")
+    (b / "metadata.yaml").write_text("rosbag2_bagfile_information: [1, 2\n")
+    code, err = run(capsys, tmp_path, b)
+    assert code == 2 and "cannot read the bag" in one_line(err)
+
+
+@pytest.mark.parametrize("text,what", [
+    ("a: &x /m\nmap: *x\n", "anchors and aliases"),
+    ("map: [[[[[/m]]]]]\n", "nested deeper"),
+    ("maps: /m\n", "unknown key 'maps'"),
+    ("map: [/m\n", "not YAML at line"),
+])
+def test_a_bad_topics_file(tmp_path, capsys, text, what):
+    cfg = tmp_path / "t.yaml"
+    cfg.write_text(text)
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b"), "--topics", str(cfg))
+    assert code == 2 and what in one_line(err)
+
+
+def test_an_output_directory_that_is_not_ours_is_refused(tmp_path, capsys):
+    b = bag(tmp_path / "b")
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "thesis.tex").write_text("precious")
+    code = main(["explain", "--rosbag", str(b), "-o", str(out)])
+    assert code == 3
+    assert "was not written by affordnav" in one_line(capsys.readouterr().err)
+    assert sorted(p.name for p in out.iterdir()) == ["thesis.tex"]
+
+
+def test_the_bag_itself_is_never_the_output(tmp_path, capsys):
+    b = bag(tmp_path / "b")
+    before = sorted(p.name for p in b.iterdir())
+    code = main(["explain", "--rosbag", str(b), "-o", str(b)])
+    assert code == 3
+    assert sorted(p.name for p in b.iterdir()) == before
+
+
+@pytest.mark.parametrize("args,what", [
+    (["--every", "0"], "--every: must be a positive number"),
+    (["--lethal", "0"], "--lethal: must lie in 1"),
+    (["--costmap-scale", "2"], "--costmap-scale: needs --costmap-costs"),
+    (["--costmap-costs", "--format", "owl"], "no form for base cell costs"),
+    (["--joint"], "cannot be combined with --uncertain or --joint"),
+])
+def test_usage_errors(tmp_path, capsys, args, what):
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b"), *args)
+    assert code == 2 and what in one_line(err)
+
+
+def test_the_bag_is_not_modified(tmp_path, capsys):
+    b = bag(tmp_path / "b", "mcap")
+    copy = tmp_path / "copy"
+    shutil.copytree(b, copy)
+    assert main(["explain", "--rosbag", str(b), "-o", str(tmp_path / "o")]) == 0
+    for f in copy.iterdir():
+        assert (b / f.name).read_bytes() == f.read_bytes()
+
+
+def test_topics_defaults_are_nav2s():
+    t = Topics()
+    assert (t.map, t.pose, t.goal, t.base_frame) == ("/map", "/amcl_pose", "/goal_pose",
+                                                     "base_link")
