@@ -237,6 +237,32 @@ def test_costmap_costs_become_base_costs_and_utilities_reflect_them(tmp_path: Pa
     assert path_cells.isdisjoint({(10, 3), (11, 3)})  # elsewhere it keeps its clearance
 
 
+def test_the_stream_with_base_costs_equals_from_scratch_at_every_timestep(tmp_path: Path):
+    """The scenario on an inflated costmap: each update (objects open, move, appear over
+    inflated cells) equals explaining its scene from scratch, base costs included."""
+    values = np.flipud(np.array([[100 if ch == "#" else 0 for ch in r] for r in ROWS]))
+    values = values.astype(np.int8)
+    rng = np.random.default_rng(3)
+    free = values == 0
+    values[free] = rng.integers(0, 99, size=int(free.sum()))
+    inflated = tmp_path / "inflated2"
+    with BagWriter(inflated, "sqlite3") as w:
+        w.map(0, values.ravel(), W, H, RES, ORIGIN)
+        w.goal(1000, *metres(GOAL))
+        for t in object_times():
+            cell, yaw, objects = state_at(t)
+            t_ns = round(t * NS)
+            w.pose(t_ns + 2000, *metres(cell), yaw)
+            w.objects(t_ns + 5000, [ObjectRecord(i, typ, block(
+                min(c[0] for c in cells), min(c[1] for c in cells), max(c[0] for c in cells),
+                max(c[1] for c in cells)), states) for i, (typ, cells, states) in objects.items()])
+    timeline = explain_rosbag(inflated, ReadOptions(costmap_costs=True))
+    assert timeline.rebuilds == 1
+    for step in timeline.steps:
+        assert step.scene.map.base_costs is not None
+        assert step.explanation == explain(step.scene), step.timestep
+
+
 def test_an_object_the_costmap_marks_lethal_is_the_objects_not_a_wall(tmp_path: Path):
     """A costmap's obstacle layer marks the person; the semantic layer says who it is."""
     path = tmp_path / "lethal"

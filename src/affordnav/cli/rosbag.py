@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         objects=args.objects_topic, base_frame=args.base_frame, goal_label=args.goal_label)
     read = ReadOptions(topics=topics, every=args.every, lethal=lethal,
                        costmap_costs=args.costmap_costs, costmap_scale=scale)
-    out_dir = Path(args.output) if args.output else Path.cwd() / f"{_stem(bag)}.timeline"
+    out_dir = Path(args.output) if args.output else Path(f"{_stem(bag)}.timeline")
 
     progress = Progress(sys.stderr)
     timeline = explain_rosbag(
