@@ -15,12 +15,14 @@ The run (seeded, written with ``affordnav.rosbag.writer`` into a temporary bag):
   thresholds (every 0.25 m travelled or 0.2 rad turned); every 15 s something happens: a door
   opens or closes, a person steps aside, walks a metre or comes back; every 2 minutes a new goal.
 
-It prints the bag's duration, the wall and CPU time of ``explain_rosbag`` (reading, decoding,
-building every O_t, explaining each through ``Explainer.update``), the ratio real time / wall
-time (goal ≥ 10), and where the time went: reading and converting the bag, updates that changed
-nothing but the time, updates that changed the world, from-scratch rebuilds (new goals). The unit
-for the stream's cost is one ``planning.grid.shortest_path`` on the run's map, measured in the
-same run. docs/performance.md ("Recorded runs") has the figures.
+It prints the bag's duration, the wall and CPU time of explaining it as ``explain_rosbag`` does
+(reading, decoding, building every O_t, explaining each through ``Explainer.update``), the
+ratios real time / wall time and real time / CPU time (goal ≥ 10; on a shared machine the CPU
+ratio is the one that does not depend on the other jobs), and where the time went: reading and
+converting the bag, updates that changed nothing but the time, updates that changed the world,
+from-scratch rebuilds (new goals). The unit for the stream's cost is one
+``planning.grid.shortest_path`` on the run's map, measured in the same run.
+docs/performance.md ("Recorded runs") has the figures.
 """
 
 from __future__ import annotations
@@ -285,6 +287,7 @@ def main(argv: list[str] | None = None) -> int:
             "storage": args.storage, "timesteps": n, "bag_seconds": real,
             "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
             "faster_than_real_time": round(real / wall, 2),
+            "faster_than_real_time_cpu": round(real / cpu, 2),
             "read_and_convert_wall_s": round(read_wall, 2),
             "read_and_convert_cpu_s": round(read_cpu, 2),
             "dijkstra_unit_ms": round(unit * 1000, 2),
@@ -295,8 +298,9 @@ def main(argv: list[str] | None = None) -> int:
             if times:
                 report[f"{kind}_median_ms"] = round(statistics.median(times) * 1000, 2)
                 report[f"{kind}_median_dijkstras"] = round(statistics.median(times) / unit, 2)
-        print(f"{n} timesteps from {real:.0f} s of bag: wall {wall:.1f} s, CPU {cpu:.1f} s, "
-              f"{real / wall:.1f}x faster than real time (goal >= 10x); load {load[0]:.2f}")
+        print(f"{n} timesteps from {real:.0f} s of bag: wall {wall:.1f} s, CPU {cpu:.1f} s: "
+              f"{real / wall:.1f}x faster than real time in wall time, {real / cpu:.1f}x in CPU "
+              f"time (goal >= 10x); load {load[0]:.2f}")
         print(f"  reading and converting the bag alone: wall {read_wall:.1f} s, "
               f"CPU {read_cpu:.1f} s")
         print(f"  one Dijkstra on this map (the unit): {unit * 1000:.1f} ms CPU")

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from affordnav.explanation.explainer import explain
 from affordnav.explanation.result import Status
@@ -325,3 +327,109 @@ def test_cli_owl_format_writes_one_explained_abox_per_timestep(tmp_path: Path):
     files = sorted((out / "scenes").iterdir())
     assert [f.name for f in files] == ["t000000.explained.owl", "t000001.explained.owl"]
     assert load_scene(files[1]).object("door_1").affordances["openable"] is True
+
+
+# -- random runs: the invariant behind the fixed scenario ----------------------------------
+
+TYPES = {"door": {"openable"}, "person": {"can_step_aside"}, "chair": {"movable"},
+         "cart": {"movable"}, "cabinet": {"movable", "openable"}}
+
+
+@st.composite
+def random_runs(draw):
+    w, h = draw(st.integers(5, 12)), draw(st.integers(4, 9))
+    walls = {(x, y) for x in range(w) for y in range(h)
+             if draw(st.booleans()) and draw(st.integers(0, 5)) == 0}
+    free = [(x, y) for x in range(w) for y in range(h) if (x, y) not in walls]
+    if len(free) < 3:
+        walls, free = set(), [(x, y) for x in range(w) for y in range(h)]
+    res = draw(st.sampled_from([0.05, 0.1, 0.5]))
+    origin = (draw(st.integers(-20, 20)) * 0.25, draw(st.integers(-20, 20)) * 0.25)
+    goal = draw(st.sampled_from(free))
+    steps = []
+    for _ in range(draw(st.integers(1, 6))):
+        robot = draw(st.sampled_from(free))
+        yaw = draw(st.floats(-3.1, 3.1))
+        objects = {}
+        for k in range(draw(st.integers(0, 4))):
+            typ = draw(st.sampled_from(sorted(TYPES)))
+            x0, y0 = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1))
+            x1, y1 = min(w - 1, x0 + draw(st.integers(0, 2))), min(h - 1, y0 + draw(
+                st.integers(0, 1)))
+            cells = [(x, y) for y in range(y0, y1 + 1) for x in range(x0, x1 + 1)
+                     if (x, y) not in walls and (x, y) != robot]
+            if not cells:
+                continue
+            states = {a: draw(st.booleans()) for a in sorted(TYPES[typ])}
+            objects[f"{typ}_{k}"] = (typ, cells, states)
+        steps.append((robot, yaw, objects))
+    return w, h, sorted(walls), res, origin, goal, steps
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+          HealthCheck.function_scoped_fixture])
+@given(run=random_runs(), storage=st.sampled_from(["sqlite3", "mcap"]))
+def test_random_runs_equal_their_ground_truth_explained_from_scratch(tmp_path_factory, run,
+                                                                     storage):
+    w, h, walls, res, origin, goal, steps = run
+    path = tmp_path_factory.mktemp("random") / "run"
+    grid = GridMap.from_wall_cells(w, h, walls)
+
+    def centre(c):
+        return (origin[0] + (c[0] + 0.5) * res, origin[1] + (h - 1 - c[1] + 0.5) * res)
+
+    def cell_poly(cells):  # one polygon per object: its cells' bounding box (a rectangle)
+        xs, ys = [c[0] for c in cells], [c[1] for c in cells]
+        lo, hi = centre((min(xs), max(ys))), centre((max(xs), min(ys)))
+        d = 0.3 * res
+        return [(lo[0] - d, lo[1] - d), (hi[0] + d, lo[1] - d), (hi[0] + d, hi[1] + d),
+                (lo[0] - d, hi[1] + d)]
+
+    with BagWriter(path, storage) as wr:
+        values = np.flipud(np.where(grid.walls, 100, 0)).astype(np.int8).ravel()
+        wr.map(0, values, w, h, res, origin)
+        wr.goal(10, *centre(goal))
+        for k, (robot, yaw, objects) in enumerate(steps):
+            t = (k + 1) * NS
+            wr.pose(t, *centre(robot), yaw)
+            wr.objects(t + 10, [ObjectRecord(i, typ, cell_poly(cells), states)
+                                for i, (typ, cells, states) in objects.items()])
+    timeline = explain_rosbag(path)
+    assert len(timeline.steps) == len(steps)
+    start = steps[0][0]
+    for k, (step, (robot, yaw, objects)) in enumerate(zip(timeline.steps, steps, strict=True)):
+        # a bounding box covers the whole rectangle: cells on walls are the object's too
+        expected_objects = []
+        walls_now = set(walls)
+        for i, (typ, cells, states) in objects.items():
+            xs, ys = [c[0] for c in cells], [c[1] for c in cells]
+            box = tuple((x, y) for y in range(min(ys), max(ys) + 1)
+                        for x in range(min(xs), max(xs) + 1))
+            walls_now -= set(box)
+            expected_objects.append(SceneObject(i, typ, box, states))
+        expected = Scene(GridMap.from_wall_cells(w, h, walls_now),
+                         Robot(robot, heading(yaw)),  # type: ignore[arg-type]
+                         Task(start, goal, "goal"), tuple(expected_objects), k, "run")
+        assert step.scene == expected, k
+        assert step.explanation == explain(expected, validate=False), k
+
+
+def test_progress_is_a_line_every_few_seconds_when_not_a_terminal():
+    import io
+
+    from affordnav.cli.rosbag import Progress
+
+    out = io.StringIO()
+    p = Progress(out, every=0.0)
+    p(12.5, 50.0, 125)
+    p(25.0, 50.0, 250)
+    p.done()
+    assert out.getvalue().splitlines() == [
+        "affordnav: 125 timesteps, 12.5 of 50.0 s of the bag (25 %), 0 s elapsed",
+        "affordnav: 250 timesteps, 25.0 of 50.0 s of the bag (50 %), 0 s elapsed",
+    ]
+    quiet = io.StringIO()
+    q = Progress(quiet)  # the default: one line per 5 s
+    for k in range(1000):
+        q(k / 10, 100.0, k)
+    assert quiet.getvalue() == ""
