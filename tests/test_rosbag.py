@@ -433,3 +433,30 @@ def test_progress_is_a_line_every_few_seconds_when_not_a_terminal():
     for k in range(1000):
         q(k / 10, 100.0, k)
     assert quiet.getvalue() == ""
+
+
+def test_a_new_map_mid_run_rebuilds_and_republishing_it_does_not(tmp_path: Path):
+    path = tmp_path / "maps"
+    first = np.flipud(np.array([[100 if ch == "#" else 0 for ch in r] for r in ROWS]))
+    second = first.copy()
+    second[H - 1 - 2, 10] = 100  # a new wall at (10, 2)
+    second[H - 1 - 3, 11] = 100  # and one under the person at (11, 3)
+    person = ObjectRecord("person_1", "person", block(11, 3, 11, 3), {"can_step_aside": False})
+    with BagWriter(path, "mcap") as w:
+        w.map(0, first.astype(np.int8).ravel(), W, H, RES, ORIGIN)
+        w.goal(10, *metres(GOAL))
+        w.pose(20, *metres(START), 0.0)
+        w.objects(30, [person])
+        w.map(40, second.astype(np.int8).ravel(), W, H, RES, ORIGIN)
+        w.objects(50, [person])
+        w.map(60, second.astype(np.int8).ravel(), W, H, RES, ORIGIN)  # the same again
+        w.objects(70, [person])
+        w.objects(80, [])
+    timeline = explain_rosbag(path)
+    walls = [s.scene.map for s in timeline.steps]
+    assert not walls[0].is_wall((10, 2)) and walls[1].is_wall((10, 2))
+    assert not walls[1].is_wall((11, 3))  # the person's cell is the person's
+    assert walls[3].is_wall((11, 3))  # nobody there: the map's wall
+    assert [s.rebuilt for s in timeline.steps] == [True, True, False, True]
+    for s in timeline.steps:
+        assert s.explanation == explain(s.scene)

@@ -86,10 +86,14 @@ class RunReader:
         self.path = Path(path)
         self.options = options or ReadOptions()
         self.name = self.options.name or _scene_name(self.path)
+        self._vocab = load_vocabulary()
+        self._reset()
+
+    def _reset(self) -> None:
+        """Nothing seen yet (each iteration reads the bag from its start)."""
         self.skipped = 0
         self.start_ns = 0
         self.duration_ns = 0
-        self._vocab = load_vocabulary()
         self._grid: GridMsg | None = None
         self._walls: np.ndarray | None = None
         self._base: GridMap | None = None
@@ -106,6 +110,7 @@ class RunReader:
         self._seen: set[str] = set()
 
     def __iter__(self) -> Iterator[TimedScene]:
+        self._reset()
         with Bag(self.path, self.options.topics) as bag:
             self._use_tf = bag.uses_tf
             self.start_ns, self.duration_ns = bag.start_ns, bag.duration_ns
@@ -184,8 +189,8 @@ class RunReader:
                              ) from None
         if self._grid is not None and self._grid.frame != f:
             self._task = None  # cells moved: the task is re-derived from the metres
-            self._converted.clear()
             self._footprints.clear()
+        self._converted.clear()  # each object's wall cells depend on the walls
         self._grid, self._walls = grid, walls
         self._base = GridMap(walls, base_costs=base)
         self._maps = {frozenset(): self._base}
