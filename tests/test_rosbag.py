@@ -460,3 +460,21 @@ def test_a_new_map_mid_run_rebuilds_and_republishing_it_does_not(tmp_path: Path)
     assert [s.rebuilt for s in timeline.steps] == [True, True, False, True]
     for s in timeline.steps:
         assert s.explanation == explain(s.scene)
+
+
+def test_a_timestep_only_update_is_exact_abox_included():
+    """What a republished snapshot costs the stream: nothing but the timestep is patched."""
+    from dataclasses import replace
+
+    from affordnav.explanation.stream import Explainer
+    from affordnav.scene import io
+    from affordnav.scene.owl_io import scene_to_graph
+
+    scene = io.read(Path(__file__).resolve().parent.parent / "examples/library/scene_t000.json")
+    ex = Explainer(scene)
+    for t in (1, 2, 7):
+        e = ex.update([], timestep=t)
+        now = replace(scene, timestep=t)
+        assert e == explain(now)
+        assert set(ex.abox()) == set(scene_to_graph(now))
+    assert ex.update(replace(scene, timestep=8)) == explain(replace(scene, timestep=8))
