@@ -331,3 +331,13 @@ def test_topics_defaults_are_nav2s():
     t = Topics()
     assert (t.map, t.pose, t.goal, t.base_frame) == ("/map", "/amcl_pose", "/goal_pose",
                                                      "base_link")
+
+
+def test_every_with_too_many_timesteps_is_refused_before_reading(tmp_path, capsys):
+    def tweak(w: BagWriter) -> None:
+        w.objects(10 * 1_000_000_000, [DOOR])
+
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", tweak=tweak), "--every", "1e-5")
+    assert code == 2
+    assert "--every 1e-05 s gives 1000001 timesteps over 10.0 s of bag (limit 600000)" in (
+        one_line(err))

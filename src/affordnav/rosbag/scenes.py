@@ -48,6 +48,8 @@ NAV2_LETHAL = 100
 #: --costmap-costs: a cell just below lethal costs ≈ 5 free cells, the ratio of Nav2's NavFn
 #: planner (neutral cost 50, cost factor 0.8: (50 + 0.8 · 252) / 50 ≈ 5)
 DEFAULT_COSTMAP_SCALE = 4.0
+#: with ``every``, at most this many timesteps (a 10-minute run at 1 kHz)
+MAX_TICKS = 600_000
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,11 @@ class RunReader:
     # -- the run --------------------------------------------------------------------------
     def _run(self, bag: Bag) -> Iterator[TimedScene]:
         every = self.options.every
-        period = None if every is None else round(every * 1e9)
+        period = None if every is None else max(1, round(every * 1e9))
+        if period is not None and bag.duration_ns // period > MAX_TICKS:
+            raise SceneError(str(self.path), f"--every {every:g} s gives "
+                             f"{bag.duration_ns // period + 1} timesteps over "
+                             f"{bag.duration_ns / 1e9:.1f} s of bag (limit {MAX_TICKS})")
         next_tick = bag.start_ns
         last = bag.start_ns
         emitted = 0
