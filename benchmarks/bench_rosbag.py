@@ -13,7 +13,8 @@ The run (seeded, written with ``affordnav.rosbag.writer`` into a temporary bag):
 - the robot drives its errands at 0.5 m/s along the route affordnav plans for it, waits while
   the route is blocked, and its pose comes on ``/amcl_pose`` at AMCL's default update
   thresholds (every 0.25 m travelled or 0.2 rad turned); every 15 s something happens: a door
-  opens or closes, a person steps aside, walks a metre or comes back; every 2 minutes a new goal.
+  opens or closes, a person steps aside, walks a metre or comes back; 5 s after reaching its
+  goal the robot gets the next one (a new goal, so a new task).
 
 It prints the bag's duration, the wall and CPU time of explaining it as ``explain_rosbag`` does
 (reading, decoding, building every O_t, explaining each through ``Explainer.update``), the
@@ -53,7 +54,7 @@ HZ = 10
 SPEED = 0.5  # m/s
 AMCL_D, AMCL_A = 0.25, 0.2  # AMCL's update_min_d (m) and update_min_a (rad)
 EVENT_EVERY = 15.0  # s
-GOAL_EVERY = 120.0  # s
+DWELL = 5.0  # s at a goal before the next errand
 NS = 1_000_000_000
 
 
@@ -142,18 +143,20 @@ def write_run(path: Path, minutes: float, size: int, n_objects: int, storage: st
     n_pose = n_events = n_goals = 0
     with BagWriter(path, storage) as w:  # type: ignore[arg-type]
         w.map(0, np.flipud(values).ravel(), size, size, RES)
-        next_event, next_goal = EVENT_EVERY, GOAL_EVERY
+        next_event, next_goal = EVENT_EVERY, math.inf
         w.goal(1000, *centre(goal, size))
         n_goals += 1
         steps = int(duration * HZ)
         for k in range(steps + 1):
             t = k / HZ
             t_ns = round(t * NS)
+            if robot == goal and next_goal == math.inf:
+                next_goal = t + DWELL
             if t >= next_goal:
                 goal = free_cell(lethal, rng, occupied)
                 w.goal(t_ns + 1000, *centre(goal, size))
                 n_goals += 1
-                next_goal += GOAL_EVERY
+                next_goal = math.inf
                 replan = True
             if t >= next_event:
                 event(objects, rng, lethal, occupied)

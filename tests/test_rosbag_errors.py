@@ -151,9 +151,30 @@ def test_affordnav_msgs_recorded_with_another_definition(tmp_path, capsys):
             msgdef="std_msgs/Header header\nstring[] names\n", rihs01="RIHS01_" + "1" * 64)
         w._writer.write(conn, 40, b"\x00\x01\x00\x00" + b"\x00" * 16)
 
-    b = bag(tmp_path / "b", "mcap", tweak=tweak)
+    # the only connection of the type (rosbags keeps one definition per type)
+    b = bag(tmp_path / "b", "mcap", tweak=tweak, skip=("objects",))
     code, err = run(capsys, tmp_path, b, "--objects-topic", "/other_objects")
     assert code == 2 and "was recorded with another definition" in one_line(err)
+
+
+def test_a_different_type_hash_with_the_same_definition_is_read(tmp_path, capsys):
+    """A recorder that hashes differently but embeds the same .msg definitions."""
+    def tweak(w: BagWriter) -> None:
+        msgdef, _ = w.store.generate_msgdef("affordnav_msgs/msg/SemanticObjectArray",
+                                            ros_version=2)
+        conn = w._writer.add_connection(
+            "/objects_hashed", "affordnav_msgs/msg/SemanticObjectArray", msgdef=msgdef,
+            rihs01="RIHS01_" + "2" * 64)
+        t = w.store.types
+        msg = t["affordnav_msgs/msg/SemanticObjectArray"](header=w._header(40, "map"),
+                                                          objects=[])
+        w._writer.write(conn, 40, w.store.serialize_cdr(
+            msg, "affordnav_msgs/msg/SemanticObjectArray"))
+
+    b = bag(tmp_path / "b", "mcap", tweak=tweak, skip=("objects",))
+    assert main(["explain", "--rosbag", str(b), "-o", str(tmp_path / "o"),
+                 "--objects-topic", "/objects_hashed"]) == 0
+    assert "1 timesteps" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("role,topic", [("pose", "/amcl_pose"), ("goal", "/goal_pose"),

@@ -270,10 +270,34 @@ def _check_digest(name: str, store: Any, conn: Any) -> None:
     if not digest.startswith("RIHS01_"):
         return  # older bags record no type hash
     ours = store.hash_rihs01(conn.msgtype)
-    if digest != ours:
+    if digest != ours and not _same_definition(store, conn):
         raise SceneError(name, f"topic {conn.topic!r}: {conn.msgtype} was recorded with another "
                          f"definition (type hash {digest[:19]}…, this affordnav's is "
                          f"{ours[:19]}…); rebuild the recorder with ros/affordnav_msgs")
+
+
+def _same_definition(store: Any, conn: Any) -> bool:
+    """Whether the definition the bag carries (MCAP schemas, newer sqlite3 bags) has the fields
+    of ours for every affordnav_msgs type it names: then a differing hash is the recorder's
+    way of hashing, not another message."""
+    from rosbags.typesys import get_types_from_msg
+
+    text = getattr(conn.msgdef, "data", "") or ""
+    if not text or "IDL:" in text[:100]:
+        return False
+    try:
+        theirs = get_types_from_msg(text, conn.msgtype)
+    except Exception:  # noqa: BLE001 - an unparsable definition is another definition
+        return False
+    if conn.msgtype not in theirs:
+        return False
+    for name, (_, fields) in theirs.items():
+        if name.startswith(m.PACKAGE + "/"):
+            have = store.fielddefs.get(name)
+            if have is None or [(f[0].lower(), f[1]) for f in have[1]] != [
+                    (f[0].lower(), f[1]) for f in fields]:
+                return False
+    return True
 
 
 def _why(exc: BaseException) -> str:
