@@ -14,7 +14,8 @@ The run (seeded, written with ``affordnav.rosbag.writer`` into a temporary bag):
   the route is blocked, and its pose comes on ``/amcl_pose`` at AMCL's default update
   thresholds (every 0.25 m travelled or 0.2 rad turned); every 15 s something happens: a door
   opens or closes, a person steps aside, walks a metre or comes back; 5 s after reaching its
-  goal the robot gets the next one (a new goal, so a new task).
+  goal the robot gets the next one (a new goal, so a new task), or with ``--goal-every S``
+  every S seconds (the robot then waits at its goal).
 
 It prints the bag's duration, the wall and CPU time of explaining it as ``explain_rosbag`` does
 (reading, decoding, building every O_t, explaining each through ``Explainer.update``), the
@@ -123,7 +124,7 @@ def free_cell(lethal: np.ndarray, rng: random.Random, avoid: np.ndarray) -> Cell
 
 
 def write_run(path: Path, minutes: float, size: int, n_objects: int, storage: str,
-              seed: int = 0) -> dict:
+              seed: int = 0, goal_every: float | None = None) -> dict:
     """Write the run's bag; return counts for the report."""
     rng = random.Random(seed)
     values, objects = build_world(size, n_objects, seed)
@@ -150,13 +151,16 @@ def write_run(path: Path, minutes: float, size: int, n_objects: int, storage: st
         for k in range(steps + 1):
             t = k / HZ
             t_ns = round(t * NS)
-            if robot == goal and next_goal == math.inf:
+            if goal_every is not None:
+                if next_goal == math.inf:
+                    next_goal = goal_every
+            elif robot == goal and next_goal == math.inf:
                 next_goal = t + DWELL
             if t >= next_goal:
                 goal = free_cell(lethal, rng, occupied)
                 w.goal(t_ns + 1000, *centre(goal, size))
                 n_goals += 1
-                next_goal = math.inf
+                next_goal = math.inf if goal_every is None else t + goal_every
                 replan = True
             if t >= next_event:
                 event(objects, rng, lethal, occupied)
@@ -237,6 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--size", type=int, default=400)
     ap.add_argument("--objects", type=int, default=50)
     ap.add_argument("--storage", choices=("sqlite3", "mcap"), default="mcap")
+    ap.add_argument("--goal-every", type=float, default=None, metavar="S",
+                    help="a new goal every S seconds instead of 5 s after each arrival")
     ap.add_argument("--costmap-costs", action="store_true")
     ap.add_argument("--keep", default=None, metavar="DIR", help="write the bag here and keep it")
     ap.add_argument("--json", default=None, metavar="OUT")
@@ -247,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         t0 = time.perf_counter()
         if not bag.exists():
-            counts = write_run(bag, args.minutes, args.size, args.objects, args.storage)
+            counts = write_run(bag, args.minutes, args.size, args.objects, args.storage,
+                               goal_every=args.goal_every)
         else:
             counts = {}
         written = time.perf_counter() - t0
