@@ -130,9 +130,11 @@ def run(args: argparse.Namespace) -> int:
     else:
         from affordnav.outputs.writeback import explained_rdfxml
 
-        for s in timeline.steps:
+        for k, s in enumerate(timeline.steps):
             files[f"scenes/t{s.timestep:06d}.explained.owl"] = explained_rdfxml(
                 s.scene, s.explanation)
+            progress.note(f"writing the explained ABoxes: {k + 1} of {len(timeline.steps)}")
+        progress.done()
     written = write_directory(out_dir, files, inputs=[bag])
     for s in timeline.steps:
         if s.changed:
@@ -160,13 +162,16 @@ class Progress:
         self.shown = False
 
     def __call__(self, done: float, total: float, steps: int) -> None:
+        share = f" ({100 * done / total:.0f} %)" if total > 0 else ""
+        self.note(f"{steps} timesteps, {done:.1f} of {total:.1f} s of the bag{share}")
+
+    def note(self, what: str) -> None:
+        """Show ``what`` (and the time elapsed) if the last line is old enough."""
         now = time.monotonic()
         if now - self.last < self.every:
             return
         self.last = now
-        share = f" ({100 * done / total:.0f} %)" if total > 0 else ""
-        line = (f"affordnav: {steps} timesteps, {done:.1f} of {total:.1f} s of the bag{share}, "
-                f"{now - self.start:.0f} s elapsed")
+        line = f"affordnav: {what}, {now - self.start:.0f} s elapsed"
         if self.tty:
             self.stream.write("\r" + line + "\x1b[K")
         else:
