@@ -14,10 +14,14 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from affordnav.errors import UsageError
+
+if TYPE_CHECKING:
+    from affordnav.explanation.timeline import TimelineStep
 
 PROGRESS_EVERY = 5.0  # seconds between progress lines when stderr is not a terminal
 
@@ -108,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
         "every": args.every, "lethal": lethal, "costmap_costs": args.costmap_costs,
         "costmap_scale": scale if args.costmap_costs else None,
     }
-    files: dict[str, bytes] = {
+    files: dict[str, bytes | Callable[[], bytes]] = {
         "timeline.json": timeline_json(table, meta).encode("utf-8"),
         "timeline.csv": timeline_csv(table).encode("utf-8"),
         "timeline.png": timeline_png(table, f"{bag.name}: {len(table)} timesteps, goal "
@@ -130,12 +134,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         from affordnav.outputs.writeback import explained_rdfxml
 
+        total = len(timeline.steps)
+
+        def abox(k: int, s: TimelineStep) -> Callable[[], bytes]:
+            def content() -> bytes:  # built as it is written: one ABox in memory at a time
+                progress.note(f"writing the explained ABoxes: {k + 1} of {total}")
+                return explained_rdfxml(s.scene, s.explanation)
+
+            return content
+
         for k, s in enumerate(timeline.steps):
-            files[f"scenes/t{s.timestep:06d}.explained.owl"] = explained_rdfxml(
-                s.scene, s.explanation)
-            progress.note(f"writing the explained ABoxes: {k + 1} of {len(timeline.steps)}")
-        progress.done()
+            files[f"scenes/t{s.timestep:06d}.explained.owl"] = abox(k, s)
     written = write_directory(out_dir, files, inputs=[bag])
+    progress.done()
     for s in timeline.steps:
         if s.changed:
             said = f"{'; '.join(s.events)}. " if s.events else ""

@@ -17,7 +17,7 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -174,9 +174,11 @@ def _runs(starts: Sequence[float], stops: Sequence[float], keys: Sequence[Any]
     return out
 
 
-def write_directory(target: str | Path, files: Mapping[str, bytes],
+def write_directory(target: str | Path, files: Mapping[str, bytes | Callable[[], bytes]],
                     inputs: Iterable[str | Path] = ()) -> Path:
-    """Write ``files`` (relative names → bytes) as the directory ``target``, atomically.
+    """Write ``files`` (relative names → bytes, or a function giving them, called when that
+    file is written so that many large files need not be in memory at once) as the directory
+    ``target``, atomically.
 
     Everything is written into a temporary directory beside ``target`` and renamed into place,
     so a reader sees the old directory or the complete new one. An existing ``target`` is
@@ -203,7 +205,9 @@ def write_directory(target: str | Path, files: Mapping[str, bytes],
         raise OutputError(str(target), f"cannot write here ({exc.strerror or exc})") from None
     old: Path | None = None
     try:
-        for name, data in {**files, MARKER: b"written by affordnav explain --rosbag\n"}.items():
+        for name, content in {**files, MARKER: b"written by affordnav explain --rosbag\n"
+                              }.items():
+            data = content if isinstance(content, bytes) else content()
             path = tmp / name
             path.parent.mkdir(parents=True, exist_ok=True)
             with open(path, "wb") as fh:
