@@ -362,3 +362,20 @@ def test_every_with_too_many_timesteps_is_refused_before_reading(tmp_path, capsy
     assert code == 2
     assert "--every 1e-05 s gives 1000001 timesteps over 10.0 s of bag (limit 600000)" in (
         one_line(err))
+
+
+def test_a_failure_while_writing_leaves_the_previous_outputs_as_they_were(tmp_path):
+    from affordnav.outputs.timeline import MARKER, write_directory
+
+    out = tmp_path / "out"
+    write_directory(out, {"timeline.json": b"old"})
+
+    def boom() -> bytes:
+        raise RuntimeError("disk on fire")
+
+    with pytest.raises(RuntimeError):
+        write_directory(out, {"timeline.json": b"new", "scenes/t000001.explained.owl": boom})
+    assert (out / "timeline.json").read_bytes() == b"old" and (out / MARKER).is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    write_directory(out, {"timeline.csv": b"newer"})
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "timeline.csv"]
