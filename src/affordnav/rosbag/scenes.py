@@ -11,7 +11,8 @@ The latest map, robot pose, goal and object snapshot at each moment make one
   objects the semantic layer names, and their cost is the TBox's. With ``costmap_costs`` the other
   values give base costs ``1 + costmap_scale · v / 100`` (``GridMap.base_costs``);
 - **robot**: the cell and the nearest heading of the pose (``PoseWithCovarianceStamped``, or TF
-  ``map → … → base_frame``); **task**: from the robot's cell when the goal arrived to the goal;
+  ``map → … → base_frame``); **task**: from the robot's cell at the first timestep after the
+  goal arrived, to the goal;
 - **objects**: every object of the latest snapshot, footprints rasterised (geometry.py), type and
   affordances checked against the TBox.
 
