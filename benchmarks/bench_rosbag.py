@@ -44,8 +44,10 @@ from pathlib import Path
 import numpy as np
 
 from affordnav.explanation.timeline import explain_timeline
+from affordnav.knowledge.base import bundled
 from affordnav.planning.grid import shortest_path
-from affordnav.reasoning.costs import cost_map
+from affordnav.reasoning.costs import semantic_cost_map
+from affordnav.reasoning.semantics import object_semantics
 from affordnav.rosbag.scenes import ReadOptions, RunReader
 from affordnav.rosbag.writer import BagWriter, ObjectRecord
 from affordnav.scene.model import Cell, GridMap, Robot, Scene, SceneObject, Task
@@ -172,9 +174,7 @@ def write_run(path: Path, minutes: float, size: int, n_objects: int, storage: st
             if replan:
                 replan = False
                 scene = world_scene(grid, robot, goal, objects)
-                from affordnav.explanation.explainer import resolve_profile
-
-                costs = cost_map(scene, resolve_profile(None)).costs
+                costs = world_costs(scene)
                 result = shortest_path(costs, robot, goal)
                 route = list(result.path[1:]) if math.isfinite(result.cost) else []
                 progress = 0.0
@@ -195,6 +195,12 @@ def write_run(path: Path, minutes: float, size: int, n_objects: int, storage: st
             w.objects(t_ns + 5000, [ObjectRecord(o["id"], o["type"], polygon(o["rect"], size),
                                                  o["states"]) for o in objects])
     return {"snapshots": steps + 1, "poses": n_pose, "events": n_events, "goals": n_goals}
+
+
+def world_costs(scene: Scene) -> np.ndarray:
+    """The scene's cost map under the TBox's default profile (as the explainer builds it)."""
+    kb = bundled()
+    return semantic_cost_map(scene, kb.profile(), object_semantics(kb)).costs
 
 
 def _angle(a: float) -> float:
@@ -267,9 +273,7 @@ def main(argv: list[str] | None = None) -> int:
         scenes = list(RunReader(bag, read))
         read_wall, read_cpu = time.perf_counter() - w0, time.process_time() - c0
         # the unit: one Dijkstra on the run's map (median of 5)
-        from affordnav.explanation.explainer import resolve_profile
-
-        base = cost_map(scenes[0].scene, resolve_profile(None)).costs
+        base = world_costs(scenes[0].scene)
         units = []
         for _ in range(5):
             c = time.process_time()

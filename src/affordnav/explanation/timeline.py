@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
@@ -48,34 +48,37 @@ class TimelineStep:
     changed: bool
     rebuilt: bool
     scene: Scene = field(repr=False, compare=False)
+    top_factor_name: str = ""
+    """``"open door_1"``: the top factor's verb (TBox label) and object; ``""`` without one"""
 
     @property
     def top_factor(self) -> Factor | None:
         return self.explanation.factors[0] if self.explanation.factors else None
 
-    @property
-    def top_factor_name(self) -> str:
-        """``"open door_1"``: the top factor's verb and object, or ``""`` without factors."""
-        f = self.top_factor
-        if f is None:
-            return ""
-        verb = load_vocabulary().affordances[f.candidate.affordance].verb
-        return f"{verb} {f.candidate.object_id}"
+
+def _factor_name(e: Explanation, kb: KnowledgeBase) -> str:
+    if not e.factors:
+        return ""
+    c = e.factors[0].candidate
+    return f"{kb.vocabulary.affordances[c.affordance].verb} {c.object_id}"
 
 
 def _gist(e: Explanation) -> tuple[object, ...]:
     return (e.status, e.sentence, tuple((f.object_id, f.affordance) for f in e.factors))
 
 
-def explain_timeline(inputs: Iterable[TimedInput], **options: object) -> Iterator[TimelineStep]:
+def explain_timeline(inputs: Iterable[TimedInput], *, kb: KnowledgeBase | None = None,
+                     **options: object) -> Iterator[TimelineStep]:
     """Explain timed scenes in order with one stream explainer (``options``: its keywords)."""
+    kb = kb or bundled()
     explainer: Explainer | None = None
     for item in inputs:
         scene = item.scene
         if explainer is None:
-            explainer = Explainer(scene, **options)  # type: ignore[arg-type]
-            yield TimelineStep(scene.timestep, item.time_ns, item.seconds,
-                               explainer.explanation, (), (), True, True, scene)
+            explainer = Explainer(scene, kb=kb, **options)  # type: ignore[arg-type]
+            e = explainer.explanation
+            yield TimelineStep(scene.timestep, item.time_ns, item.seconds, e, (), (), True,
+                               True, scene, _factor_name(e, kb))
             continue
         before, previous, rebuilds = explainer.scene, explainer.explanation, explainer.rebuilds
         delta = diff(before, scene)
@@ -85,10 +88,10 @@ def explain_timeline(inputs: Iterable[TimedInput], **options: object) -> Iterato
             events: tuple[str, ...] = (_what_changed(before, scene),)
         else:
             changes = tuple(delta)
-            events = tuple(describe(c, before, explainer.scene) for c in changes)
+            events = tuple(describe(c, before, explainer.scene, kb) for c in changes)
         yield TimelineStep(scene.timestep, item.time_ns, item.seconds, result, changes, events,
                            _gist(result) != _gist(previous), explainer.rebuilds != rebuilds,
-                           explainer.scene)
+                           explainer.scene, _factor_name(result, kb))
 
 
 def _what_changed(before: Scene, after: Scene) -> str:
@@ -126,21 +129,24 @@ def explain_rosbag(
     *,
     progress: Progress | None = None,
     on_step: Callable[[TimelineStep], None] | None = None,
+    kb: KnowledgeBase | None = None,
     **options: object,
 ) -> Timeline:
     """Explain a recorded run: every timed scene of ``bag`` through one stream explainer.
 
     ``read`` is an :class:`affordnav.rosbag.scenes.ReadOptions` (topics, ``every``, lethal
     threshold, costmap costs); ``options`` are the explainer's keywords (``top_k``,
-    ``profile``, ``connectivity``, ``lam``, ``ranking``, ``beta``, ``validate``).
+    ``profile``, ``connectivity``, ``lam``, ``ranking``, ``beta``, ``validate``); ``kb`` the
+    knowledge base (default: the bundled TBox and shapes).
     ``on_step`` sees each step as it is explained (e.g. to add it to a store). Bad bags raise
     a one-line :class:`affordnav.errors.SceneError` before any step is returned.
     """
     from affordnav.rosbag.scenes import RunReader
 
-    reader = RunReader(bag, read)
+    kb = kb or bundled()
+    reader = RunReader(bag, read, kb)
     steps: list[TimelineStep] = []
-    for step in explain_timeline(reader, **options):
+    for step in explain_timeline(reader, kb=kb, **options):
         steps.append(step)
         if on_step is not None:
             on_step(step)

@@ -1,33 +1,36 @@
 """The cost map M(O_t): what entering each cell costs, induced from the scene and the TBox.
 
-Free cells cost 1, walls are impassable (``inf``), and every cell an object covers costs what
-the active cost profile (TBox data, see docs/cost-semantics.md) gives for that object's type
-and affordance states. Where objects overlap, a cell costs the most expensive of them: a cell
-is only as passable as its worst occupant.
+Free cells cost the profile's ``an:freeCellCost``, walls cannot be entered (``inf``), and every
+cell an object covers costs what the profile's cost rule for the object's type gives for a
+passable or a blocked object. Whether an object is passable is not decided here: the caller
+passes each object's cost, read off the rules' conclusions for the scene
+(``reasoning/passability.py``), and a hypothetical change is costed from what the rules
+conclude for the changed object (``reasoning/semantics.py``). Where objects overlap, a cell
+costs the most expensive of them: a cell is only as passable as its worst occupant.
 
-A map may carry per-cell base costs (``GridMap.base_costs``, e.g. a Nav2 costmap's inflation):
-then a free cell costs its base cost instead of 1, and an occupied cell the higher of its base
-cost and its occupants' costs, so clearing an object never makes its cells cheaper than the
-map says they are (:func:`free_costs`; docs/cost-semantics.md, "Base costs").
+A map may carry per-cell base costs (``GridMap.base_costs``, e.g. a Nav2 costmap's inflation),
+in units of the free-cell cost: then a free cell costs its base cost × ``an:freeCellCost``, and
+an occupied cell the higher of that and its occupants' costs, so clearing an object never makes
+its cells cheaper than the map says they are (:func:`free_costs`, :func:`occupied_cell_cost`;
+docs/cost-semantics.md, "Base costs").
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from affordnav.knowledge.tbox import CostProfile
+from affordnav.knowledge.model import CostProfile
+from affordnav.reasoning.semantics import ObjectSemantics
 from affordnav.scene.model import Cell, GridMap, Scene, SceneObject
-
-FREE_CELL_COST = 1.0
 
 
 @dataclass(frozen=True, eq=False)
 class CostMap:
-    """The cost array ``costs[y, x]`` and, per object id, its cells and current cost."""
+    """The cost array ``costs[y, x]`` and, per object id, its current cell cost."""
 
     costs: np.ndarray
     object_costs: Mapping[str, float]
@@ -37,35 +40,35 @@ class CostMap:
         return float(self.costs[y, x])
 
 
-def object_cost(profile: CostProfile, obj: SceneObject, states: Mapping[str, bool]) -> float:
-    return float(profile.object_cost(obj.type, states))
+def object_costs(
+    scene: Scene, profile: CostProfile, passable: Collection[str]
+) -> dict[str, float]:
+    """Each object's cell cost under ``profile``, given the ids of the passable objects."""
+    return {o.id: profile.cell_cost(o.type, o.id in passable) for o in scene.objects}
 
 
-def free_costs(grid: GridMap) -> np.ndarray:
-    """What entering each cell costs with no object on it (a new array; walls not set).
-
-    The free-cell cost everywhere, or the map's base costs (in units of it) where it has them.
-    """
+def free_costs(grid: GridMap, profile: CostProfile) -> np.ndarray:
+    """What entering each cell costs with no object on it (a new array; walls not set):
+    the profile's free-cell cost, times the map's base cost where it has them."""
     if grid.base_costs is None:
-        return np.full((grid.height, grid.width), FREE_CELL_COST, dtype=np.float64)
-    return grid.base_costs * FREE_CELL_COST
+        return np.full((grid.height, grid.width), profile.free_cell_cost, dtype=np.float64)
+    return grid.base_costs * profile.free_cell_cost
 
 
 def occupied_cell_cost(floor: float, occupant_costs: float) -> float:
-    """An occupied cell's cost: its occupants' (highest) cost, or its base cost if higher."""
+    """A cell with objects on a map with base costs: its occupants' (highest) cost, or the
+    cell's own cost (``floor``, from :func:`free_costs`) if that is higher."""
     return max(floor, occupant_costs)
 
 
-def cost_map(scene: Scene, profile: CostProfile) -> CostMap:
-    """M(O_t) under ``profile``."""
-    free = free_costs(scene.map)
+def cost_map(scene: Scene, profile: CostProfile, costs_by_object: Mapping[str, float]) -> CostMap:
+    """M(O_t) under ``profile`` with each object's cell cost as given."""
+    free = free_costs(scene.map, profile)
     based = scene.map.base_costs is not None
     costs = free.copy()
     occupied = np.zeros(costs.shape, dtype=bool)
-    per_object: dict[str, float] = {}
     for obj in scene.objects:
-        c = object_cost(profile, obj, obj.affordances)
-        per_object[obj.id] = c
+        c = costs_by_object[obj.id]
         for x, y in obj.cells:
             if occupied[y, x]:
                 costs[y, x] = max(costs[y, x], c)
@@ -73,11 +76,29 @@ def cost_map(scene: Scene, profile: CostProfile) -> CostMap:
                 costs[y, x] = occupied_cell_cost(free[y, x], c) if based else c
             occupied[y, x] = True
     costs[scene.map.walls] = math.inf
-    return CostMap(costs, per_object)
+    return CostMap(costs, dict(costs_by_object))
+
+
+def semantic_cost_map(scene: Scene, profile: CostProfile, semantics: ObjectSemantics) -> CostMap:
+    """M(O_t) with each object costed by the tabulated rule conclusions for its pattern
+    (equal to the rules run on the scene's ABox, as a test checks)."""
+    return cost_map(scene, profile, {
+        o.id: semantics.cell_cost(profile, o.type, o.affordances) for o in scene.objects
+    })
+
+
+def changed_cost(
+    semantics: ObjectSemantics, profile: CostProfile, obj: SceneObject, affordance: str
+) -> float:
+    """The cell cost of ``obj`` after h(x, a): ``affordance`` fulfilled, as the rules say."""
+    states = dict(obj.affordances)
+    states[affordance] = True
+    return semantics.cell_cost(profile, obj.type, states)
 
 
 def cells_after_change(
-    scene: Scene, profile: CostProfile, base: CostMap, object_id: str, affordance: str
+    scene: Scene, profile: CostProfile, base: CostMap, object_id: str, affordance: str,
+    semantics: ObjectSemantics,
 ) -> tuple[tuple[Cell, ...], tuple[float, ...]]:
     """The footprint of h(x, a) and the new cost of each of its cells.
 
@@ -86,9 +107,7 @@ def cells_after_change(
     """
     objects, occupants = _occupancy(scene)
     obj = objects[object_id]
-    states = dict(obj.affordances)
-    states[affordance] = True
-    new = object_cost(profile, obj, states)
+    new = changed_cost(semantics, profile, obj, affordance)
     others: dict[Cell, float] = {}
     for cell in obj.cells:
         for other_id in occupants[cell]:
@@ -104,7 +123,7 @@ def cells_after_change(
             continue
         value = max(new, others[cell]) if cell in others else new
         if base_costs is not None:
-            value = occupied_cell_cost(float(base_costs[y, x]) * FREE_CELL_COST, value)
+            value = occupied_cell_cost(float(base_costs[y, x]) * profile.free_cell_cost, value)
         if value != base.costs[y, x]:
             cells.append(cell)
             values.append(value)

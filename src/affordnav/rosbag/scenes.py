@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from affordnav.errors import SceneError
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.rosbag.bag import Bag, GridMsg, Message, ObjectsMsg, PoseMsg, RawObject, TfMsg
 from affordnav.rosbag.geometry import (
     GeometryError,
@@ -85,11 +85,12 @@ class TimedScene:
 class RunReader:
     """Iterates a bag's timed scenes; ``skipped`` counts moments before all inputs arrived."""
 
-    def __init__(self, path: str | Path, options: ReadOptions | None = None) -> None:
+    def __init__(self, path: str | Path, options: ReadOptions | None = None,
+                 kb: KnowledgeBase | None = None) -> None:
         self.path = Path(path)
         self.options = options or ReadOptions()
         self.name = self.options.name or _scene_name(self.path)
-        self._vocab = load_vocabulary()
+        self._vocab = (kb or bundled()).vocabulary  # types and affordances the TBox knows
         self._reset()
 
     def _reset(self) -> None:
@@ -344,9 +345,10 @@ class RunReader:
         return f"{self._s_float(time_ns):.3f} s"
 
 
-def read_scenes(path: str | Path, options: ReadOptions | None = None) -> Iterator[TimedScene]:
+def read_scenes(path: str | Path, options: ReadOptions | None = None,
+                kb: KnowledgeBase | None = None) -> Iterator[TimedScene]:
     """The timed scenes of a bag (see :class:`RunReader`)."""
-    return iter(RunReader(path, options))
+    return iter(RunReader(path, options, kb))
 
 
 def _same_grid(a: GridMsg, b: GridMsg) -> bool:
