@@ -2,9 +2,20 @@
 
 Builds a reproducible 100-object scene on a 100×100 map, runs ``explain`` warm (caches filled,
 as on a robot re-explaining every timestep), and reports the median time of each stage and of
-the whole call as a multiple of one baseline Dijkstra measured in the same run. Also reports the
-cold command-line wall time of ``affordnav explain`` on the library example and the import
-cost of the package.
+the whole call as a multiple of one Dijkstra measured in the same run (a unit is timed right
+before every timed call and each ratio is the median of the per-call ratios, so that a load
+that comes and goes on the shared machine cancels out). The unit is what the
+tables have always used: one scipy ``csgraph.dijkstra`` from the start on that map, including
+its CSR build (validation, ``planning.grid.csr_graph``, ``dijkstra(..., return_predecessors=
+True)``) — the planner's own C kernel is not the unit, so numbers before and after compare.
+
+Planning is then broken down stage by stage on the same scene, each stage called on its own
+(``planning ·`` rows): both distance fields (``Baseline.plan``), the baseline route read off
+them, the candidates' cell changes, their exact costs (``evaluate_on``), the top two factors'
+routes (``route_after``). ``planning (explain)`` is the explainer's own planning share, the sum
+of its ``baseline``, ``interventions`` and ``factors`` stages. Also reports the cold
+command-line wall time of ``affordnav explain`` on the library example, the import cost of the
+package, and of ``rdflib, numpy, scipy.sparse.csgraph, pyoxigraph`` for comparison.
 
     python benchmarks/bench_explain.py [--objects 100] [--size 100] [--repeats 9]
 """
@@ -57,6 +68,58 @@ def make_scene(n_objects: int, size: int, seed: int = 1):  # type: ignore[no-unt
 
 
 
+def scipy_unit(costs: np.ndarray, start: tuple[int, int]) -> object:
+    """The unit: one scipy Dijkstra from ``start`` including its CSR build (the planner before
+    its C kernel, ``shortest_path`` without the path walk)."""
+    from scipy.sparse.csgraph import dijkstra
+
+    from affordnav.planning.grid import as_cost_array
+
+    try:
+        from affordnav.planning.grid import csr_graph
+    except ImportError:  # a tree from before the C kernel
+        from affordnav.planning.grid import _csr as csr_graph  # type: ignore[attr-defined]
+
+    arr = as_cost_array(costs)
+    return dijkstra(csr_graph(arr, 4), indices=start[1] * arr.shape[1] + start[0],
+                    return_predecessors=True)
+
+
+def planning_stages(scene, result):  # type: ignore[no-untyped-def]
+    """Each planning stage of one explain, to be called on its own: (name, function)."""
+    try:
+        from affordnav.planning.baseline import Baseline
+        from affordnav.planning.counterfactual import evaluate_on, route_after
+    except ImportError:  # a tree from before the shared Baseline: no breakdown
+        return []
+    from affordnav.explanation.explainer import resolve_profile, scene_cost_map
+    from affordnav.knowledge.base import bundled
+    from affordnav.planning.counterfactual import Change
+    from affordnav.reasoning.costs import cells_after_change
+    from affordnav.reasoning.semantics import object_semantics
+
+    profile = resolve_profile(None)
+    semantics = object_semantics(bundled())
+    base = scene_cost_map(scene, profile)
+    start, goal = scene.robot.cell, scene.task.goal
+    plan = Baseline.plan(base.costs, start, goal)
+    pairs = [(c.object_id, c.affordance) for c in result.candidates]
+
+    def changes() -> list[Change]:
+        return [Change(*cells_after_change(scene, profile, base, o, a, semantics))
+                for o, a in pairs]
+
+    made = changes()
+    top = [made[pairs.index((f.object_id, f.affordance))] for f in result.factors]
+    return [
+        ("fields (2 searches)", lambda: Baseline.plan(base.costs, start, goal)),
+        ("baseline route", plan.route),
+        (f"{len(made)} changes", changes),
+        (f"{len(made)} counterfactuals", lambda: evaluate_on(plan, made)),
+        (f"{len(top)} factor routes", lambda: [route_after(plan, c) for c in top]),
+    ]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--objects", type=int, default=100)
@@ -64,37 +127,66 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args()
 
-    from affordnav.explanation.explainer import explain, resolve_profile
-    from affordnav.planning.grid import shortest_path
-    from affordnav.reasoning.costs import cost_map
+    from affordnav.explanation.result.explainer import explain, resolve_profile, scene_cost_map
 
     scene = make_scene(args.objects, args.size)
-    costs = cost_map(scene, resolve_profile(None)).costs
-    start, goal = scene.robot.cell, scene.task.goal
-    dijkstra = median_time(lambda: shortest_path(costs, start, goal), max(25, args.repeats))
+    costs = scene_cost_map(scene, resolve_profile(None)).costs
+    start = scene.robot.cell
+
+    def unit() -> float:  # measured right before each timed call: the machine is shared
+        return median_time(lambda: scipy_unit(costs, start), 5)
 
     explain(scene)  # warm the caches (TBox, shapes, compiled rules, prepared queries)
     runs = []
     for _ in range(args.repeats):
+        u = unit()
         t = time.perf_counter()
         result = explain(scene)
-        runs.append((time.perf_counter() - t, result.timings))
-    total = statistics.median(r[0] for r in runs)
-    stages = {k: statistics.median(r[1][k] for r in runs) for k in runs[0][1]}
-    brute = median_time(lambda: explain(scene, method="brute"), max(3, args.repeats // 3))
-    no_shacl = median_time(lambda: explain(scene, validate=False), args.repeats)
+        runs.append((u, time.perf_counter() - t, result.timings))
+    dijkstra = statistics.median(r[0] for r in runs)
+    total = statistics.median(r[1] for r in runs)
+    total_units = statistics.median(r[1] / r[0] for r in runs)
+    stages = {k: statistics.median(r[2][k] for r in runs) for k in runs[0][2]}
+    units = {k: statistics.median(r[2][k] / r[0] for r in runs) for k in runs[0][2]}
+
+    def timed_in_units(fn: object, repeats: int) -> tuple[float, float]:
+        pairs = []
+        for _ in range(max(1, repeats)):
+            u = unit()
+            t = time.perf_counter()
+            fn()  # type: ignore[operator]
+            pairs.append((time.perf_counter() - t, u))
+        return (statistics.median(p[0] for p in pairs),
+                statistics.median(p[0] / p[1] for p in pairs))
+
+    brute, brute_units = timed_in_units(lambda: explain(scene, method="brute"),
+                                        max(3, args.repeats // 3))
+    no_shacl, no_shacl_units = timed_in_units(lambda: explain(scene, validate=False),
+                                              args.repeats)
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python "
-          f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}")
+          f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"load {os.getloadavg()[0]:.2f}")
     print(f"scene: {args.objects} objects on {args.size}x{args.size}, "
           f"{len(result.candidates)} candidates, C0 = {result.baseline_cost:g}")
-    print(f"one Dijkstra (unit): {dijkstra * 1e3:.2f} ms")
-    print(f"{'stage':<14}{'ms':>9}{'Dijkstras':>11}")
+    print(f"one Dijkstra (unit, scipy with its CSR build): {dijkstra * 1e3:.2f} ms (median; "
+          "each ratio below is the median of per-run ratios to a unit timed just before)")
+    print(f"{'stage':<28}{'ms':>9}{'Dijkstras':>11}")
     for name, seconds in stages.items():
-        print(f"{name:<14}{seconds * 1e3:>9.2f}{seconds / dijkstra:>11.1f}")
-    print(f"{'explain':<14}{total * 1e3:>9.2f}{total / dijkstra:>11.1f}")
-    print(f"{'no SHACL':<14}{no_shacl * 1e3:>9.2f}{no_shacl / dijkstra:>11.1f}")
-    print(f"{'brute method':<14}{brute * 1e3:>9.2f}{brute / dijkstra:>11.1f}")
+        print(f"{name:<28}{seconds * 1e3:>9.2f}{units[name]:>11.1f}")
+    print(f"{'explain':<28}{total * 1e3:>9.2f}{total_units:>11.1f}")
+    print(f"{'no SHACL':<28}{no_shacl * 1e3:>9.2f}{no_shacl_units:>11.1f}")
+    print(f"{'brute method':<28}{brute * 1e3:>9.2f}{brute_units:>11.1f}")
+    plan_keys = ("baseline", "interventions", "factors")
+    planning = statistics.median(sum(r[2].get(k, 0.0) for k in plan_keys) for r in runs)
+    planning_units = statistics.median(
+        sum(r[2].get(k, 0.0) for k in plan_keys) / r[0] for r in runs)
+    print(f"{'planning (explain)':<28}{planning * 1e3:>9.2f}{planning_units:>11.2f}"
+          "   = baseline + interventions + factors")
+    for name, fn in planning_stages(scene, result):
+        seconds, in_units = timed_in_units(fn, max(25, args.repeats))
+        print(f"{'planning · ' + name:<28}{seconds * 1e3:>9.2f}{in_units:>11.2f}")
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
     example = ROOT / "examples" / "library" / "scene_t000.owl"
     cli = median_time(
@@ -106,9 +198,15 @@ def main() -> None:
     bare = median_time(
         lambda: subprocess.run([sys.executable, "-c", "pass"], check=True, capture_output=True),
         3)
+    deps = median_time(
+        lambda: subprocess.run(
+            [sys.executable, "-c", "import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph"],
+            check=True, capture_output=True), 3)
     print(f"cold CLI explain (library t0): {cli:.2f} s wall; "
-          "import affordnav.explanation.explainer: "
-          f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s)")
+          "import affordnav.explanation.result.explainer: "
+          f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s); "
+          f"python -c 'import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph': {deps:.2f} s "
+          f"(CLI / that: {cli / deps:.2f})")
 
 
 if __name__ == "__main__":

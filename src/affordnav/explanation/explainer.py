@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
 
@@ -27,8 +27,9 @@ from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import CostProfile
-from affordnav.planning.counterfactual import Change, evaluate
-from affordnav.planning.grid import PathResult, shortest_path
+from affordnav.planning.baseline import Baseline
+from affordnav.planning.counterfactual import Change, evaluate, evaluate_on, route_after
+from affordnav.planning.grid import PathResult
 from affordnav.reasoning.candidates import CandidatePair
 from affordnav.reasoning.costs import CostMap, cells_after_change, cost_map, object_costs
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
@@ -70,13 +71,20 @@ class Reasoned:
 
 @dataclass(frozen=True, eq=False)
 class Evaluated:
-    """The planning stages' result: the cost map, the baseline and every candidate costed
-    (with the rule conclusions the hypothetical costs came from)."""
+    """The planning stages' result: the cost map, the baseline and every candidate costed,
+    with the rule conclusions the hypothetical costs came from.
+
+    ``plan`` holds the baseline's distance fields, planned once and shared by the baseline
+    route, every candidate's cost and the factors' routes; ``changes`` holds each candidate's
+    cell change by (object id, affordance).
+    """
 
     base: CostMap
     baseline: PathResult
     candidates: tuple[Candidate, ...]
     semantics: ObjectSemantics
+    plan: Baseline | None = None
+    changes: Mapping[tuple[str, str], Change] = field(default_factory=dict)
 
 
 def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
@@ -99,17 +107,20 @@ def reason(
     source: str | None = None,
     clock: Clock | None = None,
     abox: Graph | None = None,
+    abox_from_scene: bool = False,
 ) -> Reasoned:
     """ABox, SHACL validation, SWRL rules, the SPARQL candidate query and the profile's
     passability criterion for one scene. ``abox`` is the scene's graph when the caller has it
-    already (an ``.owl`` file as parsed), else it is built from the scene."""
+    already (an ``.owl`` file as parsed, or built from the scene: ``abox_from_scene``), else
+    it is built from the scene here."""
     from affordnav.reasoning.passability import scene_conclusions
-    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.rules import infer, infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     kb = kb or bundled()
     clock = clock or Clock()
     name = source or scene.name
+    built = abox is None or abox_from_scene  # our own ABox: the compiled rules apply
     if abox is None:
         with clock.stage("abox"):
             abox = scene_to_graph(scene, kb)
@@ -121,7 +132,8 @@ def reason(
         if not result.conforms:
             raise ValidationFailed(name, result.messages)
     with clock.stage("rules"):
-        inferred = infer(abox, kb, reasoner=reasoner, source=name)
+        inferred = (infer_scene(scene, abox, kb) if built and reasoner == "native"
+                    else infer(abox, kb, reasoner=reasoner, source=name))
     with clock.stage("candidates"):
         pairs, passable = scene_conclusions(abox, inferred, kb, profile)
     return Reasoned(scene, abox, inferred, tuple(pairs), passable)
@@ -165,8 +177,9 @@ def evaluate_candidates(
             )
             base = cost_map(scene, profile, costs_by_object)
     start, goal = scene.robot.cell, scene.task.goal
-    with clock.stage("baseline"):
-        baseline = shortest_path(base.costs, start, goal, connectivity=connectivity)
+    with clock.stage("baseline"):  # both distance fields, once; the route read off d_s
+        plan = Baseline.plan(base.costs, start, goal, connectivity)
+        baseline = plan.route()
     c0 = baseline.cost
     with clock.stage("interventions"):
         if changes is None:
@@ -177,11 +190,14 @@ def evaluate_candidates(
             ]
         elif len(changes) != len(pairs):
             raise ValueError("changes must hold one change per candidate pair")
-        costs = (
-            evaluate(base.costs, start, goal, changes, connectivity=connectivity, method=method)
-            if changes
-            else np.zeros(0)
-        )
+        if not changes:
+            costs = np.zeros(0)
+        elif method == "brute":
+            costs = evaluate(base.costs, start, goal, changes, connectivity, method="brute")
+        else:
+            if method != "fast":
+                raise ValueError(f"method must be 'fast' or 'brute', not {method!r}")
+            costs = evaluate_on(plan, changes)[0]
         objects = {o.id: o for o in scene.objects}  # Scene.object() is a linear scan
         relations: dict[str, Relation] = {}
         candidates = []
@@ -201,7 +217,8 @@ def evaluate_candidates(
                     effort=vocab.effort(obj.type, p.affordance),
                 )
             )
-    return Evaluated(base, baseline, tuple(candidates), semantics)
+    by_key = {(p.object_id, p.affordance): ch for p, ch in zip(pairs, changes, strict=True)}
+    return Evaluated(base, baseline, tuple(candidates), semantics, plan, by_key)
 
 
 def scene_cost_map(
@@ -217,16 +234,36 @@ def scene_cost_map(
 
 
 def hypothetical_path(
-    scene: Scene, profile: CostProfile, base: CostMap, cand: Candidate, connectivity: int,
+    scene: Scene,
+    profile: CostProfile,
+    base: CostMap,
+    cand: Candidate,
+    connectivity: int,
     semantics: ObjectSemantics,
+    evaluated: Evaluated | None = None,
 ) -> tuple[Cell, ...]:
-    """The route the robot would take after the candidate's change."""
-    cells, values = cells_after_change(scene, profile, base, cand.object_id, cand.affordance,
-                                       semantics)
-    costs = base.costs.copy()
-    for (x, y), v in zip(cells, values, strict=True):
-        costs[y, x] = v
-    return shortest_path(costs, scene.robot.cell, scene.task.goal, connectivity=connectivity).path
+    """The route the robot would take after the candidate's change.
+
+    Read off the baseline's distance fields by one bounded re-search (route_after): those of
+    ``evaluated`` (the stage that costed ``cand`` on the same map) when given, else planned
+    here. Either way the same route comes out, whatever else was evaluated.
+    """
+    shared = _shared_change(evaluated, cand, connectivity)
+    if shared is not None and evaluated is not None and evaluated.plan is not None:
+        return route_after(evaluated.plan, shared).path
+    change = Change(*cells_after_change(scene, profile, base, cand.object_id, cand.affordance,
+                                        semantics))
+    plan = Baseline.plan(base.costs, scene.robot.cell, scene.task.goal, connectivity)
+    return route_after(plan, change).path
+
+
+def _shared_change(
+    evaluated: Evaluated | None, cand: Candidate, connectivity: int
+) -> Change | None:
+    """The change ``evaluated`` costed for ``cand``, if its fields fit (same connectivity)."""
+    if evaluated is None or evaluated.plan is None or evaluated.plan.connectivity != connectivity:
+        return None
+    return evaluated.changes.get((cand.object_id, cand.affordance))
 
 
 def assemble(
@@ -264,7 +301,8 @@ def assemble(
                 candidate=c,
                 baseline_path=evaluated.baseline.path,
                 hypothetical_path=hypothetical_path(
-                    scene, profile, evaluated.base, c, connectivity, evaluated.semantics
+                    scene, profile, evaluated.base, c, connectivity, evaluated.semantics,
+                    evaluated,
                 ),
                 sentence=verbalize.factor_sentence(c, scene.task.goal_label, vocab=vocab),
             )
@@ -294,17 +332,17 @@ def assemble(
 
 def load_input(
     scene: Scene | SceneInput | str | Path, clock: Clock, kb: KnowledgeBase | None = None
-) -> tuple[Scene, str, Graph | None]:
-    """The scene to explain, the name its messages cite and its ABox when there is one: a
-    Scene as is (its ABox is built later), a loaded input as loaded, or a file read once and
-    unvalidated (:func:`reason` validates the ABox)."""
+) -> SceneInput:
+    """The scene to explain as a loaded input: a Scene as is (its ABox is built later, so
+    ``abox`` is empty), a loaded input as loaded, or a file read once and unvalidated
+    (:func:`reason` validates the ABox)."""
     with clock.stage("load"):
         if isinstance(scene, Scene):
-            return scene, scene.name, None
+            return SceneInput(scene, Graph(), scene.name, validated=False, built=True)
         if isinstance(scene, SceneInput):
-            return scene.scene, scene.source, scene.abox
+            return scene
         loaded = load_scene_input(scene, kb=kb, validate=False)
-        return loaded.scene, Path(scene).name, loaded.abox
+        return replace(loaded, source=Path(scene).name)
 
 
 def status_of(c0: float, factors: Sequence[object]) -> Status:
@@ -346,10 +384,12 @@ def explain(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    validated = isinstance(scene, SceneInput) and scene.validated
-    scene, source, abox = load_input(scene, clock, kb)
+    loaded = load_input(scene, clock, kb)
+    scene = loaded.scene
     reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not validated, source=source, clock=clock, abox=abox)
+                      validate=validate and not loaded.validated, source=loaded.source,
+                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                      abox_from_scene=loaded.built)
     evaluated = evaluate_candidates(
         scene, reasoned.pairs, cost_profile, kb=kb, passable=reasoned.passable,
         semantics=object_semantics(kb, reasoner), connectivity=connectivity, lam=lam,
