@@ -47,7 +47,7 @@ from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
-from affordnav.reasoning.costs import CostMap, cells_after_change
+from affordnav.reasoning.costs import CostMap, cells_after_change, free_costs, occupied_cell_cost
 from affordnav.reasoning.semantics import object_semantics
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject
@@ -175,6 +175,9 @@ class Explainer:
     scratch.
     """
 
+    _scene: Scene
+    _explanation: Explanation
+
     def __init__(
         self,
         scene: Scene,
@@ -239,6 +242,14 @@ class Explainer:
         else:
             t = self._scene.timestep + 1 if timestep is None else timestep
             new = replace(apply_changes(self._scene, changes), timestep=t)
+        if _only_timestep_differs(self._scene, new):
+            # the same world at a later time: the explanation is the same but for its timestep
+            # (a recorded run republishes unchanged perception many times a second)
+            if new.timestep != self._scene.timestep:
+                self._patch_timestep(new)
+            self._scene = new
+            self._explanation = replace(self._explanation, timestep=new.timestep, timings={})
+            return self._explanation
         self._patch(new)
         return self._explanation
 
@@ -319,10 +330,8 @@ class Explainer:
         for o in scene.objects:
             for c in o.cells:
                 self._occupants.setdefault(c, set()).add(o.id)
-        import numpy as np
-
-        costs = np.full((scene.map.height, scene.map.width), self.profile.free_cell_cost,
-                        dtype=np.float64)
+        self._free = free_costs(scene.map, self.profile)
+        costs = self._free.copy()
         for cell in self._occupants:
             self._set_cell(costs, scene.map, cell)
         costs[scene.map.walls] = math.inf
@@ -585,8 +594,13 @@ class Explainer:
         if not grid.contains(cell):
             return
         users = self._occupants.get(cell)
-        value = max(self._object_costs[i] for i in users) if users else (
-            self.profile.free_cell_cost)
+        free = float(self._free[y, x])
+        if users:
+            value = max(self._object_costs[i] for i in users)
+            if grid.base_costs is not None:
+                value = occupied_cell_cost(free, value)
+        else:
+            value = free
         costs[y, x] = math.inf if grid.walls[y, x] else value  # type: ignore[index]
 
     def _patch_costs(
@@ -619,6 +633,13 @@ class Explainer:
         # the order admissible_candidates returns: object id, then affordance name
         return tuple(sorted((p for ps in self._pairs.values() for p in ps),
                             key=lambda p: (p.object_id, p.affordance)))
+
+
+def _only_timestep_differs(a: Scene, b: Scene) -> bool:
+    """Same map, robot, task, name and objects (the timestep may differ)."""
+    return (a.robot, a.task, a.name, a.objects) == (b.robot, b.task, b.name, b.objects) and (
+        a.map == b.map
+    )
 
 
 def _only_states_differ(a: SceneObject, b: SceneObject) -> bool:
