@@ -22,6 +22,7 @@ from affordnav.explanation.stream import (
     PutObject,
     RemoveObject,
     SetState,
+    SetTask,
     apply_changes,
     diff,
     explain_series,
@@ -113,8 +114,12 @@ def _random_scene(rng: random.Random) -> Scene:
 def _random_change(rng: random.Random, scene: Scene, free: list[tuple[int, int]],
                    serial: int) -> list:  # type: ignore[type-arg]
     v = bundled().vocabulary
-    kind = rng.choice(["robot", "state", "move", "add", "remove", "state"])
+    kind = rng.choice(["robot", "state", "move", "add", "remove", "state", "task"])
     objs = list(scene.objects)
+    if kind == "task":  # a new errand, sometimes from where the robot stands
+        start = scene.robot.cell if rng.random() < 0.5 else rng.choice(free)
+        task = SetTask(Task(start, rng.choice(free), rng.choice(["bookshelf", "desk", ""])))
+        return [task, MoveRobot(rng.choice(free))] if rng.random() < 0.3 else [task]
     if kind == "robot" or not objs:
         return [MoveRobot(rng.choice(free), rng.choice(list(Heading)))]
     obj = rng.choice(objs)
@@ -162,6 +167,21 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_a_new_task_is_patched_not_rebuilt() -> None:
+    scene = _random_scene(random.Random(7))
+    free = [(x, y) for x in range(14) for y in range(14) if not scene.map.walls[y, x]]
+    ex = Explainer(scene)  # validated, so the new task's cells are checked too
+    for goal in free[-10:-60:-9]:
+        new = replace(ex.scene, task=Task(ex.scene.robot.cell, goal, "bookshelf")).step()
+        assert diff(ex.scene, new) == [SetTask(new.task)]
+        assert ex.update(new) == explain(new)
+        assert set(ex.abox()) == set(scene_to_graph(new))
+    assert ex.rebuilds == 0
+    wall = next((x, y) for y in range(14) for x in range(14) if scene.map.walls[y, x])
+    with pytest.raises(ValidationFailed, match="wall"):
+        ex.update([SetTask(Task(ex.scene.robot.cell, wall, "bookshelf"))])
 
 
 def test_map_change_rebuilds() -> None:

@@ -154,6 +154,7 @@ def evaluate_candidates(
     clock: Clock | None = None,
     base: CostMap | None = None,
     changes: Sequence[Change] | None = None,
+    previous: Baseline | None = None,
 ) -> Evaluated:
     """Cost map, baseline C0 and the hypothetical cost and utility of every candidate.
 
@@ -162,7 +163,8 @@ def evaluate_candidates(
     for its pattern (``semantics``, default: the native engine's table of ``kb``).
     Hypothetical changes are always costed from ``semantics``. ``base`` (the scene's cost map)
     and ``changes`` (one ``cells_after_change`` per pair) may be passed in when the caller
-    already has them (the stream explainer patches both).
+    already has them (the stream explainer patches both); ``previous`` is the last timestep's
+    baseline, whose field to the goal is reused when only the robot moved on the same map.
     """
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
@@ -179,7 +181,10 @@ def evaluate_candidates(
             base = cost_map(scene, profile, costs_by_object)
     start, goal = scene.robot.cell, scene.task.goal
     with clock.stage("baseline"):  # both distance fields, once; the route read off d_s
-        plan = Baseline.plan(base.costs, start, goal, connectivity)
+        if previous is not None and previous.serves(base.costs, goal, connectivity):
+            plan = previous.from_start(start)
+        else:
+            plan = Baseline.plan(base.costs, start, goal, connectivity)
         baseline = plan.route()
     c0 = baseline.cost
     with clock.stage("interventions"):

@@ -43,20 +43,24 @@ from affordnav.explanation.explainer import (
     resolve_profile,
 )
 from affordnav.explanation.result import Explanation
+from affordnav.explanation.verbalize import goal_phrase
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
 from affordnav.reasoning.costs import CostMap, cells_after_change, free_costs, occupied_cell_cost
 from affordnav.reasoning.semantics import object_semantics
 from affordnav.scene import io
-from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject
+from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
 from affordnav.scene.relations import relation_in, relation_of
 
 Triple = tuple[Node, Node, Node]
 RELATION_PROPS = frozenset({vocab.hasDirection, vocab.hasDistance, vocab.distanceToRobot})
 ROBOT_PROPS = frozenset({vocab.atCell, vocab.heading})
+TASK_PROPS = frozenset({vocab.hasTask, vocab.startCell, vocab.goalCell, vocab.goalLabel,
+                        vocab.goalLandmark})
 
 
 # -- changes -------------------------------------------------------------------------------
@@ -101,7 +105,14 @@ class RemoveObject:
     object_id: str
 
 
-SceneChange = MoveRobot | PutObject | MoveObject | SetState | RemoveObject
+@dataclass(frozen=True)
+class SetTask:
+    """The robot has a new errand (a new goal, or a new start)."""
+
+    task: Task
+
+
+SceneChange = MoveRobot | PutObject | MoveObject | SetState | RemoveObject | SetTask
 
 
 def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
@@ -118,16 +129,20 @@ def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
             scene = scene.with_state(ch.object_id, ch.affordance, ch.state)
         elif isinstance(ch, RemoveObject):
             scene = scene.without_object(ch.object_id)
+        elif isinstance(ch, SetTask):
+            scene = replace(scene, task=ch.task)
         else:
             raise TypeError(f"not a scene change: {ch!r}")
     return scene
 
 
 def diff(old: Scene, new: Scene) -> list[SceneChange] | None:
-    """The changes that turn ``old`` into ``new``; ``None`` if map, task or name differ."""
-    if (old.map, old.task, old.name) != (new.map, new.task, new.name):
+    """The changes that turn ``old`` into ``new``; ``None`` if the map or the name differ."""
+    if (old.map, old.name) != (new.map, new.name):
         return None
     out: list[SceneChange] = []
+    if old.task != new.task:
+        out.append(SetTask(new.task))
     if old.robot != new.robot:
         out.append(MoveRobot(new.robot.cell, new.robot.heading))
     before = {o.id: o for o in old.objects}
@@ -171,8 +186,8 @@ class Explainer:
     """Explains one timestep after another, re-deriving only what changed.
 
     ``update`` returns an Explanation equal to :func:`affordnav.explanation.explainer.explain`
-    of the new scene with the same options. A change of map, task or scene name rebuilds from
-    scratch.
+    of the new scene with the same options. A change of map or scene name rebuilds from
+    scratch (so does a new task when a rule reads the task).
     """
 
     _scene: Scene
@@ -321,6 +336,7 @@ class Explainer:
         full = set(reasoned.inferred)
         self._local = full == set(self._inf_context).union(*self._inferred.values())
         self._rules_read_pose = _rules_read(self.kb, RELATION_PROPS | ROBOT_PROPS)
+        self._rules_read_task = _rules_read(self.kb, TASK_PROPS, vocab.NavigationTask)
         self._pairs: dict[str, tuple[CandidatePair, ...]] = {o.id: () for o in scene.objects}
         for p in reasoned.pairs:
             self._pairs[p.object_id] = self._pairs[p.object_id] + (p,)
@@ -337,6 +353,7 @@ class Explainer:
         costs[scene.map.walls] = math.inf
         self._costs = costs
         self._changes: dict[tuple[str, str], Change] = {}
+        self._plan: Baseline | None = None
         self._finish(scene, clock)
 
     def _patch(self, new: Scene) -> None:
@@ -348,6 +365,11 @@ class Explainer:
         touched = {i for i in before.keys() | after.keys()
                    if before.get(i) is not after.get(i) and before.get(i) != after.get(i)}
         robot_moved = old.robot != new.robot
+        task_changed = old.task != new.task
+        if task_changed and self._rules_read_task:
+            self.rebuilds += 1  # a rule reads the task: nothing per object can be kept
+            self._setup(new)
+            return
         with clock.stage("abox"):
             previous = {i: self._chunks.pop(i) for i in touched if i in before}
             for i in touched:
@@ -370,12 +392,20 @@ class Explainer:
                 self._cell_users.subtract([old.robot.cell])
                 self._cell_users.update([new.robot.cell])
                 self._ensure_cell(new.robot.cell)
-                self._patch_robot(old, new)
+                self._patch_robot(new)
                 for obj in new.objects:
                     if obj.id not in rebuilt:
                         self._chunks[obj.id] = replace(
                             self._chunks[obj.id], relations=self._relations(obj, new.robot)
                         )
+            if task_changed:
+                self._cell_users.subtract([old.task.start, old.task.goal])
+                self._cell_users.update([new.task.start, new.task.goal])
+                for c in (new.task.start, new.task.goal):
+                    self._ensure_cell(c)
+                self._patch_task(new)
+            if robot_moved or task_changed:
+                self._patch_context_cells(old, new)
             if new.timestep != old.timestep:
                 self._patch_timestep(new)
             self._cell_users = +self._cell_users  # drop cells nobody uses any more
@@ -383,10 +413,10 @@ class Explainer:
         self._scene = new
         with clock.stage("abox"):
             parts = {i: self._chunk_part(i) for i in present}
-        if self.validate and (present or robot_moved):
+        if self.validate and (present or robot_moved or task_changed):
             with clock.stage("validation"):
                 try:
-                    self._validate_changed(new, parts, robot_moved)
+                    self._validate_changed(new, parts, robot_moved, task_changed)
                 except ValidationFailed:
                     self._setup(old)  # leave the explainer at the last good timestep
                     raise
@@ -445,7 +475,9 @@ class Explainer:
         evaluated = evaluate_candidates(
             scene, pairs, self.profile, kb=self.kb, semantics=self.semantics,
             connectivity=self.connectivity, lam=self.lam, clock=clock, base=base, changes=changes,
+            previous=self._plan,
         )
+        self._plan = evaluated.plan
         self._explanation = assemble(
             scene, evaluated, self.profile, top_k=self.top_k, connectivity=self.connectivity,
             clock=clock, ranking_mode=self.ranking, beta=self.beta, kb=self.kb,
@@ -506,17 +538,35 @@ class Explainer:
                                                   datatype=XSD.double)),
         })
 
-    def _patch_robot(self, old: Scene, new: Scene) -> None:
+    def _patch_robot(self, new: Scene) -> None:
         r, g = self._robot_node, self._ctx
         for p in ROBOT_PROPS:
             g.remove((r, p, None))
         g.add((r, vocab.atCell, self._cell_node(new.robot.cell)))
         g.add((r, vocab.heading, Literal(new.robot.heading.value, datatype=XSD.string)))
-        if old.robot.cell not in (new.task.start, new.task.goal):
-            for t in self._cell_triples[old.robot.cell]:
-                g.remove(t)
-        for t in self._cell_triples[new.robot.cell]:
-            g.add(t)
+
+    def _patch_task(self, new: Scene) -> None:
+        """The task and the goal landmark as the writer builds them for the new task."""
+        g = self._ctx
+        nodes = (URIRef(self._ns + "task"), URIRef(self._ns + "goal_landmark"))
+        for node in nodes:
+            g.remove((node, None, None))
+        mini = Scene(GridMap.empty(1, 1), new.robot, new.task, (), self._t_ns, new.name)
+        built = scene_to_graph(mini, self.kb)
+        for node in nodes:
+            for triple in built.triples((node, None, None)):
+                g.add(triple)
+
+    def _patch_context_cells(self, old: Scene, new: Scene) -> None:
+        """The context holds the cells of the robot, the start and the goal, and no other."""
+        g = self._ctx
+        now = self._context_cells(new)
+        for cell in self._context_cells(old) - now:
+            for triple in self._cell_triples[cell]:
+                g.remove(triple)
+        for cell in now:
+            for triple in self._cell_triples[cell]:
+                g.add(triple)
 
     def _patch_timestep(self, new: Scene) -> None:
         s, o, g = self._scene_node, self._onto, self._ctx
@@ -571,13 +621,18 @@ class Explainer:
         self._inf_context = frozenset(inferred)
         self._inferred = {o.id: frozenset() for o in self._scene.objects}
 
-    def _validate_changed(self, new: Scene, parts: Mapping[str, Graph], robot_moved: bool) -> None:
+    def _validate_changed(
+        self, new: Scene, parts: Mapping[str, Graph], robot_moved: bool,
+        task_changed: bool = False,
+    ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
         g = Graph()
         for t in self._view(*parts.values()):
             g.add(t)
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
+        if task_changed:
+            focus += [URIRef(self._ns + "task"), URIRef(self._ns + "goal_landmark")]
         for i, part in parts.items():
             node = URIRef(self._ns + object_local_name(i))
             focus.append(node)
@@ -666,11 +721,15 @@ def scene_to_graph_prefixes(graph: Graph) -> list[tuple[str, str]]:
     return [(p, str(ns)) for p, ns in graph.namespace_manager.namespaces()]
 
 
-def _rules_read(kb: KnowledgeBase, props: frozenset[URIRef]) -> bool:
-    """Whether any TBox rule body mentions one of ``props``."""
+def _rules_read(
+    kb: KnowledgeBase, props: frozenset[URIRef], cls: URIRef | None = None
+) -> bool:
+    """Whether any TBox rule body mentions one of ``props`` (or the class ``cls``)."""
     for rule in kb.rules.rules:
         for atom in rule.body:
             if getattr(atom, "prop", None) in props:
+                return True
+            if cls is not None and getattr(atom, "cls", None) == cls:
                 return True
     return False
 
@@ -683,6 +742,7 @@ __all__ = [
     "RemoveObject",
     "SceneChange",
     "SetState",
+    "SetTask",
     "apply_changes",
     "diff",
 ]
@@ -746,6 +806,8 @@ def describe(
         return f"{article} {name} appeared {relation_in(after, change.obj.id).phrase}"
     if isinstance(change, MoveObject):
         return f"the {label(after, change.object_id)} was moved"
+    if isinstance(change, SetTask):
+        return f"my errand changed: to {goal_phrase(change.task.goal_label)} at {change.task.goal}"
     return f"the {label(before, change.object_id)} is gone"
 
 
@@ -774,7 +836,7 @@ def explain_series(
         result = explainer.update(scene)
         changes = tuple(delta or ())
         events = (
-            ("the map or the task changed",)
+            ("the map changed",)
             if delta is None
             else tuple(describe(c, before, explainer.scene, explainer.kb) for c in changes)
         )

@@ -63,6 +63,22 @@ class Baseline:
         d_s, d_g = engine.fields(grid.ravel(), width, s, g, connectivity)
         return cls(grid, connectivity, s, g, d_s, d_g, engine)
 
+    def from_start(self, start: Cell) -> Baseline:
+        """This baseline for the same map and goal with the robot at ``start``: the field to
+        the goal is kept, only the one from the start is searched again (a robot that moved
+        on an unchanged map)."""
+        x, y = check_cell(start, self.grid.shape)
+        s = y * self.width + x
+        if s == self.start:
+            return self
+        d_s = self.engine.distances(self.costs, self.width, s, self.connectivity)
+        return Baseline(self.grid, self.connectivity, s, self.goal, d_s, self.d_g, self.engine)
+
+    def serves(self, costs: ArrayLike, goal: Cell, connectivity: int) -> bool:
+        """Whether this baseline's map, goal and connectivity are those given."""
+        return (connectivity == self.connectivity and self.cell(self.goal) == tuple(goal)
+                and np.array_equal(np.asarray(costs), self.grid))
+
     @property
     def costs(self) -> FloatArray:
         """The cost map, flat."""
