@@ -27,7 +27,7 @@ rdflib nor the engines at run time.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -171,29 +171,37 @@ def _all_patterns(kb: KnowledgeBase) -> list[Pattern]:
     return out
 
 
+def pattern_scene(patterns: Sequence[Pattern]) -> Scene:
+    """A one-row scene with one object per pattern (ids ``pattern_<i>``): what the engines
+    are asked about when patterns are tabulated."""
+    import numpy as np
+
+    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+
+    objects = tuple(
+        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
+        for i, p in enumerate(patterns)
+    )
+    return Scene(GridMap(np.zeros((1, len(patterns) + 1), dtype=bool)), Robot((0, 0)),
+                 Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+
+
 def conclude(
     kb: KnowledgeBase, patterns: Iterable[Pattern], reasoner: Reasoner = "native"
 ) -> dict[Pattern, Conclusions]:
     """Run the rules, the candidate query and every profile's passability criterion on one
     ABox holding one object per pattern, and read each pattern's conclusions back."""
-    import numpy as np
-
     from affordnav.reasoning.candidates import admissible_candidates
     from affordnav.reasoning.passability import passable_objects
     from affordnav.reasoning.rules import infer
-    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
     from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
 
     todo = sorted(set(patterns))
     if not todo:
         return {}
     check_object_local(kb.rules, kb.source)
-    objects = tuple(
-        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
-        for i, p in enumerate(todo)
-    )
-    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
-                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    scene = pattern_scene(todo)
+    objects = scene.objects
     abox = scene_to_graph(scene, kb)
     inferred = infer(abox, kb, reasoner, source="object patterns")  # type: ignore[arg-type]
     by_id: dict[str, list[str]] = {}
@@ -282,21 +290,15 @@ def _templates(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, Slo
 def fact_templates(
     kb: KnowledgeBase, patterns: Iterable[Pattern]
 ) -> dict[Pattern, tuple[tuple[Slot, object, Slot], ...]] | None:
-    import numpy as np
     from rdflib import URIRef
 
     from affordnav.reasoning.rules import infer
-    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
     from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
 
     todo = sorted(set(patterns))
     check_object_local(kb.rules, kb.source)
-    objects = tuple(
-        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
-        for i, p in enumerate(todo)
-    )
-    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
-                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    scene = pattern_scene(todo)
+    objects = scene.objects
     ns = scene_iri(scene) + "#"
     slots: dict[object, tuple[int, Slot]] = {URIRef(ns + "scene"): (-1, SCENE)}
     for i, obj in enumerate(objects):
