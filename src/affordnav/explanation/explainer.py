@@ -351,6 +351,25 @@ def load_input(
         return replace(loaded, source=Path(scene).name)
 
 
+def reason_input(
+    scene: Scene | SceneInput | str | Path,
+    profile: CostProfile,
+    *,
+    kb: KnowledgeBase,
+    reasoner: Reasoner = "native",
+    validate: bool = True,
+    clock: Clock | None = None,
+) -> Reasoned:
+    """:func:`load_input` then :func:`reason`: an input read once, validated once (not again
+    if it was loaded validated), reasoned over its own ABox."""
+    clock = clock or Clock()
+    loaded = load_input(scene, clock, kb)
+    return reason(loaded.scene, profile, kb=kb, reasoner=reasoner,
+                  validate=validate and not loaded.validated, source=loaded.source,
+                  clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                  abox_from_scene=loaded.built)
+
+
 def status_of(c0: float, factors: Sequence[object]) -> Status:
     """The status that a baseline cost and a list of factors amount to."""
     if math.isinf(c0):
@@ -378,9 +397,9 @@ def explain(
     (its ABox is used as it is, and not validated again if it was) or the path of a
     ``.owl``/``.json`` scene file. ``kb`` is the knowledge base (default: the bundled TBox and
     shapes). ``profile`` names a cost profile of the TBox (default: the TBox's default
-    profile). ``ranking``
-    orders the candidates: ``"utility"`` (the paper's, default), ``"effort"`` (U − β·effort)
-    or ``"lexicographic"`` (kind of effect, then effort); see docs/effort.md.
+    profile). ``ranking`` orders the candidates: ``"utility"`` (the paper's, default),
+    ``"effort"`` (U − β·effort) or ``"lexicographic"`` (kind of effect, then effort); see
+    docs/effort.md.
     """
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
@@ -390,12 +409,9 @@ def explain(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    loaded = load_input(scene, clock, kb)
-    scene = loaded.scene
-    reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not loaded.validated, source=loaded.source,
-                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
-                      abox_from_scene=loaded.built)
+    reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,
+                            clock=clock)
+    scene = reasoned.scene
     evaluated = evaluate_candidates(
         scene, reasoned.pairs, cost_profile, kb=kb, passable=reasoned.passable,
         semantics=object_semantics(kb, reasoner), connectivity=connectivity, lam=lam,
@@ -417,6 +433,7 @@ __all__ = [
     "hypothetical_path",
     "load_input",
     "reason",
+    "reason_input",
     "resolve_profile",
     "scene_cost_map",
     "status_of",

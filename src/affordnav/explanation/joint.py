@@ -20,8 +20,7 @@ from typing import Protocol
 from affordnav.explanation.explainer import (
     Clock,
     Reasoner,
-    load_input,
-    reason,
+    reason_input,
     resolve_profile,
     status_of,
 )
@@ -295,12 +294,9 @@ def explain_joint(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    loaded = load_input(scene, clock, kb)
-    scene = loaded.scene
-    reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not loaded.validated, source=loaded.source,
-                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
-                      abox_from_scene=loaded.built)
+    reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,
+                            clock=clock)
+    scene = reasoned.scene
     semantics = object_semantics(kb, reasoner)
     base = cost_map(scene, cost_profile, object_costs(scene, cost_profile, reasoned.passable))
     return explain_joint_from(
