@@ -5,17 +5,25 @@
 //
 //   java -cp owlapi-distribution-3.4.3-bin.jar tools/OwlProfileChecker.java \
 //        --catalog ontology/catalog-v001.xml ontology/affordnav.owl examples/scene.owl ...
+//   java -cp owlapi-distribution-3.4.3-bin.jar tools/OwlProfileChecker.java \
+//        --protege examples/library/scene_t000.owl /tmp/out/scene.explained.owl ...
 //
-// Imports are resolved only through the OASIS catalog; any other import IRI is mapped to a
-// file that does not exist, so the check never touches the network and a missing import is
-// an error. For each file it prints one line per problem:
+// With --catalog, imports are resolved only through that OASIS catalog. With --protege, each
+// file is loaded the way Protégé loads it from its folder: through the catalog-v001.xml found
+// in that folder (if any), then through the ontology files found in that folder (their
+// ontology IRIs, as Protégé's folder repository does), and nothing else. Catalog uri
+// attributes are resolved against the catalog's location and any xml:base on the way. Any
+// other import IRI is mapped to a file that does not exist, so the check never touches the
+// network and a missing import is an error. For each file it prints one line per problem:
 //   <file>: profile: <OWL 2 DL violation>
 //   <file>: punning: <IRI> is used as <entity types>
 //   <file>: unparsed: <RDF triple the parser could not turn into an axiom>
-// and "<file>: OK (...)" when there are none. Exit status 0 if every file is clean,
-// 1 if any file has a problem, 2 on a usage or load error.
+// and "<file>: OK (<n> axioms, <m> SWRL rules in the imports closure; imports <IRI> ...)"
+// when there are none. Exit status 0 if every file is clean, 1 if any file has a problem,
+// 2 on a usage or load error.
 
 import java.io.File;
+import java.net.URI;
 import java.util.ArrayList;
 import java.util.HashMap;
 import java.util.List;
@@ -38,6 +46,7 @@ import org.semanticweb.owlapi.model.OWLOntologyManager;
 import org.semanticweb.owlapi.profiles.OWL2DLProfile;
 import org.semanticweb.owlapi.profiles.OWLProfileReport;
 import org.semanticweb.owlapi.profiles.OWLProfileViolation;
+import org.semanticweb.owlapi.util.AutoIRIMapper;
 import org.w3c.dom.Element;
 import org.w3c.dom.NodeList;
 
@@ -70,11 +79,39 @@ public class OwlProfileChecker {
         Map<String, IRI> entries = new HashMap<>();
         DocumentBuilderFactory factory = DocumentBuilderFactory.newInstance();
         factory.setNamespaceAware(true);
-        NodeList uris = factory.newDocumentBuilder().parse(catalog).getElementsByTagNameNS("*", "uri");
-        File base = catalog.getAbsoluteFile().getParentFile();
-        for (int i = 0; i < uris.getLength(); i++) {
-            Element uri = (Element) uris.item(i);
-            entries.put(uri.getAttribute("name"), IRI.create(new File(base, uri.getAttribute("uri"))));
+        factory.setExpandEntityReferences(false);
+        factory.setFeature("http://apache.org/xml/features/disallow-doctype-decl", true);
+        Element root = factory.newDocumentBuilder().parse(catalog).getDocumentElement();
+        collect(root, catalog.getAbsoluteFile().toURI(), entries);
+        return entries;
+    }
+
+    /** The uri entries under element, resolved against the catalog location and xml:base. */
+    static void collect(Element element, URI base, Map<String, IRI> entries) {
+        String xmlBase = element.getAttributeNS("http://www.w3.org/XML/1998/namespace", "base");
+        URI here = xmlBase.isEmpty() ? base : base.resolve(xmlBase);
+        if ("uri".equals(element.getLocalName()) && !entries.containsKey(element.getAttribute("name"))) {
+            entries.put(element.getAttribute("name"), IRI.create(here.resolve(element.getAttribute("uri"))));
+        }
+        NodeList children = element.getChildNodes();
+        for (int i = 0; i < children.getLength(); i++) {
+            if (children.item(i) instanceof Element) {
+                collect((Element) children.item(i), here, entries);
+            }
+        }
+    }
+
+    /** What Protégé finds in a file's folder: its catalog, then the ontologies stored there. */
+    static Map<String, IRI> folderMappings(File file) throws Exception {
+        File folder = file.getAbsoluteFile().getParentFile();
+        Map<String, IRI> entries = new HashMap<>();
+        File catalog = new File(folder, "catalog-v001.xml");
+        if (catalog.isFile()) {
+            entries.putAll(readCatalog(catalog));
+        }
+        AutoIRIMapper auto = new AutoIRIMapper(folder, false);
+        for (IRI ontologyIRI : auto.getOntologyIRIs()) {
+            entries.putIfAbsent(ontologyIRI.toString(), auto.getDocumentIRI(ontologyIRI));
         }
         return entries;
     }
@@ -84,17 +121,24 @@ public class OwlProfileChecker {
         final List<String> problems = new ArrayList<>();
         int axioms;
         int rules;
+        final List<String> imports = new ArrayList<>();
     }
 
     static Result check(File file, Map<String, IRI> catalog) throws Exception {
         OWLOntologyManager manager = OWLManager.createOWLOntologyManager();
         manager.clearIRIMappers();
         manager.addIRIMapper(new CatalogMapper(catalog));
-        OWLOntology ontology = manager.loadOntologyFromOntologyDocument(file);
         Result result = new Result();
         List<String> problems = result.problems;
+        manager.setSilentMissingImportsHandling(true);
+        manager.addMissingImportListener(
+                event -> problems.add("missing import: " + event.getImportedOntologyURI()));
+        OWLOntology ontology = manager.loadOntologyFromOntologyDocument(file);
         result.axioms = ontology.getAxiomCount();
         result.rules = ontology.getAxiomCount(AxiomType.SWRL_RULE, true);
+        for (OWLOntology imported : ontology.getImports()) {
+            result.imports.add(String.valueOf(imported.getOntologyID().getOntologyIRI()));
+        }
 
         OWLProfileReport report = new OWL2DLProfile().checkOntology(ontology);
         for (OWLProfileViolation violation : report.getViolations()) {
@@ -131,26 +175,31 @@ public class OwlProfileChecker {
 
     public static void main(String[] args) {
         File catalog = null;
+        boolean protege = false;
         List<File> files = new ArrayList<>();
         for (int i = 0; i < args.length; i++) {
             if (args[i].equals("--catalog") && i + 1 < args.length) {
                 catalog = new File(args[++i]);
+            } else if (args[i].equals("--protege")) {
+                protege = true;
             } else {
                 files.add(new File(args[i]));
             }
         }
-        if (catalog == null || files.isEmpty()) {
-            System.err.println("usage: OwlProfileChecker --catalog catalog-v001.xml FILE.owl...");
+        if ((catalog == null) == !protege || files.isEmpty()) {
+            System.err.println("usage: OwlProfileChecker (--catalog catalog-v001.xml | --protege) FILE.owl...");
             System.exit(2);
         }
         int status = 0;
         try {
-            Map<String, IRI> entries = readCatalog(catalog);
+            Map<String, IRI> entries = catalog != null ? readCatalog(catalog) : null;
             for (File file : files) {
-                Result result = check(file, entries);
+                Result result = check(file, protege ? folderMappings(file) : entries);
                 if (result.problems.isEmpty()) {
                     System.out.println(file + ": OK (" + result.axioms + " axioms, "
-                            + result.rules + " SWRL rules in the imports closure)");
+                            + result.rules + " SWRL rules in the imports closure; imports "
+                            + (result.imports.isEmpty() ? "nothing" : String.join(" ", result.imports))
+                            + ")");
                 } else {
                     status = 1;
                     for (String problem : result.problems) {

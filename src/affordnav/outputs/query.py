@@ -2,10 +2,13 @@
 
 The scene is queried as an rdflib graph merged with the TBox it imports (as Protégé queries an
 ontology together with its imports), so queries may follow ``rdfs:subClassOf`` and read
-labels. Queries are parsed once and cached; parameters reach a query only through
-``initBindings`` as RDF terms, never by editing its text. Refused: SPARQL UPDATE, any
-``FROM``/``FROM NAMED`` clause (affordnav never fetches a graph, remote or not) and
-``SERVICE`` (a remote endpoint). rdflib's own loading of ``FROM`` graphs is switched off.
+labels. Queries are parsed once and cached. Parameters reach a query only as RDF terms in a
+``VALUES`` block set on the parsed query (the same join a SPARQL endpoint does with a trailing
+``VALUES``), never by editing its text; a bundled query declares its parameters in its header
+(``# Parameter: ?objectId …``) and one left unbound is a usage error, as is binding a variable
+the query does not have. Refused: SPARQL UPDATE, any ``FROM``/``FROM NAMED`` clause
+(affordnav never fetches a graph, remote or not) and ``SERVICE`` (a remote endpoint).
+rdflib's own loading of ``FROM`` graphs is switched off.
 """
 
 from __future__ import annotations
@@ -21,15 +24,14 @@ from typing import Any
 
 import rdflib.plugins.sparql
 from pyparsing import ParseBaseException
-from rdflib import OWL, XSD, BNode, Graph, Literal, URIRef, Variable
-from rdflib.plugins.sparql import prepareQuery
-from rdflib.plugins.sparql.algebra import traverse
-from rdflib.plugins.sparql.parser import parseUpdate
+from rdflib import OWL, BNode, Graph, Literal, URIRef, Variable
+from rdflib.plugins.sparql.algebra import translateQuery, traverse
+from rdflib.plugins.sparql.parser import parseQuery, parseUpdate
 from rdflib.plugins.sparql.parserutils import CompValue
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import SceneError, UsageError
 from affordnav.knowledge import vocab
 
 # Never let rdflib dereference a FROM / FROM NAMED IRI (it would download it).
@@ -57,7 +59,7 @@ class QueryResult:
 
 
 def python_value(term: Node | None) -> object:
-    """An RDF term as a Python value; ``"INF"^^xsd:double`` is ``math.inf``."""
+    """An RDF term as a Python value (numbers, booleans, strings; IRIs as ``str``)."""
     if term is None:
         return None
     if isinstance(term, Literal):
@@ -73,26 +75,88 @@ def python_value(term: Node | None) -> object:
 
 
 def lexical(term: Node | None) -> str:
-    """A term as text: IRIs in full, literals in their lexical form with ∞ as ``INF``.
-
-    (rdflib normalises a parsed ``"INF"^^xsd:double`` to ``"inf"``; XSD spells it ``INF``.)
-    """
+    """A term as text: IRIs in full, literals in their lexical form (a valid XSD one: an
+    infinite double a user's own file holds is ``INF``, never rdflib's ``inf``)."""
     if term is None:
         return ""
     if isinstance(term, Literal):
         value = term.toPython()
         if isinstance(value, float) and math.isinf(value):
             return "INF" if value > 0 else "-INF"
+        if isinstance(value, float) and math.isnan(value):
+            return "NaN"
     if isinstance(term, BNode):
         return f"_:{term}"
     return str(term)
 
 
 @dataclass(frozen=True)
+class Parameter:
+    """A variable a query needs bound (``# Parameter: ?name  what it is`` in its header)."""
+
+    name: str
+    description: str
+
+
+@dataclass(frozen=True)
+class QueryInfo:
+    """What a ``.rq`` file's header comment says: its question, parameters and whether it is
+    internal (``# Internal: …``, used by affordnav itself and not listed for users)."""
+
+    name: str
+    question: str
+    parameters: tuple[Parameter, ...]
+    internal: bool
+
+
+def read_header(text: str, name: str) -> QueryInfo:
+    """Parse the leading ``#`` comment block of a query: ``Question:``, ``Parameter:`` and
+    ``Internal:`` paragraphs (continuation lines belong to the paragraph above; a bare ``#``
+    ends it)."""
+    paragraphs: list[list[str]] = []
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line.startswith("#"):
+            if line:
+                break
+            continue
+        body = line[1:].strip()
+        starts = re.match(r"(Question|Parameter|Internal):", body)
+        if starts or not paragraphs:
+            paragraphs.append([body])
+        elif not body:
+            paragraphs.append([])
+        elif paragraphs[-1]:
+            paragraphs[-1].append(body)
+    question, parameters, internal = "", [], False
+    for paragraph in paragraphs:
+        if not paragraph:
+            continue
+        joined = " ".join(paragraph)
+        key, _, rest = joined.partition(":")
+        if key == "Question" and not question:
+            question = rest.strip()
+        elif key == "Parameter":
+            m = re.match(r"\s*[?$](\w+)\s*(.*)", rest)
+            if m:
+                parameters.append(Parameter(m.group(1), m.group(2).strip()))
+        elif key == "Internal":
+            internal = True
+    return QueryInfo(name, question, tuple(parameters), internal)
+
+
+def query_info(query: str | Path) -> QueryInfo:
+    """The header of a bundled query (by name) or of a ``.rq`` file."""
+    return prepare(query).info
+
+
+@dataclass(frozen=True)
 class _Prepared:
     query: Query
     source: str
+    text: str
     variables: frozenset[str]
+    info: QueryInfo
 
 
 def run_query(
@@ -110,9 +174,9 @@ def run_query(
     """
     prepared = prepare(query)
     graph = with_tbox(scene) if isinstance(scene, Graph) else scene_graph(scene)
-    init = _init_bindings(prepared, bindings or {})
+    compiled = bound_query(prepared, bindings or {})
     try:
-        result = graph.query(prepared.query, initBindings=init)
+        result = graph.query(compiled)
     except Exception as exc:  # rdflib raises bare Exceptions for evaluation errors
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise SceneError(prepared.source, f"query failed: {reason}") from None
@@ -144,11 +208,13 @@ def query_file(query: str | Path) -> Path:
         raise SceneError(text, f"no bundled query of that name (bundled: {known})") from None
 
 
-def bundled_queries() -> list[str]:
-    """Names of the bundled user queries (``ontology/queries/*.rq``)."""
+def bundled_queries(*, internal: bool = False) -> list[str]:
+    """Names of the bundled user queries (``ontology/queries/*.rq``); ``internal=True`` adds
+    the ones affordnav runs itself (``# Internal:`` in the header)."""
     from affordnav import resources
 
-    return sorted(p.stem for p in (resources.ontology_dir() / "queries").glob("*.rq"))
+    names = sorted(p.stem for p in (resources.ontology_dir() / "queries").glob("*.rq"))
+    return [n for n in names if internal or not prepare(n).info.internal]
 
 
 def prepare(query: str | Path) -> _Prepared:
@@ -165,12 +231,12 @@ def _prepare_cached(path: str, mtime_ns: int, size: int) -> _Prepared:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(source, f"cannot read the query: {exc}") from exc
-    return _check(_parse(text, source), source)
+    return _check(_parse(text, source), source, text, read_header(text, Path(path).stem))
 
 
 def _parse(text: str, source: str) -> Query:
     try:
-        return prepareQuery(text)
+        return translateQuery(parseQuery(text))
     except ParseBaseException as exc:
         if _is_update(text):
             raise SceneError(
@@ -205,7 +271,7 @@ def _line_of(text: str, message: str) -> str:
     return "?"
 
 
-def _check(query: Query, source: str) -> _Prepared:
+def _check(query: Query, source: str, text: str, info: QueryInfo) -> _Prepared:
     clauses = query.algebra.get("datasetClause") or []
     if clauses:
         iris = [str(dict.get(c, "default") or dict.get(c, "named")) for c in clauses]
@@ -229,25 +295,57 @@ def _check(query: Query, source: str) -> _Prepared:
     traverse(query.algebra, visitPost=visit)
     if service:
         raise SceneError(source, "SERVICE calls a remote endpoint; affordnav runs no such query")
-    return _Prepared(query, source, frozenset(names))
+    declared = {p.name for p in info.parameters}
+    if not declared <= names:
+        missing = ", ".join(f"?{n}" for n in sorted(declared - names))
+        raise SceneError(source, f"declares the parameter {missing}, which the query does not use")
+    return _Prepared(query, source, text, frozenset(names), info)
 
 
-def _init_bindings(
+def check_bindings(
     prepared: _Prepared, bindings: Mapping[str, BindingValue]
 ) -> dict[str, Identifier]:
+    """The bindings as RDF terms keyed by variable name; a UsageError for a variable the query
+    does not have and for a declared parameter left unbound."""
     init: dict[str, Identifier] = {}
     for name, value in bindings.items():
         key = name[1:] if name[:1] in ("?", "$") else name
         if key not in prepared.variables:
             known = ", ".join(f"?{v}" for v in sorted(prepared.variables)) or "none"
-            raise SceneError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
+            raise UsageError(prepared.source, f"has no variable ?{key} to bind "
+                             f"(its variables: {known})")
         init[key] = value if isinstance(value, Identifier) else _literal(value)
+    missing = [p for p in prepared.info.parameters if p.name not in init]
+    if missing:
+        needs = "; ".join(
+            f"?{p.name}" + (f" ({p.description})" if p.description else "") for p in missing
+        )
+        flags = " ".join(f"--bind {p.name}=VALUE" for p in missing)
+        raise UsageError(prepared.source, f"needs {needs}: give {flags}")
     return init
 
 
+def bound_query(prepared: _Prepared, bindings: Mapping[str, BindingValue]) -> Query:
+    """The prepared query with ``bindings`` as its trailing ``VALUES`` block (set on the
+    parse tree, so no value is ever spliced into the text)."""
+    init = check_bindings(prepared, bindings)
+    if not init:
+        return prepared.query
+    parsed = parseQuery(prepared.text)  # translateQuery rewrites the tree: parse afresh
+    body = parsed[1]
+    if "valuesClause" in body and body["valuesClause"] is not None:
+        raise UsageError(prepared.source, "has its own VALUES clause; affordnav binds "
+                         "parameters through that clause, so bind none here")
+    names = sorted(init)
+    body["valuesClause"] = CompValue(
+        "ValuesClause", var=[Variable(n) for n in names], value=[[init[n] for n in names]]
+    )
+    return translateQuery(parsed)
+
+
 def _literal(value: str | int | float | bool) -> Literal:
-    if isinstance(value, float) and math.isinf(value):
-        return Literal("INF" if value > 0 else "-INF", datatype=XSD.double, normalize=False)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise UsageError("--bind", f"{value!r} is not a finite number")
     return Literal(value)
 
 

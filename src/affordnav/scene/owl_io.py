@@ -229,15 +229,15 @@ def _term(local: str) -> URIRef:
 
 
 def _double(value: float) -> Literal:
-    """An xsd:double whose lexical form round-trips the float exactly."""
+    """An xsd:double whose lexical form round-trips the float exactly.
+
+    Only finite numbers: owlready2 writes ``"INF"`` back as the invalid ``"inf"``, so no
+    file affordnav writes holds an infinite (or NaN) literal.
+    """
     value = float(value)
-    if math.isnan(value):
-        lexical = "NaN"
-    elif math.isinf(value):
-        lexical = "INF" if value > 0 else "-INF"
-    else:
-        lexical = repr(value)
-    return Literal(lexical, datatype=_XSD_DOUBLE)
+    if not math.isfinite(value):
+        raise ValueError(f"{value!r} is not a finite number; affordnav writes none")
+    return Literal(repr(value), datatype=_XSD_DOUBLE)
 
 
 def _check_xml_text(value: str) -> None:
@@ -375,10 +375,16 @@ def save_scene(scene: Scene, path: str | Path) -> None:
     """Write ``scene`` as an RDF/XML ``.owl`` file, atomically (OutputError on failure).
 
     A ROS map reference (``scene.map.ros_map``) is written as it is: relative to the file.
+    A ``catalog-v001.xml`` beside the file maps the TBox import to the local TBox (merged into
+    one that is already there), so Protégé opens the scene offline (outputs/catalog.py).
     """
     from affordnav.outputs.atomic import atomic_write_bytes
+    from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
 
-    atomic_write_bytes(path, scene_to_owl_bytes(scene))
+    data = scene_to_owl_bytes(scene)
+    check_catalog(Path(path).parent)  # refuse before writing anything
+    atomic_write_bytes(path, data)
+    ensure_catalog_beside(path)
 
 
 # -- parsing -------------------------------------------------------------------------------
