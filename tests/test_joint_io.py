@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import shutil
 from pathlib import Path
 
@@ -146,8 +145,12 @@ def test_joint_graph_has_one_factor_for_the_set(example: Path) -> None:
     }
     assert all(str(a).endswith("__movable") for a in affs)
     assert g.value(node, vocab.rank) == Literal(1, datatype=XSD.integer)
-    assert str(g.value(node, vocab.baselineCost)) == "INF"
+    assert g.value(node, vocab.baselineCost) is None  # no route now: a boolean, no number
+    assert query.python_value(g.value(node, vocab.AN.baselineFeasible)) is False
+    assert query.python_value(g.value(node, vocab.AN.hypotheticalFeasible)) is True
     assert query.python_value(g.value(node, vocab.hypotheticalCost)) == 10.0
+    (explanation,) = g.subjects(vocab.AN.hasFactor, node)
+    assert str(g.value(explanation, vocab.AN.explanationStatus)) == joint.status.value
     assert query.python_value(g.value(node, vocab.utility)) == 1000.0
     assert query.python_value(g.value(node, vocab.restoresFeasibility)) is True
     assert str(g.value(node, vocab.sentence)) == SENTENCE
@@ -173,13 +176,15 @@ def test_joint_writeback_file_answers_all_factors(example: Path) -> None:
     before = example.read_bytes()
     out = writeback.write_explained_joint(scene, joint, None, example)
     assert out == example.with_name("scene.joint.explained.owl")
-    assert example.read_bytes() == before and b">INF<" in out.read_bytes()
+    assert example.read_bytes() == before and b"INF<" not in out.read_bytes()
+    assert (out.parent / "catalog-v001.xml").is_file()
     result = query.run_query(out, "all-factors")
     rows = [dict(zip(result.columns, r, strict=True)) for r in result.values()]
     iri = writeback.scene_ontology_iri(writeback.joint_explanation_graph(scene, joint))
     assert rows and {str(r["factor"]) for r in rows} == {f"{iri}#factor_1"}
     assert {r["objectId"] for r in rows} == {"cart_1", "chair_1"}
-    assert all(r["rank"] == 1 and r["baselineCost"] == math.inf and r["hypotheticalCost"] == 10.0
+    assert all(r["rank"] == 1 and r["baselineCost"] is None and r["baselineFeasible"] is False
+               and r["hypotheticalCost"] == 10.0
                and r["restoresFeasibility"] is True and r["sentence"] == SENTENCE for r in rows)
     with pytest.raises(OutputError):
         writeback.write_explained_joint(scene, joint, example, example)
@@ -211,7 +216,8 @@ def test_joint_writeback_loads_in_a_fresh_owlready2_world(example: Path) -> None
         assert onto.base_iri.startswith(str(writeback.scene_ontology_iri(
             writeback.joint_explanation_graph(scene, joint))))
         (factor,) = world[str(vocab.ExplanationFactor)].instances()
-        assert (factor.rank, factor.baselineCost, factor.hypotheticalCost) == (1, math.inf, 10.0)
+        assert (factor.rank, factor.baselineFeasible, factor.baselineCost,
+                factor.hypotheticalCost) == (1, False, None, 10.0)
         assert factor.restoresFeasibility is True
     finally:
         world.close()

@@ -31,13 +31,22 @@ def _builder():
     return module
 
 
+def _catalog(path: Path) -> dict[str, Path]:
+    import xml.etree.ElementTree as ET
+
+    entries = ET.parse(path).getroot().iter("{urn:oasis:names:tc:entity:xmlns:xml:catalog}uri")
+    return {e.get("name", ""): (path.parent / e.get("uri", "")).resolve() for e in entries}
+
+
 def test_committed_files_are_the_builder_output(tmp_path: Path) -> None:
     _builder().main(tmp_path)
     produced = sorted(p.name for p in tmp_path.iterdir())
-    committed = sorted(p.name for p in LIBRARY.glob("scene_t*.*"))
+    committed = sorted([*(p.name for p in LIBRARY.glob("scene_t*.*")), "catalog-v001.xml"])
     assert produced == committed
     for name in produced:
-        if name.endswith(".json"):
+        if name == "catalog-v001.xml":  # both map the TBox IRIs to the same file
+            assert _catalog(tmp_path / name) == _catalog(LIBRARY / name)
+        elif name.endswith(".json"):
             assert (tmp_path / name).read_text() == (LIBRARY / name).read_text(), name
         else:
             fresh = Graph().parse(tmp_path / name, format="xml")

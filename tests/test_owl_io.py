@@ -363,7 +363,7 @@ def test_save_failure_leaves_the_old_file_and_no_temporary(
     with pytest.raises(OutputError, match="No space left"):
         owl_io.save_scene(_scene(timestep=4), path)
     assert _digest(path) == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.owl"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["catalog-v001.xml", "scene.owl"]
 
 
 def test_failed_write_of_a_new_file_leaves_nothing(

@@ -14,7 +14,7 @@ from rdflib import Literal, URIRef
 
 from affordnav.cli import main
 from affordnav.cli.query import to_csv, to_json, to_table
-from affordnav.errors import SceneError
+from affordnav.errors import SceneError, UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs import query
 
@@ -74,9 +74,12 @@ def test_bundled_query_case(case: Path) -> None:
 
 
 def test_every_bundled_user_query_has_a_question_and_a_case() -> None:
-    names = set(query.bundled_queries()) - {"admissible-candidates"}  # the pipeline's own
+    names = set(query.bundled_queries())
+    assert "admissible-candidates" not in names  # internal: the pipeline's own
+    assert "admissible-candidates" in query.bundled_queries(internal=True)
     assert {"top-restoring-factor", "factors-in-front", "factors-per-type"} <= names
-    cased = {p.stem for p in CASES} | {"factors-about-object"}  # that one: test_binding_*
+    # factors-about-object: test_binding_*; no-single-change-helps-since: tests/test_store.py
+    cased = {p.stem for p in CASES} | {"factors-about-object", "no-single-change-helps-since"}
     assert names <= cased
     for name in names:
         text = query.query_file(name).read_text(encoding="utf-8")
@@ -85,15 +88,15 @@ def test_every_bundled_user_query_has_a_question_and_a_case() -> None:
 
 def test_binding_reaches_the_query_as_a_term() -> None:
     result = query.run_query(BLOCKED, "factors-about-object", {"objectId": NASTY_ID})
-    assert [v[0] for v in result.values()] == [2]
-    assert result.values()[0][5] == (
+    assert [v[:2] for v in result.values()] == [(NASTY_ID, 2)]
+    assert result.values()[0][7] == (
         "Please open the door on my left so I can continue to the bookshelf."
     )
     # the same characters inside an id never change the query: nothing else matches
     for probe in ('cabinet_1" || "1" = "1', "cabinet_1> } #", "} UNION { ?s ?p ?o }"):
         assert len(query.run_query(BLOCKED, "factors-about-object", {"objectId": probe})) == 0
     ok = query.run_query(BLOCKED, "factors-about-object", {"?objectId": Literal("cabinet_1")})
-    assert [v[0] for v in ok.values()] == [1]
+    assert [v[1] for v in ok.values()] == [1]
 
 
 def test_binding_an_iri(tmp_path: Path) -> None:
@@ -108,8 +111,29 @@ def test_binding_an_iri(tmp_path: Path) -> None:
 
 
 def test_unknown_binding_is_named(tmp_path: Path) -> None:
-    with pytest.raises(SceneError, match=r"\?objectid"):
-        query.run_query(BLOCKED, "factors-about-object", {"objectid": "x"})
+    with pytest.raises(UsageError, match=r"\?objectid") as info:
+        query.run_query(BLOCKED, "factors-about-object", {"objectid": "x", "objectId": "y"})
+    assert info.value.exit_code == 2
+
+
+def test_a_missing_parameter_is_named() -> None:
+    with pytest.raises(UsageError, match=r"needs \?objectId .*--bind objectId=VALUE"):
+        query.run_query(BLOCKED, "factors-about-object")
+
+
+def test_header_parameters_and_internal_flag() -> None:
+    info = query.query_info("factors-about-object")
+    assert [p.name for p in info.parameters] == ["objectId"]
+    assert info.question == "which explanation factors are about the object with a given id?"
+    assert query.query_info("admissible-candidates").internal
+    assert not query.query_info("all-factors").internal
+
+
+def test_a_declared_parameter_the_query_lacks_is_refused(tmp_path: Path) -> None:
+    rq = _rq(tmp_path, "# Question: x?\n#\n# Parameter: ?nope  a thing\n"
+             "SELECT ?s WHERE { ?s ?p ?o }\n", "declares.rq")
+    with pytest.raises(SceneError, match=r"declares the parameter \?nope"):
+        query.run_query(BLOCKED, rq)
 
 
 def _rq(tmp_path: Path, text: str, name: str = "q.rq") -> Path:
@@ -202,12 +226,13 @@ def test_query_is_prepared_once() -> None:
 def test_output_formats() -> None:
     result = query.run_query(BLOCKED, "all-factors")
     table = to_table(result)
-    assert "an:Openable" in table and "(3 rows)" in table and "INF" in table
+    assert "an:Openable" in table and "(3 rows)" in table and "INF" not in table
     rows = list(csv.DictReader(to_csv(result).splitlines()))
     assert rows[1]["objectId"] == NASTY_ID
     assert rows[0]["affordanceClass"] == str(vocab.AN) + "Openable"
+    assert all(row["baselineCost"] == "" and row["baselineFeasible"] == "false" for row in rows)
     data = json.loads(to_json(result))
-    assert data["rows"][0]["baselineCost"] is None  # ∞ is null in JSON
+    assert data["rows"][0]["baselineCost"] is None  # no route: unbound, null in JSON
     assert data["rows"][2]["hypotheticalCost"] == 11.0
     assert data["rows"][0]["restoresFeasibility"] is True
     assert data["rows"][0]["rank"] == 1
@@ -221,7 +246,17 @@ def test_cli_query(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
                  "--bind", f"objectId={NASTY_ID}"]) == 0
     assert "door on my left" in capsys.readouterr().out
     assert main(["query", "--list"]) == 0
-    assert "factors-per-type" in capsys.readouterr().out
+    listing = capsys.readouterr().out
+    assert "factors-per-type" in listing and "admissible-candidates" not in listing
+    assert "needs --bind objectId=VALUE" in listing
+    # whole questions: every line of a question appears, none cut mid-sentence
+    for name in query.bundled_queries():
+        words = query.query_info(name).question.split()
+        assert " ".join(words[-4:]) in " ".join(listing.split()), name
+    assert main(["query", str(BLOCKED), "factors-about-object", "--bind", "nope=1"]) == 2
+    assert "no variable ?nope" in capsys.readouterr().err
+    assert main(["query", str(BLOCKED), "factors-about-object"]) == 2
+    assert "needs ?objectId" in capsys.readouterr().err
     bad = _rq(tmp_path, "SELECT ?x WHERE {", "bad.rq")
     assert main(["query", str(BLOCKED), str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -19,6 +19,8 @@ from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, T
 from affordnav.scene.relations import relation_in
 from owl_world import hermit, owlready_world
 
+AN = vocab.AN
+
 ROWS = ["##########", "#........#", "#.######.#", "#.#....#.#", "#...##...#", "##########"]
 ODD_ID = 'p"<x> SELECT'
 
@@ -65,6 +67,11 @@ def test_graph_keeps_the_scene_and_adds_one_factor_per_factor() -> None:
     assert (target, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in g
     factors = sorted(g.subjects(RDF.type, vocab.ExplanationFactor), key=str)
     assert len(factors) == len(exp.factors) == 2
+    (explanation,) = g.subjects(RDF.type, AN.Explanation)
+    assert g.value(explanation, AN.explainsScene) == URIRef(str(source) + "#scene")
+    assert str(g.value(explanation, AN.explanationStatus)) == "blocked_explained"
+    assert g.value(explanation, AN.baselineFeasible) == Literal(False)
+    assert str(g.value(explanation, vocab.sentence)) == exp.sentence
     for node, factor in zip(factors, exp.factors, strict=True):
         assert (node, RDF.type, OWL.NamedIndividual) in g
         obj = g.value(node, vocab.aboutObject)
@@ -72,9 +79,13 @@ def test_graph_keeps_the_scene_and_adds_one_factor_per_factor() -> None:
         aff = g.value(node, vocab.aboutAffordance)
         assert (obj, vocab.hasAffordance, aff) in g and (aff, vocab.affordanceOf, obj) in g
         assert g.value(node, vocab.rank) == Literal(factor.rank, datatype=XSD.integer)
-        assert str(g.value(node, vocab.baselineCost)) == "INF"
+        # no route now: a boolean and no cost (never an infinite literal)
+        assert g.value(node, vocab.baselineCost) is None
+        assert g.value(node, AN.baselineFeasible) == Literal(False)
+        assert g.value(node, AN.hypotheticalFeasible) == Literal(True)
         assert g.value(node, vocab.hypotheticalCost).toPython() == factor.hypothetical_cost
         assert g.value(node, vocab.restoresFeasibility).toPython() is True
+        assert (explanation, AN.hasFactor, node) in g
         assert str(g.value(node, vocab.sentence)) == factor.sentence
         assert g.value(node, vocab.sentence).datatype == XSD.string
         assert g.value(node, vocab.rank).datatype == XSD.integer
@@ -88,20 +99,22 @@ def test_written_file_answers_the_bundled_queries(tmp_path: Path) -> None:
     out = writeback.write_explained(scene, exp, None, src)
     assert out == tmp_path / "demo.explained.owl"
     assert src.read_bytes() == before
-    assert b">INF<" in out.read_bytes()
+    assert b"INF<" not in out.read_bytes() and b"inf<" not in out.read_bytes()
     rows = query.run_query(out, "all-factors").values()
     cols = query.run_query(out, "all-factors").columns
     got = [dict(zip(cols, r, strict=True)) for r in rows]
     assert [r["objectId"] for r in got] == ["cabinet_1", ODD_ID]
     assert [r["hypotheticalCost"] for r in got] == [7.0, 12.5]
-    assert all(r["baselineCost"] == math.inf and r["restoresFeasibility"] is True for r in got)
+    assert all(r["baselineCost"] is None and r["baselineFeasible"] is False for r in got)
+    assert all(r["hypotheticalFeasible"] is True and r["restoresFeasibility"] is True
+               for r in got)
     assert got[1]["sentence"] == (
         "Could the person in front of me please step aside so I can continue to the bookshelf?"
     )
     top = query.run_query(out, "top-restoring-factor").values()
     assert [r[2] for r in top] == ["cabinet_1"]
     odd = query.run_query(out, "factors-about-object", {"objectId": ODD_ID}).values()
-    assert [r[0] for r in odd] == [2]
+    assert [r[:2] for r in odd] == [(ODD_ID, 2)]
     # the plain scene file answers the same object query with nothing
     assert len(query.run_query(src, "factors-about-object", {"objectId": ODD_ID})) == 0
 
@@ -147,8 +160,9 @@ def test_inconsistent_inputs_are_refused() -> None:
         writeback.explanation_graph(
             scene, replace(exp, factors=(replace(exp.factors[0], candidate=ghost),))
         )
-    with pytest.raises(ValueError):
-        writeback.double(math.nan)
+    for bad in (math.nan, math.inf, -math.inf):
+        with pytest.raises(ValueError):
+            writeback.double(bad)
 
 
 def test_no_factor_still_writes_a_loadable_scene(tmp_path: Path) -> None:
@@ -172,9 +186,9 @@ def test_loads_in_a_fresh_owlready2_world(tmp_path: Path) -> None:
         writeback.explanation_graph(scene, exp)))
     assert [o.base_iri for o in onto.imported_ontologies] == [vocab.ONTOLOGY_IRI + "#"]
     factor_class = world[str(vocab.ExplanationFactor)]
-    got = sorted((f.rank, f.baselineCost, f.hypotheticalCost, f.restoresFeasibility)
-                 for f in factor_class.instances())
-    assert got == [(1, math.inf, 7.0, True), (2, math.inf, 12.5, True)]
+    got = sorted((f.rank, f.baselineFeasible, f.baselineCost, f.hypotheticalCost,
+                  f.restoresFeasibility) for f in factor_class.instances())
+    assert got == [(1, False, None, 7.0, True), (2, False, None, 12.5, True)]
     world.close()
 
 

@@ -7,19 +7,21 @@ import csv
 import io
 import json
 import math
+import re
+import textwrap
 from collections.abc import Sequence
 
 from rdflib import Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs.query import (
     QueryResult,
     bundled_queries,
     lexical,
     python_value,
-    query_file,
+    query_info,
     run_query,
 )
 
@@ -44,7 +46,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("query", metavar="QUERY", nargs="?")
     p.add_argument("--format", choices=("table", "csv", "json"), default="table")
     p.add_argument("--bind", action="append", default=[], metavar="NAME=VALUE",
-                   help="bind ?NAME to the string VALUE (repeatable)")
+                   help="bind ?NAME to the string VALUE (repeatable); --list shows what each "
+                   "bundled query needs")
     p.add_argument("--bind-iri", action="append", default=[], metavar="NAME=IRI",
                    help="bind ?NAME to the IRI (repeatable)")
     p.add_argument("--list", action="store_true", help="list the bundled queries and exit")
@@ -56,29 +59,51 @@ def run(args: argparse.Namespace) -> int:
         print(list_queries())
         return 0
     if args.scene is None or args.query is None:
-        raise SceneError("query", "give SCENE and QUERY (or --list for the bundled queries)")
-    bindings: dict[str, Identifier] = {}
-    for raw, make in ((args.bind, Literal), (args.bind_iri, URIRef)):
-        for item in raw:
-            name, sep, value = item.partition("=")
-            if not sep or not name:
-                raise SceneError("--bind", f"expected NAME=VALUE, got {item!r}")
-            bindings[name] = make(value)
-    result = run_query(args.scene, args.query, bindings)
+        raise UsageError("query", "give SCENE and QUERY (or --list for the bundled queries)")
+    result = run_query(args.scene, args.query, parse_bindings(args.bind, args.bind_iri))
     print(FORMATS[args.format](result), end="")
     return 0
 
 
+def parse_bindings(literals: Sequence[str], iris: Sequence[str]) -> dict[str, Identifier]:
+    """``--bind NAME=VALUE`` (a string literal) and ``--bind-iri NAME=IRI`` as RDF terms."""
+    bindings: dict[str, Identifier] = {}
+    for raw, option, make in ((literals, "--bind", Literal), (iris, "--bind-iri", _iri)):
+        for item in raw:
+            name, sep, value = item.partition("=")
+            if not sep or not name:
+                raise UsageError(option, f"expected NAME=VALUE, got {item!r}")
+            if name.lstrip("?$") in {n.lstrip("?$") for n in bindings}:
+                raise UsageError(option, f"?{name.lstrip('?$')} is bound twice")
+            bindings[name] = make(value)
+    return bindings
+
+
+def _iri(value: str) -> URIRef:
+    if not _ABSOLUTE_IRI.match(value) or _NOT_IN_IRI.search(value):
+        raise UsageError("--bind-iri", f"{value!r} is not an absolute IRI")
+    return URIRef(value)
+
+
+_ABSOLUTE_IRI = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*:")
+_NOT_IN_IRI = re.compile(r'[\x00-\x20<>"{}|^`\\]')
+
+
 def list_queries() -> str:
-    """Each bundled query's name and the first line of its question."""
-    lines = []
+    """Each bundled user query: its name, its whole question and the parameters it needs
+    (internal queries, which affordnav runs itself, are left out)."""
+    blocks = []
     for name in bundled_queries():
-        text = query_file(name).read_text(encoding="utf-8")
-        question = next(
-            (line.lstrip("# ").strip() for line in text.splitlines() if line.startswith("#")), ""
-        )
-        lines.append(f"{name:<24} {question.removeprefix('Question: ')}")
-    return "\n".join(lines)
+        info = query_info(name)
+        lines = [name]
+        question = info.question[:1].upper() + info.question[1:]
+        lines += textwrap.wrap(question, width=92,
+                               initial_indent="    ", subsequent_indent="    ")
+        for p in info.parameters:
+            lines += textwrap.wrap(f"--bind {p.name}=VALUE: {p.description}", width=92,
+                                   initial_indent="    needs ", subsequent_indent="        ")
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)
 
 
 def _short(term: Node | None) -> str:
@@ -104,7 +129,7 @@ def to_table(result: QueryResult) -> str:
 
 
 def to_csv(result: QueryResult) -> str:
-    """RFC 4180 CSV: full IRIs, literals in their lexical form ("INF"), unbound empty."""
+    """RFC 4180 CSV: full IRIs, literals in their (valid XSD) lexical form, unbound empty."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(result.columns)

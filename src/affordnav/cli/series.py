@@ -5,11 +5,16 @@ from __future__ import annotations
 import argparse
 import json
 import re
+from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from affordnav.cli.output import emit
 from affordnav.errors import SceneError, UsageError
+from affordnav.scene.model import Scene
+
+if TYPE_CHECKING:
+    from affordnav.explanation.stream import SeriesStep
 
 _STEP = re.compile(r"scene_t(\d+)\.(owl|json)$")
 
@@ -38,11 +43,19 @@ def run(args: argparse.Namespace) -> int:
 
     directory = Path(args.series)
     files = series_files(directory)
-    scenes = ((p.name, io.read(p)) for p in files)
+    read: dict[str, tuple[Path, Scene]] = {}
+
+    def scenes() -> Iterator[tuple[str, Scene]]:
+        for path in files:
+            read[path.name] = (path, io.read(path))
+            yield path.name, read[path.name][1]
+
     steps = explain_series(
-        scenes, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
+        scenes(), top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory,
     )
+    if args.format == "owl":
+        return _write_owl(steps, read, args.output)
     if args.format == "json":
         out: list[dict[str, Any]] = []
         for step in steps:
@@ -53,7 +66,24 @@ def run(args: argparse.Namespace) -> int:
     elif args.format == "text":
         lines = [("* " if s.changed else "  ") + s.report for s in steps]
         text = "\n".join(lines) + "\n(* = the explanation changed)\n"
-    else:
-        raise UsageError("--format", "--series writes text or json")
     emit(text, args.output, inputs=[args.series])
+    return 0
+
+
+def _write_owl(
+    steps: Iterable[SeriesStep], read: dict[str, tuple[Path, Scene]], output: str | None
+) -> int:
+    """One ``<stem>.explained.owl`` per timestep, beside its scene or in the folder ``-o``."""
+    from affordnav.outputs.writeback import explained_path, write_explained
+
+    folder = Path(output) if output else None
+    if folder is not None and not folder.is_dir():
+        raise UsageError("-o", f"{output!r} is not a directory (with --series --format owl, "
+                         "-o names the folder for the explained timesteps)")
+    for step in steps:
+        source, scene = read[step.source]
+        target = explained_path(source) if folder is None else folder / explained_path(
+            source).name
+        written = write_explained(scene, step.explanation, target, source)
+        print(f"{source} -> {written}")
     return 0

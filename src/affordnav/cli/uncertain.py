@@ -18,14 +18,18 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
-    if args.format == "owl":
-        raise UsageError("--format", "--uncertain writes text or json")
     scene = load.load(args.scene, validate=True)
     result = explain_uncertain(
         scene, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,
         exact_limit=args.exact_limit, samples=args.samples, seed=args.seed,
     )
+    if args.format == "owl":
+        from affordnav.outputs.writeback import write_explained_uncertain
+
+        out = Path(args.output) if args.output else None
+        print(f"{args.scene} -> {write_explained_uncertain(scene, result, out, args.scene)}")
+        return 0
     if args.format == "json":
         data: dict[str, Any] = to_json(result.explanation, Path(args.scene).name)
         data["uncertainty"] = {

@@ -86,8 +86,8 @@ def local_file(uri: str) -> Path | None:
     return Path(url2pathname(parts.path)) if parts.scheme == "file" else None
 
 
-def _read(path: Path) -> ET.ElementTree:
-    """The existing catalog as a tree (comments kept), or OutputError if it is not one."""
+def _read(path: Path) -> ET.Element:
+    """The existing catalog's root element (comments kept), or OutputError if it is not one."""
     name = str(path)
     try:
         size = path.stat().st_size
@@ -110,7 +110,7 @@ def _read(path: Path) -> ET.ElementTree:
     if root.tag != f"{{{CATALOG_NS}}}catalog":
         raise OutputError(name, f"is not an OASIS XML catalog (root element {root.tag!r}); "
                           "affordnav will not merge its TBox entry into it")
-    return ET.ElementTree(root)
+    return root
 
 
 def check_catalog(folder: str | Path) -> None:
@@ -131,9 +131,8 @@ def merged_catalog(folder: Path) -> bytes | None:
         for index, name in enumerate(tbox_names()):
             ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
         ET.indent(root, space="    ")
-        return _serialise(ET.ElementTree(root))
-    tree = _read(path)
-    root = tree.getroot()
+        return _serialise(root)
+    root = _read(path)
     changed = False
     entries = catalog_entries(root, path.parent)
     for index, name in enumerate(tbox_names()):
@@ -149,7 +148,7 @@ def merged_catalog(folder: Path) -> bytes | None:
             if not reachable and entry.get("id", "").startswith(_OUR_ID):
                 entry.set("uri", reference)
                 changed = True
-    return _serialise(tree) if changed else None
+    return _serialise(root) if changed else None
 
 
 def ensure_catalog(folder: str | Path) -> Path | None:
@@ -184,7 +183,7 @@ def _append(root: ET.Element, element: ET.Element) -> None:
     root.append(element)
 
 
-def _serialise(tree: ET.ElementTree) -> bytes:
+def _serialise(root: ET.Element) -> bytes:
     ET.register_namespace("", CATALOG_NS)
-    body = ET.tostring(tree.getroot(), encoding="unicode", short_empty_elements=True)
+    body = ET.tostring(root, encoding="unicode", short_empty_elements=True)
     return ('<?xml version="1.0" encoding="UTF-8" standalone="no"?>\n' + body + "\n").encode()
