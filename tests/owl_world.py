@@ -29,10 +29,9 @@ def owlready_world(path: Path, tbox_dir: Path | None = None) -> Any:
 def hermit(path: Path, tbox_dir: Path | None = None) -> None:
     """Run HermiT on ``path`` in a fresh World; raises if it is inconsistent."""
     owlready2, world, onto = owlready_world(path, tbox_dir)
-    from affordnav.reasoning.java import configure_owlready, make_world_java_safe
+    from affordnav.reasoning.java import configure_owlready
 
     configure_owlready()
-    make_world_java_safe(world)
     try:
         with onto:
             owlready2.sync_reasoner(world, infer_property_values=False, debug=0)

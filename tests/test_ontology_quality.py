@@ -24,7 +24,6 @@ from affordnav.knowledge import tbox, vocab
 from affordnav.reasoning.java import (
     configure_owlready,
     java_with_compiler,
-    make_world_java_safe,
     owlapi_jar,
 )
 from affordnav.resources import catalog_path, check_queries, ontology_dir, tbox_path
@@ -280,7 +279,6 @@ def _hermit(*paths: Path) -> owlready2.World:
     world = owlready2.World()
     for path in paths:
         world.get_ontology(path.resolve().as_uri()).load()
-    make_world_java_safe(world)
     owlready2.sync_reasoner_hermit(world, infer_property_values=False, debug=0)
     return world
 

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from affordnav import __version__
 from affordnav.errors import AffordnavError
 
-_COMMANDS = ("validate", "info", "convert", "explain", "query", "render", "bench")
+_COMMANDS = ("validate", "info", "convert", "explain", "query", "store", "render", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:

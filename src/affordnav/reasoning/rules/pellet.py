@@ -160,7 +160,7 @@ def infer_pellet(abox: Graph, tbox: Graph, vocab: Vocabulary) -> Graph:
         from owlready2 import OwlReadyInconsistentOntologyError, OwlReadyJavaError
     except ImportError as exc:  # pragma: no cover - owlready2 is a dependency
         raise ReasonerError(f"Pellet needs owlready2: {exc}") from exc
-    from affordnav.reasoning.java import configure_owlready, make_world_java_safe
+    from affordnav.reasoning.java import configure_owlready
 
     configure_owlready()
     world = owlready2.World()
@@ -174,7 +174,6 @@ def infer_pellet(abox: Graph, tbox: Graph, vocab: Vocabulary) -> Graph:
                 abox_iri = _ABOX_FALLBACK_IRI
             world.get_ontology(abox_iri).load(fileobj=io.BytesIO(_ntriples(abox)),
                                               format="ntriples")
-            make_world_java_safe(world)
             owlready2.sync_reasoner_pellet(world, infer_property_values=True,
                                            infer_data_property_values=True, debug=0)
         entailed = _entailed(world.as_rdflib_graph(), vocab)
