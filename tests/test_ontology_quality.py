@@ -27,10 +27,11 @@ from affordnav.reasoning.java import (
     owlapi_jar,
 )
 from affordnav.resources import catalog_path, check_queries, ontology_dir, tbox_path
+from written import KINDS, tracked_example_scenes, write_all
 
 ROOT = Path(__file__).resolve().parent.parent
 AN = vocab.AN
-EXAMPLE_SCENES = sorted((ROOT / "examples").rglob("*.owl"))
+EXAMPLE_SCENES = tracked_example_scenes()
 ALIGNMENT = ontology_dir() / "alignments" / "affordnav-soma.owl"
 SCENE_IRI = vocab.SCENE_BASE + "quality/t000"
 S = SCENE_IRI + "#"
@@ -151,6 +152,16 @@ def test_catalog_entries_name_the_ontology_in_their_file(catalog: Path) -> None:
     for name, file in entries.items():
         assert file.is_file(), f"{catalog}: {name} → missing {file}"
         assert name in _ontology_ids(file), f"{file} is neither {name} nor its version"
+
+
+def test_every_example_folder_ships_a_catalog_that_reaches_the_tbox() -> None:
+    folders = sorted({p.parent for p in EXAMPLE_SCENES})
+    assert len(folders) >= 5
+    version_iri = str(tbox.tbox_graph().value(URIRef(vocab.ONTOLOGY_IRI), OWL.versionIRI))
+    for folder in folders:
+        entries = _catalog(folder / "catalog-v001.xml")
+        assert entries[vocab.ONTOLOGY_IRI] == tbox_path().resolve(), folder
+        assert entries[version_iri] == tbox_path().resolve(), folder
 
 
 def test_every_import_is_in_the_catalog(built_scene: Path) -> None:
@@ -345,6 +356,53 @@ def test_owl2_dl_profile_and_no_punning(built_scene: Path, tmp_path: Path) -> No
     assert f"{tbox_path()}: OK (" in result.stdout and " 9 SWRL rules" in result.stdout
     problems = [line for line in lines if line.startswith(f"{bad}: ")]
     assert any("punning" in line and "fulfilled" in line for line in problems), result.stdout
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
+    """Every kind of .owl affordnav writes, each in a fresh folder of its own."""
+    return write_all(tmp_path_factory.mktemp("written"))
+
+
+def _protege_check(paths: list[Path]) -> tuple[int, list[str]]:
+    java = java_with_compiler()
+    command = [java, "-cp", str(owlapi_jar()), str(ROOT / "tools" / "OwlProfileChecker.java"),
+               "--protege", *map(str, paths)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
+    return result.returncode, result.stdout.splitlines()
+
+
+@pytest.mark.java
+def test_every_scene_and_written_file_opens_offline_as_protege_opens_it(
+    written: dict[str, list[Path]], tmp_path: Path
+) -> None:
+    """OWL API loads each file from its own folder with only what that folder holds (its
+    catalog, its ontology files): the TBox is imported, no triple is unparsed, OWL 2 DL."""
+    try:
+        java_with_compiler()
+    except ReasonerError as error:
+        pytest.skip(str(error))
+    assert set(written) == set(KINDS) and all(written.values())
+    # the control: the same scene alone in a folder without a catalog misses its import
+    alone = tmp_path / "alone" / "scene.owl"
+    alone.parent.mkdir()
+    alone.write_bytes(EXAMPLE_SCENES[0].read_bytes())
+    files = [*EXAMPLE_SCENES, *(p for paths in written.values() for p in paths)]
+    status, lines = _protege_check([*files, alone])
+    assert status == 1, "\n".join(lines)
+    for path in files:
+        mine = [line for line in lines if line.startswith(f"{path}: ")]
+        assert len(mine) == 1 and ": OK (" in mine[0], "\n".join(mine) or "\n".join(lines[-5:])
+        assert f"imports {vocab.ONTOLOGY_IRI})" in mine[0], mine[0]
+        assert " 9 SWRL rules" in mine[0], mine[0]  # the TBox really came in
+    assert any(line.startswith(f"{alone}: missing import: {vocab.ONTOLOGY_IRI}")
+               for line in lines), lines
+
+
+def test_every_written_kind_has_its_catalog(written: dict[str, list[Path]]) -> None:
+    for kind, paths in written.items():
+        entries = _catalog(paths[0].parent / "catalog-v001.xml")
+        assert entries[vocab.ONTOLOGY_IRI] == tbox_path().resolve(), kind
 
 
 # -- loading without a network -------------------------------------------------------------

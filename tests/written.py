@@ -1,0 +1,69 @@
+"""Test helpers: every kind of ``.owl`` affordnav writes, each in a fresh folder of its own,
+and the tracked example scenes.
+
+Imported by the tests beside it (pytest's default import mode puts this directory on the path).
+Every kind is produced through the command line a user types (``affordnav convert``,
+``explain --format owl`` …), except the stream, which is a Python API (``Explainer.save``).
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+from affordnav.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+KINDS = ("convert", "explain", "joint", "series", "uncertain", "stream")
+EXPLAINED_KINDS = ("explain", "joint", "series", "uncertain")
+
+
+def tracked_example_scenes() -> list[Path]:
+    """``examples/**/*.owl`` under version control (a user's own outputs there never count)."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files", "-z", "--", "examples"], cwd=ROOT, capture_output=True,
+            check=True, timeout=60,
+        ).stdout.decode()
+        names = [n for n in out.split("\0") if n.endswith(".owl")]
+    except (OSError, subprocess.SubprocessError):  # not a checkout (an sdist): all but outputs
+        return sorted(p for p in EXAMPLES.rglob("*.owl") if ".explained." not in p.name)
+    return sorted(ROOT / n for n in names)
+
+
+def write_kind(kind: str, folder: Path) -> list[Path]:
+    """Write one kind into ``folder`` (which must be empty) and return the ``.owl`` files."""
+    folder.mkdir(parents=True, exist_ok=True)
+    library = EXAMPLES / "library"
+    if kind == "convert":
+        args = ["convert", str(library / "scene_t000.json"), str(folder / "scene_t000.owl")]
+    elif kind == "explain":
+        args = ["explain", str(library / "scene_t000.owl"), "--format", "owl",
+                "-o", str(folder / "scene_t000.explained.owl")]
+    elif kind == "joint":
+        args = ["explain", str(EXAMPLES / "joint" / "scene.owl"), "--joint", "--format", "owl",
+                "-o", str(folder / "scene.joint.explained.owl")]
+    elif kind == "series":
+        args = ["explain", "--series", str(EXAMPLES / "series"), "--format", "owl",
+                "-o", str(folder)]
+    elif kind == "uncertain":
+        args = ["explain", str(EXAMPLES / "uncertain" / "library_uncertain.owl"), "--uncertain",
+                "--format", "owl", "-o", str(folder / "library_uncertain.explained.owl")]
+    elif kind == "stream":
+        from affordnav.explanation.stream import Explainer
+        from affordnav.scene import io
+
+        explainer = Explainer(io.read(library / "scene_t000.owl"))
+        explainer.update(io.read(library / "scene_t001.owl"))
+        explainer.save(folder / "stream_t001.owl")
+        return sorted(folder.glob("*.owl"))
+    else:
+        raise ValueError(kind)
+    assert main(args) == 0, args
+    return sorted(folder.glob("*.owl"))
+
+
+def write_all(base: Path) -> dict[str, list[Path]]:
+    """Every kind, each in ``base/<kind>/``."""
+    return {kind: write_kind(kind, base / kind) for kind in KINDS}
