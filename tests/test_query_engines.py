@@ -1,0 +1,106 @@
+"""Self-contained answers: every bundled query gives the same rows on a written file *alone*
+— in rdflib, in pyoxigraph and in the Oxigraph server over HTTP — as ``affordnav query``
+gives on that file together with the TBox.
+
+Each engine parses the file itself (rdflib's and Oxigraph's own RDF/XML parsers) and gets the
+query text as written plus a trailing ``VALUES`` block for a parameter
+(``affordnav.outputs.store.endpoint_text``), the form any SPARQL engine accepts.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from rdflib import Graph, Literal
+from rdflib.term import Identifier, Node
+
+from affordnav.knowledge import vocab
+from affordnav.outputs import query
+from affordnav.outputs.store import endpoint_text, from_oxigraph, oxigraph_binary
+from sparql_http import free_port, running, select
+from written import EXPLAINED_KINDS, write_all
+
+QUERIES = query.bundled_queries(internal=True)
+SERIES_STEPS = ("scene_t000", "scene_t003", "scene_t008")  # blocked, improvable, detour
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    written = write_all(tmp_path_factory.mktemp("engines"))
+    chosen: dict[str, Path] = {}
+    for kind in EXPLAINED_KINDS:
+        for path in written[kind]:
+            if kind != "series" or path.name.split(".")[0] in SERIES_STEPS:
+                chosen[f"{kind}/{path.name}"] = path
+    return chosen
+
+
+def _bindings(path: Path, name: str) -> list[dict[str, Identifier]]:
+    if not query.query_info(name).parameters:
+        return [{}]
+    g = Graph().parse(path, format="xml")
+    ids = sorted({str(g.value(o, vocab.objectId)) for o in g.objects(None, vocab.aboutObject)})
+    return [{"objectId": Literal(i)} for i in [*ids, "nobody"]]
+
+
+def _values(rows: list[tuple[Node | None, ...]] | tuple[tuple[Node | None, ...], ...]
+            ) -> list[tuple[object, ...]]:
+    return [tuple(query.python_value(t) for t in row) for row in rows]
+
+
+@pytest.fixture(scope="module")
+def server(files: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> str:
+    """An Oxigraph server on a store holding each file in a graph of its own (loaded by
+    pyoxigraph's RDF/XML parser); a query names its file's graph as the default graph."""
+    import pyoxigraph
+
+    location = tmp_path_factory.mktemp("oxigraph") / "store"
+    store = pyoxigraph.Store(str(location))
+    for key, path in files.items():
+        store.load(path=str(path), format=pyoxigraph.RdfFormat.RDF_XML,
+                   to_graph=pyoxigraph.NamedNode(f"urn:file:{key}"))
+    store.flush()
+    del store
+    port = free_port()
+    command = [oxigraph_binary(), "serve-read-only", "--location", str(location),
+               "--bind", f"127.0.0.1:{port}"]
+    with running(command, port):
+        yield f"http://127.0.0.1:{port}/query"
+
+
+def test_the_cases_are_not_empty(files: dict[str, Path]) -> None:
+    """Each query (but the parameterised one on 'nobody') answers something somewhere."""
+    for name in QUERIES:
+        total = sum(len(query.run_query(p, name, b)) for p in files.values()
+                    for b in _bindings(p, name))
+        assert total > 0, name
+
+
+@pytest.mark.parametrize("name", QUERIES)
+def test_rdflib_and_pyoxigraph_on_the_file_alone(files: dict[str, Path], name: str) -> None:
+    import pyoxigraph
+
+    for key, path in files.items():
+        alone = Graph().parse(path, format="xml")
+        store = pyoxigraph.Store()
+        store.load(path=str(path), format=pyoxigraph.RdfFormat.RDF_XML)
+        for bindings in _bindings(path, name):
+            expected = query.run_query(path, name, bindings)
+            text = endpoint_text(name, bindings)
+            by_rdflib = alone.query(text)
+            assert tuple(str(v) for v in by_rdflib.vars or ()) == expected.columns, key
+            assert _values(list(by_rdflib)) == expected.values(), (key, name, bindings)
+            by_oxigraph = from_oxigraph(store.query(text))
+            assert by_oxigraph.columns == expected.columns
+            assert by_oxigraph.values() == expected.values(), (key, name, bindings)
+
+
+@pytest.mark.parametrize("name", QUERIES)
+def test_oxigraph_server_over_http(files: dict[str, Path], server: str, name: str) -> None:
+    for key, path in files.items():
+        for bindings in _bindings(path, name):
+            expected = query.run_query(path, name, bindings)
+            columns, rows = select(server, endpoint_text(name, bindings), f"urn:file:{key}")
+            assert columns == expected.columns
+            assert _values(rows) == expected.values(), (key, name, bindings)
