@@ -11,9 +11,9 @@ materialised, so the bundled queries need nothing else); :func:`serve` serves th
 the SPARQL 1.1 Protocol with the ``oxigraph`` server binary (the ``oxigraph`` package),
 read-only unless asked, on the loopback interface unless asked, with a query timeout.
 
-While ``serve`` runs it holds an advisory lock on ``<store>/affordnav-serve.lock`` so that
-``add`` refuses to write under a read-only server (Oxigraph calls reading a store another
-process writes "undefined behaviour"). See docs/store.md.
+While ``serve`` runs it holds an advisory lock on ``<store>/affordnav-serve.lock`` (shared
+when read-only) so that ``add`` refuses to write under a running server (Oxigraph calls
+reading a store another process writes "undefined behaviour"). See docs/store.md.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from rdflib.term import Identifier, Node
 
 from affordnav.errors import OutputError, SceneError, UsageError
 from affordnav.knowledge import vocab
-from affordnav.outputs.query import QueryResult, bound_query, prepare
+from affordnav.outputs.query import BindingValue, QueryResult, check_bindings, prepare
 
 TBOX_GRAPH = vocab.ONTOLOGY_IRI
 LOCK_NAME = "affordnav-serve.lock"
@@ -96,7 +96,7 @@ def _writable(path: Path) -> Iterator[Any]:
     import pyoxigraph
 
     _check_store_path(path, create=True)
-    with _serve_lock(path, wait=False, purpose="add"):
+    with _serve_lock(path, shared=False, purpose="add"):
         try:
             store = pyoxigraph.Store(str(path))
         except OSError as exc:
@@ -119,38 +119,32 @@ def _readable(path: Path) -> Any:
 
 
 @contextlib.contextmanager
-def _serve_lock(path: Path, *, wait: bool, purpose: str) -> Iterator[None]:
-    """The advisory lock ``serve`` holds and ``add`` must get (POSIX; elsewhere a no-op)."""
+def _serve_lock(path: Path, *, shared: bool, purpose: str) -> Iterator[None]:
+    """The advisory lock on ``<store>/affordnav-serve.lock``: a read-only server holds it
+    shared (several may serve one store), ``add`` and a writable server exclusively. Never
+    waits. POSIX only; elsewhere Oxigraph's own lock still guards writers."""
     try:
         import fcntl
-    except ImportError:  # pragma: no cover - Windows: Oxigraph's own lock still guards writes
+    except ImportError:  # pragma: no cover - Windows
         yield
         return
     path.mkdir(exist_ok=True)
     lock = path / LOCK_NAME
     try:
-        handle: IO[str] = lock.open("a+", encoding="utf-8")
+        handle: IO[str] = lock.open("a", encoding="utf-8")
     except OSError as exc:
         raise OutputError(str(lock), f"cannot open the lock file ({exc.strerror or exc})") \
             from None
     with handle:
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            fcntl.flock(handle, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
         except BlockingIOError:
-            handle.seek(0)
-            holder = handle.read().strip() or "another process"
-            raise OutputError(str(path), f"is being served ({holder}); stop the server "
-                              f"before you {purpose}") from None
-        if purpose == "serve":
-            handle.seek(0)
-            handle.truncate()
-            handle.write(f"affordnav store serve, pid {os.getpid()}\n")
-            handle.flush()
+            raise OutputError(str(path), "is being served by affordnav store serve (or "
+                              f"written by another affordnav store add); stop that before "
+                              f"you {purpose}") from None
         try:
             yield
         finally:
-            if purpose == "serve":
-                handle.truncate(0)
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
@@ -251,16 +245,18 @@ def values_clause(bindings: Mapping[str, Identifier]) -> str:
     return "\nVALUES (" + " ".join(f"?{n}" for n in names) + ") { (" + " ".join(terms) + ") }\n"
 
 
-def endpoint_text(query_name: str | Path, bindings: Mapping[str, Identifier]) -> str:
+def endpoint_text(query_name: str | Path, bindings: Mapping[str, BindingValue]) -> str:
     """The text to send to any SPARQL engine for ``query_name`` with ``bindings``: the query
-    as written plus :func:`values_clause` (checked like ``affordnav query`` checks them)."""
+    as written plus :func:`values_clause` (checked like ``affordnav query`` checks them:
+    unknown names and missing parameters are usage errors)."""
     prepared = prepare(query_name)
-    bound_query(prepared, bindings)  # the same checks: unknown names, missing parameters
-    return prepared.text + values_clause({k.lstrip("?$"): v for k, v in bindings.items()})
+    return prepared.text + values_clause(check_bindings(prepared, bindings))
 
 
 def query(
-    store_path: str | Path, query_name: str | Path, bindings: Mapping[str, Identifier] | None = None
+    store_path: str | Path,
+    query_name: str | Path,
+    bindings: Mapping[str, BindingValue] | None = None,
 ) -> QueryResult:
     """Run a bundled query (or a ``.rq`` file) on the store, the default graph being the
     union of all its graphs."""
@@ -384,7 +380,8 @@ def serve(
     if timeout_s < 1:
         raise UsageError("--timeout", "must be at least 1 second")
     command = server_command(path, host, port, writable=writable, timeout_s=timeout_s)
-    with _serve_lock(path, wait=False, purpose="serve"), _terminate_on_sigterm():
+    with _serve_lock(path, shared=not writable, purpose="serve it writable"), \
+            _terminate_on_sigterm():
         _port_free(host, port)
         process = subprocess.Popen(command, stdin=subprocess.DEVNULL,
                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,

@@ -11,7 +11,6 @@ import shutil
 import subprocess
 from functools import cache
 from pathlib import Path
-from typing import Any
 
 from affordnav.errors import ReasonerError
 

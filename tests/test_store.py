@@ -1,0 +1,268 @@
+"""``affordnav store``: explained timesteps in an on-disk Oxigraph store, the cross-timestep
+queries, the real ``oxigraph`` server over HTTP (SPARQLWrapper), and the bad inputs."""
+
+from __future__ import annotations
+
+import json
+import socket
+import subprocess
+import sys
+import urllib.error
+import urllib.parse
+import urllib.request
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from affordnav.cli import main
+from affordnav.outputs import query, store
+from affordnav.scene import io
+from sparql_http import free_port, running, select
+from written import EXAMPLES, write_kind
+
+AFFORDNAV = [sys.executable, "-m", "affordnav"]
+
+
+@pytest.fixture(scope="module")
+def series(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    """The 13 explained timesteps of examples/series."""
+    return write_kind("series", tmp_path_factory.mktemp("series"))
+
+
+@pytest.fixture(scope="module")
+def filled(series: list[Path], tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("stores") / "series.store"
+    store.add(path, series)
+    return path
+
+
+def _rows(path: Path, name: str) -> list[tuple[object, ...]]:
+    return store.query(path, name).values()
+
+
+def test_one_graph_per_timestep_plus_the_tbox(filled: Path, series: list[Path]) -> None:
+    import pyoxigraph
+
+    db = pyoxigraph.Store.read_only(str(filled))
+    graphs = {g.value for g in db.named_graphs()}
+    assert store.TBOX_GRAPH in graphs
+    assert len(graphs) == len(series) + 1
+    assert all(g.endswith("/explained") for g in graphs - {store.TBOX_GRAPH})
+
+
+def test_adding_again_replaces_the_timestep(series: list[Path], tmp_path: Path) -> None:
+    import pyoxigraph
+
+    path = tmp_path / "s"
+    store.add(path, series[:2])
+    first = len(pyoxigraph.Store.read_only(str(path)))
+    store.add(path, series[:1])
+    assert len(pyoxigraph.Store.read_only(str(path))) == first
+    assert [r[1] for r in _rows(path, "explanation-timeline")] == [0, 1]
+
+
+def test_which_object_blocked_most_often(filled: Path) -> None:
+    # the cabinet blocks the aisle at t0, t1 (library) and again at t6, t7 (series)
+    assert _rows(filled, "most-blocking-object") == [("cabinet_1", 4, 0, 7)]
+
+
+def test_the_timeline(filled: Path) -> None:
+    rows = _rows(filled, "explanation-timeline")
+    assert [r[1] for r in rows] == list(range(13))
+    assert rows[0][2:4] == ("blocked_explained", False) and rows[0][4] is None
+    assert rows[4][2:5] == ("route_clear", True, 9.0)
+
+
+def _explain_into(folder: Path, scene_path: Path, timestep: int, *, clear: bool) -> Path:
+    scene = io.read(scene_path)
+    scene = replace(scene, timestep=timestep, objects=() if clear else scene.objects)
+    source = folder / f"scene_t{timestep:03d}.owl"
+    io.save(scene, source)
+    assert main(["explain", str(source), "--format", "owl"]) == 0
+    return folder / f"scene_t{timestep:03d}.explained.owl"
+
+
+def test_since_when_no_single_change_helped(tmp_path: Path) -> None:
+    """A corridor run: clear at t0; from t1 on only a pair of changes would help."""
+    corridor = EXAMPLES / "joint" / "scene.owl"
+    steps = [_explain_into(tmp_path, corridor, 0, clear=True),
+             _explain_into(tmp_path, corridor, 1, clear=False),
+             _explain_into(tmp_path, corridor, 2, clear=False)]
+    path = tmp_path / "run.store"
+    store.add(path, steps)
+    run = "https://w3id.org/affordnav/scene/joint_corridor"
+    assert _rows(path, "no-single-change-helps-since") == [(run, 1, 2, 2)]
+    # the robot's route is back at t3: no stretch reaches the latest timestep any more
+    store.add(path, [_explain_into(tmp_path, corridor, 3, clear=True)])
+    assert _rows(path, "no-single-change-helps-since") == []
+    # and the library series never had such a stretch at its end
+    assert query.run_query(steps[1], "no-single-change-helps-since").values() == [
+        (run, 1, 1, 1)
+    ]
+
+
+def test_store_query_binds_parameters(filled: Path) -> None:
+    rows = store.query(filled, "factors-about-object", {"objectId": "cart_1"}).values()
+    assert rows and all(r[0] == "cart_1" for r in rows)
+    with pytest.raises(Exception, match="needs \\?objectId"):
+        store.query(filled, "factors-about-object")
+
+
+# -- the server ----------------------------------------------------------------------------
+
+
+def _serve(path: Path, port: int, *extra: str) -> list[str]:
+    return [*AFFORDNAV, "store", "serve", str(path), "--port", str(port), *extra]
+
+
+def _post(url: str, form: dict[str, str]) -> int:
+    data = urllib.parse.urlencode(form).encode()
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, data=data), timeout=30) as r:
+            return int(r.status)
+    except urllib.error.HTTPError as exc:
+        return int(exc.code)
+
+
+@pytest.mark.parametrize("name", query.bundled_queries())
+def test_served_store_answers_like_store_query(filled: Path, name: str,
+                                               served: str) -> None:
+    bindings = {"objectId": "cabinet_1"} if query.query_info(name).parameters else {}
+    expected = store.query(filled, name, bindings)
+    from rdflib import Literal
+
+    text = store.endpoint_text(name, {k: Literal(v) for k, v in bindings.items()})
+    columns, rows = select(served, text)
+    assert columns == expected.columns
+    assert [tuple(query.python_value(t) for t in r) for r in rows] == expected.values()
+
+
+@pytest.fixture(scope="module")
+def served(filled: Path) -> str:
+    port = free_port()
+    with running(_serve(filled, port), port) as process:
+        assert process.stdout is not None
+        line = process.stdout.readline()
+        assert line.startswith(f"serving {filled} read-only at http://127.0.0.1:{port}/query")
+        yield f"http://127.0.0.1:{port}/query"
+
+
+def test_a_read_only_server_refuses_writes(filled: Path, served: str) -> None:
+    from SPARQLWrapper import POST, SPARQLWrapper
+
+    base = served.removesuffix("/query")
+    before = _rows(filled, "explanation-timeline")
+    client = SPARQLWrapper(f"{base}/update")
+    client.setMethod(POST)
+    client.setQuery("INSERT DATA { <urn:a> <urn:b> <urn:c> }")
+    with pytest.raises(Exception):  # noqa: B017 - SPARQLWrapper raises per HTTP status
+        client.query()
+    assert _post(f"{base}/update", {"update": "DROP ALL"}) == 403
+    # and the store is as it was (the server must not have written it)
+    columns, rows = select(served, "SELECT (COUNT(*) AS ?n) WHERE { <urn:a> ?p ?o }")
+    assert [query.python_value(r[0]) for r in rows] == [0]
+    assert _rows(filled, "explanation-timeline") == before
+
+
+def test_add_refuses_while_the_store_is_served(filled: Path, served: str,
+                                               series: list[Path]) -> None:
+    result = subprocess.run([*AFFORDNAV, "store", "add", str(filled), str(series[0])],
+                            capture_output=True, text=True, timeout=300, check=False)
+    assert result.returncode == 3
+    assert "is being served" in result.stderr and len(result.stderr.splitlines()) == 1
+    # a second read-only server of the same store is fine; a writable one is refused
+    _one_line(_cli("store", "serve", str(filled), "--writable", "--port", str(free_port())),
+              3, "is being served")
+
+
+def test_a_writable_server_accepts_writes(series: list[Path], tmp_path: Path) -> None:
+    path = tmp_path / "rw.store"
+    store.add(path, series[:1])
+    port = free_port()
+    with running(_serve(path, port, "--writable"), port) as process:
+        assert process.stdout is not None
+        assert "read-write" in process.stdout.readline()
+        url = f"http://127.0.0.1:{port}"
+        assert _post(f"{url}/update", {"update": "INSERT DATA { <urn:a> <urn:b> <urn:c> }"}) \
+            in (200, 204)
+        _, rows = select(f"{url}/query", "SELECT ?o WHERE { <urn:a> <urn:b> ?o }")
+        assert [str(r[0]) for r in rows] == ["urn:c"]
+
+
+def test_serves_on_loopback_by_default(tmp_path: Path) -> None:
+    command = store.server_command(tmp_path, "127.0.0.1", 7878, writable=False, timeout_s=30)
+    assert command[1] == "serve-read-only" and "127.0.0.1:7878" in command
+    assert "--union-default-graph" in command and "--timeout-s" in command
+    from affordnav.cli import build_parser
+
+    args = build_parser().parse_args(["store", "serve", "x"])
+    assert (args.host, args.port, args.writable) == ("127.0.0.1", 7878, False)
+
+
+# -- bad inputs: one line, documented exit codes -------------------------------------------
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*AFFORDNAV, *args], capture_output=True, text=True, timeout=300,
+                          check=False)
+
+
+def _one_line(result: subprocess.CompletedProcess[str], code: int, text: str) -> None:
+    assert result.returncode == code, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and text in lines[0] and "Traceback" not in result.stderr, lines
+
+
+def test_a_store_path_that_is_a_file(tmp_path: Path, series: list[Path]) -> None:
+    file = tmp_path / "file"
+    file.write_text("not a store")
+    _one_line(_cli("store", "add", str(file), str(series[0])), 2, "is a file")
+    _one_line(_cli("store", "query", str(file), "all-factors"), 2, "is a file")
+    _one_line(_cli("store", "serve", str(file), "--port", str(free_port())), 2, "is a file")
+    assert file.read_text() == "not a store"
+
+
+def test_a_missing_store_and_a_directory_that_is_no_store(tmp_path: Path) -> None:
+    _one_line(_cli("store", "query", str(tmp_path / "none"), "all-factors"), 2,
+              "no such store")
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "mine.txt").write_text("x")
+    _one_line(_cli("store", "query", str(tmp_path / "d"), "all-factors"), 2,
+              "not an Oxigraph store")
+
+
+def test_a_locked_store(tmp_path: Path, series: list[Path]) -> None:
+    import pyoxigraph
+
+    path = tmp_path / "locked"
+    store.add(path, series[:1])
+    holder = pyoxigraph.Store(str(path))  # another process-like writer holds RocksDB's lock
+    try:
+        _one_line(_cli("store", "add", str(path), str(series[1])), 3, "in use")
+    finally:
+        del holder
+
+
+def test_a_port_in_use(filled: Path) -> None:
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        _one_line(_cli("store", "serve", str(filled), "--port", str(port)), 2, "in use")
+
+
+def test_a_file_that_is_not_explained(tmp_path: Path) -> None:
+    scene = EXAMPLES / "library" / "scene_t000.owl"
+    _one_line(_cli("store", "add", str(tmp_path / "s"), str(scene)), 2,
+              "not an explained timestep")
+    bad = tmp_path / "bad.owl"
+    bad.write_text("<rdf:RDF")
+    _one_line(_cli("store", "add", str(tmp_path / "s"), str(bad)), 2, "bad.owl")
+    assert not (tmp_path / "s" / "CURRENT").exists()  # nothing was written
+
+
+def test_json_output_of_store_query(filled: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["store", "query", str(filled), "explanation-timeline", "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["rows"][0]["baselineCost"] is None and data["rows"][4]["baselineCost"] == 9.0
