@@ -20,6 +20,7 @@ written. The file is written atomically.
 from __future__ import annotations
 
 import os
+import re
 import xml.etree.ElementTree as ET
 from functools import cache
 from pathlib import Path
@@ -133,6 +134,7 @@ def merged_catalog(folder: Path) -> bytes | None:
         ET.indent(root, space="    ")
         return _serialise(root)
     root = _read(path)
+    prolog, epilog = _outside_root(path.read_bytes())
     changed = False
     entries = catalog_entries(root, path.parent)
     for index, name in enumerate(tbox_names()):
@@ -148,7 +150,7 @@ def merged_catalog(folder: Path) -> bytes | None:
             if not reachable and entry.get("id", "").startswith(_OUR_ID):
                 entry.set("uri", reference)
                 changed = True
-    return _serialise(root) if changed else None
+    return _serialise(root, prolog, epilog) if changed else None
 
 
 def ensure_catalog(folder: str | Path) -> Path | None:
@@ -168,7 +170,9 @@ def ensure_catalog_beside(path: str | Path) -> Path | None:
 
 
 def _entry_id(index: int) -> str:
-    return f"{_OUR_ID} TBox" if index == 0 else f"{_OUR_ID} TBox {index + 1}"
+    """``affordnav TBox`` for the ontology IRI, ``affordnav TBox version`` for the next."""
+    return f"{_OUR_ID} TBox" + ("" if index == 0 else " version" + ("" if index == 1 else
+                                                                    f" {index}"))
 
 
 def _append(root: ET.Element, element: ET.Element) -> None:
@@ -183,7 +187,36 @@ def _append(root: ET.Element, element: ET.Element) -> None:
     root.append(element)
 
 
-def _serialise(root: ET.Element) -> bytes:
+def _serialise(root: ET.Element, prolog: str = "", epilog: str = "\n") -> bytes:
+    """UTF-8 with our XML declaration; comments and processing instructions the user had
+    before and after the root element are written back as they were."""
     ET.register_namespace("", CATALOG_NS)
     body = ET.tostring(root, encoding="unicode", short_empty_elements=True)
-    return ('<?xml version="1.0" encoding="UTF-8" standalone="no"?>\n' + body + "\n").encode()
+    head = '<?xml version="1.0" encoding="UTF-8" standalone="no"?>\n'
+    return (head + prolog + body + (epilog or "\n")).encode("utf-8")
+
+
+_DECLARED = re.compile(rb"""^\s*<\?xml[^>]*encoding\s*=\s*["']([A-Za-z0-9._-]+)["']""")
+_MISC = re.compile(r"\s*(<\?(?!xml[\s?]).*?\?>|<!--.*?-->)", re.S)
+_DECL = re.compile(r"\s*<\?xml[\s?].*?\?>", re.S)
+_END = re.compile(r"</(?:[\w.-]+:)?catalog\s*>")
+
+
+def _outside_root(data: bytes) -> tuple[str, str]:
+    """The comments/PIs before the root element (XML declaration dropped) and after it."""
+    m = _DECLARED.match(data)
+    try:
+        text = data.decode(m.group(1).decode() if m else "utf-8")
+    except (LookupError, UnicodeDecodeError):
+        return "", "\n"
+    position = 0
+    d = _DECL.match(text)
+    if d:
+        position = d.end()
+    start = position
+    while (misc := _MISC.match(text, position)) is not None:
+        position = misc.end()
+    prolog = text[start:position].lstrip("\r\n")
+    ends = list(_END.finditer(text))
+    epilog = text[ends[-1].end():] if ends else "\n"
+    return (prolog + "\n" if prolog else ""), epilog
