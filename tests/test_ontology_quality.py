@@ -27,7 +27,7 @@ from affordnav.reasoning.java import (
     owlapi_jar,
 )
 from affordnav.resources import catalog_path, check_queries, ontology_dir, tbox_path
-from written import KINDS, tracked_example_scenes, write_all
+from written import KINDS, tracked_example_scenes
 
 ROOT = Path(__file__).resolve().parent.parent
 AN = vocab.AN
@@ -356,12 +356,6 @@ def test_owl2_dl_profile_and_no_punning(built_scene: Path, tmp_path: Path) -> No
     assert f"{tbox_path()}: OK (" in result.stdout and " 9 SWRL rules" in result.stdout
     problems = [line for line in lines if line.startswith(f"{bad}: ")]
     assert any("punning" in line and "fulfilled" in line for line in problems), result.stdout
-
-
-@pytest.fixture(scope="module")
-def written(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[Path]]:
-    """Every kind of .owl affordnav writes, each in a fresh folder of its own."""
-    return write_all(tmp_path_factory.mktemp("written"))
 
 
 def _protege_check(paths: list[Path]) -> tuple[int, list[str]]:

@@ -18,7 +18,7 @@ import pytest
 from rdflib import OWL, RDF, Graph
 
 from affordnav.resources import ontology_dir, tbox_path
-from written import KINDS, tracked_example_scenes, write_all
+from written import KINDS, tracked_example_scenes
 
 HERE = Path(__file__).resolve().parent
 
@@ -59,8 +59,7 @@ def _run(groups: list[list[Path]]) -> list[str]:
 
 
 @pytest.mark.java
-def test_plain_owlready2_hermit_and_pellet(tmp_path: Path) -> None:
-    written = write_all(tmp_path)
+def test_plain_owlready2_hermit_and_pellet(written: dict[str, list[Path]]) -> None:
     assert set(written) == set(KINDS)
     files = [tbox_path(), *tracked_example_scenes(), *(p for ps in written.values() for p in ps)]
     groups = _groups(files)

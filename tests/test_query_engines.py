@@ -19,15 +19,14 @@ from affordnav.knowledge import vocab
 from affordnav.outputs import query
 from affordnav.outputs.store import endpoint_text, from_oxigraph, oxigraph_binary
 from sparql_http import free_port, running, select
-from written import EXPLAINED_KINDS, write_all
+from written import EXPLAINED_KINDS
 
 QUERIES = query.bundled_queries(internal=True)
 SERIES_STEPS = ("scene_t000", "scene_t003", "scene_t008")  # blocked, improvable, detour
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    written = write_all(tmp_path_factory.mktemp("engines"))
+def files(written: dict[str, list[Path]]) -> dict[str, Path]:
     chosen: dict[str, Path] = {}
     for kind in EXPLAINED_KINDS:
         for path in written[kind]:

@@ -64,8 +64,8 @@ def run_add(args: argparse.Namespace) -> int:
 
     added = add(args.store, args.files)
     for item in added:
-        print(f"{item.path} -> {args.store} graph <{item.graph}> (t={item.timestep}, "
-              f"{item.triples} triples)")
+        print(f"{item.path} -> {args.store}: t={item.timestep}, <{item.graph}> "
+              f"({item.triples} triples), <{item.scene_graph}> ({item.scene_triples})")
     return 0
 
 

@@ -2,10 +2,13 @@
 
 A robot re-explains at every timestep; :func:`add` writes each explained file (``explain
 --format owl``, ``--joint``, ``--uncertain``, ``--series``) into a pyoxigraph
-``Store(path)`` as **one named graph per file**, named by the file's ontology IRI
-(``<scene IRI>/explained``, ``…/explained-joint``, ``…/explained-uncertain``), plus the TBox
-in the graph ``<https://w3id.org/affordnav/affordnav.owl>``. Adding a timestep again replaces
-its graph; one call is one transaction (all files or none). :func:`query` runs a read-only
+``Store(path)``: **one named graph per timestep** (``<scene IRI>``: the scene's individuals
+and the rule conclusions), one per explanation of it, named by the file's ontology IRI
+(``<scene IRI>/explained``, ``…/explained-joint``, ``…/explained-uncertain``: header,
+explanation, factors), and the TBox in ``<https://w3id.org/affordnav/affordnav.owl>``. No
+triple is stored in two graphs, so the union default graph has set semantics like one merged
+file. Adding a timestep again replaces its graphs; one call is one transaction (all files or
+none). :func:`query` runs a read-only
 query with the default graph as the union of all graphs (each explained file is
 materialised, so the bundled queries need nothing else); :func:`serve` serves the store over
 the SPARQL 1.1 Protocol with the ``oxigraph`` server binary (the ``oxigraph`` package),
@@ -48,12 +51,15 @@ _LOOPBACK = {"127.0.0.1", "::1", "localhost"}
 
 @dataclass(frozen=True)
 class Added:
-    """One file added to the store: where from, its graph, how many triples."""
+    """One file added to the store: where from, its explanation graph and scene graph, its
+    timestep and the number of triples it put in each."""
 
     path: Path
     graph: str
+    scene_graph: str
     timestep: int
     triples: int
+    scene_triples: int
 
 
 # -- opening -------------------------------------------------------------------------------
@@ -151,14 +157,26 @@ def _serve_lock(path: Path, *, shared: bool, purpose: str) -> Iterator[None]:
 # -- adding --------------------------------------------------------------------------------
 
 
-def read_explained(path: Path) -> tuple[str, int, Graph]:
-    """An explained file: its graph name (ontology IRI), timestep and triples.
+@dataclass(frozen=True)
+class Explained:
+    """An explained file split for the store: its own triples (ontology header, explanation,
+    factors) and the scene's (individuals and rule conclusions); the TBox-module triples the
+    file repeats for engines without the TBox are left out, the store has the TBox."""
 
-    SceneError (exit 2) for anything that is not an explained timestep affordnav wrote.
-    """
+    path: Path
+    graph: str
+    scene_graph: str
+    timestep: int
+    own: Graph
+    scene: Graph
+
+
+def read_explained(path: Path) -> Explained:
+    """Read and split an explained file; SceneError (exit 2) for anything that is not an
+    explained timestep affordnav wrote."""
     from rdflib import OWL, RDF
 
-    from affordnav.outputs.writeback import EXPLANATION_SUFFIXES
+    from affordnav.outputs.writeback import EXPLANATION_SUFFIXES, PROV
     from affordnav.scene.owl_io import read_scene_graph
 
     graph = read_scene_graph(path)  # bounded, no DTD tricks, no fetching, one-line errors
@@ -169,38 +187,66 @@ def read_explained(path: Path) -> tuple[str, int, Graph]:
         raise SceneError(path.name, "is not an explained timestep (no single explained "
                          "ontology with an an:Explanation); write one with affordnav explain "
                          "SCENE --format owl")
+    name = explained[0]
+    source = graph.value(URIRef(name), PROV.wasDerivedFrom)
     scene = graph.value(explanations[0], vocab.AN.explainsScene)
     timestep = graph.value(scene, vocab.timestep) if scene is not None else None
-    if not isinstance(timestep, Literal) or not isinstance(timestep.toPython(), int):
-        raise SceneError(path.name, "its an:Explanation names no scene with an an:timestep")
-    return explained[0], int(timestep.toPython()), graph
+    if not isinstance(timestep, Literal) or not isinstance(timestep.toPython(), int) or \
+            not isinstance(source, URIRef) or not str(scene).startswith(f"{source}#"):
+        raise SceneError(path.name, "its an:Explanation names no scene of the ontology it "
+                         "was derived from (prov:wasDerivedFrom) with an an:timestep")
+    own, scene_part = Graph(), Graph()
+    for triple in graph:
+        subject = str(triple[0])
+        if subject == name or subject.startswith(f"{name}#"):
+            own.add(triple)
+        elif subject.startswith(f"{source}#"):
+            scene_part.add(triple)
+        # else: TBox terms (the materialised module, the prov declaration): the TBox graph
+    return Explained(path, name, str(source), int(timestep.toPython()), own, scene_part)
 
 
 def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
-    """Write each explained file into the store as its own named graph (replacing a graph of
-    the same name), and the TBox into its graph; one transaction for all of them."""
+    """Write explained files into the store, one transaction for all of them.
+
+    Each file's own triples go to the graph ``<ontology IRI>`` (``…/explained``,
+    ``…/explained-joint``, ``…/explained-uncertain``), its scene's to the graph
+    ``<scene IRI>`` (shared by every explanation of that timestep, so no triple is stored
+    twice), the TBox to ``<https://w3id.org/affordnav/affordnav.owl>``; each replaces the
+    graph of that name.
+    """
+    from rdflib import OWL, RDF
+
     from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.outputs.writeback import PROV
 
     if not files:
         raise UsageError("store add", "give at least one explained .owl file")
     path = Path(store_path)
-    read: dict[str, tuple[Path, int, Graph]] = {}
+    read: dict[str, Explained] = {}
+    scenes: dict[str, Graph] = {}
     for file in map(Path, files):
         if not file.is_file():
             raise SceneError(str(file), "no such file")
-        name, timestep, graph = read_explained(file)
-        if name in read:
-            raise UsageError(str(file), f"holds the same timestep as {read[name][0]} "
-                             f"(graph <{name}>); add one of them")
-        read[name] = (file, timestep, graph)
-    parts = [_replace_graph(TBOX_GRAPH, tbox_graph())]
-    parts += [_replace_graph(name, graph) for name, (_, _, graph) in read.items()]
+        item = read_explained(file)
+        if item.graph in read:
+            raise UsageError(str(file), f"holds the same explanation as {read[item.graph].path}"
+                             f" (graph <{item.graph}>); add one of them")
+        read[item.graph] = item
+        scenes[item.scene_graph] = item.scene  # the last file of a timestep gives its scene
+    vocabulary = Graph()
+    vocabulary += tbox_graph()
+    vocabulary.add((PROV.wasDerivedFrom, RDF.type, OWL.AnnotationProperty))
+    parts = [_replace_graph(TBOX_GRAPH, vocabulary)]
+    parts += [_replace_graph(name, graph) for name, graph in scenes.items()]
+    parts += [_replace_graph(name, item.own) for name, item in read.items()]
     with _writable(path) as store:
         try:
             store.update(" ;\n".join(parts))
         except (OSError, SyntaxError, ValueError) as exc:
             raise OutputError(str(path), f"cannot write the store ({exc})") from None
-    return [Added(f, name, t, len(g)) for name, (f, t, g) in read.items()]
+    return [Added(i.path, i.graph, i.scene_graph, i.timestep, len(i.own), len(i.scene))
+            for i in read.values()]
 
 
 def _replace_graph(name: str, graph: Graph) -> str:
