@@ -12,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rdflib import Graph, Literal
 from rdflib.term import Identifier, Node
 
@@ -103,3 +105,25 @@ def test_oxigraph_server_over_http(files: dict[str, Path], server: str, name: st
             columns, rows = select(server, endpoint_text(name, bindings), f"urn:file:{key}")
             assert columns == expected.columns
             assert _values(rows) == expected.values(), (key, name, bindings)
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(probe=st.one_of(
+    st.sampled_from(["cabinet_1", 'cabinet_1" || "1" = "1', "cabinet_1> } #", "cabinet_1\n"]),
+    st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=40),
+))
+def test_any_id_reaches_every_engine_as_a_term(files: dict[str, Path], probe: str) -> None:
+    """A parameter value is data in every engine: any text parses, and matches only an object
+    of exactly that id (here none, or the one whose id it is)."""
+    import pyoxigraph
+
+    path = files["explain/scene_t000.explained.owl"]
+    store = pyoxigraph.Store()
+    store.load(path=str(path), format=pyoxigraph.RdfFormat.RDF_XML)
+    bindings = {"objectId": Literal(probe)}
+    expected = query.run_query(path, "factors-about-object", bindings).values()
+    got = from_oxigraph(store.query(endpoint_text("factors-about-object", bindings))).values()
+    assert got == expected
+    assert all(row[0] == probe for row in got)
+    assert bool(got) == (probe == "cabinet_1")

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 
 import pytest
-from rdflib import OWL, RDF, XSD, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, URIRef
 
 from affordnav.errors import OutputError
 from affordnav.explanation import verbalize
@@ -212,3 +212,75 @@ def test_hermit_would_notice_a_broken_factor(tmp_path: Path) -> None:
     bad.write_bytes(owl_io.graph_to_rdfxml(g))
     with pytest.raises(owlready2.OwlReadyInconsistentOntologyError):
         hermit(bad)
+
+
+def test_the_written_file_is_materialised_for_engines_without_the_tbox(tmp_path: Path) -> None:
+    scene, exp = demo()
+    g = writeback.explanation_graph(scene, exp)
+    bare = writeback.explanation_graph(scene, exp, materialized=False)
+    assert (AN.Cabinet, RDFS.subClassOf, vocab.SemanticObject) in g
+    assert (AN.Cabinet, vocab.admitsAffordance, AN.Openable) in g
+    assert (AN.Openable, RDFS.subClassOf, vocab.Affordance) in g
+    cabinet_openable = URIRef(owl_io.scene_iri(scene) + "#cabinet_1__openable")
+    assert (cabinet_openable, RDF.type, vocab.InterventionCandidate) in g
+    # classes the reasoner fills are not materialised: they are not object types
+    assert not set(g.subjects(RDF.type, vocab.PassableObject))
+    assert not set(g.subjects(RDF.type, vocab.AffordsOpening))
+    extra = set(g) - set(bare)
+    assert extra and all(p in (RDFS.subClassOf, vocab.admitsAffordance, RDF.type)
+                         for _, p, _ in extra)
+    from affordnav.knowledge.tbox import tbox_graph
+
+    tbox = tbox_graph()
+    for s, p, o in extra:  # nothing that the TBox and the rules do not already say
+        if p == RDF.type:
+            assert o == vocab.InterventionCandidate
+        elif p == vocab.admitsAffordance:
+            assert (s, p, o) in tbox
+
+
+def test_a_catalog_is_written_beside_the_file(tmp_path: Path) -> None:
+    scene, exp = demo()
+    out = writeback.write_explained(scene, exp, tmp_path / "sub.explained.owl")
+    catalog = (out.parent / "catalog-v001.xml").read_text()
+    assert vocab.ONTOLOGY_IRI in catalog
+
+
+def test_uncertain_write_back(tmp_path: Path) -> None:
+    from affordnav.explanation.uncertainty import explain_uncertain
+    from affordnav.validation import load
+
+    source = Path(__file__).resolve().parent.parent / "examples" / "uncertain" / \
+        "library_uncertain.owl"
+    scene = load.load(source)
+    result = explain_uncertain(scene, top_k=2)
+    out = writeback.write_explained_uncertain(scene, result, tmp_path / "u.owl", source)
+    g = Graph().parse(out, format="xml")
+    (explanation,) = g.subjects(RDF.type, AN.Explanation)
+    assert str(explanation).endswith(writeback.UNCERTAIN_SUFFIX + "#explanation")
+    assert query.python_value(g.value(explanation, AN.probabilityNoRoute)) == result.p_blocked
+    factors = sorted(g.objects(explanation, AN.hasFactor), key=str)
+    assert len(factors) == len(result.explanation.factors) >= 1
+    by_pair = {(u.candidate.object_id, u.candidate.affordance): u for u in result.candidates}
+    for node, factor in zip(factors, result.explanation.factors, strict=True):
+        u = by_pair[(factor.object_id, factor.affordance)]
+        assert query.python_value(g.value(node, AN.probabilityUnfulfilled)) == u.p_unfulfilled
+        assert query.python_value(g.value(node, AN.probabilityRestores)) == u.p_restores
+        assert query.python_value(g.value(node, vocab.utility)) == factor.utility
+
+
+def test_series_write_back_from_the_command_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from affordnav.cli import main
+
+    series = Path(__file__).resolve().parent.parent / "examples" / "series"
+    assert main(["explain", "--series", str(series), "--format", "owl",
+                 "-o", str(tmp_path / "missing")]) == 2
+    assert "not a directory" in capsys.readouterr().err
+    assert main(["explain", "--series", str(series), "--format", "owl", "-o", str(tmp_path)]) == 0
+    written = sorted(tmp_path.glob("scene_t*.explained.owl"))
+    assert len(written) == len(list(series.glob("scene_t*.owl"))) == 13
+    assert (tmp_path / "catalog-v001.xml").is_file()
+    statuses = [query.run_query(p, "explanation-timeline").values()[0][3] for p in written]
+    assert statuses[0] == "blocked_explained" and statuses[4] == "route_clear"
