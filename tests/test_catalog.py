@@ -115,6 +115,15 @@ def test_a_copied_folder_gets_its_stale_entry_repointed(tmp_path: Path) -> None:
     assert set(_resolved(folder / "catalog-v001.xml").values()) == {tbox_path().resolve()}
 
 
+def test_our_stale_entry_under_an_xml_base_is_repointed_correctly(tmp_path: Path) -> None:
+    path = tmp_path / "catalog-v001.xml"
+    path.write_text(USER.replace('xml:base=""', 'xml:base="elsewhere/"').replace(
+        'id="mine" name="http://example.org/other.owl" uri="other.owl"',
+        f'id="affordnav TBox" name="{TBOX_IRI}" uri="gone.owl"'))
+    _save(tmp_path)
+    assert _resolved(path)[TBOX_IRI] == tbox_path().resolve()
+
+
 def test_a_dangling_entry_someone_else_wrote_is_left_alone(tmp_path: Path) -> None:
     path = tmp_path / "catalog-v001.xml"
     path.write_text(USER.replace(

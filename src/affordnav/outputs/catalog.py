@@ -53,6 +53,12 @@ def tbox_names() -> tuple[str, ...]:
     return tuple(n for n in dict.fromkeys(names) if n)
 
 
+def _tbox_uri() -> str:
+    from affordnav.resources import tbox_path
+
+    return tbox_path().resolve().as_uri()
+
+
 def tbox_reference(folder: Path) -> str:
     """The ``uri`` attribute that reaches the TBox from a catalog in ``folder``."""
     from affordnav.resources import tbox_path
@@ -68,12 +74,17 @@ def tbox_reference(folder: Path) -> str:
 def catalog_entries(root: ET.Element, folder: Path) -> list[tuple[ET.Element, str]]:
     """Every ``uri`` entry with the absolute URI it maps to (``xml:base`` on the way applied,
     relative to the catalog's folder, as OASIS catalogs resolve them)."""
+    return [(e, urljoin(base, e.get("uri", ""))) for e, base in _entries_and_bases(root, folder)]
+
+
+def _entries_and_bases(root: ET.Element, folder: Path) -> list[tuple[ET.Element, str]]:
+    """Every ``uri`` entry with the base URI its ``uri`` attribute is resolved against."""
     found: list[tuple[ET.Element, str]] = []
 
     def walk(element: ET.Element, base: str) -> None:
         base = urljoin(base, element.get(_XML_BASE, ""))
         if element.tag == _URI:
-            found.append((element, urljoin(base, element.get("uri", ""))))
+            found.append((element, base))
         for child in element:
             walk(child, base)
 
@@ -136,6 +147,7 @@ def merged_catalog(folder: Path) -> bytes | None:
     root = _read(path)
     prolog, epilog = _outside_root(path.read_bytes())
     changed = False
+    bases = dict((id(e), base) for e, base in _entries_and_bases(root, path.parent))
     entries = catalog_entries(root, path.parent)
     for index, name in enumerate(tbox_names()):
         mine = [(e, uri) for e, uri in entries if e.get("name") == name]
@@ -148,7 +160,9 @@ def merged_catalog(folder: Path) -> bytes | None:
             target = local_file(uri)
             reachable = target is not None and target.is_file()
             if not reachable and entry.get("id", "").startswith(_OUR_ID):
-                entry.set("uri", reference)
+                # relative to the folder, unless an xml:base around the entry says otherwise
+                here = bases[id(entry)] == path.parent.resolve().as_uri() + "/"
+                entry.set("uri", reference if here else _tbox_uri())
                 changed = True
     return _serialise(root, prolog, epilog) if changed else None
 
