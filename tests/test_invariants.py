@@ -181,6 +181,7 @@ def test_explaining_never_modifies_the_input(
         path.write_text(dumps(scene), encoding="utf-8")
     before = hashlib.sha256(path.read_bytes()).hexdigest()
     mtime = path.stat().st_mtime_ns
+    listing = {p.name for p in d.iterdir()}  # the scene (and the catalog save_scene wrote)
     explain(path, validate=False)
     args = ["explain", str(path), "--format", fmt]
     if fmt == "owl":
@@ -188,6 +189,7 @@ def test_explaining_never_modifies_the_input(
     assert main(args) in (0, 1)  # 1: a random scene may violate a shape (e.g. a wall start)
     assert hashlib.sha256(path.read_bytes()).hexdigest() == before
     assert path.stat().st_mtime_ns == mtime
-    assert sorted(p.name for p in d.iterdir()) in (
-        [path.name], sorted([path.name, "out.owl"])
+    # nothing but the output and the catalog-v001.xml every written .owl gets beside it
+    assert {p.name for p in d.iterdir()} in (
+        listing, listing | {"out.owl"}, listing | {"out.owl", "catalog-v001.xml"}
     )
