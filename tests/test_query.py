@@ -75,8 +75,10 @@ def test_bundled_query_case(case: Path) -> None:
 
 def test_every_bundled_user_query_has_a_question_and_a_case() -> None:
     names = set(query.bundled_queries())
-    assert "admissible-candidates" not in names  # internal: the pipeline's own
-    assert "admissible-candidates" in query.bundled_queries(internal=True)
+    # internal, the pipeline's own: the candidate query and the paper profile's passability
+    for internal in ("admissible-candidates", "passable-all-fulfilled"):
+        assert internal not in names
+        assert internal in query.bundled_queries(internal=True)
     assert {"top-restoring-factor", "factors-in-front", "factors-per-type"} <= names
     # factors-about-object: test_binding_*; no-single-change-helps-since: tests/test_store.py
     cased = {p.stem for p in CASES} | {"factors-about-object", "no-single-change-helps-since"}

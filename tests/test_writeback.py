@@ -229,9 +229,9 @@ def test_the_written_file_is_materialised_for_engines_without_the_tbox(tmp_path:
     extra = set(g) - set(bare)
     assert extra and all(p in (RDFS.subClassOf, vocab.admitsAffordance, RDF.type)
                          for _, p, _ in extra)
-    from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.knowledge.base import bundled
 
-    tbox = tbox_graph()
+    tbox = bundled().tbox
     for s, p, o in extra:  # nothing that the TBox and the rules do not already say
         if p == RDF.type:
             assert o == vocab.InterventionCandidate

@@ -15,6 +15,7 @@ from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
     from affordnav.explanation.stream import SeriesStep
+    from affordnav.knowledge.base import KnowledgeBase
 
 _STEP = re.compile(r"scene_t(\d+)\.(owl|json)$")
 
@@ -37,25 +38,27 @@ def series_files(directory: Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json
     from affordnav.explanation.stream import explain_series
     from affordnav.scene import io
 
+    kb = knowledge(args)
     directory = Path(args.series)
     files = series_files(directory)
     read: dict[str, tuple[Path, Scene]] = {}
 
     def scenes() -> Iterator[tuple[str, Scene]]:
         for path in files:
-            read[path.name] = (path, io.read(path))
+            read[path.name] = (path, io.read(path, kb))
             yield path.name, read[path.name][1]
 
     steps = explain_series(
         scenes(), top_k=args.top, profile=args.profile, connectivity=args.connectivity,
-        lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory,
+        lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory, kb=kb,
     )
     if args.format == "owl":
-        return _write_owl(steps, read, args.output)
+        return _write_owl(steps, read, args.output, kb)
     if args.format == "json":
         out: list[dict[str, Any]] = []
         for step in steps:
@@ -71,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write_owl(
-    steps: Iterable[SeriesStep], read: dict[str, tuple[Path, Scene]], output: str | None
+    steps: Iterable[SeriesStep], read: dict[str, tuple[Path, Scene]], output: str | None,
+    kb: KnowledgeBase,
 ) -> int:
     """One ``<stem>.explained.owl`` per timestep, beside its scene or in the folder ``-o``."""
     from affordnav.outputs.writeback import explained_path, write_explained
@@ -84,6 +88,6 @@ def _write_owl(
         source, scene = read[step.source]
         target = explained_path(source) if folder is None else folder / explained_path(
             source).name
-        written = write_explained(scene, step.explanation, target, source)
+        written = write_explained(scene, step.explanation, target, source, kb)
         print(f"{source} -> {written}")
     return 0

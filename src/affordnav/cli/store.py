@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
+from affordnav.cli import COMMANDS
 from affordnav.errors import UsageError
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "store",
-        help="keep explained timesteps in an on-disk Oxigraph store; query or serve it",
+        help=COMMANDS["store"],
         description="A store of explained timesteps (docs/store.md): one named graph per "
         "explained file plus the TBox, queried with the default graph as the union of all.",
     )

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from affordnav.cli import knowledge
 from affordnav.cli.output import emit
 from affordnav.errors import UsageError
 from affordnav.validation import load
@@ -18,17 +19,18 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
-    scene = load.load(args.scene, validate=True)
+    kb = knowledge(args)
+    scene = load.load(args.scene, validate=True, engine="native", kb=kb)
     result = explain_uncertain(
         scene, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,
-        exact_limit=args.exact_limit, samples=args.samples, seed=args.seed,
+        exact_limit=args.exact_limit, samples=args.samples, seed=args.seed, kb=kb,
     )
     if args.format == "owl":
         from affordnav.outputs.writeback import write_explained_uncertain
 
         out = Path(args.output) if args.output else None
-        print(f"{args.scene} -> {write_explained_uncertain(scene, result, out, args.scene)}")
+        print(f"{args.scene} -> {write_explained_uncertain(scene, result, out, args.scene, kb)}")
         return 0
     if args.format == "json":
         data: dict[str, Any] = to_json(result.explanation, Path(args.scene).name)

@@ -24,10 +24,14 @@ import re
 import xml.etree.ElementTree as ET
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 from urllib.parse import quote, urljoin, urlsplit
 from urllib.request import url2pathname
 
 from affordnav.errors import OutputError
+
+if TYPE_CHECKING:
+    from affordnav.knowledge.base import KnowledgeBase
 
 CATALOG_NAME = "catalog-v001.xml"
 CATALOG_NS = "urn:oasis:names:tc:entity:xmlns:xml:catalog"
@@ -53,17 +57,31 @@ def tbox_names() -> tuple[str, ...]:
     return tuple(n for n in dict.fromkeys(names) if n)
 
 
-def _tbox_uri() -> str:
+def _tbox_file(kb: KnowledgeBase | None) -> Path:
+    """The TBox file the written files are read with: the knowledge base's, else the bundled."""
     from affordnav.resources import tbox_path
 
-    return tbox_path().resolve().as_uri()
+    return (kb.tbox_path if kb is not None else tbox_path()).resolve()
 
 
-def tbox_reference(folder: Path) -> str:
+def _names(kb: KnowledgeBase | None) -> tuple[str, ...]:
+    """The IRIs to map: the bundled catalog's for the bundled TBox; for another TBox (``--tbox``)
+    the affordnav ontology IRI the scenes import and that TBox's own version IRI."""
+    from affordnav.resources import tbox_path
+
+    if kb is None or kb.tbox_path.resolve() == tbox_path().resolve():
+        return tbox_names()
+    from rdflib import OWL, URIRef
+
+    from affordnav.knowledge import vocab
+
+    version = kb.tbox.value(URIRef(vocab.ONTOLOGY_IRI), OWL.versionIRI)
+    return (vocab.ONTOLOGY_IRI, *([str(version)] if version is not None else []))
+
+
+def tbox_reference(folder: Path, kb: KnowledgeBase | None = None) -> str:
     """The ``uri`` attribute that reaches the TBox from a catalog in ``folder``."""
-    from affordnav.resources import tbox_path
-
-    tbox = tbox_path().resolve()
+    tbox = _tbox_file(kb)
     try:
         relative = os.path.relpath(tbox, folder.resolve())
     except ValueError:  # no relative path (another drive on Windows)
@@ -134,13 +152,17 @@ def check_catalog(folder: str | Path) -> None:
         raise OutputError(str(path), "exists and is not a file")
 
 
-def merged_catalog(folder: Path) -> bytes | None:
-    """The catalog ``folder`` should hold, or None if the one there already does its job."""
+def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | None:
+    """The catalog ``folder`` should hold, or None if the one there already does its job.
+
+    ``kb``: the knowledge base the files were written with (default: the bundled TBox).
+    """
     path = folder / CATALOG_NAME
-    reference = tbox_reference(folder)
+    reference = tbox_reference(folder, kb)
+    names = _names(kb)
     if not path.exists():
         root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
-        for index, name in enumerate(tbox_names()):
+        for index, name in enumerate(names):
             ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
         ET.indent(root, space="    ")
         return _serialise(root)
@@ -149,7 +171,7 @@ def merged_catalog(folder: Path) -> bytes | None:
     changed = False
     bases = dict((id(e), base) for e, base in _entries_and_bases(root, path.parent))
     entries = catalog_entries(root, path.parent)
-    for index, name in enumerate(tbox_names()):
+    for index, name in enumerate(names):
         mine = [(e, uri) for e, uri in entries if e.get("name") == name]
         if not mine:
             _append(root, ET.Element(_URI, {"id": _entry_id(index), "name": name,
@@ -162,25 +184,25 @@ def merged_catalog(folder: Path) -> bytes | None:
             if not reachable and entry.get("id", "").startswith(_OUR_ID):
                 # relative to the folder, unless an xml:base around the entry says otherwise
                 here = bases[id(entry)] == path.parent.resolve().as_uri() + "/"
-                entry.set("uri", reference if here else _tbox_uri())
+                entry.set("uri", reference if here else _tbox_file(kb).as_uri())
                 changed = True
     return _serialise(root, prolog, epilog) if changed else None
 
 
-def ensure_catalog(folder: str | Path) -> Path | None:
+def ensure_catalog(folder: str | Path, kb: KnowledgeBase | None = None) -> Path | None:
     """Write or merge ``folder/catalog-v001.xml``; return its path if it was written."""
     from affordnav.outputs.atomic import atomic_write_bytes
 
     directory = Path(folder)
-    data = merged_catalog(directory)
+    data = merged_catalog(directory, kb)
     if data is None:
         return None
     return atomic_write_bytes(directory / CATALOG_NAME, data)
 
 
-def ensure_catalog_beside(path: str | Path) -> Path | None:
+def ensure_catalog_beside(path: str | Path, kb: KnowledgeBase | None = None) -> Path | None:
     """:func:`ensure_catalog` for the folder of the file ``path``."""
-    return ensure_catalog(Path(path).parent)
+    return ensure_catalog(Path(path).parent, kb)
 
 
 def _entry_id(index: int) -> str:

@@ -217,7 +217,7 @@ def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
     """
     from rdflib import OWL, RDF
 
-    from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.knowledge.base import bundled
     from affordnav.outputs.writeback import PROV
 
     if not files:
@@ -235,7 +235,7 @@ def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
         read[item.graph] = item
         scenes[item.scene_graph] = item.scene  # the last file of a timestep gives its scene
     vocabulary = Graph()
-    vocabulary += tbox_graph()
+    vocabulary += bundled().tbox
     vocabulary.add((PROV.wasDerivedFrom, RDF.type, OWL.AnnotationProperty))
     parts = [_replace_graph(TBOX_GRAPH, vocabulary)]
     parts += [_replace_graph(name, graph) for name, graph in scenes.items()]

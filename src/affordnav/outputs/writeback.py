@@ -30,6 +30,7 @@ from rdflib.term import Node
 from affordnav.errors import OutputError
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
@@ -70,53 +71,58 @@ def scene_ontology_iri(graph: Graph) -> URIRef:
 
 
 def explanation_graph(
-    scene: Scene, explanation: Explanation, *, materialized: bool = True
+    scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None, *,
+    materialized: bool = True,
 ) -> Graph:
     """The scene ABox (``owl_io.scene_to_graph``) with the explanation and its factors added.
 
     ``materialized`` adds :func:`materialize`'s triples (the default).
     """
+    kb = kb or bundled()
     graph, ns = _explained_scene(
         scene, explanation.scene_name, explanation.timestep, explanation.sentence,
-        EXPLAINED_SUFFIX,
+        EXPLAINED_SUFFIX, kb,
     )
     node = _add_explanation(graph, ns, explanation.status.value, explanation.baseline_cost,
                             explanation.sentence)
     for factor in explanation.factors:
-        _add_factor(graph, ns, node, factor)
+        _add_factor(graph, ns, node, factor, kb)
     if materialized:
-        materialize(graph)
+        materialize(graph, kb)
     return graph
 
 
 def uncertain_explanation_graph(
-    scene: Scene, result: UncertainExplanation, *, materialized: bool = True
+    scene: Scene, result: UncertainExplanation, kb: KnowledgeBase | None = None, *,
+    materialized: bool = True,
 ) -> Graph:
     """Like :func:`explanation_graph` for ``explain --uncertain``: each factor's
     ``an:utility`` is its expected utility, with ``an:probabilityUnfulfilled`` and
     ``an:probabilityRestores``; the explanation has ``an:probabilityNoRoute``."""
+    kb = kb or bundled()
     explanation = result.explanation
     graph, ns = _explained_scene(
         scene, explanation.scene_name, explanation.timestep, explanation.sentence,
-        UNCERTAIN_SUFFIX,
+        UNCERTAIN_SUFFIX, kb,
     )
     node = _add_explanation(graph, ns, explanation.status.value, explanation.baseline_cost,
                             explanation.sentence)
     graph.add((node, AN.probabilityNoRoute, double(result.p_blocked)))
     by_pair = {(u.candidate.object_id, u.candidate.affordance): u for u in result.candidates}
     for factor in explanation.factors:
-        factor_node = _add_factor(graph, ns, node, factor)
+        factor_node = _add_factor(graph, ns, node, factor, kb)
         uncertain = by_pair.get((factor.object_id, factor.affordance))
         if uncertain is not None:
             graph.add((factor_node, AN.probabilityUnfulfilled, double(uncertain.p_unfulfilled)))
             graph.add((factor_node, AN.probabilityRestores, double(uncertain.p_restores)))
     if materialized:
-        materialize(graph)
+        materialize(graph, kb)
     return graph
 
 
 def _explained_scene(
-    scene: Scene, scene_name: str, timestep: int, sentence: str, suffix: str
+    scene: Scene, scene_name: str, timestep: int, sentence: str, suffix: str,
+    kb: KnowledgeBase,
 ) -> tuple[Graph, Namespace]:
     """The scene ABox re-headed as ``<scene IRI><suffix>``, and the namespace for factors."""
     from affordnav.scene.owl_io import scene_to_graph
@@ -126,7 +132,7 @@ def _explained_scene(
             f"explanation of {scene_name!r} t={timestep} does not "
             f"belong to scene {scene.name!r} t={scene.timestep}"
         )
-    graph = scene_to_graph(scene)
+    graph = scene_to_graph(scene, kb)
     source = scene_ontology_iri(graph)
     target = URIRef(str(source) + suffix)
     for p, o in list(graph.predicate_objects(source)):
@@ -179,7 +185,8 @@ def _add_costs(graph: Graph, node: URIRef, c0: float, c: float) -> None:
 
 
 def joint_explanation_graph(
-    scene: Scene, joint: JointExplanation, *, materialized: bool = True
+    scene: Scene, joint: JointExplanation, kb: KnowledgeBase | None = None, *,
+    materialized: bool = True,
 ) -> Graph:
     """The scene ABox with the joint set as one ``an:ExplanationFactor`` (rank 1).
 
@@ -190,8 +197,9 @@ def joint_explanation_graph(
     """
     from affordnav.explanation.ranking import utility
 
+    kb = kb or bundled()
     graph, ns = _explained_scene(
-        scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX
+        scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX, kb
     )
     explanation = _add_explanation(graph, ns, joint.status.value, joint.baseline_cost,
                                    joint.sentence)
@@ -209,7 +217,8 @@ def joint_explanation_graph(
                 objects[m.object_id] = _object_individual(graph, m.object_id)
                 graph.add((node, vocab.aboutObject, objects[m.object_id]))
         for m in joint.members:
-            aff = _affordance_individual(graph, objects[m.object_id], m.object_id, m.affordance)
+            aff = _affordance_individual(graph, objects[m.object_id], m.object_id,
+                                         m.affordance, kb)
             graph.add((node, vocab.aboutAffordance, aff))
         c0, c = joint.baseline_cost, joint.resulting_cost
         graph.add((node, vocab.rank, Literal(1, datatype=XSD.integer)))
@@ -217,14 +226,16 @@ def joint_explanation_graph(
         _add_costs(graph, node, c0, c)
         graph.add((node, vocab.sentence, Literal(joint.sentence, datatype=XSD.string)))
     if materialized:
-        materialize(graph)
+        materialize(graph, kb)
     return graph
 
 
-def _add_factor(graph: Graph, ns: Namespace, explanation: URIRef, factor: Factor) -> URIRef:
+def _add_factor(
+    graph: Graph, ns: Namespace, explanation: URIRef, factor: Factor, kb: KnowledgeBase
+) -> URIRef:
     cand = factor.candidate
     obj = _object_individual(graph, cand.object_id)
-    aff = _affordance_individual(graph, obj, cand.object_id, cand.affordance)
+    aff = _affordance_individual(graph, obj, cand.object_id, cand.affordance, kb)
     node = ns[f"factor_{factor.rank}"]
     if (node, RDF.type, vocab.ExplanationFactor) in graph:
         raise ValueError(f"two explanation factors share rank {factor.rank}")
@@ -243,7 +254,7 @@ def _add_factor(graph: Graph, ns: Namespace, explanation: URIRef, factor: Factor
     return node
 
 
-def materialize(graph: Graph) -> Graph:
+def materialize(graph: Graph, kb: KnowledgeBase | None = None) -> Graph:
     """Add to ``graph`` (in place) what the bundled queries read beyond a scene's ABox.
 
     - the candidate rule's conclusions (R1: ``rdf:type an:InterventionCandidate`` of each
@@ -257,11 +268,11 @@ def materialize(graph: Graph) -> Graph:
     no answer of a reasoner; they let a store without the TBox and without rules answer
     ``rdfs:subClassOf+ an:SemanticObject`` and the like. Returns ``graph``.
     """
-    from affordnav.knowledge.tbox import tbox_graph
     from affordnav.reasoning.rules import infer
 
-    tbox = tbox_graph()
-    for affordance in set(infer(graph).subjects(RDF.type, vocab.InterventionCandidate)):
+    kb = kb or bundled()
+    tbox = kb.tbox
+    for affordance in set(infer(graph, kb).subjects(RDF.type, vocab.InterventionCandidate)):
         graph.add((affordance, RDF.type, vocab.InterventionCandidate))
     used = {
         o for o in graph.objects(None, RDF.type)
@@ -299,10 +310,10 @@ def _object_individual(graph: Graph, object_id: str) -> URIRef:
     return found.pop()
 
 
-def _affordance_individual(graph: Graph, obj: URIRef, object_id: str, name: str) -> URIRef:
-    from affordnav.knowledge.tbox import load_vocabulary
-
-    info = load_vocabulary().affordances.get(name)
+def _affordance_individual(
+    graph: Graph, obj: URIRef, object_id: str, name: str, kb: KnowledgeBase
+) -> URIRef:
+    info = kb.vocabulary.affordances.get(name)
     if info is None:
         raise ValueError(f"affordance {name!r} is not in the TBox")
     cls = URIRef(info.iri)
@@ -335,6 +346,7 @@ def write_explained(
     explanation: Explanation,
     out_path: str | Path | None = None,
     input_path: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
     *,
     materialized: bool = True,
 ) -> Path:
@@ -345,8 +357,8 @@ def write_explained(
     to write over the input file, or beside a ``catalog-v001.xml`` it cannot merge.
     """
     return _write(
-        lambda: explained_rdfxml(scene, explanation, materialized=materialized),
-        out_path, input_path, explained_path,
+        lambda: explained_rdfxml(scene, explanation, kb, materialized=materialized),
+        out_path, input_path, explained_path, kb,
     )
 
 
@@ -355,6 +367,7 @@ def write_explained_joint(
     joint: JointExplanation,
     out_path: str | Path | None = None,
     input_path: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
     *,
     materialized: bool = True,
 ) -> Path:
@@ -363,8 +376,8 @@ def write_explained_joint(
     Like :func:`write_explained`; ``out_path`` defaults to :func:`explained_joint_path`.
     """
     return _write(
-        lambda: joint_rdfxml(scene, joint, materialized=materialized),
-        out_path, input_path, explained_joint_path,
+        lambda: joint_rdfxml(scene, joint, kb, materialized=materialized),
+        out_path, input_path, explained_joint_path, kb,
     )
 
 
@@ -373,20 +386,23 @@ def write_explained_uncertain(
     result: UncertainExplanation,
     out_path: str | Path | None = None,
     input_path: str | Path | None = None,
+    kb: KnowledgeBase | None = None,
     *,
     materialized: bool = True,
 ) -> Path:
     """Write the uncertain write-back; ``out_path`` defaults to
     :func:`explained_uncertain_path`."""
     return _write(
-        lambda: _rdfxml(uncertain_explanation_graph(scene, result, materialized=materialized),
+        lambda: _rdfxml(uncertain_explanation_graph(scene, result, kb,
+                                                    materialized=materialized),
                         scene, UNCERTAIN_SUFFIX),
-        out_path, input_path, explained_uncertain_path,
+        out_path, input_path, explained_uncertain_path, kb,
     )
 
 
 def explained_rdfxml(
-    scene: Scene, explanation: Explanation, *, materialized: bool = True
+    scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None, *,
+    materialized: bool = True,
 ) -> bytes:
     """The file content: deterministic RDF/XML in the scene files' (Protégé's) layout.
 
@@ -394,13 +410,16 @@ def explained_rdfxml(
     ontology annotation only of a property declared before it), then the ontology header,
     the explanation, the factors by rank, then the scene's individuals.
     """
-    graph = explanation_graph(scene, explanation, materialized=materialized)
+    graph = explanation_graph(scene, explanation, kb, materialized=materialized)
     return _rdfxml(graph, scene, EXPLAINED_SUFFIX)
 
 
-def joint_rdfxml(scene: Scene, joint: JointExplanation, *, materialized: bool = True) -> bytes:
+def joint_rdfxml(
+    scene: Scene, joint: JointExplanation, kb: KnowledgeBase | None = None, *,
+    materialized: bool = True,
+) -> bytes:
     """The joint write-back's file content, laid out like :func:`explained_rdfxml`'s."""
-    return _rdfxml(joint_explanation_graph(scene, joint, materialized=materialized), scene,
+    return _rdfxml(joint_explanation_graph(scene, joint, kb, materialized=materialized), scene,
                    JOINT_SUFFIX)
 
 
@@ -419,6 +438,7 @@ def _write(
     out_path: str | Path | None,
     input_path: str | Path | None,
     default: Callable[[Path], Path],
+    kb: KnowledgeBase | None = None,
 ) -> Path:
     """Write ``content()`` to ``out_path`` (default: ``default(input_path)``), atomically,
     and merge the TBox entry into the ``catalog-v001.xml`` beside it."""
@@ -437,7 +457,7 @@ def _write(
     if target.parent.is_dir():
         check_catalog(target.parent)
     written = atomic_write_bytes(target, content(), inputs=inputs)
-    ensure_catalog_beside(target)
+    ensure_catalog_beside(target, kb)
     return written
 
 
