@@ -1,11 +1,12 @@
 """The one place that knows where affordnav's data files live.
 
 Works from a wheel (files under ``affordnav/_data``), an editable install and a source
-checkout (files at the repository root: ``ontology/``, ``shapes/``).
+checkout (files at the repository root: ``ontology/``, ``shapes/``, ``ros/``).
 """
 
 from __future__ import annotations
 
+import os
 from functools import cache
 from pathlib import Path
 
@@ -53,6 +54,24 @@ def query_path(name: str) -> Path:
 
 def query_text(name: str) -> str:
     return query_path(name).read_text(encoding="utf-8")
+
+
+def ros_msg_dir() -> Path:
+    """The ``.msg`` files of the ROS 2 interface package ``affordnav_msgs`` (``ros/``)."""
+    return data_root() / "ros" / "affordnav_msgs" / "msg"
+
+
+def cache_dir() -> Path | None:
+    """The per-user cache: ``$AFFORDNAV_CACHE_DIR``, else ``$XDG_CACHE_HOME/affordnav``, else
+    ``~/.cache/affordnav``; None when ``AFFORDNAV_CACHE_DIR`` is ``off`` (or empty, 0, no,
+    false). The compiled knowledge base and the planner's compiled kernel live there."""
+    configured = os.environ.get("AFFORDNAV_CACHE_DIR")
+    if configured is not None:
+        if configured.strip().lower() in ("", "off", "0", "no", "false"):
+            return None
+        return Path(configured)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "affordnav"
 
 
 def check_queries() -> list[Path]:

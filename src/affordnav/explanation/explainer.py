@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -27,8 +27,9 @@ from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import CostProfile
-from affordnav.planning.counterfactual import Change, evaluate
-from affordnav.planning.grid import PathResult, shortest_path
+from affordnav.planning.baseline import Baseline
+from affordnav.planning.counterfactual import Change, evaluate, evaluate_on, route_after
+from affordnav.planning.grid import PathResult
 from affordnav.reasoning.candidates import CandidatePair
 from affordnav.reasoning.costs import CostMap, cells_after_change, cost_map, object_costs
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
@@ -70,13 +71,20 @@ class Reasoned:
 
 @dataclass(frozen=True, eq=False)
 class Evaluated:
-    """The planning stages' result: the cost map, the baseline and every candidate costed
-    (with the rule conclusions the hypothetical costs came from)."""
+    """The planning stages' result: the cost map, the baseline and every candidate costed,
+    with the rule conclusions the hypothetical costs came from.
+
+    ``plan`` holds the baseline's distance fields, planned once and shared by the baseline
+    route, every candidate's cost and the factors' routes; ``changes`` holds each candidate's
+    cell change by (object id, affordance).
+    """
 
     base: CostMap
     baseline: PathResult
     candidates: tuple[Candidate, ...]
     semantics: ObjectSemantics
+    plan: Baseline | None = None
+    changes: Mapping[tuple[str, str], Change] = field(default_factory=dict)
 
 
 def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
@@ -106,7 +114,8 @@ def reason(
     already (an ``.owl`` file as parsed, or built from the scene: ``abox_from_scene``), else
     it is built from the scene here."""
     from affordnav.reasoning.passability import scene_conclusions
-    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.semantics import infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     kb = kb or bundled()
@@ -145,6 +154,7 @@ def evaluate_candidates(
     clock: Clock | None = None,
     base: CostMap | None = None,
     changes: Sequence[Change] | None = None,
+    previous: Baseline | None = None,
 ) -> Evaluated:
     """Cost map, baseline C0 and the hypothetical cost and utility of every candidate.
 
@@ -153,7 +163,8 @@ def evaluate_candidates(
     for its pattern (``semantics``, default: the native engine's table of ``kb``).
     Hypothetical changes are always costed from ``semantics``. ``base`` (the scene's cost map)
     and ``changes`` (one ``cells_after_change`` per pair) may be passed in when the caller
-    already has them (the stream explainer patches both).
+    already has them (the stream explainer patches both); ``previous`` is the last timestep's
+    baseline, whose field to the goal is reused when only the robot moved on the same map.
     """
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
@@ -169,8 +180,12 @@ def evaluate_candidates(
             )
             base = cost_map(scene, profile, costs_by_object)
     start, goal = scene.robot.cell, scene.task.goal
-    with clock.stage("baseline"):
-        baseline = shortest_path(base.costs, start, goal, connectivity=connectivity)
+    with clock.stage("baseline"):  # both distance fields, once; the route read off d_s
+        if previous is not None and previous.serves(base.costs, goal, connectivity):
+            plan = previous.from_start(start)
+        else:
+            plan = Baseline.plan(base.costs, start, goal, connectivity)
+        baseline = plan.route()
     c0 = baseline.cost
     with clock.stage("interventions"):
         if changes is None:
@@ -181,11 +196,14 @@ def evaluate_candidates(
             ]
         elif len(changes) != len(pairs):
             raise ValueError("changes must hold one change per candidate pair")
-        costs = (
-            evaluate(base.costs, start, goal, changes, connectivity=connectivity, method=method)
-            if changes
-            else np.zeros(0)
-        )
+        if not changes:
+            costs = np.zeros(0)
+        elif method == "brute":
+            costs = evaluate(base.costs, start, goal, changes, connectivity, method="brute")
+        else:
+            if method != "fast":
+                raise ValueError(f"method must be 'fast' or 'brute', not {method!r}")
+            costs = evaluate_on(plan, changes)[0]
         objects = {o.id: o for o in scene.objects}  # Scene.object() is a linear scan
         relations: dict[str, Relation] = {}
         candidates = []
@@ -205,7 +223,8 @@ def evaluate_candidates(
                     effort=vocab.effort(obj.type, p.affordance),
                 )
             )
-    return Evaluated(base, baseline, tuple(candidates), semantics)
+    by_key = {(p.object_id, p.affordance): ch for p, ch in zip(pairs, changes, strict=True)}
+    return Evaluated(base, baseline, tuple(candidates), semantics, plan, by_key)
 
 
 def scene_cost_map(
@@ -221,16 +240,36 @@ def scene_cost_map(
 
 
 def hypothetical_path(
-    scene: Scene, profile: CostProfile, base: CostMap, cand: Candidate, connectivity: int,
+    scene: Scene,
+    profile: CostProfile,
+    base: CostMap,
+    cand: Candidate,
+    connectivity: int,
     semantics: ObjectSemantics,
+    evaluated: Evaluated | None = None,
 ) -> tuple[Cell, ...]:
-    """The route the robot would take after the candidate's change."""
-    cells, values = cells_after_change(scene, profile, base, cand.object_id, cand.affordance,
-                                       semantics)
-    costs = base.costs.copy()
-    for (x, y), v in zip(cells, values, strict=True):
-        costs[y, x] = v
-    return shortest_path(costs, scene.robot.cell, scene.task.goal, connectivity=connectivity).path
+    """The route the robot would take after the candidate's change.
+
+    Read off the baseline's distance fields by one bounded re-search (route_after): those of
+    ``evaluated`` (the stage that costed ``cand`` on the same map) when given, else planned
+    here. Either way the same route comes out, whatever else was evaluated.
+    """
+    shared = _shared_change(evaluated, cand, connectivity)
+    if shared is not None and evaluated is not None and evaluated.plan is not None:
+        return route_after(evaluated.plan, shared).path
+    change = Change(*cells_after_change(scene, profile, base, cand.object_id, cand.affordance,
+                                        semantics))
+    plan = Baseline.plan(base.costs, scene.robot.cell, scene.task.goal, connectivity)
+    return route_after(plan, change).path
+
+
+def _shared_change(
+    evaluated: Evaluated | None, cand: Candidate, connectivity: int
+) -> Change | None:
+    """The change ``evaluated`` costed for ``cand``, if its fields fit (same connectivity)."""
+    if evaluated is None or evaluated.plan is None or evaluated.plan.connectivity != connectivity:
+        return None
+    return evaluated.changes.get((cand.object_id, cand.affordance))
 
 
 def assemble(
@@ -268,7 +307,8 @@ def assemble(
                 candidate=c,
                 baseline_path=evaluated.baseline.path,
                 hypothetical_path=hypothetical_path(
-                    scene, profile, evaluated.base, c, connectivity, evaluated.semantics
+                    scene, profile, evaluated.base, c, connectivity, evaluated.semantics,
+                    evaluated,
                 ),
                 sentence=verbalize.factor_sentence(c, scene.task.goal_label, vocab=vocab),
             )

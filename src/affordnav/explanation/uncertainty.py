@@ -342,7 +342,7 @@ def explain_uncertain(
             candidate=c,
             baseline_path=ev.baseline.path,
             hypothetical_path=hypothetical_path(world, cost_profile, ev.base, c, connectivity,
-                                                semantics),
+                                                semantics, ev),
             sentence=hedged(c, scene.task.goal_label, u.p_unfulfilled, vocab),
         ))
     modal_world, modal = evaluate_world(tuple(

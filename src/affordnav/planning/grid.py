@@ -1,139 +1,84 @@
-"""Shortest paths on a grid cost map with scipy's sparse Dijkstra.
+"""Shortest paths on a grid cost map.
 
 A cost map ``costs[y, x]`` (float64) holds the cost of *entering* a cell: ``inf`` means
 impassable, every finite cost is > 0. A path's cost is the sum of the costs of the cells it
 enters (the start is not paid, the goal is). On 8-connected grids a diagonal step costs
 √2 × the entered cell's cost and is forbidden when either orthogonal cell it passes is
-impassable (no corner cutting).
+impassable (no corner cutting). Edges leave every cell, impassable ones included, but only
+enter passable cells: so a start inside an impassable object can leave it, nothing else can
+enter it, and an impassable goal is unreachable (cost ``inf``) unless it is the start itself
+(cost 0, nothing is entered).
 
-The graph is a directed CSR matrix whose edge ``u → v`` weighs what entering ``v`` costs.
-It stores only finite, strictly positive weights and at most one entry per ``(u, v)``,
-because scipy sums duplicate entries and treats an explicit 0 as an edge. Edges leave every
-cell, impassable ones included, but only enter passable cells: so a start inside an
-impassable object can leave it, nothing else can enter it, and an impassable goal is
-unreachable (cost ``inf``) unless it is the start itself (cost 0, nothing is entered).
+The searches run on the cost array itself, in the planning engine
+(:mod:`affordnav.planning.engine`: a compiled C kernel, or scipy where none can be built;
+docs/planner.md). The same graph as a directed CSR matrix, whose edge ``u → v`` weighs what
+entering ``v`` costs, is :func:`csr_graph` (``GridGraph.graph``): the scipy engine searches it
+and the tests compare the kernel with scipy on it. It stores only finite, strictly positive
+weights and at most one entry per ``(u, v)``, because scipy sums duplicate entries and treats
+an explicit 0 as an edge.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Iterable
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-from numpy.typing import ArrayLike, NDArray
-from scipy.sparse.csgraph import dijkstra
+from numpy.typing import ArrayLike
 
+from affordnav.planning.lattice import (
+    SQRT2,
+    FloatArray,
+    PathResult,
+    Step,
+    as_cost_array,
+    check_cell,
+    csr_graph,
+    leave_costs,
+    steps,
+)
 from affordnav.scene.model import Cell
 
-SQRT2 = math.sqrt(2.0)
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
-FloatArray = NDArray[np.float64]
+    from affordnav.planning.engine import Engine
 
-
-@dataclass(frozen=True)
-class Step:
-    """One move ``(dx, dy)`` and its cost factor (1 orthogonal, √2 diagonal)."""
-
-    dx: int
-    dy: int
-    factor: float
-
-    @property
-    def diagonal(self) -> bool:
-        return self.dx != 0 and self.dy != 0
-
-
-def steps(connectivity: int) -> tuple[Step, ...]:
-    """The moves of a 4- or 8-connected grid, ordered by flat offset ``dy * width + dx``.
-
-    The order makes the column indices of every CSR row ascend without a sort.
-    """
-    if connectivity == 4:
-        moves = [(0, -1), (-1, 0), (1, 0), (0, 1)]
-    elif connectivity == 8:
-        moves = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
-    else:
-        raise ValueError(f"connectivity must be 4 or 8, not {connectivity!r}")
-    return tuple(Step(dx, dy, SQRT2 if dx and dy else 1.0) for dx, dy in moves)
-
-
-def as_cost_array(costs: ArrayLike) -> FloatArray:
-    """A validated read-only float64 copy of a cost map (2-D, no NaN, finite costs > 0)."""
-    arr = np.array(costs, dtype=np.float64, copy=True)
-    if arr.ndim != 2 or arr.size == 0:
-        raise ValueError("a cost map must be a non-empty two-dimensional array")
-    if np.isnan(arr).any():
-        raise ValueError("a cost map may not hold NaN")
-    if (arr <= 0).any():
-        raise ValueError("costs must be > 0 (inf = impassable)")
-    arr.setflags(write=False)
-    return arr
-
-
-def check_cell(cell: Cell, shape: tuple[int, ...]) -> Cell:
-    """``cell`` as a plain ``(x, y)`` int tuple; ValueError if it lies outside ``shape``."""
-    x, y = int(cell[0]), int(cell[1])
-    if not (0 <= x < shape[1] and 0 <= y < shape[0]):
-        raise ValueError(f"cell {(x, y)} lies outside the {shape[1]}x{shape[0]} map")
-    return (x, y)
-
-
-@dataclass(frozen=True)
-class PathResult:
-    """A planned route: its cost (``inf`` if none) and cells from start to goal (``()`` if none)."""
-
-    cost: float
-    path: tuple[Cell, ...]
-
-
-def _csr(costs: FloatArray, connectivity: int) -> sp.csr_array:
-    """The grid graph as CSR, built with array operations only.
-
-    Row ``r`` lists the edges ``r → n`` into passable neighbours ``n``, weighted
-    ``f · cost[n]`` (``f`` = √2 for a diagonal step). An impassable ``r`` keeps its edges out:
-    it can be a path's first cell, whose cost is never paid.
-    """
-    h, w = costs.shape
-    n = h * w
-    padded = np.pad(costs, 1, constant_values=np.inf)
-    passable = np.isfinite(padded)
-    moves = steps(connectivity)
-    valid = np.empty((n, len(moves)), dtype=bool)
-    for k, m in enumerate(moves):
-        nb = (slice(1 + m.dy, 1 + m.dy + h), slice(1 + m.dx, 1 + m.dx + w))
-        ok = passable[nb]
-        if m.diagonal:
-            ok = ok & passable[1 : 1 + h, 1 + m.dx : 1 + m.dx + w]
-            ok &= passable[1 + m.dy : 1 + m.dy + h, 1 : 1 + w]
-        valid[:, k] = ok.ravel()
-    offsets = np.array([m.dy * w + m.dx for m in moves], dtype=np.int64)
-    factors = np.array([m.factor for m in moves])
-    pos = np.flatnonzero(valid)
-    rows, k_of = np.divmod(pos, len(moves))
-    indices = rows + offsets[k_of]
-    flat = costs.ravel()
-    data = flat[indices]
-    if connectivity == 8:
-        data = data * factors[k_of]
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.count_nonzero(valid, axis=1), out=indptr[1:])
-    return sp.csr_array((data, indices, indptr), shape=(h * w, h * w))
-
+__all__ = [
+    "SQRT2", "FloatArray", "GridGraph", "PathResult", "Step", "as_cost_array", "check_cell",
+    "csr_graph", "leave_costs", "route_costs", "shortest_path", "steps",
+]
 
 class GridGraph:
-    """The directed grid graph of one cost map, built once and queried many times."""
+    """The directed grid graph of one cost map, built once and queried many times.
 
-    def __init__(self, costs: ArrayLike, connectivity: int = 4) -> None:
+    Searches run in ``engine`` (default: :func:`affordnav.planning.engine.default`) on the
+    cost array; the CSR matrix (``graph``, ``transposed``) is built only when asked for.
+    """
+
+    def __init__(
+        self, costs: ArrayLike, connectivity: int = 4, engine: Engine | None = None
+    ) -> None:
         steps(connectivity)
         self.costs = as_cost_array(costs)
         self.connectivity = connectivity
-        self.graph = _csr(self.costs, connectivity)
+        if engine is None:
+            from affordnav.planning.engine import default
+
+            engine = default()
+        self.engine = engine
+        self.flat = self.costs.ravel()
 
     @property
     def shape(self) -> tuple[int, int]:
         return (int(self.costs.shape[0]), int(self.costs.shape[1]))
+
+    @cached_property
+    def graph(self) -> sp.csr_array:
+        """The graph as a scipy CSR matrix (:func:`csr_graph`)."""
+        return csr_graph(self.costs, self.connectivity)
 
     @cached_property
     def transposed(self) -> sp.csr_array:
@@ -157,8 +102,8 @@ class GridGraph:
 
     def distances_from(self, cell: Cell) -> FloatArray:
         """``d[y, x]`` = cost of the cheapest path from ``cell`` to ``(x, y)``."""
-        d = dijkstra(self.graph, indices=self.index(cell))
-        return np.asarray(d, dtype=np.float64).reshape(self.shape)
+        d = self.engine.distances(self.flat, self.shape[1], self.index(cell), self.connectivity)
+        return d.reshape(self.shape)
 
     def distances_to(self, cell: Cell) -> FloatArray:
         """``d[y, x]`` = cost of the cheapest path from ``(x, y)`` to ``cell``.
@@ -166,66 +111,71 @@ class GridGraph:
         The cost of ``(x, y)`` itself is not included (it is that path's start), so an
         impassable cell has a finite distance if it can step out onto a route.
         """
-        d = dijkstra(self.transposed, indices=self.index(cell))
-        d = np.asarray(d, dtype=np.float64).reshape(self.shape)
-        return leave_costs(self.costs, d, self.cell(self.index(cell)), self.connectivity)
+        d = self.engine.distances(
+            self.flat, self.shape[1], self.index(cell), self.connectivity, reverse=True
+        )
+        return d.reshape(self.shape)
 
     def distance_fields(self, start: Cell, goal: Cell) -> tuple[FloatArray, FloatArray]:
-        """``(distances_from(start), distances_to(goal))``.
-
-        Two single-source runs: on scipy 1.17 they are faster than one ``min_only`` run
-        from both sources over the disjoint union of the graph and its transpose (see
-        docs/counterfactual.md), and give the same labels.
-        """
-        return self.distances_from(start), self.distances_to(goal)
+        """``(distances_from(start), distances_to(goal))``, in one engine call."""
+        d_s, d_g = self.engine.fields(
+            self.flat, self.shape[1], self.index(start), self.index(goal), self.connectivity
+        )
+        return d_s.reshape(self.shape), d_g.reshape(self.shape)
 
     def cost(self, start: Cell, goal: Cell) -> float:
         """The cheapest path cost from ``start`` to ``goal`` (``inf`` if unreachable)."""
         s, g = self.index(start), self.index(goal)
-        return float(dijkstra(self.graph, indices=s)[g])
+        return float(self.engine.distances(self.flat, self.shape[1], s, self.connectivity,
+                                           target=g)[g])
 
     def shortest_path(self, start: Cell, goal: Cell) -> PathResult:
         """The cheapest path from ``start`` to ``goal`` and its cost."""
         s, g = self.index(start), self.index(goal)
-        dist, pred = dijkstra(self.graph, indices=s, return_predecessors=True)
+        w = self.shape[1]
+        dist = self.engine.distances(self.flat, w, s, self.connectivity, target=g)
+        return self.route(dist, s, g)
+
+    def route(self, dist: FloatArray, s: int, g: int) -> PathResult:
+        """The route to ``g`` read off ``dist``, a field from ``s`` (settled up to ``g``)."""
         if not math.isfinite(dist[g]):
             return PathResult(math.inf, ())
+        w = self.shape[1]
+        cells = self.engine.walk(dist, self.flat, w, s, g, self.connectivity, False)
+        if cells is None:  # labels that absorbed a weight (costs 1e16 apart): predecessors
+            cells = [self.cell(i) for i in self._predecessor_route(s, g)]
+        return PathResult(float(dist[g]), tuple(cells))
+
+    def _predecessor_route(self, s: int, g: int) -> list[int]:
+        from scipy.sparse.csgraph import dijkstra
+
+        _, pred = dijkstra(self.graph, indices=s, return_predecessors=True)
         nodes = [g]
         while nodes[-1] != s:
             nodes.append(int(pred[nodes[-1]]))
-        return PathResult(float(dist[g]), tuple(self.cell(i) for i in reversed(nodes)))
-
-
-def leave_costs(
-    costs: FloatArray, to_target: FloatArray, target: Cell, connectivity: int
-) -> FloatArray:
-    """Fill in the cost-to-target of impassable cells other than the target itself.
-
-    Such a cell can only start a path, so its cost is the cheapest legal first step onto a
-    passable cell plus that cell's cost-to-target.
-    """
-    blocked = ~np.isfinite(costs)
-    blocked[target[1], target[0]] = False
-    if not blocked.any():
-        return to_target
-    h, w = costs.shape
-    out = to_target.copy()
-    onward = np.pad(to_target, 1, constant_values=np.inf)
-    entered = np.pad(costs, 1, constant_values=np.inf)
-    passable = np.isfinite(entered)
-    best = np.full((h, w), np.inf)
-    for m in steps(connectivity):
-        nb = (slice(1 + m.dy, 1 + m.dy + h), slice(1 + m.dx, 1 + m.dx + w))
-        cand = onward[nb] + (entered[nb] * m.factor if m.diagonal else entered[nb])
-        if m.diagonal:
-            ok = passable[1 : 1 + h, 1 + m.dx : 1 + m.dx + w]
-            ok = ok & passable[1 + m.dy : 1 + m.dy + h, 1 : 1 + w]
-            cand = np.where(ok, cand, np.inf)
-        np.minimum(best, cand, out=best)
-    out[blocked] = best[blocked]
-    return out
+        return nodes[::-1]
 
 
 def shortest_path(costs: ArrayLike, start: Cell, goal: Cell, connectivity: int = 4) -> PathResult:
     """The cheapest path from ``start`` to ``goal`` on the cost map ``costs[y, x]``."""
     return GridGraph(costs, connectivity).shortest_path(start, goal)
+
+
+def route_costs(
+    problems: Iterable[tuple[ArrayLike, Cell, Cell]],
+    connectivity: int = 4,
+    engine: Engine | None = None,
+) -> list[float]:
+    """The cheapest route cost of each ``(costs, start, goal)``, ``inf`` where unreachable.
+
+    Each is a plain search from the start that stops at the goal (equal to
+    ``shortest_path(...).cost``); with the C engine all maps are one call, for callers that
+    replan thousands of small maps on their own (an independent oracle).
+    """
+    steps(connectivity)
+    if engine is None:
+        from affordnav.planning.engine import default
+
+        engine = default()
+    specs = [(np.ascontiguousarray(c, dtype=np.float64), s, g) for c, s, g in problems]
+    return engine.route_costs(specs, connectivity)

@@ -7,6 +7,12 @@ passes each object's cost, read off the rules' conclusions for the scene
 (``reasoning/passability.py``), and a hypothetical change is costed from what the rules
 conclude for the changed object (``reasoning/semantics.py``). Where objects overlap, a cell
 costs the most expensive of them: a cell is only as passable as its worst occupant.
+
+A map may carry per-cell base costs (``GridMap.base_costs``, e.g. a Nav2 costmap's inflation),
+in units of the free-cell cost: then a free cell costs its base cost × ``an:freeCellCost``, and
+an occupied cell the higher of that and its occupants' costs, so clearing an object never makes
+its cells cheaper than the map says they are (:func:`free_costs`, :func:`occupied_cell_cost`;
+docs/cost-semantics.md, "Base costs").
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import numpy as np
 
 from affordnav.knowledge.model import CostProfile
 from affordnav.reasoning.semantics import ObjectSemantics
-from affordnav.scene.model import Cell, Scene, SceneObject
+from affordnav.scene.model import Cell, GridMap, Scene, SceneObject
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,15 +47,33 @@ def object_costs(
     return {o.id: profile.cell_cost(o.type, o.id in passable) for o in scene.objects}
 
 
+def free_costs(grid: GridMap, profile: CostProfile) -> np.ndarray:
+    """What entering each cell costs with no object on it (a new array; walls not set):
+    the profile's free-cell cost, times the map's base cost where it has them."""
+    if grid.base_costs is None:
+        return np.full((grid.height, grid.width), profile.free_cell_cost, dtype=np.float64)
+    return grid.base_costs * profile.free_cell_cost
+
+
+def occupied_cell_cost(floor: float, occupant_costs: float) -> float:
+    """A cell with objects on a map with base costs: its occupants' (highest) cost, or the
+    cell's own cost (``floor``, from :func:`free_costs`) if that is higher."""
+    return max(floor, occupant_costs)
+
+
 def cost_map(scene: Scene, profile: CostProfile, costs_by_object: Mapping[str, float]) -> CostMap:
     """M(O_t) under ``profile`` with each object's cell cost as given."""
-    costs = np.full((scene.map.height, scene.map.width), profile.free_cell_cost,
-                    dtype=np.float64)
+    free = free_costs(scene.map, profile)
+    based = scene.map.base_costs is not None
+    costs = free.copy()
     occupied = np.zeros(costs.shape, dtype=bool)
     for obj in scene.objects:
         c = costs_by_object[obj.id]
         for x, y in obj.cells:
-            costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
+            if occupied[y, x]:
+                costs[y, x] = max(costs[y, x], c)
+            else:
+                costs[y, x] = occupied_cell_cost(free[y, x], c) if based else c
             occupied[y, x] = True
     costs[scene.map.walls] = math.inf
     return CostMap(costs, dict(costs_by_object))
@@ -90,6 +114,7 @@ def cells_after_change(
             if other_id != object_id:
                 cost = base.object_costs[other_id]
                 others[cell] = max(others[cell], cost) if cell in others else cost
+    base_costs = scene.map.base_costs
     cells: list[Cell] = []
     values: list[float] = []
     for cell in obj.cells:
@@ -97,6 +122,8 @@ def cells_after_change(
         if scene.map.walls[y, x]:
             continue
         value = max(new, others[cell]) if cell in others else new
+        if base_costs is not None:
+            value = occupied_cell_cost(float(base_costs[y, x]) * profile.free_cell_cost, value)
         if value != base.costs[y, x]:
             cells.append(cell)
             values.append(value)
