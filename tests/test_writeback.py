@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 
 import pytest
-from rdflib import OWL, RDF, XSD, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, URIRef
 
 from affordnav.errors import OutputError
 from affordnav.explanation import verbalize
@@ -18,6 +18,8 @@ from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_in
 from owl_world import hermit, owlready_world
+
+AN = vocab.AN
 
 ROWS = ["##########", "#........#", "#.######.#", "#.#....#.#", "#...##...#", "##########"]
 ODD_ID = 'p"<x> SELECT'
@@ -65,6 +67,11 @@ def test_graph_keeps_the_scene_and_adds_one_factor_per_factor() -> None:
     assert (target, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in g
     factors = sorted(g.subjects(RDF.type, vocab.ExplanationFactor), key=str)
     assert len(factors) == len(exp.factors) == 2
+    (explanation,) = g.subjects(RDF.type, AN.Explanation)
+    assert g.value(explanation, AN.explainsScene) == URIRef(str(source) + "#scene")
+    assert str(g.value(explanation, AN.explanationStatus)) == "blocked_explained"
+    assert g.value(explanation, AN.baselineFeasible) == Literal(False)
+    assert str(g.value(explanation, vocab.sentence)) == exp.sentence
     for node, factor in zip(factors, exp.factors, strict=True):
         assert (node, RDF.type, OWL.NamedIndividual) in g
         obj = g.value(node, vocab.aboutObject)
@@ -72,9 +79,13 @@ def test_graph_keeps_the_scene_and_adds_one_factor_per_factor() -> None:
         aff = g.value(node, vocab.aboutAffordance)
         assert (obj, vocab.hasAffordance, aff) in g and (aff, vocab.affordanceOf, obj) in g
         assert g.value(node, vocab.rank) == Literal(factor.rank, datatype=XSD.integer)
-        assert str(g.value(node, vocab.baselineCost)) == "INF"
+        # no route now: a boolean and no cost (never an infinite literal)
+        assert g.value(node, vocab.baselineCost) is None
+        assert g.value(node, AN.baselineFeasible) == Literal(False)
+        assert g.value(node, AN.hypotheticalFeasible) == Literal(True)
         assert g.value(node, vocab.hypotheticalCost).toPython() == factor.hypothetical_cost
         assert g.value(node, vocab.restoresFeasibility).toPython() is True
+        assert (explanation, AN.hasFactor, node) in g
         assert str(g.value(node, vocab.sentence)) == factor.sentence
         assert g.value(node, vocab.sentence).datatype == XSD.string
         assert g.value(node, vocab.rank).datatype == XSD.integer
@@ -88,20 +99,22 @@ def test_written_file_answers_the_bundled_queries(tmp_path: Path) -> None:
     out = writeback.write_explained(scene, exp, None, src)
     assert out == tmp_path / "demo.explained.owl"
     assert src.read_bytes() == before
-    assert b">INF<" in out.read_bytes()
+    assert b"INF<" not in out.read_bytes() and b"inf<" not in out.read_bytes()
     rows = query.run_query(out, "all-factors").values()
     cols = query.run_query(out, "all-factors").columns
     got = [dict(zip(cols, r, strict=True)) for r in rows]
     assert [r["objectId"] for r in got] == ["cabinet_1", ODD_ID]
     assert [r["hypotheticalCost"] for r in got] == [7.0, 12.5]
-    assert all(r["baselineCost"] == math.inf and r["restoresFeasibility"] is True for r in got)
+    assert all(r["baselineCost"] is None and r["baselineFeasible"] is False for r in got)
+    assert all(r["hypotheticalFeasible"] is True and r["restoresFeasibility"] is True
+               for r in got)
     assert got[1]["sentence"] == (
         "Could the person in front of me please step aside so I can continue to the bookshelf?"
     )
     top = query.run_query(out, "top-restoring-factor").values()
     assert [r[2] for r in top] == ["cabinet_1"]
     odd = query.run_query(out, "factors-about-object", {"objectId": ODD_ID}).values()
-    assert [r[0] for r in odd] == [2]
+    assert [r[:2] for r in odd] == [(ODD_ID, 2)]
     # the plain scene file answers the same object query with nothing
     assert len(query.run_query(src, "factors-about-object", {"objectId": ODD_ID})) == 0
 
@@ -147,8 +160,9 @@ def test_inconsistent_inputs_are_refused() -> None:
         writeback.explanation_graph(
             scene, replace(exp, factors=(replace(exp.factors[0], candidate=ghost),))
         )
-    with pytest.raises(ValueError):
-        writeback.double(math.nan)
+    for bad in (math.nan, math.inf, -math.inf):
+        with pytest.raises(ValueError):
+            writeback.double(bad)
 
 
 def test_no_factor_still_writes_a_loadable_scene(tmp_path: Path) -> None:
@@ -172,9 +186,9 @@ def test_loads_in_a_fresh_owlready2_world(tmp_path: Path) -> None:
         writeback.explanation_graph(scene, exp)))
     assert [o.base_iri for o in onto.imported_ontologies] == [vocab.ONTOLOGY_IRI + "#"]
     factor_class = world[str(vocab.ExplanationFactor)]
-    got = sorted((f.rank, f.baselineCost, f.hypotheticalCost, f.restoresFeasibility)
-                 for f in factor_class.instances())
-    assert got == [(1, math.inf, 7.0, True), (2, math.inf, 12.5, True)]
+    got = sorted((f.rank, f.baselineFeasible, f.baselineCost, f.hypotheticalCost,
+                  f.restoresFeasibility) for f in factor_class.instances())
+    assert got == [(1, False, None, 7.0, True), (2, False, None, 12.5, True)]
     world.close()
 
 
@@ -198,3 +212,75 @@ def test_hermit_would_notice_a_broken_factor(tmp_path: Path) -> None:
     bad.write_bytes(owl_io.graph_to_rdfxml(g))
     with pytest.raises(owlready2.OwlReadyInconsistentOntologyError):
         hermit(bad)
+
+
+def test_the_written_file_is_materialised_for_engines_without_the_tbox(tmp_path: Path) -> None:
+    scene, exp = demo()
+    g = writeback.explanation_graph(scene, exp)
+    bare = writeback.explanation_graph(scene, exp, materialized=False)
+    assert (AN.Cabinet, RDFS.subClassOf, vocab.SemanticObject) in g
+    assert (AN.Cabinet, vocab.admitsAffordance, AN.Openable) in g
+    assert (AN.Openable, RDFS.subClassOf, vocab.Affordance) in g
+    cabinet_openable = URIRef(owl_io.scene_iri(scene) + "#cabinet_1__openable")
+    assert (cabinet_openable, RDF.type, vocab.InterventionCandidate) in g
+    # classes the reasoner fills are not materialised: they are not object types
+    assert not set(g.subjects(RDF.type, vocab.PassableObject))
+    assert not set(g.subjects(RDF.type, vocab.AffordsOpening))
+    extra = set(g) - set(bare)
+    assert extra and all(p in (RDFS.subClassOf, vocab.admitsAffordance, RDF.type)
+                         for _, p, _ in extra)
+    from affordnav.knowledge.base import bundled
+
+    tbox = bundled().tbox
+    for s, p, o in extra:  # nothing that the TBox and the rules do not already say
+        if p == RDF.type:
+            assert o == vocab.InterventionCandidate
+        elif p == vocab.admitsAffordance:
+            assert (s, p, o) in tbox
+
+
+def test_a_catalog_is_written_beside_the_file(tmp_path: Path) -> None:
+    scene, exp = demo()
+    out = writeback.write_explained(scene, exp, tmp_path / "sub.explained.owl")
+    catalog = (out.parent / "catalog-v001.xml").read_text()
+    assert vocab.ONTOLOGY_IRI in catalog
+
+
+def test_uncertain_write_back(tmp_path: Path) -> None:
+    from affordnav.explanation.uncertainty import explain_uncertain
+    from affordnav.validation import load
+
+    source = Path(__file__).resolve().parent.parent / "examples" / "uncertain" / \
+        "library_uncertain.owl"
+    scene = load.load(source)
+    result = explain_uncertain(scene, top_k=2)
+    out = writeback.write_explained_uncertain(scene, result, tmp_path / "u.owl", source)
+    g = Graph().parse(out, format="xml")
+    (explanation,) = g.subjects(RDF.type, AN.Explanation)
+    assert str(explanation).endswith(writeback.UNCERTAIN_SUFFIX + "#explanation")
+    assert query.python_value(g.value(explanation, AN.probabilityNoRoute)) == result.p_blocked
+    factors = sorted(g.objects(explanation, AN.hasFactor), key=str)
+    assert len(factors) == len(result.explanation.factors) >= 1
+    by_pair = {(u.candidate.object_id, u.candidate.affordance): u for u in result.candidates}
+    for node, factor in zip(factors, result.explanation.factors, strict=True):
+        u = by_pair[(factor.object_id, factor.affordance)]
+        assert query.python_value(g.value(node, AN.probabilityUnfulfilled)) == u.p_unfulfilled
+        assert query.python_value(g.value(node, AN.probabilityRestores)) == u.p_restores
+        assert query.python_value(g.value(node, vocab.utility)) == factor.utility
+
+
+def test_series_write_back_from_the_command_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from affordnav.cli import main
+
+    series = Path(__file__).resolve().parent.parent / "examples" / "series"
+    assert main(["explain", "--series", str(series), "--format", "owl",
+                 "-o", str(tmp_path / "missing")]) == 2
+    assert "not a directory" in capsys.readouterr().err
+    assert main(["explain", "--series", str(series), "--format", "owl", "-o", str(tmp_path)]) == 0
+    written = sorted(tmp_path.glob("scene_t*.explained.owl"))
+    assert len(written) == len(list(series.glob("scene_t*.owl"))) == 13
+    assert (tmp_path / "catalog-v001.xml").is_file()
+    statuses = [query.run_query(p, "explanation-timeline").values()[0][3] for p in written]
+    assert statuses[0] == "blocked_explained" and statuses[4] == "route_clear"
