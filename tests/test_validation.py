@@ -132,35 +132,74 @@ def _results(result: ValidationResult) -> Counter[tuple[str, str, str, str]]:
             str(g.value(r, SH.sourceConstraintComponent)),
             str(g.value(r, SH.resultMessage)),
         )
-        for r in g.subjects(RDF.type, SH.ValidationResult)
+        for r in g.objects(None, SH.result)
     )
 
 
 @pytest.mark.parametrize("path", sorted(BAD.glob("*.owl")), ids=lambda p: p.stem)
 def test_bulk_sparql_gives_what_pyshacl_gives_per_focus_node(path: Path) -> None:
-    fast = validate(path, source=path.name)
-    reference = validate(path, source=path.name, bulk_sparql=False)
+    fast = validate(path, source=path.name, engine="pyshacl")
+    reference = validate(path, source=path.name, engine="pyshacl", bulk_sparql=False)
     assert fast.conforms == reference.conforms
     assert fast.messages == reference.messages
     assert _results(fast) == _results(reference)
 
 
-def test_bulk_sparql_query_rows_are_limited_to_focus_nodes() -> None:
-    from affordnav.knowledge.tbox import tbox_graph
-    from affordnav.validation.shacl import _bulk_sparql, _split_shapes
+def test_the_pyshacl_engine_runs_only_free_sparql_shapes_itself() -> None:
+    from affordnav.knowledge.shapes import shapes_graph
+    from affordnav.validation.shacl import _bulk_shapes, bundled_program
 
-    graph = Graph().parse(BAD / "ObjectIdUniqueShape.owl", format="xml") + tbox_graph()
-    _core, bulk = _split_shapes()
+    core, bulk = _bulk_shapes(bundled_program(), shapes_graph())
+    assert len(bulk) == 10 and all(c.analysis.free for _s, comp in bulk for c in comp.constraints)
+    assert not list(core.triples((None, SH.sparql, None)))
+    assert not list(core.triples((None, SH.select, None)))
+    assert len(set(core.subjects(SH.name, None))) == 29  # every shape is still there
+
+
+def test_bulk_sparql_rows_are_limited_to_focus_nodes() -> None:
     chair = URIRef(NS + "chair_1")
-    everyone = list(_bulk_sparql(graph, bulk, None))
-    only_chair = list(_bulk_sparql(graph, bulk, [chair]))
-    assert {f.focus for f in everyone} == {chair, URIRef(NS + "door_1")}
-    assert [f.focus for f in only_chair] == [chair]
+    for engine in ("pyshacl", "native"):
+        everyone = validate(BAD / "ObjectIdUniqueShape.owl", engine=engine)  # type: ignore[arg-type]
+        only_chair = validate(BAD / "ObjectIdUniqueShape.owl", engine=engine,  # type: ignore[arg-type]
+                              focus_nodes=[chair])
+        g = everyone.report_graph
+        assert {g.value(r, SH.focusNode) for r in g.subjects(RDF.type, SH.ValidationResult)} == {
+            chair, URIRef(NS + "door_1")}
+        assert len(only_chair.messages) == 1 and "chair_1" in only_chair.messages[0]
+
+
+def test_an_empty_focus_list_checks_nothing() -> None:
+    for engine in ("pyshacl", "native"):
+        result = validate(BAD / "several_violations.owl", engine=engine,  # type: ignore[arg-type]
+                          focus_nodes=[])
+        assert result.conforms and result.messages == []
 
 
 def test_an_unknown_engine_is_refused() -> None:
     with pytest.raises(ValueError, match="unknown validation engine"):
         validate(BAD / "valid.owl", engine="owlapi")  # type: ignore[arg-type]
+
+
+def test_shacl_is_an_alias_of_pyshacl_and_native_is_the_default(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import pyshacl
+
+    calls: list[str] = []
+    original = pyshacl.validate
+
+    def spy(*args: object, **kwargs: object) -> object:
+        calls.append("pyshacl")
+        return original(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(pyshacl, "validate", spy)
+    path = BAD / "several_violations.owl"
+    default = validate(path, source="s.owl")
+    assert calls == []
+    alias = validate(path, source="s.owl", engine="shacl")
+    assert calls == ["pyshacl"]
+    assert validate(path, source="s.owl", engine="pyshacl").messages == alias.messages
+    assert default.messages == alias.messages
 
 
 def test_native_engine_returns_a_report_graph_like_pyshacl() -> None:
@@ -169,7 +208,8 @@ def test_native_engine_returns_a_report_graph_like_pyshacl() -> None:
     assert (None, SH.conforms, None) in valid.report_graph
     bad = validate(BAD / "several_violations.owl", source="s.owl", engine="native")
     assert not bad.conforms
-    assert bad.messages == validate(BAD / "several_violations.owl", source="s.owl").messages
+    reference = validate(BAD / "several_violations.owl", source="s.owl", engine="pyshacl")
+    assert bad.messages == reference.messages
     assert len(set(bad.report_graph.subjects(RDF.type, SH.ValidationResult))) == len(bad.messages)
 
 
@@ -207,7 +247,7 @@ def test_untyped_object_and_affordance_are_reported_not_crashed() -> None:
             if t != OWL.NamedIndividual:
                 g.remove((node, RDF.type, t))
     g.add((chair, RDF.type, vocab.SemanticObject))
-    shacl = validate(g, source="x.owl", engine="shacl")
+    shacl = validate(g, source="x.owl", engine="pyshacl")
     native = validate(g, source="x.owl", engine="native")
     assert shacl.messages == native.messages
     assert len(shacl.messages) == 2

@@ -1,18 +1,21 @@
-"""The native validator agrees with pyshacl: same conforms, same results, same messages.
+"""The generic engine agrees with pyshacl: same conforms, same results, same messages.
 
-Reference: ``validate(..., engine="shacl")`` (pyshacl for the core shapes, the SPARQL
-shapes once per scene; ``tests/test_validation.py`` ties that to plain per-node pyshacl).
-Inputs: every bad-scene fixture, every example scene, and hypothesis-generated graphs —
-a random valid scene through ``scene_to_graph`` and then random mutations of its triples.
+Reference: ``validate(..., engine="pyshacl")`` (pyshacl for the core shapes, the free SPARQL
+shapes once per scene through rdflib; ``tests/test_validation.py`` ties that to plain
+per-node pyshacl, and the fixtures are also compared with plain pyshacl here). Inputs: every
+bad-scene fixture, every example scene, and hypothesis-generated graphs — a random valid
+scene through ``scene_to_graph`` and then random mutations of its triples.
 """
 
 from __future__ import annotations
 
+import pickle
 import random
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
+import pyoxigraph as ox
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
@@ -21,11 +24,13 @@ from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.knowledge import vocab
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.shapes import shapes_graph
+from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.validation.native import NativeUnsupported, _index, _memory_spo, shapes
-from affordnav.validation.shacl import ValidationResult, validate
+from affordnav.validation.data import OxigraphSource, RdflibSource, _memory_spo
+from affordnav.validation.program import ShapesError, compile_shapes
+from affordnav.validation.shacl import ValidationResult, bundled_program, validate
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = ROOT / "tests" / "data" / "bad_scenes"
@@ -34,26 +39,24 @@ AN = vocab.AN
 
 
 def _results(result: ValidationResult) -> Counter[tuple[str, ...]]:
+    """Every top-level result as (focus, shape, component, severity, value, message, path)."""
     g = result.report_graph
-    return Counter(
-        tuple(
+    out: Counter[tuple[str, ...]] = Counter()
+    for r in g.objects(None, SH.result):
+        messages = sorted(str(m) for m in g.objects(r, SH.resultMessage))
+        path = g.value(r, SH.resultPath)
+        out[tuple(
             str(g.value(r, p))
-            for p in (
-                SH.focusNode,
-                SH.sourceShape,
-                SH.sourceConstraintComponent,
-                SH.resultSeverity,
-                SH.value,
-                SH.resultMessage,
-            )
-        )
-        + (str(g.value(r, SH.resultPath)) if isinstance(g.value(r, SH.resultPath), URIRef) else "",)
-        for r in g.subjects(RDF.type, SH.ValidationResult)
-    )
+            for p in (SH.focusNode, SH.sourceShape, SH.sourceConstraintComponent,
+                      SH.resultSeverity, SH.value)
+        ) + ("|".join(messages), str(path) if isinstance(path, URIRef) else str(path is None))] += 1
+    return out
 
 
-def assert_agree(data: Graph | Path, source: str = "s.owl", **kwargs: object) -> ValidationResult:
-    reference = validate(data, source=source, **kwargs)  # type: ignore[arg-type]
+def assert_agree(data: Graph | Path, source: str = "s.owl", *, bulk: bool = True,
+                 **kwargs: object) -> ValidationResult:
+    reference = validate(data, source=source, engine="pyshacl", bulk_sparql=bulk,  # type: ignore[arg-type]
+                         **kwargs)
     native = validate(data, source=source, engine="native", **kwargs)  # type: ignore[arg-type]
     assert native.messages == reference.messages
     assert native.conforms == reference.conforms
@@ -73,6 +76,12 @@ def test_every_bad_scene_fixture(path: Path) -> None:
         assert not result.conforms
 
 
+@pytest.mark.parametrize("path", sorted(BAD.glob("*.owl")), ids=lambda p: p.stem)
+def test_every_bad_scene_fixture_against_plain_pyshacl(path: Path) -> None:
+    """pyshacl unaided (every SPARQL shape per focus node, in pyshacl itself)."""
+    assert_agree(path, path.name, bulk=False)
+
+
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_every_example_scene(path: Path) -> None:
     assert assert_agree(path, path.name).conforms
@@ -84,37 +93,53 @@ def test_focus_nodes_restrict_both_engines_alike() -> None:
         nodes = [URIRef(ns + f) for f in focus]
         assert_agree(BAD / "several_violations.owl", focus_nodes=nodes)
         assert_agree(BAD / "ObjectIdUniqueShape.owl", focus_nodes=nodes)
+        assert_agree(BAD / "MapGridShape.owl", focus_nodes=nodes)
 
 
-def test_every_shape_has_a_native_implementation() -> None:
-    from affordnav.knowledge.shapes import shapes_graph
-
+def test_the_bundled_shapes_compile_to_one_program_shape_each() -> None:
+    program = bundled_program()
     iris = {s for s in shapes_graph().subjects(SH.name, None)}
-    assert {s.iri for s in shapes()} == iris and len(iris) == 29
+    assert set(program.top) == iris and len(iris) == 29
+    sparql = {n for n in program.top if any(
+        type(c).__name__ == "SparqlComponent" for c in program.shapes[n].components)}
+    assert len(sparql) == 10
 
 
-def test_a_shape_with_an_unknown_parameter_is_refused() -> None:
-    from affordnav.validation.native import _read_shape
+def test_the_program_is_picklable_and_gives_the_same_findings() -> None:
+    program = compile_shapes(shapes_graph(), tbox_graph())
+    again = pickle.loads(pickle.dumps(program))
+    graph = Graph().parse(BAD / "several_violations.owl", format="xml")
+    first = program.validate(graph)
+    assert len(first) == 4
+    assert sorted(map(repr, again.validate(graph))) == sorted(map(repr, first))
+    assert sorted(map(repr, compile_shapes(shapes_graph(), tbox_graph()).validate(graph))) == \
+        sorted(map(repr, first))
 
-    sg = Graph()
-    shape = URIRef("urn:s#S")
-    sg.add((shape, RDF.type, SH.PropertyShape))
-    sg.add((shape, SH.path, AN.width))
-    sg.add((shape, SH.maxLength, Literal(3)))
-    with pytest.raises(NativeUnsupported):
-        _read_shape(sg, shape)
-    sparql = URIRef("urn:s#Q")
-    sg.add((sparql, RDF.type, SH.NodeShape))
-    sg.add((sparql, SH.sparql, BNode()))
-    with pytest.raises(NativeUnsupported, match="no native implementation"):
-        _read_shape(sg, sparql)
+
+def test_a_pyoxigraph_store_validates_like_the_rdflib_graph() -> None:
+    program = bundled_program()
+    for name in ("several_violations.owl", "ObjectIdUniqueShape.owl", "valid.owl",
+                 "AdmittedAffordanceShape.owl", "MapGridShape.owl"):
+        graph = Graph().parse(BAD / name, format="xml")
+        store = ox.Store()
+        store.load((BAD / name).read_bytes(), format=ox.RdfFormat.RDF_XML)
+        before = len(store)
+        from_graph = program.validate(graph)
+        from_store = program.validate(store)
+        key = lambda f: (str(f.focus), str(f.shape), str(f.component), str(f.value),  # noqa: E731
+                         sorted(map(str, f.messages)))
+        assert sorted(map(key, from_store)) == sorted(map(key, from_graph)), name
+        # the store keeps the scene in its default graph; the ontology went to a named graph
+        assert len(list(store.quads_for_pattern(None, None, None, ox.DefaultGraph()))) == before
+        assert not list(store.quads_for_pattern(
+            None, None, None, ox.NamedNode("urn:x-affordnav:focus")))
 
 
 def test_store_index_and_triples_api_agree() -> None:
     graph = owl_io.scene_to_graph(owl_io.load_scene(BAD / "valid.owl"))
     assert _memory_spo(graph) is not None  # the fast path is taken for a plain Graph
     predicates = [RDF.type, AN.occupiesCell, AN.fulfilled, AN.width]
-    fast = _index(graph, predicates)
+    fast = RdflibSource(graph).index(predicates)
     slow: dict[Node, dict[Node, set[Node]]] = {p: {} for p in predicates}
     for p in predicates:
         for s, _p, o in graph.triples((None, p, None)):
@@ -140,7 +165,16 @@ def test_a_graph_sharing_its_store_is_read_through_the_api() -> None:
     ds.graph(URIRef("urn:g2")).add((URIRef("urn:x"), RDF.type, AN.Robot))
     g.add((URIRef("urn:y"), RDF.type, AN.Door))
     assert _memory_spo(g) is None
-    assert _index(g, [RDF.type]) == {RDF.type: {URIRef("urn:y"): [AN.Door]}}
+    assert RdflibSource(g).index([RDF.type]) == {RDF.type: {URIRef("urn:y"): [AN.Door]}}
+
+
+def test_a_store_source_reads_the_default_graph_only() -> None:
+    store = ox.Store()
+    a = ox.NamedNode(str(RDF.type))
+    store.add(ox.Quad(ox.NamedNode("urn:y"), a, ox.NamedNode(str(AN.Door))))
+    robot = ox.NamedNode(str(AN.Robot))
+    store.add(ox.Quad(ox.NamedNode("urn:x"), a, robot, ox.NamedNode("urn:g2")))
+    assert OxigraphSource(store).index([RDF.type]) == {RDF.type: {URIRef("urn:y"): [AN.Door]}}
 
 
 # -- random scenes and mutations -----------------------------------------------------------
@@ -561,17 +595,6 @@ MUTATIONS: tuple[Mutation, ...] = (
 )
 
 
-def reference_defined(graph: Graph) -> bool:
-    """Whether pyshacl can be asked about ``graph`` at all.
-
-    It used to crash (TypeError in rdflib's MIN) on ans:ObjectTypeShape and
-    ans:AffordanceClassShape for a node with no leaf object type / no affordance class; the
-    shapes now take the MIN over COALESCE(..., ""), so every generated graph is defined.
-    """
-    del graph
-    return True
-
-
 def mutated_graph(seed: int, kinds: list[int]) -> Graph:
     rnd = random.Random(seed)
     graph = owl_io.scene_to_graph(random_scene(rnd))
@@ -588,18 +611,25 @@ _cases = st.tuples(
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases)
 def test_random_mutated_graphs_agree(case: tuple[int, list[int]]) -> None:
-    graph = mutated_graph(*case)
-    assume(reference_defined(graph))
-    assert_agree(graph)
+    assert_agree(mutated_graph(*case))
 
 
 @pytest.mark.slow
 @settings(max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases)
 def test_random_mutated_graphs_agree_many(case: tuple[int, list[int]]) -> None:
-    graph = mutated_graph(case[0], case[1] * 2)
-    assume(reference_defined(graph))
-    assert_agree(graph)
+    assert_agree(mutated_graph(case[0], case[1] * 2))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases, st.data())
+def test_random_focus_nodes_agree(case: tuple[int, list[int]], data: st.DataObject) -> None:
+    """With focus nodes the engine injects them into the SPARQL queries (docs/shapes.md)."""
+    graph = mutated_graph(*case)
+    nodes = sorted({n for n in graph.subjects() if isinstance(n, URIRef)}, key=str)
+    assume(nodes)
+    focus = data.draw(st.lists(st.sampled_from(nodes), min_size=1, max_size=4, unique=True))
+    assert_agree(graph, focus_nodes=focus)
 
 
 def test_the_mutations_reach_every_shape() -> None:
@@ -607,12 +637,9 @@ def test_the_mutations_reach_every_shape() -> None:
     fired: set[str] = set()
     for seed in range(120):
         kinds = [seed % len(MUTATIONS), (seed * 7 + 3) % len(MUTATIONS)]
-        graph = mutated_graph(seed, kinds)
-        if not reference_defined(graph):
-            continue
-        result = assert_agree(graph)
+        result = assert_agree(mutated_graph(seed, kinds))
         fired |= {str(s) for s in result.report_graph.objects(None, SH.sourceShape)}
-    assert fired == {str(s.iri) for s in shapes()}, sorted(fired)
+    assert fired == {str(s) for s in bundled_program().top}, sorted(fired)
 
 
 def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() -> None:
@@ -626,27 +653,59 @@ def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() ->
         f"s.owl: door_1 <{door}> has 0 object types (none); an object needs exactly one leaf "
         "type below an:SemanticObject"
     ]
+    assert validate(graph, source="s.owl", engine="pyshacl").messages == expected
     assert validate(graph, source="s.owl").messages == expected
-    assert validate(graph, source="s.owl", engine="native").messages == expected
 
 
 def test_a_huge_width_does_not_crash_either_engine() -> None:
     """``an:width 10**12``: the MapGridShape regex exceeds Python's repetition limit, which
-    rdflib lets escape (OverflowError) inside pyshacl; natively that REGEX is an error, so no
-    row, as SPARQL says. ``validate`` falls back to that answer instead of crashing."""
+    rdflib lets escape (OverflowError) inside pyshacl; in pyoxigraph that REGEX is an error,
+    so no row, as SPARQL says. ``validate`` falls back to that answer instead of crashing."""
     graph = Graph().parse(BAD / "valid.owl", format="xml")
     m = URIRef("https://w3id.org/affordnav/scene/bad/t000#map")
     graph.set((m, AN.width, Literal(10**12)))
-    import pyshacl
-
-    from affordnav.knowledge.shapes import shapes_graph
-    from affordnav.knowledge.tbox import tbox_graph
-
-    with pytest.raises(OverflowError):  # the reference itself, called directly
-        pyshacl.validate(graph + Graph(), shacl_graph=shapes_graph(), ont_graph=tbox_graph(),
-                         inference="none")
+    assert validate(graph, engine="pyshacl").conforms
     assert validate(graph).conforms
-    assert validate(graph, engine="native").conforms
+
+
+def test_a_width_of_5000_digits_gets_one_answer() -> None:
+    """More digits than Python converts: rdflib keeps the literal ill-typed, so the width
+    shape reports it, in both engines (pyshacl used to fail with exit 70)."""
+    graph = Graph().parse(BAD / "valid.owl", format="xml")
+    m = URIRef("https://w3id.org/affordnav/scene/bad/t000#map")
+    graph.set((m, AN.width, Literal("9" * 5000, datatype=XSD.integer)))
+    native = validate(graph, source="s.owl")
+    reference = validate(graph, source="s.owl", engine="pyshacl")
+    assert native.messages == reference.messages
+    assert not native.conforms
+    assert any("an:width must be exactly one positive xsd:integer" in m for m in native.messages)
+
+
+def test_a_shape_the_engine_cannot_run_is_refused_with_a_reason() -> None:
+    base = "@prefix sh: <http://www.w3.org/ns/shacl#> . @prefix ex: <urn:ex#> .\n"
+    cases = {
+        "ex:S sh:target [ a ex:T ] .": "custom targets",
+        "ex:C a sh:ConstraintComponent ; sh:parameter [ sh:path ex:p ] .": "custom constraint",
+        'ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select "ASK {}" ] .':
+            "must be a SELECT query",
+        'ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select '
+        '"SELECT $this WHERE { $this <urn:ex#p> ?x MINUS { ?x <urn:ex#q> 1 } }" ] .': "MINUS",
+        'ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select '
+        '"SELECT $this WHERE { $this foo:p ?x }" ] .': "undeclared prefix",
+        "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path [ sh:zeroOrMorePath ex:p ; "
+        "sh:inversePath ex:q ] .": "exactly one path property",
+        "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; sh:minCount -1 .":
+            "non-negative",
+        "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:property ex:N . ex:N a sh:NodeShape .":
+            "not a property shape",
+        'ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern "(" .': "missing",
+    }
+    for text, reason in cases.items():
+        with pytest.raises(ShapesError, match=reason) as caught:
+            compile_shapes(Graph().parse(data=base + text, format="turtle"), Graph(),
+                           source="my.shapes.ttl")
+        assert str(caught.value).startswith("my.shapes.ttl: ")
+        assert "\n" not in str(caught.value)
 
 
 # -- scene_to_graph: the bulk builder gives the graph the statement-by-statement one gave ---

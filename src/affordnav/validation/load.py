@@ -16,9 +16,9 @@ from affordnav.scene.model import Scene
 from affordnav.validation.shacl import Engine, validate
 
 
-def load(path: str | Path, validate: bool = True, engine: Engine = "shacl") -> Scene:
+def load(path: str | Path, validate: bool = True, engine: Engine = "native") -> Scene:
     """Load a scene file; with ``validate`` the SHACL shapes are checked (ValidationFailed)
-    by pyshacl (``engine="shacl"``) or by the equivalent native check (``"native"``)."""
+    by the generic engine (``engine="native"``) or by pyshacl (``"pyshacl"``, the reference)."""
     if not validate:
         return io.read(path)
     if io.scene_format(path) == "owl":
@@ -47,7 +47,7 @@ def scene_from_owl_bytes(
 
 
 def check(
-    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "shacl"
+    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "native"
 ) -> None:
     """Validate an in-memory scene through its ABox graph; raise ValidationFailed if it fails.
 
@@ -69,7 +69,7 @@ def check(
 
 
 def _raise_unless_conforms(
-    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "shacl"
+    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "native"
 ) -> None:
     result = validate(graph, source=source, base_dir=base_dir, engine=engine)
     if not result.conforms:

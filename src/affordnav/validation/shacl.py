@@ -1,25 +1,20 @@
 """SHACL validation of scene ABoxes, with one readable line per violation.
 
-The shapes (``shapes/scene.shapes.ttl``) are checked by pyshacl with the TBox as
-``ont_graph``: pyshacl mixes the TBox's classes (with their ``rdfs:subClassOf`` axioms and
-annotations such as ``an:admitsAffordance``) into a copy of the scene graph, so
-``sh:targetClass an:SemanticObject`` reaches an ``an:Door`` and the SPARQL constraints can
-read what a type affords. Without it pyshacl silently skips subclass instances.
+Two engines give the same report for the same shapes:
 
-pyshacl evaluates a SPARQL constraint once per focus node (and hands it to rdflib as text,
-whose parser costs ~0.15 s per query). By default the SPARQL shapes are therefore run here
-instead, each query once per scene with ``$this`` free, keeping the rows whose ``?this`` is
-one of the shape's focus nodes; the queries are written to bind ``$this`` through the
-shape's targets, so both ways give the same results (``bulk_sparql=False`` runs everything
-in pyshacl; a test compares the two). ``_PreparedGraph`` parses each query text once.
+- ``engine="native"`` (the default): the generic engine of ``program.py``. It compiles the
+  shapes graph (``compile_shapes``) and evaluates every constraint it finds there: SHACL Core
+  in Python, each SPARQL-based constraint from its ``sh:select`` text in pyoxigraph. A shape
+  added or edited in the shapes file works with no code change.
+- ``engine="pyshacl"`` (alias ``"shacl"``): pyshacl, the reference knowledge engineers can
+  reproduce with the ``pyshacl`` command (``-e`` the TBox). Its SPARQL shapes whose query may
+  run once per scene (``sparql_syntax.analyse``) run that way, through rdflib
+  (``bulk_sparql=True``), because pyshacl asks rdflib once per focus node.
 
-One check cannot be written in SHACL: whether the robot, start or goal stands on a wall of
-a *ROS map* (the grid is in a PGM image, not in RDF). ``_geometry_check`` does it in Python
-and reports it under the same shape IRIs, in the same message format, in the same report.
-
-``engine="native"`` evaluates the same shapes in plain Python instead
-(``affordnav.validation.native``: same results and messages, ~2 ms at 100 objects instead of
-~0.5 s); the explainer validates every timestep that way, files are loaded with pyshacl.
+Both validate the scene with the TBox mixed in the way pyshacl's ``ont_graph`` does, and both
+run one check that SHACL cannot express: whether the robot, start or goal stands on a wall of
+a *ROS map* (the grid is in a PGM image, not in RDF) — ``_geometry_check``, reported under the
+shapes' own IRIs and messages.
 
 Each message reads ``<file>: <label> <<IRI>> <reason>``; the list is sorted.
 """
@@ -27,7 +22,7 @@ Each message reads ``<file>: <label> <<IRI>> <reason>``; the list is sorted.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
@@ -35,21 +30,25 @@ from typing import Any
 from typing import Literal as TypingLiteral
 
 from rdflib import BNode, Graph, Literal, Namespace, URIRef
-from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
+from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
 
 from affordnav.errors import SceneError
 from affordnav.knowledge import vocab
-from affordnav.knowledge.shapes import shapes_graph
+from affordnav.validation.components import Finding
+from affordnav.validation.data import DataSource, RdflibSource
+from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
+from affordnav.validation.sparql import SparqlComponent, findings
 
 ANS = Namespace("https://w3id.org/affordnav/shapes#")
 #: the sh:sourceConstraintComponent of results found by the Python geometry check
 GEOMETRY_CHECK = ANS.GeometryCheck
 
-#: "shacl": pyshacl (reference); "native": validation_native (same report, plain Python)
-Engine = TypingLiteral["shacl", "native"]
+#: "native": the generic engine (default); "pyshacl" the reference; "shacl" = "pyshacl"
+Engine = TypingLiteral["native", "pyshacl", "shacl"]
+ENGINES: tuple[str, ...] = ("native", "pyshacl", "shacl")
 
 _CURIES = {
     str(vocab.AN): "an:",
@@ -68,118 +67,14 @@ class ValidationResult:
     report_graph: Graph
 
 
-@lru_cache(maxsize=256)
-def _prepared(text: str) -> Query:
-    return prepareQuery(text)
-
-
-class _PreparedGraph(Graph):
-    """A Graph whose SPARQL queries given as text are parsed once and then reused."""
-
-    def query(self, query_object: Any, *args: Any, **kwargs: Any) -> Any:
-        if isinstance(query_object, str):
-            query_object = _prepared(query_object)
-        return super().query(query_object, *args, **kwargs)
-
-
-@dataclass(frozen=True)
-class _SparqlShape:
-    """A node shape with one sh:sparql constraint, run by ``_bulk_sparql``."""
-
-    shape: URIRef
-    query: str
-    message: str
-    severity: Node
-    target_classes: tuple[URIRef, ...]
-    target_objects_of: tuple[URIRef, ...]
-
-
-_BULK_TARGETS = {SH.targetClass, SH.targetObjectsOf}
-_OTHER_TARGETS = {SH.targetNode, SH.targetSubjectsOf, SH.target}
-
-
 @cache
-def _split_shapes() -> tuple[Graph, tuple[_SparqlShape, ...]]:
-    """The shapes pyshacl runs (all but the bulk SPARQL ones), and the bulk SPARQL shapes."""
-    sg = shapes_graph()
-    bulk: list[_SparqlShape] = []
-    for shape in sorted({s for s in sg.subjects(SH.sparql, None) if isinstance(s, URIRef)}):
-        constraints = list(sg.objects(shape, SH.sparql))
-        if len(constraints) != 1 or any((shape, t, None) in sg for t in _OTHER_TARGETS):
-            continue  # left to pyshacl
-        (constraint,) = constraints
-        prefixes = "".join(
-            f"PREFIX {sg.value(d, SH.prefix)}: <{sg.value(d, SH.namespace)}>\n"
-            for holder in sg.objects(constraint, SH.prefixes)
-            for d in sg.objects(holder, SH.declare)
-        )
-        message = sg.value(constraint, SH.message) or sg.value(shape, SH.message)
-        bulk.append(
-            _SparqlShape(
-                shape=shape,
-                query=prefixes + str(sg.value(constraint, SH.select)),
-                message=str(message),
-                severity=sg.value(shape, SH.severity) or SH.Violation,
-                target_classes=tuple(sorted(sg.objects(shape, SH.targetClass))),  # type: ignore[arg-type]
-                target_objects_of=tuple(sorted(sg.objects(shape, SH.targetObjectsOf))),  # type: ignore[arg-type]
-            )
-        )
-    skip = {b.shape for b in bulk}
-    core = Graph()
-    for prefix, namespace in sg.namespace_manager.namespaces():
-        core.bind(prefix, namespace)
-    dropped: set[Node] = set(skip)
-    frontier: list[Node] = list(skip)
-    while frontier:  # the blank-node trees (sh:sparql constraints) hanging off the shapes
-        node = frontier.pop()
-        for o in sg.objects(node, None):
-            if isinstance(o, BNode) and o not in dropped:
-                dropped.add(o)
-                frontier.append(o)
-    for triple in sg:
-        if triple[0] not in dropped:
-            core.add(triple)
-    return core, tuple(bulk)
+def bundled_program() -> ShapesProgram:
+    """The bundled shapes with the TBox, compiled once per process."""
+    from affordnav.knowledge.shapes import shapes_graph
+    from affordnav.knowledge.tbox import tbox_graph
+    from affordnav.resources import shapes_path
 
-
-def _bulk_sparql(
-    graph: Graph, shapes: Iterable[_SparqlShape], focus: list[URIRef] | None
-) -> Iterator[_Finding]:
-    """Each SPARQL shape's query once, with ``$this`` free, rows kept for its focus nodes."""
-    wanted = set(focus) if focus is not None else None
-    for shape in shapes:
-        targets: set[Node] = set()
-        for cls in shape.target_classes:
-            for sub in graph.transitive_subjects(RDFS.subClassOf, cls):
-                targets.update(graph.subjects(RDF.type, sub))
-        for prop in shape.target_objects_of:
-            targets.update(graph.objects(None, prop))
-        if wanted is not None:
-            targets &= wanted
-        if not targets:
-            continue
-        seen: set[tuple[Node, ...]] = set()
-        for row in graph.query(shape.query):
-            bound = row.asdict()  # type: ignore[union-attr]
-            this = bound.get("this")
-            if this not in targets:
-                continue
-            key = tuple(sorted(bound.items()))
-            if key in seen:
-                continue
-            seen.add(key)
-            message = shape.message
-            for var, val in bound.items():
-                for sigil in "?$":
-                    message = message.replace("{" + sigil + str(var) + "}", str(val))
-            yield _Finding(
-                this,
-                shape.shape,
-                message,
-                SH.SPARQLConstraintComponent,
-                bound.get("value", this),
-                shape.severity,
-            )
+    return compile_shapes(shapes_graph(), tbox_graph(), source=str(shapes_path()))
 
 
 def validate(
@@ -189,25 +84,25 @@ def validate(
     base_dir: str | os.PathLike[str] | None = None,
     focus_nodes: Iterable[URIRef] | None = None,
     bulk_sparql: bool = True,
-    engine: Engine = "shacl",
+    engine: Engine = "native",
+    shapes: Graph | None = None,
+    ontology: Graph | None = None,
+    program: ShapesProgram | None = None,
 ) -> ValidationResult:
     """Validate a scene graph or scene file against the shapes; report every violation.
 
     ``source`` names the file in the messages (default: the path, or ``"<graph>"``).
     ``base_dir`` is where an ``an:rosMap`` path is resolved (default: the file's directory,
     else the directory of ``source``). ``focus_nodes`` restricts validation to those
-    individuals (e.g. only the objects that changed since the last timestep); shapes
-    targeting other individuals are then not evaluated. ``bulk_sparql=False`` leaves the
-    SPARQL shapes to pyshacl (per focus node: the slower reference behaviour); with
-    ``focus_nodes`` they are always left to pyshacl, which is then the faster way.
+    individuals (e.g. only the objects that changed since the last timestep; an empty list
+    checks nothing). ``engine`` picks the generic engine (``"native"``) or pyshacl
+    (``"pyshacl"``/``"shacl"``); ``bulk_sparql=False`` leaves every SPARQL shape to pyshacl.
 
-    ``engine="shacl"`` (the default, the knowledge engineers' reference semantics) runs
-    pyshacl; ``engine="native"`` evaluates the same shapes in plain Python
-    (``affordnav.validation.native``, ~200× faster, same report and messages) for callers
-    that validate every timestep.
+    The shapes are the bundled ones unless ``shapes`` (with ``ontology``, default the TBox)
+    or an already compiled ``program`` is given.
     """
-    if engine not in ("shacl", "native"):
-        raise ValueError(f"unknown validation engine {engine!r} (use 'shacl' or 'native')")
+    if engine not in ENGINES:
+        raise ValueError(f"unknown validation engine {engine!r} (use 'native' or 'pyshacl')")
     if isinstance(data, Graph):
         scene_graph = data
         name = source if source is not None else "<graph>"
@@ -220,38 +115,176 @@ def validate(
         directory = Path(base_dir) if base_dir is not None else path.parent
         scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl")
 
+    shapes_graph, ontology_graph, compiled = _shapes(shapes, ontology, program)
     focus = list(focus_nodes) if focus_nodes is not None else None
     if engine == "native":
-        return _validate_native(scene_graph, name, directory, focus)
-
+        return _validate_native(compiled, scene_graph, name, directory, focus)
     try:
-        return _validate_shacl(scene_graph, name, directory, focus, bulk_sparql)
-    except (RecursionError, OverflowError, TypeError):
+        return _validate_pyshacl(compiled, shapes_graph, ontology_graph, scene_graph, name,
+                                 directory, focus, bulk_sparql)
+    except (RecursionError, OverflowError, TypeError, ValueError):
         # rdflib's SPARQL evaluation breaks inside pyshacl on a few ill-formed literals
-        # (an "abc"^^xsd:integer coordinate, a width of 10**12; docs/shapes.md): report what
-        # SPARQL defines there, which the native engine computes, rather than crash.
-        return _validate_native(scene_graph, name, directory, focus)
+        # (an "abc"^^xsd:integer coordinate, an integer of 5000 digits; docs/shapes.md):
+        # report what SPARQL defines there, which the generic engine computes, rather than
+        # crash.
+        return _validate_native(compiled, scene_graph, name, directory, focus)
 
 
-def _validate_shacl(
-    scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None,
-    bulk_sparql: bool,
+def _shapes(
+    shapes: Graph | None, ontology: Graph | None, program: ShapesProgram | None
+) -> tuple[Graph, Graph, ShapesProgram]:
+    from affordnav.knowledge.shapes import shapes_graph
+    from affordnav.knowledge.tbox import tbox_graph
+
+    onto = ontology if ontology is not None else tbox_graph()
+    if shapes is None:
+        return shapes_graph(), onto, program or (
+            bundled_program() if ontology is None else compile_shapes(shapes_graph(), onto))
+    return shapes, onto, program or compile_shapes(shapes, onto)
+
+
+def _validate_native(
+    program: ShapesProgram, scene_graph: Graph, name: str, directory: Path,
+    focus: list[URIRef] | None,
+) -> ValidationResult:
+    """``validate`` with the generic engine."""
+    found = program.validate(scene_graph, focus_nodes=focus)
+    found.extend(_geometry_check(program, scene_graph, directory, focus))
+    report = report_graph(program, found)
+    data = RdflibSource(scene_graph)
+    messages = sorted(line(data, name, f) for f in found)
+    return ValidationResult(not found, messages, report)
+
+
+def line(data: DataSource, source: str, finding: Finding) -> str:
+    """The one-line message of one result: ``<file>: <label> <<IRI>> <reason>``."""
+    message = min(finding.messages, key=str) if finding.messages else None
+    return _line(data, source, finding.focus, message, finding.component, finding.value)
+
+
+# -- the report graph ----------------------------------------------------------------------
+
+
+def report_graph(program: ShapesProgram, found: Sequence[Finding]) -> Graph:
+    """The ``sh:ValidationReport`` of ``found``, shaped as pyshacl's."""
+    report = Graph()
+    report.bind("sh", SH)
+    node = BNode()
+    report.add((node, RDF.type, SH.ValidationReport))
+    report.add((node, SH.conforms, Literal(not found)))
+    copied: set[Node] = set()
+    for finding in found:
+        report.add((node, SH.result, _add_result(report, program, finding, copied)))
+    return report
+
+
+def _add_result(report: Graph, program: ShapesProgram, f: Finding, copied: set[Node]) -> Node:
+    r = BNode()
+    report.add((r, RDF.type, SH.ValidationResult))
+    report.add((r, SH.focusNode, f.focus))
+    report.add((r, SH.sourceShape, f.shape))
+    report.add((r, SH.sourceConstraintComponent, f.component))
+    report.add((r, SH.resultSeverity, f.severity))
+    for m in f.messages:
+        report.add((r, SH.resultMessage, m))
+    if f.value is not None:
+        report.add((r, SH.value, f.value))
+    for p, o in ((SH.resultPath, f.path), (SH.sourceConstraint, f.constraint)):
+        if o is not None:
+            report.add((r, p, o))
+            _copy_shapes_node(report, program, o, copied)
+    _copy_shapes_node(report, program, f.shape, copied)
+    for detail in f.details:
+        report.add((r, SH.detail, _add_result(report, program, detail, copied)))
+    return r
+
+
+def _copy_shapes_node(report: Graph, program: ShapesProgram, node: Node, copied: set[Node]) -> None:
+    """A blank node of the shapes graph (a path, a constraint) with what hangs off it."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if not isinstance(n, BNode) or n in copied:
+            continue
+        copied.add(n)
+        for p, o in program.shapes_about.get(n, ()):
+            report.add((n, p, o))
+            stack.append(o)
+
+
+# -- pyshacl -------------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=256)
+def _prepared(text: str) -> Query:
+    return prepareQuery(text)
+
+
+class _PreparedGraph(Graph):
+    """A Graph whose SPARQL queries given as text are parsed once and then reused
+    (rdflib's parser costs ~0.15 s a query and pyshacl hands it the text every time)."""
+
+    def query(self, query_object: Any, *args: Any, **kwargs: Any) -> Any:
+        if isinstance(query_object, str):
+            query_object = _prepared(query_object)
+        return super().query(query_object, *args, **kwargs)
+
+
+def _bulk_shapes(program: ShapesProgram, shapes: Graph) -> tuple[Graph, list[Any]]:
+    """The shapes graph pyshacl gets (without the SPARQL constraints run here), and the
+    shapes whose SPARQL constraints are run here, once per scene with ``$this`` free."""
+    referenced: set[Node] = set()
+    for p in (SH.property, SH.node, SH["not"], SH.qualifiedValueShape):
+        referenced.update(shapes.objects(None, p))
+    for p in (SH["and"], SH["or"], SH.xone):
+        for head in shapes.objects(None, p):
+            referenced.update(shapes.items(head))
+    bulk = []
+    dropped: set[Node] = set()
+    for node in program.top:
+        shape = program.shapes[node]
+        if node in referenced or shape.deactivated:
+            continue
+        for component in shape.components:
+            if isinstance(component, SparqlComponent) and all(
+                c.analysis.free for c in component.constraints
+            ):
+                bulk.append((shape, component))
+                dropped.update(c.node for c in component.constraints)
+    if not bulk:
+        return shapes, []
+    keep = Graph()
+    for prefix, namespace in shapes.namespace_manager.namespaces():
+        keep.bind(prefix, namespace)
+    frontier = list(dropped)
+    while frontier:  # the blank-node trees of the dropped constraints
+        n = frontier.pop()
+        for o in shapes.objects(n, None):
+            if isinstance(o, BNode) and o not in dropped:
+                dropped.add(o)
+                frontier.append(o)
+    keep.addN((s, p, o, keep) for s, p, o in shapes if s not in dropped and o not in dropped)
+    return keep, bulk
+
+
+def _validate_pyshacl(
+    program: ShapesProgram, shapes: Graph, ontology: Graph, scene_graph: Graph, name: str,
+    directory: Path, focus: list[URIRef] | None, bulk_sparql: bool,
 ) -> ValidationResult:
     """``validate`` with pyshacl, the reference semantics."""
     import pyshacl
 
-    from affordnav.knowledge.tbox import tbox_graph
-
+    if focus is not None and not focus:  # pyshacl would take [] for "everything"
+        return ValidationResult(True, [], report_graph(program, []))
     # a private copy: pyshacl mixes the TBox into the graph it validates
     combined = _PreparedGraph()
     combined.addN((s, p, o, combined) for s, p, o in scene_graph)
     # with a few focus nodes, per-node evaluation is cheaper than whole-scene queries
-    use_bulk = bulk_sparql and focus is None
-    core, bulk = _split_shapes() if use_bulk else (shapes_graph(), ())
+    core, bulk = _bulk_shapes(program, shapes) if bulk_sparql and focus is None else (shapes, [])
     conforms, report, _text = pyshacl.validate(
         combined,
         shacl_graph=core,
-        ont_graph=tbox_graph(),
+        ont_graph=ontology,
         inference="none",
         inplace=True,
         advanced=False,
@@ -260,41 +293,56 @@ def _validate_shacl(
         focus_nodes=list[str | URIRef](focus) if focus is not None else None,
     )
     assert isinstance(report, Graph)
-    extra: list[_Finding] = []
+    extra: list[Finding] = []
     if bulk:
-        if not any(True for _ in combined.triples((None, RDF.type, OWL.Class))):
-            combined += tbox_graph()  # pyshacl mixes the TBox in place today; do not rely on it
-        extra.extend(_bulk_sparql(combined, bulk, focus))
-    extra.extend(_geometry_check(scene_graph, directory, focus))
+        targets = Evaluation(program, RdflibSource(combined), None)
+        for shape, component in bulk:
+            wanted = set(targets.targets(shape))
+            for c in component.constraints:
+                rows: dict[Node, list[dict[str, Node]]] = {}
+                for row in combined.query(c.free):
+                    bound = row.asdict()
+                    this = bound.get("this")
+                    if this in wanted:
+                        rows.setdefault(this, []).append(bound)
+                for f in wanted:
+                    extra.extend(findings(c, shape, f, rows.get(f, ())))
+    extra.extend(_geometry_check(program, scene_graph, directory, focus))
     if extra:
-        _add_results(report, extra)
+        _add_results(report, program, extra)
         conforms = False
     messages = sorted(_message_lines(report, scene_graph, name))
     return ValidationResult(bool(conforms), messages, report)
 
 
-def _validate_native(
-    scene_graph: Graph, name: str, directory: Path, focus: list[URIRef] | None
-) -> ValidationResult:
-    """``validate`` with the plain-Python evaluator: the same report, without pyshacl."""
-    from affordnav.validation.native import check
+def _add_results(report: Graph, program: ShapesProgram, found: list[Finding]) -> None:
+    reports = list(report.subjects(RDF.type, SH.ValidationReport))
+    for r in reports:
+        report.set((r, SH.conforms, Literal(False)))
+    copied: set[Node] = set()
+    for finding in found:
+        result = _add_result(report, program, finding, copied)
+        for r in reports:
+            report.add((r, SH.result, result))
 
-    findings = [
-        _Finding(f.focus, f.shape, f.message, f.component, f.value, f.severity, f.path)
-        for f in check(scene_graph, focus)
-    ]
-    findings.extend(_geometry_check(scene_graph, directory, focus))
-    report = Graph()
-    node = BNode()
-    report.add((node, RDF.type, SH.ValidationReport))
-    report.add((node, SH.conforms, Literal(not findings)))
-    if findings:
-        _add_results(report, findings)
-    messages = sorted(
-        _line(scene_graph, name, f.focus, Literal(f.message), f.component, f.value)
-        for f in findings
-    )
-    return ValidationResult(not findings, messages, report)
+
+def _message_lines(report: Graph, data: Graph, source: str) -> Iterator[str]:
+    """One line per result of the report (``sh:detail`` results are not lines of their own)."""
+    labels = RdflibSource(data)
+    for vr in report.subjects(RDF.type, SH.ValidationReport):
+        for result in report.objects(vr, SH.result):
+            messages = sorted(report.objects(result, SH.resultMessage), key=str)
+            yield _line(
+                labels,
+                source,
+                report.value(result, SH.focusNode),
+                messages[0] if messages else None,
+                report.value(result, SH.sourceConstraintComponent),
+                report.value(result, SH.value),
+            )
+
+
+# -- messages ------------------------------------------------------------------------------
 
 
 def _dir_of(source: str | None) -> Path:
@@ -313,23 +361,8 @@ def _read_graph(path: Path, fmt: str) -> Graph:
     return read_scene_graph(path)
 
 
-# -- messages ------------------------------------------------------------------------------
-
-
-def _message_lines(report: Graph, data: Graph, source: str) -> Iterator[str]:
-    for result in report.subjects(RDF.type, SH.ValidationResult):
-        yield _line(
-            data,
-            source,
-            report.value(result, SH.focusNode),
-            report.value(result, SH.resultMessage),
-            report.value(result, SH.sourceConstraintComponent),
-            report.value(result, SH.value),
-        )
-
-
 def _line(
-    data: Graph,
+    data: DataSource,
     source: str,
     focus: Node | None,
     message: Node | None,
@@ -347,11 +380,11 @@ def _line(
     return f"{source}: {_individual(data, focus)} {text}"
 
 
-def _individual(data: Graph, node: Node | None) -> str:
+def _individual(data: DataSource, node: Node | None) -> str:
     """``label <IRI>`` of an individual, as the messages name it."""
     if node is None:
         return "<unknown>"
-    found = data.value(node, RDFS.label)
+    found = data.label(node)
     shown = f"<{node}>" if isinstance(node, URIRef) else f"_:{node}"
     if found is None:
         text = str(node)
@@ -380,29 +413,33 @@ def _curie(iri: str) -> str:
 # -- the geometry check (ROS maps) ---------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _Finding:
-    focus: Node
-    shape: URIRef
-    message: str
-    component: Node = GEOMETRY_CHECK
-    value: Node | None = None
-    severity: Node = SH.Violation
-    path: Node | None = None  #: sh:resultPath (an IRI, or a blank node such as an inverse path)
-
-
 _PLACEMENTS = (
-    (vocab.Robot, vocab.atCell, ANS.RobotPlacementShape, "stands at an:atCell"),
-    (vocab.NavigationTask, vocab.startCell, ANS.TaskStartPlacementShape, "starts at an:startCell"),
-    (vocab.NavigationTask, vocab.goalCell, ANS.TaskGoalPlacementShape, "leads to an:goalCell"),
+    (vocab.Robot, vocab.atCell, ANS.RobotPlacementShape),
+    (vocab.NavigationTask, vocab.startCell, ANS.TaskStartPlacementShape),
+    (vocab.NavigationTask, vocab.goalCell, ANS.TaskGoalPlacementShape),
 )
 
 
-def _geometry_check(data: Graph, directory: Path, focus: list[URIRef] | None) -> Iterator[_Finding]:
-    """Walls and size of ROS maps, which live in a PGM image rather than in the graph."""
+def _geometry_check(
+    program: ShapesProgram, data: Graph, directory: Path, focus: list[URIRef] | None
+) -> Iterator[Finding]:
+    """Walls and size of ROS maps, which live in a PGM image rather than in the graph.
+
+    Reported under ``ans:MapGridShape`` and the placement shapes, each only if the shapes
+    have it; a wall uses the placement shape's own ``sh:message`` with ``{?x}``, ``{?y}`` and
+    ``{?problem}`` filled in, as its SPARQL query fills them for an inline map.
+    """
     from affordnav.scene.ros_map import load_ros_map
 
-    for grid_node in set(data.subjects(RDF.type, vocab.GridMap)):
+    def finding(node: Node, shape: URIRef, message: str) -> Finding:
+        return Finding(node, shape, GEOMETRY_CHECK, program.shapes[shape].severity,
+                       (Literal(message),))
+
+    grid_shape = program.has_shape(ANS.MapGridShape)
+    placements = [p for p in _PLACEMENTS if program.has_shape(p[2])]
+    if not grid_shape and not placements:
+        return
+    for grid_node in sorted(set(data.subjects(RDF.type, vocab.GridMap)), key=str):
         refs = list(data.objects(grid_node, vocab.rosMap))
         size = (_int(data.value(grid_node, vocab.width)), _int(data.value(grid_node, vocab.height)))
         if len(refs) != 1 or list(data.objects(grid_node, vocab.occupancyRows)):
@@ -415,41 +452,34 @@ def _geometry_check(data: Graph, directory: Path, focus: list[URIRef] | None) ->
         try:
             grid = load_ros_map(directory / written, as_written=written)
         except SceneError as exc:
-            if focus is None or grid_node in focus:
-                yield _Finding(
-                    grid_node,
-                    ANS.MapGridShape,
-                    f"an:rosMap {written!r} cannot be read: {exc.reason}",
-                )
+            if grid_shape and (focus is None or grid_node in focus):
+                yield finding(grid_node, ANS.MapGridShape,
+                              f"an:rosMap {written!r} cannot be read: {exc.reason}")
             continue
         if (grid.width, grid.height) != (width, height):
-            if focus is None or grid_node in focus:
-                yield _Finding(
-                    grid_node,
-                    ANS.MapGridShape,
+            if grid_shape and (focus is None or grid_node in focus):
+                yield finding(
+                    grid_node, ANS.MapGridShape,
                     f"the ROS map {written!r} is {grid.width}x{grid.height} cells, but an:width "
                     f"{width} and an:height {height} say {width}x{height}",
                 )
             continue
-        for cls, prop, shape, verb in _PLACEMENTS:
-            for holder in set(data.subjects(RDF.type, cls)):
+        for cls, prop, shape in placements:
+            template = program.message_of(shape) or "stands on a wall ({?x}, {?y})"
+            for holder in sorted(set(data.subjects(RDF.type, cls)), key=str):
                 if focus is not None and holder not in focus:
                     continue
                 for cell in data.objects(holder, prop):
-                    x, y = _int(data.value(cell, vocab.column)), _int(data.value(cell, vocab.row))
+                    x_node, y_node = data.value(cell, vocab.column), data.value(cell, vocab.row)
+                    x, y = _int(x_node), _int(y_node)
                     if x is None or y is None or not grid.contains((x, y)):
                         continue  # a non-integer or outside cell is the shapes' to report
                     if grid.is_wall((x, y)):
-                        yield _Finding(holder, shape, f"{verb} ({x}, {y}), which is a wall")
-
-
-def _copy_path(report: Graph, result: Node, path: Node) -> None:
-    """sh:resultPath of a blank-node path (e.g. ``[ sh:inversePath an:hasRobot ]``)."""
-    sg = shapes_graph()
-    copy = BNode()
-    report.add((result, SH.resultPath, copy))
-    for p, o in sg.predicate_objects(path):
-        report.add((copy, p, o))
+                        text = template
+                        for var, val in (("x", x_node), ("y", y_node), ("problem", "a wall")):
+                            text = text.replace("{?" + var + "}", str(val))
+                            text = text.replace("{$" + var + "}", str(val))
+                        yield finding(holder, shape, text)
 
 
 def _int(node: Node | None) -> int | None:
@@ -458,25 +488,3 @@ def _int(node: Node | None) -> int | None:
         if isinstance(value, int) and not isinstance(value, bool):
             return value
     return None
-
-
-def _add_results(report: Graph, findings: list[_Finding]) -> None:
-    reports = list(report.subjects(RDF.type, SH.ValidationReport))
-    for r in reports:
-        report.set((r, SH.conforms, Literal(False)))
-    for finding in findings:
-        result = BNode()
-        report.add((result, RDF.type, SH.ValidationResult))
-        report.add((result, SH.focusNode, finding.focus))
-        report.add((result, SH.sourceShape, finding.shape))
-        report.add((result, SH.sourceConstraintComponent, finding.component))
-        report.add((result, SH.resultSeverity, finding.severity))
-        report.add((result, SH.resultMessage, Literal(finding.message)))
-        if finding.value is not None:
-            report.add((result, SH.value, finding.value))
-        if isinstance(finding.path, URIRef):
-            report.add((result, SH.resultPath, finding.path))
-        elif finding.path is not None:
-            _copy_path(report, result, finding.path)
-        for r in reports:
-            report.add((r, SH.result, result))

@@ -1,0 +1,722 @@
+"""The shapes graph compiled into a program, and running it on a data graph.
+
+``compile_shapes(shapes, ontology)`` reads every shape and constraint from the shapes graph
+once — no constraint is known to this code by name — into an immutable, picklable
+``ShapesProgram``; ``ShapesProgram.validate(data)`` evaluates it on an rdflib ``Graph`` or a
+pyoxigraph ``Store`` and returns the ``Finding`` s (validation results). The semantics are
+SHACL 1.0 Core and SHACL-SPARQL as pyshacl 0.40 implements them (the project's reference),
+with the ontology mixed in the way pyshacl's ``ont_graph`` does (``inoculate.py``).
+
+Supported: every SHACL Core component (``sh:class``, ``sh:datatype``, ``sh:nodeKind``,
+``sh:minCount``/``sh:maxCount``, the four value ranges, ``sh:minLength``/``sh:maxLength``,
+``sh:pattern`` with ``sh:flags``, ``sh:languageIn``, ``sh:uniqueLang``, ``sh:in``,
+``sh:hasValue``, ``sh:equals``/``sh:disjoint``/``sh:lessThan``/``sh:lessThanOrEquals``,
+``sh:not``/``sh:and``/``sh:or``/``sh:xone``, ``sh:node``, ``sh:property``, qualified value
+shapes, ``sh:closed``/``sh:ignoredProperties``), every target (``sh:targetClass`` with the
+subclass closure, implicit class targets, ``sh:targetNode``, ``sh:targetSubjectsOf``,
+``sh:targetObjectsOf``), every property path, ``sh:severity``, ``sh:deactivated``,
+``sh:message``, and SPARQL-based constraints (``sparql.py``). Anything else that would change
+the outcome (custom constraint components, SHACL-AF targets and rules, JavaScript) is refused
+when compiling, with a ``ShapesError`` naming the shape: never silently skipped.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from collections.abc import Collection, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import pyoxigraph as ox
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.namespace import RDF, RDFS, SH, XSD
+from rdflib.term import Node
+
+from affordnav.errors import AffordnavError, one_line
+from affordnav.validation import components as cc
+from affordnav.validation import paths, terms
+from affordnav.validation import sparql_syntax as syntax
+from affordnav.validation.components import Finding, Shape, Targets
+from affordnav.validation.data import Converter, DataSource, OxigraphSource, View, source_of
+from affordnav.validation.inoculate import inoculated
+from affordnav.validation.sparql import (
+    Row,
+    SparqlComponent,
+    SparqlConstraint,
+    SparqlShapeError,
+    compile_constraint,
+)
+
+__all__ = ["Finding", "ShapesError", "ShapesProgram", "compile_shapes"]
+
+
+class ShapesError(AffordnavError):
+    """The shapes graph has a shape the engine cannot run as written (exit code 2)."""
+
+    exit_code = 2
+
+    def __init__(self, source: str, term: Node | str, reason: str) -> None:
+        self.source = one_line(source)
+        self.term = one_line(str(term))
+        self.reason = one_line(reason)
+        super().__init__(f"{self.source}: {self.term}: {self.reason}")
+
+
+_WHOLE_INTEGERS = frozenset(XSD[n] for n in (
+    "integer", "nonNegativeInteger", "positiveInteger", "nonPositiveInteger", "negativeInteger",
+    "long", "int", "short", "byte", "unsignedLong", "unsignedInt", "unsignedShort",
+    "unsignedByte"))
+#: parameters that ask for something this engine (like pyshacl without advanced mode) lacks
+_UNSUPPORTED = {
+    SH.target: "custom targets (sh:target, SHACL Advanced Features)",
+    SH.rule: "SHACL rules (sh:rule, SHACL Advanced Features)",
+    SH.expression: "node expressions (sh:expression, SHACL Advanced Features)",
+    SH.js: "JavaScript constraints (sh:js)",
+}
+_RANGES = {
+    SH.minExclusive: SH.MinExclusiveConstraintComponent,
+    SH.minInclusive: SH.MinInclusiveConstraintComponent,
+    SH.maxExclusive: SH.MaxExclusiveConstraintComponent,
+    SH.maxInclusive: SH.MaxInclusiveConstraintComponent,
+}
+_PAIRS = {
+    SH.equals: SH.EqualsConstraintComponent,
+    SH.disjoint: SH.DisjointConstraintComponent,
+    SH.lessThan: SH.LessThanConstraintComponent,
+    SH.lessThanOrEquals: SH.LessThanOrEqualsConstraintComponent,
+}
+_SHAPE_EXPECTING = (SH.property, SH.node, SH["not"], SH.qualifiedValueShape)
+_LIST_EXPECTING = (SH["and"], SH["or"], SH.xone)
+_TBOX_GRAPH = ox.NamedNode("urn:x-affordnav:shacl-ontology")
+_FOCUS_GRAPH = ox.NamedNode(syntax.FOCUS_GRAPH)
+
+
+@dataclass(frozen=True)
+class ShapesProgram:
+    """Every shape of a shapes graph, compiled; immutable and picklable.
+
+    ``validate`` may run in several threads at once (each call has its own state; the
+    pyoxigraph copy of the ontology is built once per process, under a lock).
+    """
+
+    shapes: dict[Node, Shape]
+    top: tuple[Node, ...]  #: shapes with targets, in a fixed order
+    predicates: frozenset[Node]  #: predicates the core constraints and targets read
+    sparql_predicates: frozenset[str] | None  #: predicates SPARQL can read (None: all)
+    ontology: frozenset[tuple[Node, Node, Node]]  #: the inoculated ontology statements
+    ontology_index: dict[Node, dict[Node, tuple[Node, ...]]]
+    ontology_about: dict[Node, tuple[tuple[Node, Node], ...]]
+    shapes_about: dict[Node, tuple[tuple[Node, Node], ...]]  #: blank nodes of the shapes
+    data_bindings: tuple[tuple[str, str], ...]  #: prefixes default messages render data with
+    shapes_bindings: tuple[tuple[str, str], ...]
+    _cache: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["_cache"] = {}
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    def validate(
+        self, data: Graph | ox.Store | DataSource, *, focus_nodes: Iterable[Node] | None = None
+    ) -> list[Finding]:
+        """Every validation result of ``data``. ``focus_nodes`` restricts the top-level focus
+        nodes to those (every shape targeting one of them still checks it)."""
+        return Evaluation(self, source_of(data), focus_nodes).run()
+
+    def has_shape(self, node: Node) -> bool:
+        shape = self.shapes.get(node)
+        return shape is not None and not shape.deactivated
+
+    def message_of(self, node: Node) -> str | None:
+        """A shape's first ``sh:message`` (sorted), for messages made outside the engine."""
+        shape = self.shapes.get(node)
+        if shape is None or not shape.messages:
+            return None
+        return str(sorted(shape.messages, key=str)[0])
+
+    # the ontology as pyoxigraph quads, built once per process and program
+    def _ontology_quads(
+        self, graph: ox.NamedNode | ox.DefaultGraph
+    ) -> tuple[list[ox.Quad], Converter]:
+        key = f"quads:{graph}"
+        found = self._cache.get(key)
+        if found is None:
+            with _LOCK:
+                found = self._cache.get(key)
+                if found is None:
+                    conv = Converter()
+                    wanted = self.sparql_predicates
+                    quads = [ox.Quad(conv(s), conv(p), conv(o), graph)  # type: ignore[arg-type]
+                             for s, p, o in self.ontology
+                             if wanted is None or str(p) in wanted]
+                    found = self._cache[key] = (quads, conv)
+        return found
+
+
+_LOCK = threading.Lock()
+
+
+# -- running -------------------------------------------------------------------------------
+
+
+class Evaluation:
+    """One validation: the data view, memoised nested checks and the SPARQL store."""
+
+    def __init__(self, program: ShapesProgram, source: DataSource,
+                 focus_nodes: Iterable[Node] | None) -> None:
+        self.program = program
+        self.source = source
+        self.view = View(source, program.predicates, program.ontology_index,
+                         program.ontology_about)
+        self.wanted = None if focus_nodes is None else set(focus_nodes)
+        self._depth = 0
+        self._memo: dict[tuple[Node, Node], tuple[bool, tuple[Finding, ...]]] = {}
+        self._active: set[tuple[Node, Node]] = set()
+        self._store: ox.Store | None = None
+        self._conv: Converter | None = None
+        self._default_graph: list[Any] | None = None
+        self._data_renderer: terms.Renderer | None = None
+        self._shapes_renderer: terms.Renderer | None = None
+
+    def run(self) -> list[Finding]:
+        out: list[Finding] = []
+        try:
+            for node in self.program.top:
+                shape = self.program.shapes[node]
+                focus = self.targets(shape)
+                if self.wanted is not None:
+                    focus = [f for f in focus if f in self.wanted]
+                if focus:
+                    out.extend(self.validate(shape, focus)[1])
+        finally:
+            self._close_store()
+        return out
+
+    def targets(self, shape: Shape) -> list[Node]:
+        t = shape.targets
+        found: dict[Node, None] = dict.fromkeys(t.nodes)
+        view = self.view
+        for cls in t.classes:
+            found.update(dict.fromkeys(view.instances(cls)))
+        for p in t.subjects_of:
+            found.update(dict.fromkeys(s for s, _o in view.subject_objects(p)))
+        for p in t.objects_of:
+            found.update(dict.fromkeys(o for _s, o in view.subject_objects(p)))
+        return list(found)
+
+    # Context
+    def shape(self, node: Node) -> Shape:
+        return self.program.shapes[node]
+
+    def validate(self, shape: Shape, focus: Sequence[Node]) -> tuple[bool, list[Finding]]:
+        if shape.deactivated or not focus:
+            return True, []
+        view = self.view
+        if shape.path is None:
+            fvs: list[tuple[Node, Collection[Node]]] = [(f, (f,)) for f in focus]
+        else:
+            path = shape.path
+            fvs = [(f, paths.values(path, f, view.objects, view.subjects)) for f in focus]
+        conforms = True
+        out: list[Finding] = []
+        for component in shape.components:
+            ok, found = component.evaluate(self, shape, fvs)
+            conforms = conforms and ok
+            out.extend(found)
+        return conforms, out
+
+    def conforms(self, shape: Shape, node: Node) -> tuple[bool, tuple[Finding, ...]]:
+        """Whether ``node`` conforms to ``shape``, and the results (memoised). A shape met
+        again for the same node while checking it (recursion, which SHACL leaves undefined)
+        counts as conforming."""
+        key = (shape.node, node)
+        found = self._memo.get(key)
+        if found is not None:
+            return found
+        if key in self._active:
+            return True, ()
+        self._active.add(key)
+        self._depth += 1
+        try:
+            ok, results = self.validate(shape, [node])
+        finally:
+            self._depth -= 1
+            self._active.discard(key)
+        found = self._memo[key] = (ok, tuple(results))
+        return found
+
+    def render_data(self, node: Node) -> str:
+        if self._data_renderer is None:
+            self._data_renderer = terms.Renderer(
+                self.program.data_bindings, self.view.predicate_objects, self.view.items)
+        return self._data_renderer(node)
+
+    def render_shapes(self, node: Node) -> str:
+        if self._shapes_renderer is None:
+            about = self.program.shapes_about
+
+            def items(head: Node) -> list[Node]:
+                out: list[Node] = []
+                seen: set[Node] = set()
+                while head != RDF.nil and head not in seen:
+                    seen.add(head)
+                    pairs = about.get(head, ())
+                    first = next((o for p, o in pairs if p == RDF.first), None)
+                    if first is None:
+                        break
+                    out.append(first)
+                    head = next((o for p, o in pairs if p == RDF.rest), RDF.nil)
+                return out
+
+            self._shapes_renderer = terms.Renderer(
+                self.program.shapes_bindings, lambda n: about.get(n, ()), items)
+        return self._shapes_renderer(node)
+
+    # SPARQL
+    def sparql_rows(
+        self, constraint: SparqlConstraint, focus: Sequence[Node]
+    ) -> dict[Node, list[Row]]:
+        """The query rows of each focus node (see ``sparql.py`` for the three ways)."""
+        analysis = constraint.analysis
+        top = self._depth == 0
+        if analysis.free and top and self.wanted is None:
+            wanted = set(focus)
+            rows: dict[Node, list[Row]] = {}
+            for row in self._query(constraint.free):
+                this = row.get(syntax.THIS)
+                if this is not None and this in wanted:
+                    rows.setdefault(this, []).append(row)
+            return rows
+        if analysis.injectable:
+            return self._injected(constraint, focus)
+        rows = {}
+        for f in focus:
+            rows.update(self._injected(constraint, [f]))
+        return rows
+
+    def _injected(
+        self, constraint: SparqlConstraint, focus: Sequence[Node]
+    ) -> dict[Node, list[Row]]:
+        store = self._sparql_store()
+        assert self._conv is not None
+        conv = self._conv
+        store.extend([ox.Quad(_FOCUS_GRAPH, _FOCUS_GRAPH, conv(f), _FOCUS_GRAPH) for f in focus])
+        rows: dict[Node, list[Row]] = {}
+        try:
+            for row in self._query(constraint.injected):
+                this = row.get(syntax.THIS)
+                if this is not None:
+                    rows.setdefault(this, []).append(row)
+        finally:
+            store.remove_graph(_FOCUS_GRAPH)
+        return rows
+
+    def _query(self, text: str) -> list[Row]:
+        store = self._sparql_store()
+        assert self._conv is not None
+        back = self._conv.rdflib
+        result = store.query(text, default_graph=self._default_graph)
+        names = [v.value for v in result.variables]  # type: ignore[union-attr]
+        out: list[Row] = []
+        for solution in result:  # type: ignore[union-attr]
+            row: Row = {}
+            for i, name in enumerate(names):
+                term = solution[i]
+                if term is not None:
+                    row[name] = back(term)
+            out.append(row)
+        return out
+
+    def _sparql_store(self) -> ox.Store:
+        if self._store is not None:
+            return self._store
+        program = self.program
+        if isinstance(self.source, OxigraphSource):
+            store = self.source.store
+            quads, _ontology_conv = program._ontology_quads(_TBOX_GRAPH)
+            if not any(True for _ in store.quads_for_pattern(None, None, None, _TBOX_GRAPH)):
+                store.extend(quads)
+            conv = Converter(keep_blank_ids=True)
+            self._default_graph = [ox.DefaultGraph(), _TBOX_GRAPH]
+        else:
+            store = ox.Store()
+            quads, ontology_conv = program._ontology_quads(ox.DefaultGraph())
+            store.bulk_extend(quads)
+            conv = Converter()
+            conv.seed(ontology_conv)
+            wanted = program.sparql_predicates
+            predicates = None if wanted is None else {URIRef(p) for p in wanted}
+            store.bulk_extend(
+                ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
+                for s, p, o in self.source.triples(predicates)
+            )
+        self._store, self._conv = store, conv
+        return store
+
+    def _close_store(self) -> None:
+        if self._store is not None and isinstance(self.source, OxigraphSource):
+            self._store.remove_graph(_FOCUS_GRAPH)
+        self._store = None
+
+
+# -- compiling -----------------------------------------------------------------------------
+
+
+def compile_shapes(shapes: Graph, ontology: Graph, *, source: str = "<shapes>") -> ShapesProgram:
+    """Compile ``shapes`` (with ``ontology`` as pyshacl's ``ont_graph``) into a program.
+
+    Pure: reads only its arguments. ``source`` names the shapes file in errors. Raises
+    ``ShapesError`` for a shape the engine cannot run as written.
+    """
+    return _Compiler(shapes, source).compile(ontology)
+
+
+def _shape_nodes(g: Graph) -> tuple[set[Node], dict[Node, Node]]:
+    """pyshacl's shape discovery: (node shapes, property shapes → their sh:path)."""
+    declared_node = set(g.subjects(RDF.type, SH.NodeShape))
+    declared_property = set(g.subjects(RDF.type, SH.PropertyShape))
+    property_paths: dict[Node, Node] = {}
+    for s in declared_node:
+        if (s, SH.path, None) in g:
+            raise ValueError(f"{s}: a sh:NodeShape cannot have a sh:path")
+    for s in declared_property:
+        if s in declared_node:
+            raise ValueError(f"{s}: a shape cannot be both a sh:NodeShape and a sh:PropertyShape")
+        values = list(g.objects(s, SH.path))
+        if len(values) != 1:
+            raise ValueError(
+                f"{s}: a sh:PropertyShape needs exactly one sh:path (has {len(values)})")
+        property_paths[s] = values[0]
+    subjects: set[Node] = set()
+    for p in (SH.targetClass, SH.targetNode, SH.targetObjectsOf, SH.targetSubjectsOf, SH.property,
+              SH.node):
+        subjects.update(g.subjects(p, None))
+    expected: set[Node] = set()
+    for p in _SHAPE_EXPECTING:
+        expected.update(g.objects(None, p))
+    for p in _LIST_EXPECTING:
+        for head in g.objects(None, p):
+            members = _items(g, head)
+            if not members:
+                raise ValueError(f"{head}: {p} needs a non-empty RDF list of shapes")
+            expected.update(members)
+    node_shapes = set(declared_node)
+    for s in [*subjects, *expected]:
+        if s in node_shapes or s in property_paths:
+            continue
+        values = list(g.objects(s, SH.path))
+        if not values:
+            node_shapes.add(s)
+        elif len(values) > 1:
+            raise ValueError(f"{s}: a property shape cannot have more than one sh:path")
+        else:
+            property_paths[s] = values[0]
+    return node_shapes, property_paths
+
+
+def _items(g: Graph, head: Node) -> list[Node]:
+    try:
+        return list(g.items(head))
+    except ValueError as exc:
+        raise ValueError(f"{head}: not a well-formed RDF list ({exc})") from None
+
+
+class _Compiler:
+    def __init__(self, g: Graph, source: str) -> None:
+        self.g = g
+        self.source = source
+
+    def error(self, term: Node | str, reason: str) -> ShapesError:
+        return ShapesError(self.source, term, reason)
+
+    def compile(self, ontology: Graph) -> ShapesProgram:
+        g = self.g
+        for cc_node in g.subjects(RDF.type, SH.ConstraintComponent):
+            raise self.error(cc_node, "custom constraint components (sh:ConstraintComponent) "
+                             "are not supported")
+        for p, what in _UNSUPPORTED.items():
+            for s in g.subjects(p, None):
+                raise self.error(s, f"{what} are not supported")
+        try:
+            node_shapes, property_paths = _shape_nodes(g)
+        except ValueError as exc:
+            raise self.error("shapes", str(exc)) from None
+        class_types = {RDFS.Class, *g.subjects(RDFS.subClassOf, RDFS.Class)}
+        shapes: dict[Node, Shape] = {}
+        for node in sorted(node_shapes | set(property_paths), key=_order):
+            shapes[node] = self.shape(node, property_paths.get(node), class_types)
+        for shape in shapes.values():  # every referenced shape must exist
+            for p in (*_SHAPE_EXPECTING, *_LIST_EXPECTING):
+                for value in g.objects(shape.node, p):
+                    members = _items(g, value) if p in _LIST_EXPECTING else [value]
+                    for m in members:
+                        if m not in shapes:
+                            raise self.error(shape.node, f"{p} names {m}, which is not a shape")
+                        if p == SH.property and not shapes[m].is_property:
+                            raise self.error(shape.node, f"sh:property {m} is not a property shape")
+                        if p == SH.node and shapes[m].is_property:
+                            raise self.error(shape.node, f"sh:node {m} is a property shape")
+        top = tuple(n for n, s in shapes.items() if s.targets and not s.deactivated)
+        predicates: set[Node] = {RDF.type, RDFS.subClassOf}
+        sparql_predicates: set[str] | None = {str(RDF.type)}
+        for shape in shapes.values():
+            predicates.update(shape.targets.subjects_of, shape.targets.objects_of)
+            if shape.path is not None:
+                predicates.update(paths.predicates(shape.path))
+            for component in shape.components:
+                if isinstance(component, cc.PairConstraint):
+                    predicates.update(component.properties)
+                if isinstance(component, SparqlComponent):
+                    for c in component.constraints:
+                        if c.analysis.predicates is None or sparql_predicates is None:
+                            sparql_predicates = None
+                        else:
+                            sparql_predicates |= c.analysis.predicates
+        onto = inoculated(ontology)
+        index: dict[Node, dict[Node, list[Node]]] = {}
+        about: dict[Node, list[tuple[Node, Node]]] = {}
+        for ts, tp, to in sorted(onto, key=lambda t: (str(t[0]), str(t[1]), str(t[2]))):
+            about.setdefault(ts, []).append((tp, to))
+            if tp in predicates:
+                index.setdefault(tp, {}).setdefault(ts, []).append(to)
+        shapes_about: dict[Node, list[tuple[Node, Node]]] = {}
+        for ss, sp, so in g:
+            if isinstance(ss, BNode):
+                shapes_about.setdefault(ss, []).append((sp, so))
+        return ShapesProgram(
+            shapes=shapes,
+            top=top,
+            predicates=frozenset(predicates),
+            sparql_predicates=None if sparql_predicates is None else frozenset(sparql_predicates),
+            ontology=onto,
+            ontology_index={p: {s: tuple(o) for s, o in t.items()} for p, t in index.items()},
+            ontology_about={s: tuple(po) for s, po in about.items()},
+            shapes_about={s: tuple(po) for s, po in shapes_about.items()},
+            data_bindings=tuple(terms.data_bindings(ontology)),
+            shapes_bindings=tuple(terms.graph_bindings(g)),
+        )
+
+    def one(self, node: Node, p: Node) -> Node | None:
+        values = list(self.g.objects(node, p))
+        if len(values) > 1:
+            raise self.error(node, f"has {len(values)} values of {p}; at most one is allowed")
+        return values[0] if values else None
+
+    def shape(self, node: Node, path_node: Node | None, class_types: set[Node]) -> Shape:
+        g = self.g
+        predicates = set(g.predicates(node, None))
+        if any(str(p).startswith(str(SH) + "js") for p in predicates):
+            raise self.error(node, "JavaScript-based SHACL (SHACL-JS) is not supported")
+        deactivated_node = self.one(node, SH.deactivated)
+        if deactivated_node is not None and not isinstance(deactivated_node, Literal):
+            raise self.error(node, "sh:deactivated must be a literal")
+        deactivated = isinstance(deactivated_node, Literal) and bool(deactivated_node.value)
+        severities = list(g.objects(node, SH.severity))
+        severity = sorted(severities, key=str)[0] if severities else SH.Violation
+        messages: list[Literal] = []
+        for m in g.objects(node, SH.message):
+            if not isinstance(m, Literal):
+                raise self.error(node, "sh:message must be a literal")
+            messages.append(m)
+        messages.sort(key=str)
+        path = None
+        if path_node is not None:
+            try:
+                path = paths.compile_path(g, path_node)
+            except paths.PathError as exc:
+                raise self.error(node, f"sh:path: {exc}") from None
+        implicit = (node,) if set(g.objects(node, RDF.type)) & class_types else ()
+        targets = Targets(
+            nodes=tuple(g.objects(node, SH.targetNode)),
+            classes=tuple(dict.fromkeys([*g.objects(node, SH.targetClass), *implicit])),
+            subjects_of=tuple(g.objects(node, SH.targetSubjectsOf)),
+            objects_of=tuple(g.objects(node, SH.targetObjectsOf)),
+        )
+        base = Shape(node, path_node is not None, path, path_node, severity, tuple(messages),
+                     deactivated, targets)
+        try:
+            found = tuple(self.components(node, base, predicates))
+        except (ValueError, re.error, SparqlShapeError) as exc:
+            raise self.error(node, str(exc)) from None
+        return Shape(node, base.is_property, path, path_node, severity, tuple(messages),
+                     deactivated, targets, found)
+
+    def components(self, node: Node, shape: Shape, predicates: set[Node]) -> Iterable[Any]:
+        g = self.g
+
+        def values(p: Node) -> list[Node]:
+            return list(g.objects(node, p))
+
+        def need_property(name: str) -> None:
+            if not shape.is_property:
+                raise ValueError(f"{name} is only allowed on a property shape")
+
+        if SH["class"] in predicates:
+            yield cc.ClassConstraint(tuple(values(SH["class"])))
+        if SH.datatype in predicates:
+            found = values(SH.datatype)
+            if len(found) != 1:
+                raise ValueError("at most one sh:datatype is allowed")
+            yield cc.DatatypeConstraint(found[0])
+        if SH.nodeKind in predicates:
+            found = values(SH.nodeKind)
+            if len(found) != 1:
+                raise ValueError("at most one sh:nodeKind is allowed")
+            yield cc.NodeKindConstraint(found[0])
+        for p, component in ((SH.minCount, cc.MinCountConstraint),
+                             (SH.maxCount, cc.MaxCountConstraint)):
+            if p in predicates:
+                found = values(p)
+                need_property(str(p))
+                if len(found) != 1:
+                    raise ValueError(f"at most one {p} is allowed")
+                (n,) = found
+                if not isinstance(n, Literal) or n.datatype != XSD.integer or not isinstance(
+                    n.value, int
+                ) or n.value < 0:
+                    raise ValueError(f"{p} must be a non-negative xsd:integer")
+                yield component(int(n.value))
+        for p, iri in _RANGES.items():
+            if p in predicates:
+                bounds = values(p)
+                if not all(isinstance(b, Literal) for b in bounds):
+                    raise ValueError(f"{p} must be a literal")
+                yield cc.RangeConstraint(iri, tuple(bounds))  # type: ignore[arg-type]
+        for p, iri in ((SH.minLength, SH.MinLengthConstraintComponent),
+                       (SH.maxLength, SH.MaxLengthConstraintComponent)):
+            if p in predicates:
+                found = values(p)
+                if len(found) != 1:
+                    raise ValueError(f"at most one {p} is allowed")
+                (n,) = found
+                if (not isinstance(n, Literal) or getattr(n, "ill_typed", False)
+                        or n.datatype not in _WHOLE_INTEGERS or not isinstance(n.value, int)
+                        or n.value < 0):
+                    raise ValueError(f"{p} must be a non-negative integer literal")
+                yield cc.LengthConstraint(iri, n)
+        if SH.pattern in predicates:
+            patterns = values(SH.pattern)
+            if not all(isinstance(p, Literal) for p in patterns):
+                raise ValueError("sh:pattern must be a literal")
+            flags_values = values(SH.flags)
+            flags = 0
+            if flags_values:
+                text = str(getattr(flags_values[0], "value", flags_values[0])).lower()
+                flags |= re.I if "i" in text else 0
+                flags |= re.M if "m" in text else 0
+            compiled: list[re.Pattern[str]] = []
+            for pattern in patterns:
+                assert isinstance(pattern, Literal)
+                value = pattern.value
+                source = str(value) if value is not None and len(value) > 1 else str(pattern)
+                compiled.append(re.compile(source, flags))
+            yield cc.PatternConstraint(tuple(patterns), tuple(compiled))  # type: ignore[arg-type]
+        if SH.languageIn in predicates:
+            found = values(SH.languageIn)
+            if len(found) != 1:
+                raise ValueError("at most one sh:languageIn is allowed")
+            languages = []
+            for lang in _items(g, found[0]):
+                if not isinstance(lang, Literal) or not isinstance(lang.value, str):
+                    raise ValueError("sh:languageIn members must be string literals")
+                languages.append(str(lang.value).lower())
+            yield cc.LanguageInConstraint(found[0], frozenset(languages))
+        if SH.uniqueLang in predicates:
+            need_property("sh:uniqueLang")
+            found = values(SH.uniqueLang)
+            if len(found) != 1 or not isinstance(found[0], Literal) or not isinstance(
+                found[0].value, bool
+            ):
+                raise ValueError("sh:uniqueLang must be one xsd:boolean")
+            yield cc.UniqueLangConstraint(bool(found[0].value))
+        for p, iri in _PAIRS.items():
+            if p in predicates:
+                if p in (SH.lessThan, SH.lessThanOrEquals):
+                    need_property(str(p))
+                props = tuple(set(values(p)))
+                if not all(isinstance(x, URIRef) for x in props):
+                    raise ValueError(f"{p} must name a property (an IRI)")
+                yield cc.PairConstraint(iri, props)
+        if SH["in"] in predicates:
+            found = values(SH["in"])
+            if len(found) != 1:
+                raise ValueError("at most one sh:in is allowed")
+            members: set[Node] = set()
+            for item in _items(g, found[0]):
+                members.add(item)
+            yield cc.InConstraint(tuple(members))
+        if SH.hasValue in predicates:
+            yield cc.HasValueConstraint(tuple(set(values(SH.hasValue))))
+        if SH.closed in predicates or SH.ignoredProperties in predicates:
+            closed = values(SH.closed)
+            if len(closed) != 1 or not isinstance(closed[0], Literal):
+                raise ValueError(
+                    "sh:closed must be one xsd:boolean (sh:ignoredProperties needs it)")
+            ignored: set[Node] = set()
+            for head in values(SH.ignoredProperties):
+                ignored.update(_items(g, head))
+            allowed: set[Node] = set()
+            for prop in values(SH.property):
+                allowed.update(g.objects(prop, SH.path))
+            yield cc.ClosedConstraint(bool(closed[0].value), frozenset(ignored), frozenset(allowed))
+        if SH["not"] in predicates:
+            yield cc.NotConstraint(tuple(values(SH["not"])))
+        for p, iri in ((SH["and"], SH.AndConstraintComponent), (SH["or"], SH.OrConstraintComponent),
+                       (SH.xone, SH.XoneConstraintComponent)):
+            if p in predicates:
+                lists = values(p)
+                yield cc.LogicalConstraint(iri, tuple(tuple(_items(g, h)) for h in lists))
+        if SH.node in predicates:
+            yield cc.NodeConstraint(tuple(values(SH.node)))
+        if SH.property in predicates:
+            yield cc.PropertyConstraint(tuple(values(SH.property)))
+        qualified = {SH.qualifiedValueShape, SH.qualifiedMinCount, SH.qualifiedMaxCount,
+                     SH.qualifiedValueShapesDisjoint}
+        if predicates & qualified and shape.is_property:  # pyshacl ignores them on node shapes
+            yield self.qualified(node)
+        if SH.sparql in predicates:
+            yield SparqlComponent(tuple(
+                compile_constraint(g, node, c, shape.path) for c in values(SH.sparql)))
+
+    def qualified(self, node: Node) -> cc.QualifiedValueConstraint:
+        g = self.g
+        shapes_ = tuple(set(g.objects(node, SH.qualifiedValueShape)))
+        if not shapes_:
+            raise ValueError("sh:qualifiedMinCount/MaxCount need a sh:qualifiedValueShape")
+
+        def count(p: Node) -> int | None:
+            found = set(g.objects(node, p))
+            if not found:
+                return None
+            if len(found) > 1:
+                raise ValueError(f"at most one {p} is allowed")
+            (n,) = found
+            if not isinstance(n, Literal) or not isinstance(n.value, int):
+                raise ValueError(f"{p} must be an integer literal")
+            return int(n.value)
+
+        low, high = count(SH.qualifiedMinCount), count(SH.qualifiedMaxCount)
+        if low is None and high is None:
+            raise ValueError("a qualified value shape needs sh:qualifiedMinCount or MaxCount")
+        disjoint = any(isinstance(d, Literal) and isinstance(d.value, bool) and d.value
+                       for d in g.objects(node, SH.qualifiedValueShapesDisjoint))
+        siblings: list[tuple[Node, ...]] = []
+        for value_shape in shapes_:
+            found: set[Node] = set()
+            if disjoint:
+                for parent in g.subjects(SH.property, node):
+                    for sibling_property in g.objects(parent, SH.property):
+                        for sibling in g.objects(sibling_property, SH.qualifiedValueShape):
+                            if sibling != value_shape:
+                                found.add(sibling)
+            siblings.append(tuple(found))
+        return cc.QualifiedValueConstraint(shapes_, low, high, disjoint, tuple(siblings))
+
+
+def _order(node: Node) -> tuple[int, str]:
+    return (0 if isinstance(node, URIRef) else 1, str(node))
+
