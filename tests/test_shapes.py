@@ -130,12 +130,12 @@ EXPECTED: dict[str, list[tuple[str, str, str]]] = {
         (
             "chair_1",
             "chair_1",
-            f'has an:objectId "door_1", which <{NS}door_1> has too; ids must be unique',
+            'has an:objectId "door_1", which another object has too; ids must be unique',
         ),
         (
             "door_1",
             "door_1",
-            f'has an:objectId "door_1", which <{NS}chair_1> has too; ids must be unique',
+            'has an:objectId "door_1", which another object has too; ids must be unique',
         ),
     ],
     "ObjectCellsShape": [

@@ -657,15 +657,15 @@ def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() ->
     assert validate(graph, source="s.owl").messages == expected
 
 
-def test_a_huge_width_does_not_crash_either_engine() -> None:
-    """``an:width 10**12``: the MapGridShape regex exceeds Python's repetition limit, which
-    rdflib lets escape (OverflowError) inside pyshacl; in pyoxigraph that REGEX is an error,
-    so no row, as SPARQL says. ``validate`` falls back to that answer instead of crashing."""
+def test_a_huge_width_is_reported_by_both_engines() -> None:
+    """``an:width 10**12``: the rows cannot be that wide; the grid shape compares the length
+    first, so no regular expression with a count of 10**12 is ever built (that one made
+    rdflib raise OverflowError inside pyshacl)."""
     graph = Graph().parse(BAD / "valid.owl", format="xml")
     m = URIRef("https://w3id.org/affordnav/scene/bad/t000#map")
     graph.set((m, AN.width, Literal(10**12)))
-    assert validate(graph, engine="pyshacl").conforms
-    assert validate(graph).conforms
+    result = assert_agree(graph)
+    assert len(result.messages) == 1 and "rows of 1000000000000 characters" in result.messages[0]
 
 
 def test_a_width_of_5000_digits_gets_one_answer() -> None:
@@ -679,6 +679,21 @@ def test_a_width_of_5000_digits_gets_one_answer() -> None:
     assert native.messages == reference.messages
     assert not native.conforms
     assert any("an:width must be exactly one positive xsd:integer" in m for m in native.messages)
+
+
+def test_a_tall_inline_map_is_checked() -> None:
+    """20 000 rows: the old grid regex repeated a group ``height - 1`` times, which
+    pyoxigraph's regular expressions refuse above ~10 000 (the check then said nothing)."""
+    graph = Graph().parse(BAD / "valid.owl", format="xml")
+    m = URIRef("https://w3id.org/affordnav/scene/bad/t000#map")
+    rows = ["." * 6] * 20_000
+    graph.set((m, AN.height, Literal(len(rows))))
+    graph.set((m, AN.occupancyRows, Literal("\n".join(rows), datatype=XSD.string)))
+    assert validate(graph).conforms
+    rows[12_345] = "..x..."
+    graph.set((m, AN.occupancyRows, Literal("\n".join(rows), datatype=XSD.string)))
+    result = assert_agree(graph)
+    assert len(result.messages) == 1 and "an:occupancyRows must be 20000 rows" in result.messages[0]
 
 
 def test_a_shape_the_engine_cannot_run_is_refused_with_a_reason() -> None:
