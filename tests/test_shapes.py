@@ -11,7 +11,7 @@ from pathlib import Path
 import pyshacl
 import pytest
 from rdflib import Graph, Literal, URIRef
-from rdflib.namespace import RDF, SH, XSD
+from rdflib.namespace import RDF, RDFS, SH, XSD
 
 from affordnav.knowledge import vocab
 from affordnav.knowledge.shapes import shapes_graph
@@ -377,3 +377,98 @@ def test_pyshacl_with_the_tbox_as_ont_graph_agrees_with_validate() -> None:
     )
     assert not conforms
     assert _source_shapes(report) == _source_shapes(validate(data).report_graph)
+
+
+# -- a shape added only in a copy of the shapes file -------------------------------------------
+
+NEW_SHAPES = '''
+ans:ObjectLabelShape
+    a sh:PropertyShape ;
+    sh:name "object label" ;
+    sh:targetClass an:SemanticObject ;
+    sh:path rdfs:label ;
+    sh:maxLength 12 ;
+    sh:message "rdfs:label must be at most 12 characters" ;
+    sh:severity sh:Violation .
+
+ans:ObjectOnRobotShape
+    a sh:NodeShape ;
+    sh:name "object on the robot" ;
+    sh:targetClass an:SemanticObject ;
+    sh:message "occupies an:occupiesCell ({?x}, {?y}), where the robot stands" ;
+    sh:severity sh:Violation ;
+    sh:sparql [
+        a sh:SPARQLConstraint ;
+        sh:message "occupies an:occupiesCell ({?x}, {?y}), where the robot stands" ;
+        sh:prefixes <https://w3id.org/affordnav/shapes> ;
+        sh:select """
+            SELECT $this ?x ?y WHERE {
+                $this an:occupiesCell ?cell .
+                ?robot a an:Robot ; an:atCell ?at .
+                ?cell an:column ?x ; an:row ?y .
+                ?at an:column ?x ; an:row ?y .
+            }
+        """
+    ] .
+'''
+
+
+def _scene_breaking_the_new_shapes() -> Graph:
+    graph = owl_io.scene_to_graph(builder.base_scene())
+    chair = builder.n("chair_1")
+    graph.set((chair, RDFS.label, Literal("a chair with a very long label")))
+    robot_cell = graph.value(builder.n("robot"), vocab.atCell)
+    graph.add((chair, vocab.occupiesCell, robot_cell))
+    return graph
+
+
+def _new_lines(source: str) -> list[str]:
+    chair = f"{NS}chair_1"
+    return sorted([
+        f"{source}: a chair with a very long label <{chair}> rdfs:label must be at most 12 "
+        'characters (found "a chair with a very long label")',
+        f"{source}: a chair with a very long label <{chair}> occupies an:occupiesCell (1, 1), "
+        "where the robot stands",
+    ])
+
+
+def test_a_shape_added_only_in_a_copy_of_the_shapes_file_is_reported_by_both_engines(
+    tmp_path: Path,
+) -> None:
+    from affordnav.resources import shapes_path
+
+    copy = tmp_path / "scene.shapes.ttl"
+    copy.write_text(shapes_path().read_text(encoding="utf-8") + NEW_SHAPES, encoding="utf-8")
+    shapes = Graph().parse(copy, format="turtle")
+    graph = _scene_breaking_the_new_shapes()
+    assert validate(graph, source="s.owl").conforms  # the bundled shapes do not know them
+    native = validate(graph, source="s.owl", shapes=shapes)
+    reference = validate(graph, source="s.owl", shapes=shapes, engine="pyshacl")
+    plain = validate(graph, source="s.owl", shapes=shapes, engine="pyshacl", bulk_sparql=False)
+    assert native.messages == reference.messages == plain.messages == _new_lines("s.owl")
+
+
+def test_the_cli_validates_with_a_copy_of_the_shapes_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """As a knowledge engineer would: edit the shapes file (here a copy the package is pointed
+    at), run ``affordnav validate``; no Python changes."""
+    import affordnav.knowledge.shapes as shapes_module
+    from affordnav.cli import main
+    from affordnav.resources import shapes_path
+    from affordnav.validation.shacl import bundled_program
+
+    copy = tmp_path / "scene.shapes.ttl"
+    copy.write_text(shapes_path().read_text(encoding="utf-8") + NEW_SHAPES, encoding="utf-8")
+    scene = tmp_path / "s.owl"
+    scene.write_bytes(owl_io.graph_to_rdfxml(_scene_breaking_the_new_shapes()))
+    monkeypatch.setattr(shapes_module, "shapes_path", lambda: copy)
+    shapes_module.shapes_graph.cache_clear()
+    bundled_program.cache_clear()
+    try:
+        for engine in ("native", "pyshacl"):
+            assert main(["validate", "--engine", engine, str(scene)]) == 1
+            assert capsys.readouterr().err.splitlines() == _new_lines(str(scene))
+    finally:
+        shapes_module.shapes_graph.cache_clear()
+        bundled_program.cache_clear()

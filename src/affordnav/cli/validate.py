@@ -18,9 +18,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("scenes", nargs="+", metavar="SCENE")
     p.add_argument("-q", "--quiet", action="store_true", help="print only problems")
-    p.add_argument("--engine", choices=("shacl", "native"), default="shacl",
-                   help="pyshacl (the reference, default) or the native check of the same "
-                   "shapes, which gives the same report much faster (docs/shapes.md)")
+    p.add_argument("--engine", choices=("native", "pyshacl", "shacl"), default="native",
+                   help="native: the generic engine, which evaluates every constraint of the "
+                   "shapes file (default); pyshacl (or shacl): the reference, same lines, "
+                   "slower and quadratic on some layouts (docs/shapes.md)")
     p.set_defaults(func=run)
 
 
