@@ -17,8 +17,11 @@ holds the data:
 
 from __future__ import annotations
 
+import json
+import re
 from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from typing import Protocol, runtime_checkable
+from urllib.parse import quote
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
@@ -78,17 +81,39 @@ class RdflibSource:
         self._spo = _memory_spo(graph)
 
     def index(self, predicates: Collection[Node]) -> Index:
-        wanted = set(predicates)
-        out: Index = {p: {} for p in wanted}
+        """Each IRI and blank node comes out as one Python object (interned by its string),
+        so the engine's later dictionary lookups succeed on identity instead of calling
+        rdflib's Python-level ``__eq__``."""
+        by_name = {str(p): p for p in predicates}
+        out: Index = {p: {} for p in predicates}
+        tables = {name: out[p] for name, p in by_name.items()}
+        interned: dict[tuple[type, str], Node] = {}
+
+        def intern(node: Node) -> Node:
+            kind = type(node)
+            if kind is URIRef or kind is BNode:
+                key = (kind, str.__str__(node))
+                found = interned.get(key)
+                if found is None:
+                    found = interned[key] = node
+                return found
+            return node
+
         if self._spo is not None:
             for s, by_predicate in self._spo.items():
+                subject = None
                 for p, objects in by_predicate.items():
-                    if p in wanted and objects:
-                        out[p][s] = list(objects)
+                    table = tables.get(str.__str__(p))
+                    if table is None or not objects:
+                        continue
+                    if subject is None:
+                        subject = intern(s)
+                    table[subject] = [intern(o) for o in objects]
             return out
         for s, p, o in self.graph:
-            table = out.get(p)
+            table = tables.get(str(p))
             if table is not None:
+                s, o = intern(s), intern(o)
                 found = table.get(s)
                 if found is None:
                     table[s] = [o]
@@ -120,6 +145,47 @@ class RdflibSource:
     def label(self, node: Node) -> Node | None:
         return self.graph.value(node, RDFS.label)
 
+    def load_into(self, store: ox.Store, conv: Converter,
+                  predicates: Collection[Node] | None) -> None:
+        """Add ``triples(predicates)`` to ``store``'s default graph.
+
+        As N-Triples text, which pyoxigraph parses much faster than it builds ``Quad``
+        objects holding literals; only statements with a blank node go as objects, so that
+        the blank nodes keep the ids ``conv`` gave them."""
+        wanted = None if predicates is None else {str(p) for p in predicates}
+        lines: list[str] = []
+        quads: list[ox.Quad] = []
+        text, plain = conv.text, str.__str__
+        if self._spo is not None:
+            pairs: Iterable[tuple[Node, Mapping[Node, Iterable[Node]]]] = self._spo.items()
+        else:
+            grouped: dict[Node, dict[Node, list[Node]]] = {}
+            for s, p, o in self.triples(predicates):
+                grouped.setdefault(s, {}).setdefault(p, []).append(o)
+            pairs = grouped.items()
+        for s, by_predicate in pairs:
+            blank_subject = isinstance(s, BNode)
+            subject: str | None = None
+            for p, objects in by_predicate.items():
+                if wanted is not None and plain(p) not in wanted:
+                    continue
+                if blank_subject:
+                    quads.extend(ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
+                                 for o in objects)
+                    continue
+                if subject is None:
+                    subject = text(s)
+                prefix = f"{subject} {text(p)} "
+                for o in objects:
+                    if isinstance(o, BNode):
+                        quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
+                    else:
+                        lines.append(prefix + text(o) + " .\n")
+        if lines:
+            store.load("".join(lines), format=ox.RdfFormat.N_TRIPLES, lenient=True)
+        if quads:
+            store.bulk_extend(quads)
+
 
 # -- pyoxigraph ----------------------------------------------------------------------------
 
@@ -140,20 +206,37 @@ def to_rdflib(term: OxTerm | ox.Triple | ox.DefaultGraph) -> Node:
     raise TypeError(f"cannot use {term!r} as an RDF 1.1 term")
 
 
+_IRI_UNSAFE = re.compile(r'[\x00-\x20<>"{}|^`\\]')
+
+
+def _iri_text(iri: str) -> str:
+    """``<iri>`` in N-Triples syntax (characters IRIREF excludes written as \\u escapes)."""
+    if _IRI_UNSAFE.search(iri):
+        iri = _IRI_UNSAFE.sub(lambda m: f"\\u{ord(m.group()):04X}", iri)
+    return f"<{iri}>"
+
+
 class Converter:
-    """rdflib terms → pyoxigraph terms, memoised, remembering the way back.
+    """rdflib terms → pyoxigraph terms (or N-Triples text), remembering the way back.
 
     A SPARQL result must name the data's own term (same lexical form, same ``ill_typed``),
     but a pyoxigraph store canonicalises literals (``"1.50"^^xsd:decimal`` comes back as
-    ``"1.5"``, language tags in lower case). ``rdflib`` maps a result term back through the
-    terms converted so far; the first time a literal is not found, the canonical form of every
-    converted literal is learnt by a round trip through a scratch store.
-    ``keep_blank_ids`` keeps blank node labels (for terms read from a store), else blank
-    nodes are numbered.
+    ``"1.5"``, language tags in lower case). IRIs come back as equal IRIs; blank nodes through
+    the ids given here; literals through ``back``, which the first literal not found there
+    fills with the canonical form of every literal converted so far (a round trip through a
+    scratch store). ``keep_blank_ids`` keeps blank node labels (for terms read from a store),
+    else blank nodes are numbered.
     """
 
     def __init__(self, *, keep_blank_ids: bool = False) -> None:
-        self._to: dict[Node, OxTerm] = {}
+        # IRIs and blank nodes are keyed by their plain string (C-level hashing and equality;
+        # rdflib's own term __eq__ is Python code), literals by (lexical, datatype, language)
+        self._iris: dict[str, ox.NamedNode] = {}
+        self._blanks: dict[str, ox.BlankNode] = {}
+        self._literals: dict[tuple[str, str | None, str | None], ox.Literal] = {}
+        self._texts: dict[object, str] = {}
+        self._datatypes: dict[str, ox.NamedNode] = {}
+        self._converted: list[tuple[str, Node]] = []  #: (N-Triples text, term) of literals
         self.back: dict[OxTerm, Node] = {}
         self._blank = 0
         self._keep = keep_blank_ids
@@ -161,54 +244,116 @@ class Converter:
 
     def seed(self, other: Converter) -> None:
         """Start from ``other``'s conversions (the ontology's, say)."""
-        self._to.update(other._to)
+        self._iris.update(other._iris)
+        self._blanks.update(other._blanks)
+        self._literals.update(other._literals)
+        self._texts.update(other._texts)
+        self._datatypes.update(other._datatypes)
+        self._converted.extend(other._converted)
         for k, v in other.back.items():
             self.back.setdefault(k, v)
         self._blank = max(self._blank, other._blank)
 
     def __call__(self, t: Node) -> OxTerm:
-        hit = self._to.get(t)
-        if hit is not None:
+        kind = type(t)
+        if kind is URIRef:
+            key = str.__str__(t)
+            hit: OxTerm | None = self._iris.get(key)
+            if hit is None:
+                try:
+                    hit = ox.NamedNode(key)
+                except ValueError:  # rdflib takes any string; oxigraph wants a valid IRI
+                    hit = ox.NamedNode("urn:x-affordnav:iri:" + quote(key, safe=""))
+                self._iris[key] = hit
+                self.back.setdefault(hit, t)
             return hit
-        out: OxTerm
+        if kind is BNode:
+            key = str.__str__(t)
+            hit = self._blanks.get(key)
+            if hit is None:
+                if self._keep:
+                    hit = ox.BlankNode(key)
+                else:
+                    self._blank += 1
+                    hit = ox.BlankNode(f"b{self._blank}")
+                self._blanks[key] = hit
+                self.back.setdefault(hit, t)
+            return hit
+        if isinstance(t, Literal):
+            lkey = self._literal_key(t)
+            lit = self._literals.get(lkey)
+            if lit is None:
+                lexical, dt, lang = lkey
+                if lang:
+                    lit = ox.Literal(lexical, language=lang)
+                elif dt is not None:
+                    dt_node = self._datatypes.get(dt)
+                    if dt_node is None:
+                        dt_node = self._datatypes[dt] = ox.NamedNode(dt)
+                    lit = ox.Literal(lexical, datatype=dt_node)
+                else:
+                    lit = ox.Literal(lexical)
+                self._literals[lkey] = lit
+                self.back.setdefault(lit, t)
+                self.text(t)
+            return lit
+        if isinstance(t, (URIRef, BNode)):  # a subclass of either
+            return self(URIRef(str(t)) if isinstance(t, URIRef) else BNode(str(t)))
+        raise TypeError(f"cannot convert RDF term {t!r}")
+
+    @staticmethod
+    def _literal_key(t: Literal) -> tuple[str, str | None, str | None]:
+        datatype = t.datatype
+        return (str.__str__(t), None if datatype is None else str.__str__(datatype), t.language)
+
+    def text(self, t: Node) -> str:
+        """The N-Triples text of an IRI or a literal."""
+        if type(t) is URIRef:
+            key: object = str.__str__(t)
+            found = self._texts.get(key)
+            if found is None:
+                found = self._texts[key] = _iri_text(key)  # type: ignore[arg-type]
+            return found
+        if isinstance(t, Literal):
+            key = self._literal_key(t)
+            found = self._texts.get(key)
+            if found is None:
+                lexical, dt, lang = key
+                quoted = json.dumps(lexical, ensure_ascii=False)
+                if lang:
+                    found = f"{quoted}@{lang}"
+                elif dt is not None:
+                    found = f"{quoted}^^{_iri_text(dt)}"
+                else:
+                    found = quoted
+                self._texts[key] = found
+                self._converted.append((found, t))
+            return found
         if isinstance(t, URIRef):
-            out = ox.NamedNode(str(t))
-        elif isinstance(t, BNode):
-            if self._keep:
-                out = ox.BlankNode(str(t))
-            else:
-                self._blank += 1
-                out = ox.BlankNode(f"b{self._blank}")
-        elif isinstance(t, Literal):
-            if t.language:
-                out = ox.Literal(str(t), language=t.language)
-            elif t.datatype is not None:
-                out = ox.Literal(str(t), datatype=ox.NamedNode(str(t.datatype)))
-            else:
-                out = ox.Literal(str(t))
-        else:
-            raise TypeError(f"cannot convert RDF term {t!r}")
-        self._to[t] = out
-        self.back.setdefault(out, t)
-        return out
+            return self.text(URIRef(str(t)))
+        raise TypeError(f"no N-Triples text for {t!r}")
 
     def rdflib(self, term: OxTerm) -> Node:
         found = self.back.get(term)
-        if found is None and isinstance(term, ox.Literal) and not self._canonical:
+        if found is not None:
+            return found
+        if isinstance(term, ox.Literal) and not self._canonical:
             self._learn_canonical_forms()
             found = self.back.get(term)
-        return found if found is not None else to_rdflib(term)
+            if found is not None:
+                return found
+        return to_rdflib(term)
 
     def _learn_canonical_forms(self) -> None:
         self._canonical = True
-        literals = [(t, o) for t, o in self._to.items() if isinstance(o, ox.Literal)]
+        literals = self._converted
         scratch = ox.Store()
-        p = ox.NamedNode("urn:x-affordnav:p")
-        scratch.extend(ox.Quad(ox.NamedNode(f"urn:x-affordnav:{i}"), p, o)
-                       for i, (_t, o) in enumerate(literals))
+        scratch.load("".join(f"<urn:x-affordnav:{i}> <urn:x-affordnav:p> {text} .\n"
+                             for i, (text, _t) in enumerate(literals)),
+                     format=ox.RdfFormat.N_TRIPLES, lenient=True)
         for q in scratch:
             i = int(q.subject.value.rsplit(":", 1)[1])
-            self.back.setdefault(q.object, literals[i][0])
+            self.back.setdefault(q.object, literals[i][1])
 
 
 class OxigraphSource:

@@ -38,7 +38,14 @@ from affordnav.validation import components as cc
 from affordnav.validation import paths, terms
 from affordnav.validation import sparql_syntax as syntax
 from affordnav.validation.components import Finding, Shape, Targets
-from affordnav.validation.data import Converter, DataSource, OxigraphSource, View, source_of
+from affordnav.validation.data import (
+    Converter,
+    DataSource,
+    OxigraphSource,
+    RdflibSource,
+    View,
+    source_of,
+)
 from affordnav.validation.inoculate import inoculated
 from affordnav.validation.sparql import (
     Row,
@@ -216,10 +223,14 @@ class Evaluation:
         if shape.deactivated or not focus:
             return True, []
         view = self.view
-        if shape.path is None:
-            fvs: list[tuple[Node, Collection[Node]]] = [(f, (f,)) for f in focus]
+        path = shape.path
+        fvs: list[tuple[Node, Collection[Node]]]
+        if path is None:
+            fvs = [(f, (f,)) for f in focus]
+        elif isinstance(path, paths.Predicate):  # the common case, without a call per node
+            table = view.index[path.iri]
+            fvs = [(f, table.get(f, ())) for f in focus]
         else:
-            path = shape.path
             fvs = [(f, paths.values(path, f, view.objects, view.subjects)) for f in focus]
         conforms = True
         out: list[Finding] = []
@@ -304,7 +315,15 @@ class Evaluation:
         store = self._sparql_store()
         assert self._conv is not None
         conv = self._conv
-        store.extend([ox.Quad(_FOCUS_GRAPH, _FOCUS_GRAPH, conv(f), _FOCUS_GRAPH) for f in focus])
+        head = f"<{syntax.FOCUS_GRAPH}> <{syntax.FOCUS_GRAPH}> "
+        tail = f" <{syntax.FOCUS_GRAPH}> .\n"
+        text = "".join(head + conv.text(f) + tail for f in focus if not isinstance(f, BNode))
+        if text:
+            store.load(text, format=ox.RdfFormat.N_QUADS, lenient=True)
+        blanks = [f for f in focus if isinstance(f, BNode)]
+        if blanks:
+            store.extend([ox.Quad(_FOCUS_GRAPH, _FOCUS_GRAPH, conv(f), _FOCUS_GRAPH)
+                          for f in blanks])
         rows: dict[Node, list[Row]] = {}
         try:
             for row in self._query(constraint.injected):
@@ -350,10 +369,13 @@ class Evaluation:
             conv.seed(ontology_conv)
             wanted = program.sparql_predicates
             predicates = None if wanted is None else {URIRef(p) for p in wanted}
-            store.bulk_extend(
-                ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
-                for s, p, o in self.source.triples(predicates)
-            )
+            if isinstance(self.source, RdflibSource):
+                self.source.load_into(store, conv, predicates)
+            else:
+                store.bulk_extend(
+                    ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
+                    for s, p, o in self.source.triples(predicates)
+                )
         self._store, self._conv = store, conv
         return store
 
