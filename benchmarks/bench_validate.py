@@ -59,9 +59,9 @@ AN = vocab.AN
 
 def regular(n: int) -> Graph:
     """n objects of all types on a square map, one every third cell (bench_size's layout)."""
-    from affordnav.knowledge.tbox import load_vocabulary
+    from affordnav.knowledge.base import bundled
 
-    voc = load_vocabulary()
+    voc = bundled().vocabulary
     types = sorted(voc.types)
     side = 30
     while (side // 3) ** 2 < n:

@@ -14,8 +14,8 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
 
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import bundled
 from affordnav.knowledge.shapes import shapes_graph
-from affordnav.knowledge.tbox import tbox_graph
 from affordnav.scene import owl_io
 from affordnav.validation.shacl import ANS, validate
 
@@ -373,7 +373,7 @@ def test_without_the_tbox_no_object_or_affordance_is_recognised() -> None:
 def test_pyshacl_with_the_tbox_as_ont_graph_agrees_with_validate() -> None:
     data = Graph().parse(BAD / "AdmittedAffordanceShape.owl", format="xml")
     conforms, report, _t = pyshacl.validate(
-        data, shacl_graph=shapes_graph(), ont_graph=tbox_graph()
+        data, shacl_graph=shapes_graph(), ont_graph=bundled().tbox
     )
     assert not conforms
     assert _source_shapes(report) == _source_shapes(validate(data).report_graph)
@@ -449,26 +449,18 @@ def test_a_shape_added_only_in_a_copy_of_the_shapes_file_is_reported_by_both_eng
 
 
 def test_the_cli_validates_with_a_copy_of_the_shapes_file(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """As a knowledge engineer would: edit the shapes file (here a copy the package is pointed
-    at), run ``affordnav validate``; no Python changes."""
-    import affordnav.knowledge.shapes as shapes_module
+    """As a knowledge engineer would: edit a copy of the shapes file and run
+    ``affordnav --shapes COPY validate SCENE``; no Python changes."""
     from affordnav.cli import main
     from affordnav.resources import shapes_path
-    from affordnav.validation.shacl import bundled_program
 
     copy = tmp_path / "scene.shapes.ttl"
     copy.write_text(shapes_path().read_text(encoding="utf-8") + NEW_SHAPES, encoding="utf-8")
     scene = tmp_path / "s.owl"
     scene.write_bytes(owl_io.graph_to_rdfxml(_scene_breaking_the_new_shapes()))
-    monkeypatch.setattr(shapes_module, "shapes_path", lambda: copy)
-    shapes_module.shapes_graph.cache_clear()
-    bundled_program.cache_clear()
-    try:
-        for engine in ("native", "pyshacl"):
-            assert main(["validate", "--engine", engine, str(scene)]) == 1
-            assert capsys.readouterr().err.splitlines() == _new_lines(str(scene))
-    finally:
-        shapes_module.shapes_graph.cache_clear()
-        bundled_program.cache_clear()
+    for engine in ("native", "pyshacl"):
+        assert main(["--shapes", str(copy), "validate", "--engine", engine, str(scene)]) == 1
+        assert capsys.readouterr().err.splitlines() == _new_lines(str(scene))
+    assert main(["validate", str(scene)]) == 0  # the bundled shapes do not have them

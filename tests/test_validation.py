@@ -215,7 +215,7 @@ def test_native_engine_returns_a_report_graph_like_pyshacl() -> None:
 
 def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.MonkeyPatch) -> None:
     import affordnav.validation.shacl as validation
-    from affordnav.explanation.explainer import reason
+    from affordnav.explanation.explainer import reason, resolve_profile
 
     engines: list[str] = []
     original = validation.validate
@@ -225,7 +225,7 @@ def test_the_explainer_validates_with_the_native_engine(monkeypatch: pytest.Monk
         return original(*args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(validation, "validate", spy)
-    reason(owl_io.load_scene(BAD / "valid.owl"))
+    reason(owl_io.load_scene(BAD / "valid.owl"), resolve_profile(None))
     assert engines == ["native"]
 
 

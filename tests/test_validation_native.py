@@ -24,8 +24,8 @@ from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import bundled
 from affordnav.knowledge.shapes import shapes_graph
-from affordnav.knowledge.tbox import load_vocabulary, tbox_graph
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.validation.data import OxigraphSource, RdflibSource, _memory_spo
@@ -106,13 +106,13 @@ def test_the_bundled_shapes_compile_to_one_program_shape_each() -> None:
 
 
 def test_the_program_is_picklable_and_gives_the_same_findings() -> None:
-    program = compile_shapes(shapes_graph(), tbox_graph())
+    program = compile_shapes(shapes_graph(), bundled().tbox)
     again = pickle.loads(pickle.dumps(program))
     graph = Graph().parse(BAD / "several_violations.owl", format="xml")
     first = program.validate(graph)
     assert len(first) == 4
     assert sorted(map(repr, again.validate(graph))) == sorted(map(repr, first))
-    assert sorted(map(repr, compile_shapes(shapes_graph(), tbox_graph()).validate(graph))) == \
+    assert sorted(map(repr, compile_shapes(shapes_graph(), bundled().tbox).validate(graph))) == \
         sorted(map(repr, first))
 
 
@@ -179,7 +179,7 @@ def test_a_store_source_reads_the_default_graph_only() -> None:
 
 # -- random scenes and mutations -----------------------------------------------------------
 
-TYPES = sorted(load_vocabulary().types)
+TYPES = sorted(bundled().vocabulary.types)
 
 
 def random_scene(rnd: random.Random) -> Scene:
@@ -192,7 +192,7 @@ def random_scene(rnd: random.Random) -> Scene:
     if not free:
         rows[0] = "." + rows[0][1:]
         free = [(0, 0)]
-    voc = load_vocabulary()
+    voc = bundled().vocabulary
     objects = []
     for i in range(rnd.randint(0, 4)):
         kind = rnd.choice(TYPES)
@@ -731,7 +731,7 @@ def _previous_scene_to_graph(scene: Scene) -> Graph:
     ``Graph.add`` per statement, fresh terms each time. The oracle for the faster one."""
     from affordnav.scene.relations import relation_of
 
-    voc = load_vocabulary()
+    voc = bundled().vocabulary
     onto = URIRef(owl_io.scene_iri(scene))
     ns = str(onto) + "#"
     g = Graph()
@@ -825,7 +825,9 @@ def test_scene_to_graph_is_the_previous_graph(seed: int, ros: str | None, ids: l
     scene = replace(scene, objects=scene.objects + tuple(extra))
     new, order = owl_io._build(scene)
     old = _previous_scene_to_graph(scene)
-    assert list(new) == list(old)  # same statements, added in the same order
+    assert set(new) == set(old)  # the same statements (the stores iterate differently)
+    assert [o for o in new.objects(None, vocab.hasObject)] == [
+        o for o in old.objects(None, vocab.hasObject)]  # objects in scene order
     base = owl_io.scene_iri(scene)
     assert owl_io.graph_to_rdfxml(new, base=base, order=order) == owl_io.graph_to_rdfxml(
         old, base=base, order=order

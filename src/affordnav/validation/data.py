@@ -26,7 +26,7 @@ from urllib.parse import quote
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS
-from rdflib.plugins.stores.memory import Memory
+from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
 Index = dict[Node, dict[Node, list[Node]]]
@@ -57,6 +57,9 @@ def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | 
     """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
     holds exactly this graph's triples; else None."""
     store = graph.store
+    if type(store) is SimpleMemory:  # holds one graph's triples by construction
+        spo = getattr(store, "_SimpleMemory__spo", None)
+        return spo if isinstance(spo, dict) else None
     if type(store) is not Memory:
         return None
     spo = getattr(store, "_Memory__spo", None)

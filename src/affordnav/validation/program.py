@@ -33,7 +33,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
-from affordnav.errors import AffordnavError, one_line
+from affordnav.errors import ShapesError
 from affordnav.validation import components as cc
 from affordnav.validation import paths, terms
 from affordnav.validation import sparql_syntax as syntax
@@ -56,18 +56,6 @@ from affordnav.validation.sparql import (
 )
 
 __all__ = ["Finding", "ShapesError", "ShapesProgram", "compile_shapes"]
-
-
-class ShapesError(AffordnavError):
-    """The shapes graph has a shape the engine cannot run as written (exit code 2)."""
-
-    exit_code = 2
-
-    def __init__(self, source: str, term: Node | str, reason: str) -> None:
-        self.source = one_line(source)
-        self.term = one_line(str(term))
-        self.reason = one_line(reason)
-        super().__init__(f"{self.source}: {self.term}: {self.reason}")
 
 
 _WHOLE_INTEGERS = frozenset(XSD[n] for n in (
@@ -453,7 +441,7 @@ class _Compiler:
         self.source = source
 
     def error(self, term: Node | str, reason: str) -> ShapesError:
-        return ShapesError(self.source, term, reason)
+        return ShapesError(self.source, str(term), reason)
 
     def compile(self, ontology: Graph) -> ShapesProgram:
         g = self.g

@@ -24,7 +24,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 from typing import Literal as TypingLiteral
@@ -37,6 +37,7 @@ from rdflib.term import Node
 
 from affordnav.errors import SceneError
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.validation.components import Finding
 from affordnav.validation.data import DataSource, RdflibSource
 from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
@@ -67,14 +68,20 @@ class ValidationResult:
     report_graph: Graph
 
 
-@cache
-def bundled_program() -> ShapesProgram:
-    """The bundled shapes with the TBox, compiled once per process."""
-    from affordnav.knowledge.shapes import shapes_graph
-    from affordnav.knowledge.tbox import tbox_graph
-    from affordnav.resources import shapes_path
+#: the key the compiled shapes are cached under with a knowledge base (bump on a format change)
+PROGRAM_KEY = "shacl-program/1"
 
-    return compile_shapes(shapes_graph(), tbox_graph(), source=str(shapes_path()))
+
+def program_of(kb: KnowledgeBase) -> ShapesProgram:
+    """The shapes of ``kb`` compiled with its TBox, cached with the knowledge base (in the
+    process and on disk, keyed by the content of the TBox, the shapes and this code)."""
+    return kb.derived(PROGRAM_KEY, lambda k: compile_shapes(k.shapes, k.tbox,
+                                                            source=str(k.shapes_path)))
+
+
+def bundled_program() -> ShapesProgram:
+    """The bundled shapes with the bundled TBox, compiled once."""
+    return program_of(bundled())
 
 
 def validate(
@@ -85,6 +92,7 @@ def validate(
     focus_nodes: Iterable[URIRef] | None = None,
     bulk_sparql: bool = True,
     engine: Engine = "native",
+    kb: KnowledgeBase | None = None,
     shapes: Graph | None = None,
     ontology: Graph | None = None,
     program: ShapesProgram | None = None,
@@ -98,8 +106,9 @@ def validate(
     checks nothing). ``engine`` picks the generic engine (``"native"``) or pyshacl
     (``"pyshacl"``/``"shacl"``); ``bulk_sparql=False`` leaves every SPARQL shape to pyshacl.
 
-    The shapes are the bundled ones unless ``shapes`` (with ``ontology``, default the TBox)
-    or an already compiled ``program`` is given.
+    The shapes and the TBox are those of the knowledge base ``kb`` (default: the bundled
+    one), unless ``shapes`` (with ``ontology``, default the knowledge base's TBox) or an
+    already compiled ``program`` is given.
     """
     if engine not in ENGINES:
         raise ValueError(f"unknown validation engine {engine!r} (use 'native' or 'pyshacl')")
@@ -115,7 +124,7 @@ def validate(
         directory = Path(base_dir) if base_dir is not None else path.parent
         scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl")
 
-    shapes_graph, ontology_graph, compiled = _shapes(shapes, ontology, program)
+    shapes_graph, ontology_graph, compiled = _shapes(kb or bundled(), shapes, ontology, program)
     focus = list(focus_nodes) if focus_nodes is not None else None
     if engine == "native":
         return _validate_native(compiled, scene_graph, name, directory, focus)
@@ -131,16 +140,14 @@ def validate(
 
 
 def _shapes(
-    shapes: Graph | None, ontology: Graph | None, program: ShapesProgram | None
+    kb: KnowledgeBase, shapes: Graph | None, ontology: Graph | None,
+    program: ShapesProgram | None,
 ) -> tuple[Graph, Graph, ShapesProgram]:
-    from affordnav.knowledge.shapes import shapes_graph
-    from affordnav.knowledge.tbox import tbox_graph
-
-    onto = ontology if ontology is not None else tbox_graph()
-    if shapes is None:
-        return shapes_graph(), onto, program or (
-            bundled_program() if ontology is None else compile_shapes(shapes_graph(), onto))
-    return shapes, onto, program or compile_shapes(shapes, onto)
+    if shapes is None and ontology is None:
+        return kb.shapes, kb.tbox, program or program_of(kb)
+    sg = shapes if shapes is not None else kb.shapes
+    onto = ontology if ontology is not None else kb.tbox
+    return sg, onto, program or compile_shapes(sg, onto)
 
 
 def _validate_native(
