@@ -22,6 +22,7 @@ when compiling, with a ``ShapesError`` naming the shape: never silently skipped.
 
 from __future__ import annotations
 
+import hashlib
 import re
 import threading
 from collections.abc import Collection, Iterable, Sequence
@@ -83,7 +84,7 @@ _PAIRS = {
 }
 _SHAPE_EXPECTING = (SH.property, SH.node, SH["not"], SH.qualifiedValueShape)
 _LIST_EXPECTING = (SH["and"], SH["or"], SH.xone)
-_TBOX_GRAPH = ox.NamedNode("urn:x-affordnav:shacl-ontology")
+_TBOX_GRAPH_PREFIX = "urn:x-affordnav:shacl-ontology:"
 _FOCUS_GRAPH = ox.NamedNode(syntax.FOCUS_GRAPH)
 
 
@@ -105,6 +106,8 @@ class ShapesProgram:
     shapes_about: dict[Node, tuple[tuple[Node, Node], ...]]  #: blank nodes of the shapes
     data_bindings: tuple[tuple[str, str], ...]  #: prefixes default messages render data with
     shapes_bindings: tuple[tuple[str, str], ...]
+    #: where the ontology goes in a caller's pyoxigraph store (named by its content)
+    ontology_graph: str
     _cache: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __getstate__(self) -> dict[str, Any]:
@@ -344,11 +347,12 @@ class Evaluation:
         program = self.program
         if isinstance(self.source, OxigraphSource):
             store = self.source.store
-            quads, _ontology_conv = program._ontology_quads(_TBOX_GRAPH)
-            if not any(True for _ in store.quads_for_pattern(None, None, None, _TBOX_GRAPH)):
+            graph = ox.NamedNode(program.ontology_graph)
+            quads, _ontology_conv = program._ontology_quads(graph)
+            if not any(True for _ in store.quads_for_pattern(None, None, None, graph)):
                 store.extend(quads)
             conv = Converter(keep_blank_ids=True)
-            self._default_graph = [ox.DefaultGraph(), _TBOX_GRAPH]
+            self._default_graph = [ox.DefaultGraph(), graph]
         else:
             store = ox.Store()
             quads, ontology_conv = program._ontology_quads(ox.DefaultGraph())
@@ -508,6 +512,7 @@ class _Compiler:
             shapes_about={s: tuple(po) for s, po in shapes_about.items()},
             data_bindings=tuple(terms.data_bindings(ontology)),
             shapes_bindings=tuple(terms.graph_bindings(g)),
+            ontology_graph=f"{_TBOX_GRAPH_PREFIX}{_digest(onto)}",
         )
 
     def one(self, node: Node, p: Node) -> Node | None:
@@ -725,6 +730,16 @@ class _Compiler:
                                 found.add(sibling)
             siblings.append(tuple(found))
         return cc.QualifiedValueConstraint(shapes_, low, high, disjoint, tuple(siblings))
+
+
+def _digest(triples: Iterable[tuple[Node, Node, Node]]) -> str:
+    """A content hash of a set of statements whose blank nodes are numbered freshly: blank
+    nodes hash by their statements' other terms only."""
+    h = hashlib.sha256()
+    for line in sorted("\t".join("_" if isinstance(t, BNode) else t.n3() for t in triple)
+                       for triple in triples):
+        h.update(line.encode("utf-8", "surrogatepass") + b"\n")
+    return h.hexdigest()[:16]
 
 
 def _order(node: Node) -> tuple[int, str]:

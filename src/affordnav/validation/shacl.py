@@ -122,7 +122,7 @@ def validate(
         path = Path(data)
         name = source if source is not None else str(data)
         directory = Path(base_dir) if base_dir is not None else path.parent
-        scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl")
+        scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl", kb)
 
     shapes_graph, ontology_graph, compiled = _shapes(kb or bundled(), shapes, ontology, program)
     focus = list(focus_nodes) if focus_nodes is not None else None
@@ -356,13 +356,13 @@ def _dir_of(source: str | None) -> Path:
     return Path(source).parent if source else Path(".")
 
 
-def _read_graph(path: Path, fmt: str) -> Graph:
+def _read_graph(path: Path, fmt: str, kb: KnowledgeBase | None) -> Graph:
     """The ABox graph of a scene file; SceneError if it cannot be read."""
     if fmt == "json":
         from affordnav.scene.json_io import load_json_scene
         from affordnav.scene.owl_io import scene_to_graph
 
-        return scene_to_graph(load_json_scene(path))
+        return scene_to_graph(load_json_scene(path), kb)
     from affordnav.scene.owl_io import read_scene_graph
 
     return read_scene_graph(path)
