@@ -13,7 +13,8 @@ lays it out) validated against the bundled shapes with the TBox, by
 Cases: regular scenes of 100, 1 000 and 10 000 objects (one object every third cell), and
 adversarial layouts at n and 4n: all objects on one cell, one object on many cells, one
 object with many affordances, an inline map of many one-cell rows (one huge literal), a
-20 MB goal label of short lines, many objects sharing one id.
+20 MB goal label of short lines, a 20 MB inline map of short rows, many objects sharing one
+id.
 
 Each engine runs ``--repeats`` times interleaved (median wall time and CPU time of the
 process, which includes pyoxigraph's threads); ratios are against ``generic`` in the same
@@ -152,6 +153,14 @@ def big_label(megabytes: int) -> Graph:
     return b.g
 
 
+def big_map(megabytes: int) -> Graph:
+    """An inline map of ``megabytes`` MB of 9-cell rows (beyond the map size limit, which
+    the loader checks after validation): one literal that the grid and placement shapes
+    scan."""
+    height = megabytes * (1 << 20) // 10
+    return _Builder(9, height, ["........."] * height).g
+
+
 def shared_id(n: int) -> Graph:
     b = _Builder(100, 100)
     for i in range(n):
@@ -170,15 +179,15 @@ def cases(quick: bool) -> list[Case]:
     if quick:
         sizes = {"regular": [100, 400], "one cell": [250, 1000], "many cells": [2500, 10_000],
                  "many affordances": [250, 1000], "tall map": [25_000, 100_000],
-                 "label MB": [1, 4], "shared id": [250, 1000]}
+                 "label MB": [1, 4], "map MB": [1, 4], "shared id": [250, 1000]}
     else:
         sizes = {"regular": [100, 1000, 10_000], "one cell": [12_500, 50_000],
                  "many cells": [25_000, 100_000], "many affordances": [2500, 10_000],
-                 "tall map": [250_000, 1_000_000], "label MB": [5, 20],
+                 "tall map": [250_000, 1_000_000], "label MB": [5, 20], "map MB": [5, 20],
                  "shared id": [2500, 10_000]}
     builders = {"regular": regular, "one cell": one_cell, "many cells": many_cells,
                 "many affordances": many_affordances, "tall map": tall_map,
-                "label MB": big_label, "shared id": shared_id}
+                "label MB": big_label, "map MB": big_map, "shared id": shared_id}
     return [Case(layout, n, builders[layout]) for layout, ns in sizes.items() for n in ns]
 
 

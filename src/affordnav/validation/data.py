@@ -30,6 +30,7 @@ from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
 Index = dict[Node, dict[Node, list[Node]]]
+_RDF_TYPE, _SUBCLASS_OF = RDF.type, RDFS.subClassOf
 Triple = tuple[Node, Node, Node]
 
 
@@ -509,7 +510,7 @@ class View:
         if found is None:
             seen = {cls}
             stack = [cls]
-            table = self.index[RDFS.subClassOf]
+            table = self.index[_SUBCLASS_OF]
             while stack:
                 for d in table.get(stack.pop(), ()):
                     if d not in seen:
@@ -522,7 +523,7 @@ class View:
         """SHACL instance: ``node rdf:type/rdfs:subClassOf* cls``."""
         if isinstance(node, Literal):
             return False
-        return any(cls in self.supers(t) for t in self.objects(node, RDF.type))
+        return any(cls in self.supers(t) for t in self.objects(node, _RDF_TYPE))
 
     def instances(self, cls: Node) -> set[Node]:
         """The nodes ``sh:targetClass cls`` reaches (subclass instances included)."""
@@ -530,7 +531,7 @@ class View:
         if found is None:
             if self._subclasses is None:
                 self._subclasses = {}
-                for s, objects in self.index[RDFS.subClassOf].items():
+                for s, objects in self.index[_SUBCLASS_OF].items():
                     for o in objects:
                         self._subclasses.setdefault(o, []).append(s)
             below = {cls}
@@ -542,7 +543,7 @@ class View:
                         stack.append(d)
             found = set()
             for c in below:
-                found.update(self.subjects(c, RDF.type))
+                found.update(self.subjects(c, _RDF_TYPE))
             self._instances[cls] = found
         return found
 

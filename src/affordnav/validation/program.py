@@ -35,6 +35,7 @@ from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.errors import ShapesError
+from affordnav.knowledge.frozen import FrozenDict
 from affordnav.validation import components as cc
 from affordnav.validation import paths, terms
 from affordnav.validation import sparql_syntax as syntax
@@ -88,22 +89,23 @@ _TBOX_GRAPH_PREFIX = "urn:x-affordnav:shacl-ontology:"
 _FOCUS_GRAPH = ox.NamedNode(syntax.FOCUS_GRAPH)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ShapesProgram:
-    """Every shape of a shapes graph, compiled; immutable and picklable.
+    """Every shape of a shapes graph, compiled; immutable (its tables refuse changes) and
+    picklable.
 
     ``validate`` may run in several threads at once (each call has its own state; the
     pyoxigraph copy of the ontology is built once per process, under a lock).
     """
 
-    shapes: dict[Node, Shape]
+    shapes: FrozenDict[Node, Shape]
     top: tuple[Node, ...]  #: shapes with targets, in a fixed order
     predicates: frozenset[Node]  #: predicates the core constraints and targets read
     sparql_predicates: frozenset[str] | None  #: predicates SPARQL can read (None: all)
     ontology: frozenset[tuple[Node, Node, Node]]  #: the inoculated ontology statements
-    ontology_index: dict[Node, dict[Node, tuple[Node, ...]]]
-    ontology_about: dict[Node, tuple[tuple[Node, Node], ...]]
-    shapes_about: dict[Node, tuple[tuple[Node, Node], ...]]  #: blank nodes of the shapes
+    ontology_index: FrozenDict[Node, FrozenDict[Node, tuple[Node, ...]]]
+    ontology_about: FrozenDict[Node, tuple[tuple[Node, Node], ...]]
+    shapes_about: FrozenDict[Node, tuple[tuple[Node, Node], ...]]  #: blank nodes of the shapes
     data_bindings: tuple[tuple[str, str], ...]  #: prefixes default messages render data with
     shapes_bindings: tuple[tuple[str, str], ...]
     #: where the ontology goes in a caller's pyoxigraph store (named by its content)
@@ -502,14 +504,15 @@ class _Compiler:
             if isinstance(ss, BNode):
                 shapes_about.setdefault(ss, []).append((sp, so))
         return ShapesProgram(
-            shapes=shapes,
+            shapes=FrozenDict(shapes),
             top=top,
             predicates=frozenset(predicates),
             sparql_predicates=None if sparql_predicates is None else frozenset(sparql_predicates),
             ontology=onto,
-            ontology_index={p: {s: tuple(o) for s, o in t.items()} for p, t in index.items()},
-            ontology_about={s: tuple(po) for s, po in about.items()},
-            shapes_about={s: tuple(po) for s, po in shapes_about.items()},
+            ontology_index=FrozenDict({p: FrozenDict({s: tuple(o) for s, o in t.items()})
+                                       for p, t in index.items()}),
+            ontology_about=FrozenDict({s: tuple(po) for s, po in about.items()}),
+            shapes_about=FrozenDict({s: tuple(po) for s, po in shapes_about.items()}),
             data_bindings=tuple(terms.data_bindings(ontology)),
             shapes_bindings=tuple(terms.graph_bindings(g)),
             ontology_graph=f"{_TBOX_GRAPH_PREFIX}{_digest(onto)}",

@@ -23,20 +23,24 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD, NamespaceManager
 from rdflib.term import Node
 
-_DATATYPE_VALUE: dict[Node, type | tuple[type, ...]] = {
-    XSD.string: (str, bytes),
-    RDF.langString: (str, bytes),
-    XSD.integer: int,
-    XSD.float: float,
-    XSD.decimal: Decimal,
-    XSD.boolean: bool,
-    XSD.date: datetime.date,
-    XSD.time: datetime.time,
-    XSD.dateTime: datetime.datetime,
+_XSD_STRING, _LANG_STRING = str(XSD.string), str(RDF.langString)
+_RDFS_LITERAL, _RDFS_DATATYPE = str(RDFS.Literal), str(RDFS.Datatype)
+#: by the datatype IRI as a plain string: lookups compare in C, not through rdflib's __eq__
+_DATATYPE_VALUE: dict[str, type | tuple[type, ...]] = {
+    _XSD_STRING: (str, bytes),
+    _LANG_STRING: (str, bytes),
+    str(XSD.integer): int,
+    str(XSD.float): float,
+    str(XSD.decimal): Decimal,
+    str(XSD.boolean): bool,
+    str(XSD.date): datetime.date,
+    str(XSD.time): datetime.time,
+    str(XSD.dateTime): datetime.datetime,
 }
+_plain = str.__str__
 
 
-def _value_fits(literal: Literal, datatype: Node) -> bool:
+def _value_fits(literal: Literal, datatype: str) -> bool:
     kind = _DATATYPE_VALUE.get(datatype)
     return kind is None or isinstance(literal.value, kind)
 
@@ -45,18 +49,20 @@ def has_datatype(v: Node, datatype: Node) -> bool:
     """Whether ``v`` satisfies ``sh:datatype datatype`` (pyshacl's rules)."""
     if not isinstance(v, Literal):
         return False
-    if v.datatype == datatype:
+    rule = _plain(datatype)
+    dt = v.datatype
+    if dt is not None and _plain(dt) == rule:
         if getattr(v, "ill_typed", None) is True:
             return False
-        return _value_fits(v, datatype)
-    if datatype == RDFS.Literal:
+        return _value_fits(v, rule)
+    if rule == _RDFS_LITERAL:
         return True
-    if datatype == RDFS.Datatype and v.datatype:
+    if rule == _RDFS_DATATYPE and dt:
         return True
-    if v.datatype is None and v.language is None and datatype == XSD.string:
-        return _value_fits(v, datatype)
-    if datatype == RDF.langString and v.language:
-        return _value_fits(v, datatype)
+    if dt is None and v.language is None and rule == _XSD_STRING:
+        return _value_fits(v, rule)
+    if rule == _LANG_STRING and v.language:
+        return _value_fits(v, rule)
     return False
 
 
@@ -92,12 +98,10 @@ def in_range(v: Node, bound: Literal, accept: Callable[[int], bool]) -> bool:
 
 def string_value(v: Node) -> str:
     """The string ``sh:pattern``, ``sh:minLength`` and ``sh:maxLength`` look at."""
-    if (
-        isinstance(v, Literal)
-        and v.value is not None
-        and v.datatype in (None, RDF.langString, XSD.string)
-    ):
-        return str(v.value)
+    if isinstance(v, Literal) and v.value is not None:
+        dt = v.datatype
+        if dt is None or _plain(dt) in (_LANG_STRING, _XSD_STRING):
+            return str(v.value)
     return str(v)
 
 
