@@ -253,3 +253,23 @@ def test_untyped_object_and_affordance_are_reported_not_crashed() -> None:
     assert len(shacl.messages) == 2
     assert "has 0 object types (none)" in shacl.messages[0]
     assert "has 0 affordance classes (none)" in shacl.messages[1]
+
+
+def test_pyshacl_runs_shapes_the_generic_engine_refuses() -> None:
+    """A SPARQL-based constraint component (which pyshacl supports) is refused when compiling
+    for the generic engine, with one line; the pyshacl engine still runs the shapes."""
+    from affordnav.errors import ShapesError
+
+    shapes = Graph().parse(data="""
+        @prefix sh: <http://www.w3.org/ns/shacl#> . @prefix ex: <urn:ex#> .
+        ex:NoBadComponent a sh:ConstraintComponent ;
+            sh:parameter [ sh:path ex:forbidden ] ;
+            sh:validator [ a sh:SPARQLAskValidator ;
+                           sh:ask "ASK { FILTER NOT EXISTS { $value $forbidden ?x } }" ] .
+        ex:S a sh:NodeShape ; sh:targetNode ex:a ; ex:forbidden ex:p ; sh:message "has ex:p" .
+        """, format="turtle")
+    data = Graph().parse(data="<urn:ex#a> <urn:ex#p> 1 .", format="turtle")
+    with pytest.raises(ShapesError, match="custom constraint components"):
+        validate(data, shapes=shapes)
+    result = validate(data, source="d.ttl", shapes=shapes, engine="pyshacl")
+    assert result.messages == ["d.ttl: a <urn:ex#a> has ex:p"]

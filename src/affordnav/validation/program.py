@@ -131,6 +131,9 @@ class ShapesProgram:
         shape = self.shapes.get(node)
         return shape is not None and not shape.deactivated
 
+    def severity_of(self, node: Node) -> Node:
+        return self.shapes[node].severity
+
     def message_of(self, node: Node) -> str | None:
         """A shape's first ``sh:message`` (sorted), for messages made outside the engine."""
         shape = self.shapes.get(node)

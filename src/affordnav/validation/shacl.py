@@ -35,7 +35,7 @@ from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import SceneError, ShapesError
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.validation.components import Finding
@@ -124,10 +124,20 @@ def validate(
         directory = Path(base_dir) if base_dir is not None else path.parent
         scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl", kb)
 
-    shapes_graph, ontology_graph, compiled = _shapes(kb or bundled(), shapes, ontology, program)
     focus = list(focus_nodes) if focus_nodes is not None else None
+    base = kb or bundled()
     if engine == "native":
+        _sg, _og, compiled = _shapes(base, shapes, ontology, program)
         return _validate_native(compiled, scene_graph, name, directory, focus)
+    try:
+        shapes_graph, ontology_graph, compiled = _shapes(base, shapes, ontology, program)
+    except ShapesError:
+        # shapes pyshacl can run but the generic engine refuses (a custom constraint
+        # component, say): plain pyshacl, and the geometry check by the shapes' IRIs
+        shapes_graph = shapes if shapes is not None else base.shapes
+        ontology_graph = ontology if ontology is not None else base.tbox
+        return _validate_pyshacl(_GraphShapes(shapes_graph), shapes_graph, ontology_graph,
+                                 scene_graph, name, directory, focus, False)
     try:
         return _validate_pyshacl(compiled, shapes_graph, ontology_graph, scene_graph, name,
                                  directory, focus, bulk_sparql)
@@ -148,6 +158,30 @@ def _shapes(
     sg = shapes if shapes is not None else kb.shapes
     onto = ontology if ontology is not None else kb.tbox
     return sg, onto, program or compile_shapes(sg, onto)
+
+
+class _GraphShapes:
+    """What the pyshacl path needs of the shapes when the generic engine cannot compile them:
+    which shapes exist, their messages and severities (read from the graph)."""
+
+    shapes_about: dict[Node, tuple[tuple[Node, Node], ...]] = {}
+
+    def __init__(self, graph: Graph) -> None:
+        self.graph = graph
+
+    def has_shape(self, node: Node) -> bool:
+        g = self.graph
+        known = (node, RDF.type, SH.NodeShape) in g or (node, RDF.type, SH.PropertyShape) in g
+        off = g.value(node, SH.deactivated)
+        return known and not (isinstance(off, Literal) and bool(off.value))
+
+    def message_of(self, node: Node) -> str | None:
+        messages = sorted(self.graph.objects(node, SH.message), key=str)
+        return str(messages[0]) if messages else None
+
+    def severity_of(self, node: Node) -> Node:
+        found = sorted(self.graph.objects(node, SH.severity), key=str)
+        return found[0] if found else SH.Violation
 
 
 def _validate_native(
@@ -172,7 +206,7 @@ def line(data: DataSource, source: str, finding: Finding) -> str:
 # -- the report graph ----------------------------------------------------------------------
 
 
-def report_graph(program: ShapesProgram, found: Sequence[Finding]) -> Graph:
+def report_graph(program: ShapesProgram | _GraphShapes, found: Sequence[Finding]) -> Graph:
     """The ``sh:ValidationReport`` of ``found``, shaped as pyshacl's."""
     report = Graph()
     report.bind("sh", SH)
@@ -185,7 +219,9 @@ def report_graph(program: ShapesProgram, found: Sequence[Finding]) -> Graph:
     return report
 
 
-def _add_result(report: Graph, program: ShapesProgram, f: Finding, copied: set[Node]) -> Node:
+def _add_result(
+    report: Graph, program: ShapesProgram | _GraphShapes, f: Finding, copied: set[Node]
+) -> Node:
     r = BNode()
     report.add((r, RDF.type, SH.ValidationResult))
     report.add((r, SH.focusNode, f.focus))
@@ -206,7 +242,9 @@ def _add_result(report: Graph, program: ShapesProgram, f: Finding, copied: set[N
     return r
 
 
-def _copy_shapes_node(report: Graph, program: ShapesProgram, node: Node, copied: set[Node]) -> None:
+def _copy_shapes_node(
+    report: Graph, program: ShapesProgram | _GraphShapes, node: Node, copied: set[Node]
+) -> None:
     """A blank node of the shapes graph (a path, a constraint) with what hangs off it."""
     stack = [node]
     while stack:
@@ -275,8 +313,8 @@ def _bulk_shapes(program: ShapesProgram, shapes: Graph) -> tuple[Graph, list[Any
 
 
 def _validate_pyshacl(
-    program: ShapesProgram, shapes: Graph, ontology: Graph, scene_graph: Graph, name: str,
-    directory: Path, focus: list[URIRef] | None, bulk_sparql: bool,
+    program: ShapesProgram | _GraphShapes, shapes: Graph, ontology: Graph, scene_graph: Graph,
+    name: str, directory: Path, focus: list[URIRef] | None, bulk_sparql: bool,
 ) -> ValidationResult:
     """``validate`` with pyshacl, the reference semantics."""
     import pyshacl
@@ -287,7 +325,10 @@ def _validate_pyshacl(
     combined = _PreparedGraph()
     combined.addN((s, p, o, combined) for s, p, o in scene_graph)
     # with a few focus nodes, per-node evaluation is cheaper than whole-scene queries
-    core, bulk = _bulk_shapes(program, shapes) if bulk_sparql and focus is None else (shapes, [])
+    if bulk_sparql and focus is None and isinstance(program, ShapesProgram):
+        core, bulk = _bulk_shapes(program, shapes)
+    else:
+        core, bulk = shapes, []
     conforms, report, _text = pyshacl.validate(
         combined,
         shacl_graph=core,
@@ -302,6 +343,7 @@ def _validate_pyshacl(
     assert isinstance(report, Graph)
     extra: list[Finding] = []
     if bulk:
+        assert isinstance(program, ShapesProgram)
         targets = Evaluation(program, RdflibSource(combined), None)
         for shape, component in bulk:
             wanted = set(targets.targets(shape))
@@ -322,7 +364,9 @@ def _validate_pyshacl(
     return ValidationResult(bool(conforms), messages, report)
 
 
-def _add_results(report: Graph, program: ShapesProgram, found: list[Finding]) -> None:
+def _add_results(
+    report: Graph, program: ShapesProgram | _GraphShapes, found: list[Finding]
+) -> None:
     reports = list(report.subjects(RDF.type, SH.ValidationReport))
     for r in reports:
         report.set((r, SH.conforms, Literal(False)))
@@ -428,7 +472,8 @@ _PLACEMENTS = (
 
 
 def _geometry_check(
-    program: ShapesProgram, data: Graph, directory: Path, focus: list[URIRef] | None
+    program: ShapesProgram | _GraphShapes, data: Graph, directory: Path,
+    focus: list[URIRef] | None,
 ) -> Iterator[Finding]:
     """Walls and size of ROS maps, which live in a PGM image rather than in the graph.
 
@@ -439,7 +484,7 @@ def _geometry_check(
     from affordnav.scene.ros_map import load_ros_map
 
     def finding(node: Node, shape: URIRef, message: str) -> Finding:
-        return Finding(node, shape, GEOMETRY_CHECK, program.shapes[shape].severity,
+        return Finding(node, shape, GEOMETRY_CHECK, program.severity_of(shape),
                        (Literal(message),))
 
     grid_shape = program.has_shape(ANS.MapGridShape)
