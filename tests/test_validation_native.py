@@ -832,3 +832,16 @@ def test_scene_to_graph_is_the_previous_graph(seed: int, ros: str | None, ids: l
     assert owl_io.graph_to_rdfxml(new, base=base, order=order) == owl_io.graph_to_rdfxml(
         old, base=base, order=order
     )
+
+
+@pytest.mark.parametrize("name", ["several_violations.owl", "TaskGoalPlacementShape-rosmap.owl",
+                                  "valid.owl", "MapGridShape.owl"])
+def test_validate_takes_a_pyoxigraph_store(name: str) -> None:
+    """The ABox as a pyoxigraph Store (scene in the default graph): the same lines, from
+    both engines, as for the rdflib graph of the same file."""
+    store = ox.Store()
+    store.load((BAD / name).read_bytes(), format=ox.RdfFormat.RDF_XML)
+    graph = Graph().parse(BAD / name, format="xml")
+    expected = validate(graph, source=name, base_dir=BAD).messages
+    assert validate(store, source=name, base_dir=BAD).messages == expected
+    assert validate(store, source=name, base_dir=BAD, engine="pyshacl").messages == expected

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 from typing import Literal as TypingLiteral
 
+import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.plugins.sparql import prepareQuery
@@ -39,7 +40,7 @@ from affordnav.errors import SceneError, ShapesError
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.validation.components import Finding
-from affordnav.validation.data import DataSource, RdflibSource
+from affordnav.validation.data import DataSource, OxigraphSource, RdflibSource
 from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
 from affordnav.validation.sparql import SparqlComponent, findings
 
@@ -85,7 +86,7 @@ def bundled_program() -> ShapesProgram:
 
 
 def validate(
-    data: Graph | str | os.PathLike[str],
+    data: Graph | ox.Store | str | os.PathLike[str],
     source: str | None = None,
     *,
     base_dir: str | os.PathLike[str] | None = None,
@@ -99,6 +100,8 @@ def validate(
 ) -> ValidationResult:
     """Validate a scene graph or scene file against the shapes; report every violation.
 
+    ``data`` is a scene file, an rdflib ``Graph`` or a pyoxigraph ``Store`` holding the scene
+    in its default graph (the generic engine reads the store directly; pyshacl gets a copy).
     ``source`` names the file in the messages (default: the path, or ``"<graph>"``).
     ``base_dir`` is where an ``an:rosMap`` path is resolved (default: the file's directory,
     else the directory of ``source``). ``focus_nodes`` restricts validation to those
@@ -112,7 +115,13 @@ def validate(
     """
     if engine not in ENGINES:
         raise ValueError(f"unknown validation engine {engine!r} (use 'native' or 'pyshacl')")
-    if isinstance(data, Graph):
+    store: ox.Store | None = None
+    if isinstance(data, ox.Store):
+        store = data
+        scene_graph = _geometry_graph(store) if engine == "native" else _graph_of_store(store)
+        name = source if source is not None else "<store>"
+        directory = Path(base_dir) if base_dir is not None else _dir_of(source)
+    elif isinstance(data, Graph):
         scene_graph = data
         name = source if source is not None else "<graph>"
         directory = Path(base_dir) if base_dir is not None else _dir_of(source)
@@ -128,7 +137,8 @@ def validate(
     base = kb or bundled()
     if engine == "native":
         _sg, _og, compiled = _shapes(base, shapes, ontology, program)
-        return _validate_native(compiled, scene_graph, name, directory, focus)
+        return _validate_native(compiled, store if store is not None else scene_graph,
+                                scene_graph, name, directory, focus)
     try:
         shapes_graph, ontology_graph, compiled = _shapes(base, shapes, ontology, program)
     except ShapesError:
@@ -146,7 +156,30 @@ def validate(
         # (an "abc"^^xsd:integer coordinate, an integer of 5000 digits; docs/shapes.md):
         # report what SPARQL defines there, which the generic engine computes, rather than
         # crash.
-        return _validate_native(compiled, scene_graph, name, directory, focus)
+        return _validate_native(compiled, scene_graph, scene_graph, name, directory, focus)
+
+
+def _graph_of_store(store: ox.Store) -> Graph:
+    """The default graph of ``store`` as an rdflib Graph (for pyshacl)."""
+    graph = Graph()
+    for s, p, o in OxigraphSource(store).triples(None):
+        graph.add((s, p, o))
+    return graph
+
+
+#: what the geometry check and the message labels read of a scene
+_GEOMETRY_PREDICATES = (RDF.type, RDFS.label, vocab.rosMap, vocab.occupancyRows, vocab.width,
+                        vocab.height, vocab.atCell, vocab.startCell, vocab.goalCell,
+                        vocab.column, vocab.row)
+
+
+def _geometry_graph(store: ox.Store) -> Graph:
+    """The few statements of ``store`` the geometry check and the messages read."""
+    graph = Graph()
+    wanted = set(_GEOMETRY_PREDICATES)
+    for s, p, o in OxigraphSource(store).triples(wanted):
+        graph.add((s, p, o))
+    return graph
 
 
 def _shapes(
@@ -185,15 +218,16 @@ class _GraphShapes:
 
 
 def _validate_native(
-    program: ShapesProgram, scene_graph: Graph, name: str, directory: Path,
-    focus: list[URIRef] | None,
+    program: ShapesProgram, data: Graph | ox.Store, scene_graph: Graph, name: str,
+    directory: Path, focus: list[URIRef] | None,
 ) -> ValidationResult:
-    """``validate`` with the generic engine."""
-    found = program.validate(scene_graph, focus_nodes=focus)
+    """``validate`` with the generic engine (``data`` what it reads, ``scene_graph`` what the
+    geometry check and the labels read: the same graph, or a part of a store)."""
+    found = program.validate(data, focus_nodes=focus)
     found.extend(_geometry_check(program, scene_graph, directory, focus))
     report = report_graph(program, found)
-    data = RdflibSource(scene_graph)
-    messages = sorted(line(data, name, f) for f in found)
+    labels = RdflibSource(scene_graph)
+    messages = sorted(line(labels, name, f) for f in found)
     return ValidationResult(not found, messages, report)
 
 
