@@ -33,7 +33,7 @@ class SceneInput:
 
 def load_input(
     path: str | Path, *, kb: KnowledgeBase | None = None, validate: bool = True,
-    engine: Engine = "shacl",
+    engine: Engine = "native",
 ) -> SceneInput:
     """Read a scene file once: an ``.owl`` file's graph as parsed is the ABox (it is not
     rebuilt from the model); a ``.json`` scene's ABox is built once. With ``validate`` the
@@ -62,11 +62,11 @@ def load_input(
 
 
 def load(
-    path: str | Path, validate: bool = True, engine: Engine = "shacl",
+    path: str | Path, validate: bool = True, engine: Engine = "native",
     kb: KnowledgeBase | None = None,
 ) -> Scene:
     """Load a scene file; with ``validate`` the SHACL shapes are checked (ValidationFailed)
-    by pyshacl (``engine="shacl"``) or by the equivalent native check (``"native"``)."""
+    by the generic engine (``engine="native"``) or by pyshacl (``"pyshacl"``, the reference)."""
     if not validate:
         return io.read(path)
     return load_input(path, kb=kb, validate=True, engine=engine).scene
@@ -86,7 +86,7 @@ def scene_from_owl_bytes(
 
 
 def check(
-    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "shacl",
+    scene: Scene, source: str, base_dir: str | Path | None = None, engine: Engine = "native",
     kb: KnowledgeBase | None = None,
 ) -> Graph:
     """Validate an in-memory scene through its ABox graph; raise ValidationFailed if it fails.
@@ -116,7 +116,7 @@ def _graph_of(scene: Scene, source: str, kb: KnowledgeBase) -> Graph:
 
 
 def _raise_unless_conforms(
-    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "shacl",
+    graph: Graph, source: str, base_dir: str | Path | None, engine: Engine = "native",
     kb: KnowledgeBase | None = None,
 ) -> None:
     result = validate(graph, source=source, base_dir=base_dir, engine=engine, kb=kb)

@@ -1,34 +1,8 @@
-"""The scene shapes evaluated in plain Python: the same report as pyshacl, in milliseconds.
-
-A robot validates its scene ABox every timestep; pyshacl (plus rdflib's SPARQL engine for
-the ten ``sh:sparql`` shapes) needs ~0.5 s for a 100-object scene. This module checks the
-same 29 shapes of ``shapes/scene.shapes.ttl`` over dictionaries built once per call from
-the scene graph and once per process from the TBox, and yields the same findings: same
-focus nodes, source shapes, constraint components, values and messages.
-
-How it stays faithful:
-
-- *Core shapes* are read from the shapes graph (targets, path, counts, datatype, class,
-  ranges, pattern, length, message) and evaluated by a small SHACL-Core evaluator that
-  knows only the components the shapes use; a shape with any other parameter is refused
-  when the shapes are loaded (``NativeUnsupported``), never silently skipped.
-- *SPARQL shapes* have one hand-written Python function each (``_SPARQL``), keyed by shape
-  IRI, that computes the rows the shape's query returns with ``$this`` free (as
-  ``validation._bulk_sparql`` runs it): same joins, filters and formatting of
-  ``{?var}``. Messages and targets still come from the shapes graph; a SPARQL shape
-  without a function is refused.
-- The graph evaluated is, as in pyshacl with ``ont_graph``, the scene ABox *plus the whole
-  TBox*: TBox statements about the predicates read are merged in, and the schema facts
-  (subclass closure, admitted affordances, leaf object types, affordance classes) are
-  precomputed from the TBox and recomputed only if the scene itself says something about
-  ``rdfs:subClassOf``, ``an:admitsAffordance`` or ``an:verb``.
-
-``tests/test_validation_native.py`` compares this module with pyshacl on every fixture,
-every example and hypothesis-generated broken graphs. Not covered by the reference: an
-ill-typed ``xsd:integer`` (``"abc"^^xsd:integer``) as a width, height, column or row makes
-rdflib's SPARQL engine recurse without end; here such a literal simply fails the filters.
+"""The hand-written validator of commit b489efd, kept only so that benchmarks/bench_validate.py
+can measure the generic engine against it. The package does not use it: it re-implemented the
+bundled SPARQL shapes in Python (one function per shape IRI), which is what the generic engine
+replaced. Its functions follow the shapes as they were at that commit.
 """
-
 from __future__ import annotations
 
 import math
