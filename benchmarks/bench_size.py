@@ -8,7 +8,7 @@ case's own) and reports wall time per stage and the peak RSS. Cases:
 - ``map-S``: an S × S map (default 2000) with a wall pattern and 20 objects, as JSON rows,
   as RDF/XML occupancyRows and as a ROS map_server YAML + PGM;
 - ``refuse-*``: inputs just over the documented limits (a 2001 × 2000 map in JSON and as a
-  PGM, a JSON file over 64 MiB, an RDF/XML scene with more than MAX_ELEMENTS elements).
+  PGM, a JSON file over 64 MiB, an RDF/XML scene with more than MAX_STATEMENTS elements).
 
     python benchmarks/bench_size.py                 # all cases, table on stdout
     python benchmarks/bench_size.py --objects 2000 --map 1000 --json out.json
@@ -97,7 +97,7 @@ def _write(kind: str, arg: int, fmt: str, directory: Path) -> Path:
 def _oversized(case: str, directory: Path) -> Path:
     """Inputs just past the limits, written without building them in memory."""
     from affordnav.scene.json_io import MAX_BYTES
-    from affordnav.scene.owl_io import MAX_ELEMENTS
+    from affordnav.scene.owl_io import MAX_STATEMENTS
     from affordnav.scene.ros_map import MAX_CELLS
 
     if case == "refuse-json-map":
@@ -130,7 +130,7 @@ def _oversized(case: str, directory: Path) -> Path:
         path = directory / "scene.owl"
         with path.open("wb") as fh:
             fh.write(b'<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">')
-            fh.write(b'<rdf:Description rdf:about="urn:x"/>' * (MAX_ELEMENTS + 1))
+            fh.write(b'<rdf:Description rdf:about="urn:x"/>' * (MAX_STATEMENTS + 1))
             fh.write(b"</rdf:RDF>")
         return path
     raise ValueError(case)

@@ -46,6 +46,7 @@ ROS = ROOT / "tests" / "data" / "ros"
 DOC = ROOT / "docs" / "errors.md"
 
 XML_HEAD = b'<?xml version="1.0" encoding="utf-8"?>\n'
+RDF_NS = b"http://www.w3.org/1999/02/22-rdf-syntax-ns#"
 LABEL = b"<rdfs:label>library at t=0</rdfs:label>"
 
 
@@ -386,10 +387,13 @@ CATALOGUE: list[Bad] = [
         r"ttf-8\)"),
     Bad("owl-too-large", "file", "an .owl file of 256 MiB + 1 byte", "validate",
         lambda tmp: _sparse(tmp / "scene.owl", (256 << 20) + 1), 2,
-        r"{name}: too large \(268435457 bytes; at most 268435456\)"),
+        r"{name}: file of 268435457 bytes exceeds the limit of 268435456 bytes for a scene "
+        r"file"),
     Bad("owl-too-many-elements", "file", "750 001 empty XML elements (3 MiB)", "validate",
-        lazy_file("scene.owl", lambda: b"<rdf:RDF>" + b"<a/>" * 750_001 + b"</rdf:RDF>"), 2,
-        r"{name}: refused: more than 750000 XML elements \(the limit of a scene file\)"),
+        lazy_file("scene.owl", lambda: b'<rdf:RDF xmlns:rdf="' + RDF_NS + b'">' + b"<a/>" * 750_001
+                  + b"</rdf:RDF>"), 2,
+        r"{name}: refused: more than 750000 XML elements and property attributes, each an "
+        r"RDF statement \(the limit of a scene file\)"),
     Bad("unknown-suffix", "file", "a scene named scene.ttl", "validate",
         file_case("scene.ttl", b"x"), 2, r"scene.ttl: unknown scene format '.ttl'"),
     # XML attacks
@@ -520,7 +524,8 @@ CATALOGUE: list[Bad] = [
         r"{name}: 'chair\\x01' holds the character U\+0001, which XML cannot carry"),
     Bad("json-too-large", "JSON", f"a file of more than {MAX_BYTES} bytes", "explain",
         lambda tmp: _sparse(tmp / "scene.json", MAX_BYTES + 1), 2,
-        rf"{{name}}: file of {MAX_BYTES + 1} bytes exceeds the limit of {MAX_BYTES}"),
+        rf"{{name}}: file of {MAX_BYTES + 1} bytes exceeds the limit of {MAX_BYTES} bytes for a "
+        r"scene file"),
     # SPARQL
     Bad("sparql-from", "SPARQL", "SELECT ... FROM <http://example.org/g>", "query",
         _query("SELECT ?s FROM <http://example.org/g> WHERE { ?s ?p ?o }"), 2,
@@ -881,5 +886,5 @@ def test_limits_are_the_documented_ones() -> None:
     assert MAX_CELLS == 4_000_000 and "4 000 000 cells" in text
     assert MAX_BYTES == 64 << 20 and "64 MiB" in text
     assert owl_io.MAX_SCENE_BYTES == 256 << 20 and "256 MiB" in text
-    assert f"{owl_io.MAX_ELEMENTS:_}".replace("_", " ") in text
+    assert f"{owl_io.MAX_STATEMENTS:_}".replace("_", " ") in text
     assert str(owl_io.MAX_DEPTH) in text and owl_io.MAX_TAG_CHARS == 1 << 20

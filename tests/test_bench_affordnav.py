@@ -26,6 +26,7 @@ from affordnav.bench.records import Candidate
 from affordnav.bench.runner import run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE, make_varied
 from affordnav.cli import bench as bench_cli
+from affordnav.errors import UsageError
 from affordnav.knowledge.tbox import load_vocabulary
 
 
@@ -271,5 +272,5 @@ def test_cli_refuses_a_bad_max_size(tmp_path: Path) -> None:
     parser = argparse.ArgumentParser()
     bench_cli.register(parser.add_subparsers())
     args = parser.parse_args(["bench", "--out", str(tmp_path), "--max-size", "500"])
-    with pytest.raises(bench_cli.UsageError):
+    with pytest.raises(UsageError, match=r"^--max-size: must lie in \d+\.\.\d+, got 500$"):
         args.func(args)

@@ -194,10 +194,10 @@ def test_bad_yaml(tmp_path: Path, yaml_text: str, fragment: str) -> None:
 def test_missing_and_unreadable_files(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="ROS map YAML not found"):
         load_ros_map(tmp_path / "nope.yaml")
-    with pytest.raises(SceneError, match="cannot read ROS map YAML"):
+    with pytest.raises(SceneError, match="is a directory, not a ROS map YAML"):
         load_ros_map(tmp_path)  # a directory
     (tmp_path / "bin.yaml").write_bytes(b"image: \xff\xfe\n")
-    with pytest.raises(SceneError, match="cannot read ROS map YAML"):
+    with pytest.raises(SceneError, match="not UTF-8 text"):
         load_ros_map(tmp_path / "bin.yaml")
     y = write_map(tmp_path, None)  # the YAML names map.pgm, which does not exist
     with pytest.raises(SceneError) as exc:

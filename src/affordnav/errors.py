@@ -17,7 +17,8 @@ def one_line(text: str) -> str:
 class AffordnavError(Exception):
     """Base of every error affordnav raises on purpose.
 
-    ``exit_code`` is the CLI exit status documented in the README.
+    ``exit_code`` is the CLI exit status documented in the README. Every subclass pickles
+    (a worker process or a query process hands its error back to the command).
     """
 
     exit_code = 2
@@ -33,6 +34,15 @@ class SceneError(AffordnavError):
         self.reason = one_line(reason)
         super().__init__(f"{self.source}: {self.reason}")
 
+    def __reduce__(self) -> tuple[type[SceneError], tuple[str, str]]:
+        return (type(self), (self.source, self.reason))
+
+
+class InvalidScene(SceneError, ValueError):
+    """An in-memory scene holds content no scene file may hold (an empty id, text XML cannot
+    carry, ...): the same content read from a file is a SceneError, so this is one too (exit
+    code 2). It is also a ``ValueError``, for callers that caught that before."""
+
 
 class ValidationFailed(AffordnavError):
     """A scene parsed but violates the SHACL shapes (exit code 1).
@@ -47,6 +57,9 @@ class ValidationFailed(AffordnavError):
         self.messages = list(messages)
         super().__init__("\n".join(self.messages) if self.messages else f"{source}: invalid scene")
 
+    def __reduce__(self) -> tuple[type[ValidationFailed], tuple[str, list[str]]]:
+        return (type(self), (self.source, self.messages))
+
 
 class OutputError(AffordnavError):
     """An output cannot be written where asked (exit code 3)."""
@@ -54,9 +67,12 @@ class OutputError(AffordnavError):
     exit_code = 3
 
     def __init__(self, target: str, reason: str) -> None:
-        self.target = target
-        self.reason = reason
-        super().__init__(f"{target}: {reason}")
+        self.target = one_line(target)
+        self.reason = one_line(reason)
+        super().__init__(f"{self.target}: {self.reason}")
+
+    def __reduce__(self) -> tuple[type[OutputError], tuple[str, str]]:
+        return (type(self), (self.target, self.reason))
 
 
 class ReasonerError(AffordnavError):
@@ -72,5 +88,29 @@ class UsageError(AffordnavError):
 
     def __init__(self, option: str, reason: str) -> None:
         self.option = option
-        self.reason = reason
-        super().__init__(f"{option}: {reason}")
+        self.reason = one_line(reason)
+        super().__init__(f"{option}: {self.reason}")
+
+    def __reduce__(self) -> tuple[type[UsageError], tuple[str, str]]:
+        return (type(self), (self.option, self.reason))
+
+
+class QueryError(SceneError):
+    """A SPARQL query cannot be run on this data: refused, malformed, or failed while it was
+    evaluated (an invalid regular expression, an aggregate over a blank node) (exit code 2).
+    ``source`` names the query."""
+
+    exit_code = 2
+
+
+class QueryTimeout(QueryError):
+    """A query ran longer than its time limit and was stopped (exit code 5)."""
+
+    exit_code = 5
+
+
+class QueryTooLarge(QueryError):
+    """A query's answer exceeded its size limit (rows, characters) or its evaluation the
+    memory a query may use, and it was stopped (exit code 6)."""
+
+    exit_code = 6

@@ -10,16 +10,16 @@ the independent oracle: ``oracle_outcomes.csv`` and ``oracle_summary.csv``; the 
 ``varied_cases.csv``. ``summary.json`` gains the keys ``oracle`` and ``varied``.
 
 Numbers are written as pandas ``to_csv`` writes them: floats by ``repr`` (``inf``, ``28.0``,
-``0.3333333333333333``), integers plain. Every file is written to a temporary file in the
-output directory and moved into place with ``os.replace``.
+``0.3333333333333333``), integers plain. All files of a run are written by the package's one
+atomic writer in one commit (``outputs/atomic.write_files``): each to a temporary file beside
+its target, fsynced, then renamed with Ctrl-C held back, so an interrupted run leaves the
+previous files (or the complete new set), never a mixture; modes honour the umask.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -38,6 +38,7 @@ from affordnav.bench.metrics import (
     summarize_oracle,
 )
 from affordnav.errors import OutputError
+from affordnav.outputs.atomic import write_files
 
 CASE_COLUMNS = (
     "seed", "base_cost", "base_feasible", "num_positive_candidates", "top_delta", "gt_size",
@@ -77,22 +78,6 @@ def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
     lines = [",".join(header)]
     lines.extend(",".join(field(v) for v in row) for row in rows)
     return "\n".join(lines) + "\n"
-
-
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then ``os.replace`` it into place."""
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(raw)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    except OSError as exc:
-        raise OutputError(str(path), exc.strerror or str(exc)) from exc
 
 
 def prepare_out_dir(out: Path) -> Path:
@@ -353,13 +338,14 @@ def write_all(
 ) -> list[Path]:
     """Write every result file (and ``extra`` binary files, e.g. plots) into ``out``."""
     prepare_out_dir(out)
-    written = []
-    for name, text in render_files(results).items():
-        write_atomic(out / name, text)
-        written.append(out / name)
+    files: list[tuple[Path, bytes]] = [
+        (out / name, text.encode("utf-8")) for name, text in render_files(results).items()
+    ]
     for name, data in (extra or {}).items():
         target = out / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        write_atomic(target, data)
-        written.append(target)
-    return written
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(str(target.parent), exc.strerror or str(exc)) from None
+        files.append((target, data))
+    return write_files(files)

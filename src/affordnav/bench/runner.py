@@ -1,18 +1,20 @@
 """Run a benchmark over many seeds, in parallel, with results independent of the job count.
 
 Seeds are split into chunks that worker processes run with ``run_seed``; ``collect`` then
-orders everything by seed, so ``jobs`` changes only the wall-clock time.
+orders everything by seed, so ``jobs`` changes only the wall-clock time. The workers come from
+``bench/pool.py``: Ctrl-C or SIGTERM terminates them at once, and none outlives the command.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import partial
 
 from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, collect, run_seed
 from affordnav.bench.methods import EvalMethod
+from affordnav.bench.pool import worker_pool
 from affordnav.bench.varied import MAX_SIZE
 
 Progress = Callable[[int, int], None]
@@ -55,6 +57,12 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def max_jobs() -> int:
+    """The most worker processes a run may ask for: two per usable core (each worker holds
+    its own interpreter, ≈ 150 MiB; more than two per core only queue for the CPU)."""
+    return 2 * default_jobs()
+
+
 def run(
     seeds: Sequence[int],
     experiments: Sequence[str],
@@ -73,8 +81,8 @@ def run(
     ``progress(done, total)`` is called in this process after each finished chunk.
     """
     jobs = default_jobs() if jobs is None else jobs
-    if jobs < 1:
-        raise ValueError("jobs must be at least 1")
+    if not 1 <= jobs <= max_jobs():
+        raise ValueError(f"jobs must lie in 1..{max_jobs()}")
     options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle, max_size)
     total = len(seeds)
     results: list[SeedResult] = []
@@ -84,11 +92,10 @@ def run(
             results.extend(run_chunk(chunk, options))
             if progress:
                 progress(len(results), total)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(run_chunk, chunk, options) for chunk in parts]
-            for fut in as_completed(futures):
-                results.extend(fut.result())
+    else:  # Ctrl-C / SIGTERM / a failed chunk: the workers are terminated at once
+        with worker_pool(min(jobs, len(parts))) as pool:
+            for done in pool.imap_unordered(partial(run_chunk, options=options), parts):
+                results.extend(done)
                 if progress:
                     progress(len(results), total)
     return collect(results, experiments, profile, pipeline)

@@ -1,24 +1,29 @@
 """The ``affordnav`` command line: a thin shell over the public API.
 
 Each command lives in its own module exposing ``register(subparsers)``, which adds a parser
-whose ``func(args) -> int`` runs the command. Exit codes (documented in the README):
-0 success, 1 invalid scene (SHACL violations), 2 unreadable input or usage error,
-3 output cannot be written, 4 reasoner failure, 70 internal error (a bug; one line,
-AFFORDNAV_DEBUG=1 shows the traceback), 130 interrupted.
+whose ``func(args) -> int`` runs the command. Exit codes (documented in the README and
+docs/errors.md): 0 success, 1 invalid scene (SHACL violations), 2 unreadable input or usage
+error, 3 output cannot be written, 4 reasoner failure, 5 a query exceeded its time limit,
+6 a query exceeded its result-size or memory limit, 70 internal error (a bug; one line,
+AFFORDNAV_DEBUG=1 shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
 import os
+import signal
 import sys
+import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from affordnav import __version__
 from affordnav.errors import AffordnavError
+from affordnav.inputs.ledger import command_ledger
 
 _COMMANDS = ("validate", "info", "convert", "explain", "query", "render", "bench")
 
@@ -59,21 +64,58 @@ def _silence_library_logging() -> None:
 
 
 INTERNAL_ERROR = 70
+INTERRUPTED = 130
+TERMINATED = 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is (so worker processes, query processes and
+    temporary files are cleaned up as for Ctrl-C); the command exits 143."""
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While a command runs, SIGTERM raises :class:`Terminated` (if we own the handler)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous not in (signal.SIG_DFL, None):
+        yield  # the embedding program handles SIGTERM itself
+        return
+
+    def terminate(_signum: int, _frame: object) -> None:
+        raise Terminated
+
+    signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; return its exit code (every error is one line on stderr).
+
+    Every file the command reads is entered in its input ledger, and no output of the
+    command may replace one (``affordnav.inputs.ledger``).
+    """
     _silence_library_logging()
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        with _sigterm_raises(), command_ledger():
+            return int(args.func(args))
     except AffordnavError as exc:
         for line in str(exc).splitlines() or [type(exc).__name__]:
             print(f"affordnav: {line}", file=sys.stderr)
         return exc.exit_code
+    except Terminated:
+        print("affordnav: terminated", file=sys.stderr)
+        return TERMINATED
     except KeyboardInterrupt:
         print("affordnav: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED
     except BrokenPipeError:
         return 0
     except Exception as exc:  # a bug, not bad input: one line unless debugging is asked for

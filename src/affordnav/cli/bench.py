@@ -19,15 +19,13 @@ from affordnav.bench.outputs import (
 )
 from affordnav.bench.plots import render_plots
 from affordnav.bench.profiles import PROFILES
-from affordnav.bench.runner import default_jobs, run
+from affordnav.bench.runner import default_jobs, max_jobs, run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE
-from affordnav.errors import AffordnavError
+from affordnav.cli.options import integer_in
 
-
-class UsageError(AffordnavError):
-    """A bad option value (exit code 2)."""
-
-    exit_code = 2
+#: ``--seeds``: each seed's results stay in memory until the files are written (≈ 5 KiB per
+#: seed with every experiment); 100 000 seeds keep a run well inside the 2 GiB bound
+MAX_SEEDS = 100_000
 
 
 def register(subparsers: Any) -> None:
@@ -46,8 +44,10 @@ def register(subparsers: Any) -> None:
                    help="fast: in-memory reasoning; ontology: every environment through "
                    "explain() (ABox, SHACL, rules, SPARQL, planner); same results")
     p.add_argument("--out", type=Path, required=True, help="output directory (created)")
-    p.add_argument("--seeds", type=int, default=1000, help="number of seeds, 0..N-1 (1000)")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (all cores)")
+    p.add_argument("--seeds", type=int, default=1000,
+                   help=f"number of seeds, 0..N-1 (1000; 1..{MAX_SEEDS})")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="worker processes (all cores; at most two per core)")
     p.add_argument("--method", choices=("fast", "brute"), default="fast",
                    help="counterfactual evaluator (same numbers; fast is quicker)")
     p.add_argument("--no-oracle", action="store_true",
@@ -57,8 +57,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--max-size", type=int, default=MAX_SIZE,
                    help=f"largest varied map side ({MIN_SIZE}..{MAX_SIZE}; default {MAX_SIZE})")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
-                   help="run the seeds on a Dask distributed scheduler (needs the 'dask' "
-                   "extra); --jobs is then ignored")
+                   help="run the seeds on the Dask distributed scheduler at ADDRESS "
+                   "(tcp://host:port; needs the 'dask' extra); --jobs is then ignored")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=run_command)
 
@@ -127,12 +127,14 @@ def format_table(results: BenchResults) -> str:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    if args.seeds < 1:
-        raise UsageError("--seeds must be at least 1")
-    if args.jobs is not None and args.jobs < 1:
-        raise UsageError("--jobs must be at least 1")
-    if not MIN_SIZE <= args.max_size <= MAX_SIZE:
-        raise UsageError(f"--max-size must lie in {MIN_SIZE}..{MAX_SIZE}")
+    integer_in("--seeds", args.seeds, 1, MAX_SEEDS)
+    if args.jobs is not None:
+        integer_in("--jobs", args.jobs, 1, max_jobs())
+    integer_in("--max-size", args.max_size, MIN_SIZE, MAX_SIZE)
+    if args.dask:
+        from affordnav.bench.dask_runner import check_address
+
+        check_address(args.dask)
     out = prepare_out_dir(args.out)  # refuse a bad --out before the long run
     experiments = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     jobs = args.jobs or default_jobs()

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
 
 from affordnav.cli.formats import to_json, to_text
-from affordnav.cli.output import report
+from affordnav.cli.options import integer_in, number_in
+from affordnav.cli.output import check_output, report
 from affordnav.errors import UsageError
 from affordnav.explanation.explainer import explain
 from affordnav.validation import load
@@ -23,40 +23,64 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--series", default=None, metavar="DIR",
                    help="explain every scene_t*.owl/.json in DIR in order and report when "
                    "the explanation changed and why (docs/stream.md)")
-    p.add_argument("--top", type=int, default=2, metavar="K", help="factors to report (2)")
-    p.add_argument("--format", choices=("text", "json", "owl"), default="text")
+    p.add_argument("--top", type=int, default=2, metavar="K",
+                   help=f"factors to report (2; 1..{MAX_TOP})")
+    p.add_argument("--format", choices=("text", "json", "owl"), default=None,
+                   help="text, json or owl (default: what -o's suffix names, .json or "
+                   ".owl/.rdf/.xml, else text)")
     p.add_argument("--reasoner", choices=("native", "pellet"), default="native")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
     p.add_argument("--profile", default=None, help="cost profile of the TBox (default profile)")
     p.add_argument("--lambda", dest="lam", type=float, default=1000.0,
-                   help="utility of restoring a route (Λ, 1000)")
+                   help="utility of restoring a route (Λ, 1000; a finite number > 0)")
     p.add_argument("--ranking", choices=("utility", "effort", "lexicographic"),
                    default="utility", help="candidate order: the paper's utility (default), "
                    "U - beta*effort, or effect kind then effort (docs/effort.md)")
     p.add_argument("--beta", type=float, default=1.0, metavar="B",
-                   help="weight of effort in --ranking effort (1)")
+                   help="weight of effort in --ranking effort (1; a finite number >= 0)")
     p.add_argument("--uncertain", action="store_true",
                    help="rank by expected utility over uncertain affordance states "
                    "(an:stateProbability) and hedge the sentence (docs/uncertainty.md)")
     p.add_argument("--exact-limit", type=int, default=10, metavar="N",
-                   help="--uncertain: enumerate up to N uncertain states exactly (10)")
+                   help="--uncertain: enumerate up to N uncertain states exactly (10; "
+                   f"0..{MAX_EXACT_LIMIT})")
     p.add_argument("--samples", type=int, default=None, metavar="N",
-                   help="--uncertain: worlds to sample beyond the limit (Hoeffding default)")
-    p.add_argument("--seed", type=int, default=0, help="--uncertain: sampling seed (0)")
+                   help="--uncertain: worlds to sample beyond the limit (Hoeffding default; "
+                   f"1..{MAX_SAMPLES})")
+    p.add_argument("--seed", type=int, default=0,
+                   help="--uncertain: sampling seed (0; 0..2**63-1)")
     from affordnav.cli import joint
 
     joint.add_arguments(p)  # --joint, --max-changes, --method (docs/joint.md)
     p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="write the result here instead of stdout (owl: default "
-                   "<scene>.explained.owl beside the input)")
+                   help="write the result here instead of stdout, '-' for stdout (owl: "
+                   "default <scene>.explained.owl beside the input)")
     p.set_defaults(func=run)
 
 
+#: ``--top``: each reported factor costs one more route search
+MAX_TOP = 100
+#: ``--exact-limit``: 2**16 worlds enumerated, each with every candidate evaluated
+MAX_EXACT_LIMIT = 16
+#: ``--samples``: worlds drawn, each evaluated (50× the Hoeffding default at 1000 candidates)
+MAX_SAMPLES = 100_000
+MAX_SEED = 2**63 - 1
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Range-check every numeric option (a one-line UsageError naming it, exit code 2)."""
+    integer_in("--top", args.top, 1, MAX_TOP)
+    number_in("--lambda", args.lam, 0.0, low_open=True)
+    number_in("--beta", args.beta, 0.0)
+    integer_in("--exact-limit", args.exact_limit, 0, MAX_EXACT_LIMIT)
+    if args.samples is not None:
+        integer_in("--samples", args.samples, 1, MAX_SAMPLES)
+    integer_in("--seed", args.seed, 0, MAX_SEED)
+
+
 def run(args: argparse.Namespace) -> int:
-    if args.top < 1:
-        raise UsageError("--top", "must be at least 1")
-    if not (math.isfinite(args.beta) and args.beta >= 0):
-        raise UsageError("--beta", "must be a finite number >= 0")
+    check_options(args)
+    check_output(args)
     if (args.scene is None) == (args.series is None):
         raise UsageError("SCENE", "give either a scene file or --series DIR")
     if args.joint:
@@ -84,9 +108,10 @@ def run(args: argparse.Namespace) -> int:
         ranking=args.ranking,
         beta=args.beta,
     )
-    from affordnav.outputs.writeback import write_explained
+    from affordnav.outputs.writeback import explained_rdfxml, write_explained
 
     return report(
         args, result, to_json, to_text,
         lambda out, source: write_explained(scene, result, out, source),
+        lambda: explained_rdfxml(scene, result),
     )

@@ -50,11 +50,12 @@ def run(args: argparse.Namespace) -> int:
         method=args.method,
         validate=False,  # io.load validated it already
     )
-    from affordnav.outputs.writeback import write_explained_joint
+    from affordnav.outputs.writeback import joint_rdfxml, write_explained_joint
 
     return report(
         args, result, to_json, to_text,
         lambda out, source: write_explained_joint(scene, result, out, source),
+        lambda: joint_rdfxml(scene, result),
     )
 
 

@@ -12,8 +12,9 @@ from collections.abc import Sequence
 from rdflib import Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import SceneError, UsageError
 from affordnav.knowledge import vocab
+from affordnav.outputs import query_limits as limits_
 from affordnav.outputs.query import (
     QueryResult,
     bundled_queries,
@@ -48,7 +49,34 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--bind-iri", action="append", default=[], metavar="NAME=IRI",
                    help="bind ?NAME to the IRI (repeatable)")
     p.add_argument("--list", action="store_true", help="list the bundled queries and exit")
+    add_limit_arguments(p)
     p.set_defaults(func=run)
+
+
+def add_limit_arguments(p: argparse.ArgumentParser) -> None:
+    """``--timeout``, ``--max-rows``, ``--max-chars``: the limits of one query (docs/queries.md)."""
+    p.add_argument("--timeout", type=float, default=limits_.DEFAULT_SECONDS, metavar="SECONDS",
+                   help="stop the query after SECONDS of wall time, exit code 5 "
+                   f"({limits_.DEFAULT_SECONDS:g}; at most {limits_.MAX_SECONDS:g})")
+    p.add_argument("--max-rows", type=int, default=limits_.DEFAULT_ROWS, metavar="N",
+                   help=f"stop past N rows, exit code 6 ({limits_.DEFAULT_ROWS}; at most "
+                   f"{limits_.MAX_ROWS})")
+    p.add_argument("--max-chars", type=int, default=limits_.DEFAULT_CHARACTERS, metavar="N",
+                   help="stop past N characters of answer text, exit code 6 "
+                   f"({limits_.DEFAULT_CHARACTERS}; at most {limits_.MAX_CHARACTERS})")
+
+
+def query_limits(args: argparse.Namespace) -> limits_.QueryLimits:
+    """The limits the options ask for; a UsageError (exit 2) naming an option out of range."""
+    if not (math.isfinite(args.timeout) and 0 < args.timeout <= limits_.MAX_SECONDS):
+        raise UsageError("--timeout", f"must be a number of seconds in (0, "
+                                      f"{limits_.MAX_SECONDS:g}], got {args.timeout:g}")
+    if not 1 <= args.max_rows <= limits_.MAX_ROWS:
+        raise UsageError("--max-rows", f"must lie in 1..{limits_.MAX_ROWS}, got {args.max_rows}")
+    if not 1 <= args.max_chars <= limits_.MAX_CHARACTERS:
+        raise UsageError("--max-chars", f"must lie in 1..{limits_.MAX_CHARACTERS}, got "
+                                        f"{args.max_chars}")
+    return limits_.QueryLimits(args.timeout, args.max_rows, args.max_chars)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -57,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.scene is None or args.query is None:
         raise SceneError("query", "give SCENE and QUERY (or --list for the bundled queries)")
+    limits = query_limits(args)
     bindings: dict[str, Identifier] = {}
     for raw, make in ((args.bind, Literal), (args.bind_iri, URIRef)):
         for item in raw:
@@ -64,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
             if not sep or not name:
                 raise SceneError("--bind", f"expected NAME=VALUE, got {item!r}")
             bindings[name] = make(value)
-    result = run_query(args.scene, args.query, bindings)
+    result = run_query(args.scene, args.query, bindings, limits=limits)
     print(FORMATS[args.format](result), end="")
     return 0
 

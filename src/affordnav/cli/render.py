@@ -1,15 +1,24 @@
-"""``affordnav render SCENE -o out.png``: explain a scene and draw the explanation as a PNG."""
+"""``affordnav render SCENE -o out.png``: explain a scene and draw the explanation.
+
+The picture's format follows the output's suffix: ``.png`` (default), ``.svg``, ``.pdf``,
+``.jpg``/``.jpeg``; ``-o -`` writes PNG to standard output (and the messages to stderr).
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+
+from affordnav.cli.options import at_least
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "render",
-        help="explain a scene and draw map, objects, robot, paths and sentence as a PNG",
+        help="explain a scene and draw map, objects, robot, paths and sentence as a picture",
+        description="The format follows OUT's suffix: .png, .svg, .pdf, .jpg or .jpeg; "
+        "'-o -' writes PNG to standard output.",
     )
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-o", "--output", default=None, metavar="OUT.png",
@@ -17,7 +26,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
     p.add_argument("--profile", default=None, metavar="NAME",
                    help="cost profile of the TBox (default: the TBox's default profile)")
-    p.add_argument("--top", type=int, default=2, metavar="K",
+    p.add_argument("--top", type=at_least("--top", 1), default=2, metavar="K",
                    help="number of factors to report (the top one is drawn)")
     p.set_defaults(func=run)
 
@@ -25,19 +34,32 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     from affordnav.errors import UsageError
     from affordnav.explanation.explainer import explain
-    from affordnav.outputs.atomic import refuse_inputs
-    from affordnav.outputs.render import render
+    from affordnav.outputs.atomic import atomic_write_bytes, check_target, refuse_inputs
+    from affordnav.outputs.render import format_for, render_bytes
     from affordnav.validation import load
 
-    if args.top < 1:
-        raise UsageError("--top", "must be at least 1")  # a usage error: exit 2, not 3
     source = Path(args.scene)
-    target = Path(args.output) if args.output else source.with_suffix(".png")
-    refuse_inputs(target, [source])
+    to_stdout = args.output == "-"
+    target = None if to_stdout else (
+        Path(args.output) if args.output else source.with_suffix(".png"))
+    fmt = "png"
+    if target is not None:  # refused now, not after the explanation
+        refuse_inputs(target, [source])
+        try:
+            fmt = format_for(target)
+        except ValueError as exc:
+            raise UsageError("-o", str(exc)) from None
+        check_target(target, inputs=[source])
     scene = load.load(source, validate=True)
     result = explain(scene, top_k=args.top, profile=args.profile,
                      connectivity=args.connectivity, validate=False)
-    written = render(scene, result, target)
-    print(result.sentence)
-    print(f"{source} -> {written}")
+    data = render_bytes(scene, result, fmt)
+    report = sys.stderr if to_stdout else sys.stdout
+    print(result.sentence, file=report)
+    if target is None:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+        return 0
+    written = atomic_write_bytes(target, data, inputs=[source])
+    print(f"{source} -> {written}", file=report)
     return 0

@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
             entry = to_json(step.explanation, step.source)
             entry.update(changed=step.changed, events=list(step.events), report=step.report)
             out.append(entry)
-        text = json.dumps(out, indent=2, ensure_ascii=False) + "\n"
+        text = json.dumps(out, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
     elif args.format == "text":
         lines = [("* " if s.changed else "  ") + s.report for s in steps]
         text = "\n".join(lines) + "\n(* = the explanation changed)\n"

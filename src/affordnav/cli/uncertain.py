@@ -16,8 +16,6 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.cli.formats import to_json, to_text
     from affordnav.explanation.uncertainty import explain_uncertain
 
-    if args.samples is not None and args.samples < 1:
-        raise UsageError("--samples", "must be at least 1")
     if args.format == "owl":
         raise UsageError("--format", "--uncertain writes text or json")
     scene = load.load(args.scene, validate=True)
@@ -43,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
                 for u in result.candidates
             ],
         }
-        text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+        text = json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
     else:
         lines = [to_text(result.explanation), "",
                  f"expected utility, {result.method} over {result.worlds} worlds "

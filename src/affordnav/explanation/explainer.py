@@ -23,6 +23,7 @@ from rdflib import Graph
 
 from affordnav.errors import AffordnavError, ValidationFailed
 from affordnav.explanation import ranking, verbalize
+from affordnav.explanation.ranking import check_lambda
 from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
 from affordnav.knowledge.tbox import CostProfile, Vocabulary, load_vocabulary, tbox_graph
@@ -96,7 +97,13 @@ def reason(
 
     clock = clock or Clock()
     with clock.stage("abox"):
-        abox = scene_to_graph(scene)
+        if validate:  # unknown names fail validation, as they do in a file (exit code 1)
+            from affordnav.validation.load import unknown_names
+
+            unknown = unknown_names(scene, source or scene.name)
+            if unknown:
+                raise ValidationFailed(source or scene.name, unknown)
+        abox = scene_to_graph(scene)  # InvalidScene (a SceneError) for content no file holds
     if validate:
         from affordnav.validation.shacl import validate as shacl_validate
 
@@ -285,6 +292,7 @@ def explain(
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
     _check_mode(ranking, beta)
+    check_lambda(lam)
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
     cost_profile = resolve_profile(profile)

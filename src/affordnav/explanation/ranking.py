@@ -15,6 +15,14 @@ from typing import Literal, Protocol, TypeVar
 DEFAULT_LAMBDA = 1000.0
 
 
+def check_lambda(lam: float) -> float:
+    """Λ must be a finite number > 0: NaN, ±∞ or Λ ≤ 0 would rank a restoring change below
+    one that does nothing (and ∞ is no JSON number)."""
+    if not (math.isfinite(lam) and lam > 0):
+        raise ValueError(f"lambda must be a finite number > 0, got {lam!r}")
+    return lam
+
+
 def utility(baseline_cost: float, hypothetical_cost: float, lam: float = DEFAULT_LAMBDA) -> float:
     """The paper's U: Λ if the change restores a route, the cost saved if both finite, else 0."""
     if math.isinf(baseline_cost):
@@ -27,13 +35,23 @@ def utility(baseline_cost: float, hypothetical_cost: float, lam: float = DEFAULT
 _DIGITS = re.compile(r"(\d+)")
 
 
-def natural_key(text: str) -> tuple[tuple[int, int | str], ...]:
-    """Sort key putting ``chair_2`` before ``chair_10``."""
-    return tuple(
-        (0, int(part)) if part.isdigit() else (1, part)
-        for part in _DIGITS.split(text)
-        if part != ""
-    )
+def natural_key(text: str) -> tuple[tuple[int, int | str, str], ...]:
+    """Sort key putting ``chair_2`` before ``chair_10``.
+
+    A run of digits compares by its value, taken as (number of significant digits, digits)
+    rather than by ``int()``: the same order, without Python's int-string limit (an id may
+    hold 5 000 digits).
+    """
+    key: list[tuple[int, int | str, str]] = []
+    for part in _DIGITS.split(text):
+        if not part:
+            continue
+        if part.isdigit():
+            digits = part.lstrip("0") or "0"
+            key.append((0, len(digits), digits))
+        else:
+            key.append((1, part, ""))
+    return tuple(key)
 
 
 class Scored(Protocol):

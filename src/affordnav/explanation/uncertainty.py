@@ -53,6 +53,12 @@ State = tuple[str, str]  # (object id, affordance)
 DEFAULT_EXACT_LIMIT = 10
 DEFAULT_EPSILON = 0.05
 DEFAULT_DELTA = 0.05
+#: at most this many worlds are drawn (each is evaluated; 50× the Hoeffding default at 1000
+#: candidates); the draws are made in blocks, so memory does not grow with the count
+MAX_SAMPLES = 100_000
+#: exact enumeration covers at most 2**MAX_EXACT_LIMIT worlds
+MAX_EXACT_LIMIT = 16
+_DRAW_BLOCK = 4096
 
 
 @dataclass(frozen=True)
@@ -148,6 +154,19 @@ def world_scene(scene: Scene, states: Mapping[State, bool]) -> Scene:
     return replace(scene, objects=tuple(objects))
 
 
+def _sampled_worlds(
+    rng: np.random.Generator, p_vec: np.ndarray, worlds: int
+) -> Iterator[tuple[tuple[bool, ...], float]]:
+    """``worlds`` draws of the uncertain states, each of weight 1/worlds, in blocks (the
+    same stream as one ``rng.random((worlds, k))`` call, without its memory)."""
+    left = worlds
+    while left:
+        block = min(left, _DRAW_BLOCK)
+        for row in rng.random((block, len(p_vec))) < p_vec:
+            yield tuple(bool(v) for v in row), 1.0 / worlds
+        left -= block
+
+
 def hoeffding_samples(candidates: int, epsilon: float, delta: float) -> int:
     """N such that P(|Ê − E| ≥ ε·R) ≤ δ for all ``candidates`` means at once."""
     if not (0 < epsilon < 1 and 0 < delta < 1):
@@ -226,6 +245,13 @@ def explain_uncertain(
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
     ranking_.check_mode(ranking, beta)
+    ranking_.check_lambda(lam)
+    if not 0 <= exact_limit <= MAX_EXACT_LIMIT:
+        raise ValueError(f"exact_limit must lie in 0..{MAX_EXACT_LIMIT}")
+    if samples is not None and not 1 <= samples <= MAX_SAMPLES:
+        raise ValueError(f"samples must lie in 1..{MAX_SAMPLES}")
+    if seed < 0:
+        raise ValueError("seed must be >= 0")
     cost_profile = resolve_profile(profile)
     if not isinstance(scene, Scene):
         scene = io.read(scene)
@@ -267,12 +293,9 @@ def explain_uncertain(
     else:
         method = "sampled"
         worlds = samples if samples is not None else hoeffding_samples(len(pairs), epsilon, delta)
-        if worlds < 1:
-            raise ValueError("samples must be at least 1")
-        rng = np.random.default_rng(seed)
+        worlds = min(worlds, MAX_SAMPLES)
         p_vec = np.array([probs[s] for s in variables])
-        drawn = rng.random((worlds, len(variables))) < p_vec
-        draws = ((tuple(bool(v) for v in row), 1.0 / worlds) for row in drawn)
+        draws = _sampled_worlds(np.random.default_rng(seed), p_vec, worlds)
         confidence = 1.0 - delta
         c0_pessimistic = evaluate_world(tuple(False for _ in variables))[1].baseline.cost
         error = hoeffding_epsilon(len(pairs), worlds, delta) * utility_range(

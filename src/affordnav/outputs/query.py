@@ -29,13 +29,18 @@ from rdflib.plugins.sparql.parserutils import CompValue
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import AffordnavError, QueryError, SceneError
+from affordnav.inputs import ledger as input_ledger
+from affordnav.inputs.files import read_input_text
 from affordnav.knowledge import vocab
+from affordnav.outputs.query_limits import Budget, QueryLimits, run_limited
 
 # Never let rdflib dereference a FROM / FROM NAMED IRI (it would download it).
 rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False
 
 BindingValue = Identifier | str | int | float | bool
+#: a query file larger than this is refused unread (the bundled ones are < 2 KiB)
+MAX_QUERY_BYTES = 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -99,32 +104,68 @@ def run_query(
     scene: str | Path | Graph,
     query: str | Path,
     bindings: Mapping[str, BindingValue] | None = None,
+    *,
+    limits: QueryLimits | None = None,
 ) -> QueryResult:
     """Run ``query`` (a ``.rq`` path or a bundled query name) on ``scene`` (a file or a graph).
 
     A graph is queried together with the TBox if it imports it, like a file.
 
     ``bindings`` maps variable names (without ``?``) to values; strings become plain literals,
-    pass an ``rdflib.URIRef`` for an IRI. Raises ``SceneError`` naming the query file for a
-    query it refuses or cannot parse, and for an unreadable scene.
+    pass an ``rdflib.URIRef`` for an IRI. ``limits`` bounds time, rows, characters and memory
+    (:mod:`affordnav.outputs.query_limits`; the CLI always passes them). Raises ``QueryError``
+    (a ``SceneError``) naming the query file for a query it refuses, cannot parse or cannot
+    evaluate, ``QueryTimeout``/``QueryTooLarge`` past a limit, and ``SceneError`` for an
+    unreadable scene.
     """
     prepared = prepare(query)
     graph = with_tbox(scene) if isinstance(scene, Graph) else scene_graph(scene)
     init = _init_bindings(prepared, bindings or {})
+
+    def work(budget: Budget) -> QueryResult:
+        return _evaluate(graph, prepared, init, budget)
+
+    if limits is None:
+        return work(Budget(None, prepared.source))
+    return run_limited(work, limits, prepared.source)
+
+
+def _evaluate(
+    graph: Graph, prepared: _Prepared, init: Mapping[str, Identifier], budget: Budget
+) -> QueryResult:
+    """Evaluate and collect the answer, counting it against ``budget`` row by row.
+
+    rdflib evaluates lazily, so its errors (bare ``Exception``, ``re.error`` from REGEX and
+    REPLACE, ``AttributeError`` from an aggregate over a blank node) surface while the rows
+    are read; all of them become one-line ``QueryError``s.
+    """
     try:
         result = graph.query(prepared.query, initBindings=init)
-    except Exception as exc:  # rdflib raises bare Exceptions for evaluation errors
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise SceneError(prepared.source, f"query failed: {reason}") from None
-    if result.type == "ASK":
-        return QueryResult(("ask",), ((Literal(bool(result.askAnswer)),),))
-    if result.type in ("CONSTRUCT", "DESCRIBE"):
-        assert result.graph is not None
-        triples = sorted(result.graph, key=lambda t: tuple(x.n3() for x in t))
-        return QueryResult(("subject", "predicate", "object"), tuple(tuple(t) for t in triples))
-    columns = tuple(str(v) for v in (result.vars or ()))
-    rows = tuple(tuple(row[i] for i in range(len(columns))) for row in result)  # type: ignore[index]
-    return QueryResult(columns, rows)
+        if result.type == "ASK":
+            return QueryResult(("ask",), ((Literal(bool(result.askAnswer)),),))
+        if result.type in ("CONSTRUCT", "DESCRIBE"):
+            assert result.graph is not None
+            triples = []
+            for t in result.graph:
+                budget.add_row(sum(len(x) for x in t))
+                triples.append(t)
+            triples.sort(key=lambda t: tuple(x.n3() for x in t))
+            return QueryResult(("subject", "predicate", "object"),
+                               tuple(tuple(t) for t in triples))
+        columns = tuple(str(v) for v in (result.vars or ()))
+        rows = []
+        for row in result:
+            values = tuple(row[i] for i in range(len(columns)))  # type: ignore[index]
+            budget.add_row(sum(len(v) for v in values if v is not None))
+            rows.append(values)
+        return QueryResult(columns, tuple(rows))
+    except AffordnavError:
+        raise
+    except RecursionError:
+        raise QueryError(prepared.source, "the query nests too deeply to evaluate") from None
+    except Exception as exc:  # noqa: BLE001 - rdflib raises bare Exceptions for evaluation errors
+        reason = " ".join(str(exc).split())[:300] or type(exc).__name__
+        raise QueryError(prepared.source, f"query failed: {reason}") from None
 
 
 def query_file(query: str | Path) -> Path:
@@ -132,8 +173,8 @@ def query_file(query: str | Path) -> Path:
     text = str(query)
     if isinstance(query, Path) or text.endswith(".rq") or "/" in text or "\\" in text:
         path = Path(query)
-        if not path.is_file():
-            raise SceneError(path.name, "no such query file")
+        if not path.exists():
+            raise QueryError(path.name, "no such query file")
         return path
     from affordnav import resources
 
@@ -141,7 +182,7 @@ def query_file(query: str | Path) -> Path:
         return resources.query_path(text)
     except FileNotFoundError:
         known = ", ".join(bundled_queries())
-        raise SceneError(text, f"no bundled query of that name (bundled: {known})") from None
+        raise QueryError(text, f"no bundled query of that name (bundled: {known})") from None
 
 
 def bundled_queries() -> list[str]:
@@ -154,17 +195,22 @@ def bundled_queries() -> list[str]:
 def prepare(query: str | Path) -> _Prepared:
     """Parse and check a query file once (cached by path and modification time)."""
     path = query_file(query)
-    stat = path.stat()
-    return _prepare_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    try:
+        stat = path.stat()
+    except OSError as exc:
+        raise QueryError(path.name, f"cannot read the query ({exc.strerror})") from None
+    prepared = _prepare_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    input_ledger.record(stat, path, "query file")  # maybe read before: still an input now
+    return prepared
 
 
 @lru_cache(maxsize=64)
 def _prepare_cached(path: str, mtime_ns: int, size: int) -> _Prepared:
     source = Path(path).name
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(source, f"cannot read the query: {exc}") from exc
+        text = read_input_text(path, limit=MAX_QUERY_BYTES, what="query file", source=source)
+    except SceneError as exc:
+        raise QueryError(source, exc.reason) from None
     return _check(_parse(text, source), source)
 
 
@@ -173,17 +219,17 @@ def _parse(text: str, source: str) -> Query:
         return prepareQuery(text)
     except ParseBaseException as exc:
         if _is_update(text):
-            raise SceneError(
+            raise QueryError(
                 source, "is a SPARQL UPDATE; affordnav only runs read-only queries"
             ) from None
         near = " ".join(str(exc.line).split())[:60]
-        raise SceneError(
+        raise QueryError(
             source,
             f"line {exc.lineno}, column {exc.col}: syntax error near {near!r} ({exc.msg})",
         ) from None
     except Exception as exc:  # e.g. "Unknown namespace prefix : foo" from the algebra
         message = " ".join(str(exc).split())
-        raise SceneError(source, f"line {_line_of(text, str(exc))}: {message}") from None
+        raise QueryError(source, f"line {_line_of(text, str(exc))}: {message}") from None
 
 
 def _is_update(text: str) -> bool:
@@ -211,24 +257,31 @@ def _check(query: Query, source: str) -> _Prepared:
         iris = [str(dict.get(c, "default") or dict.get(c, "named")) for c in clauses]
         remote = [i for i in iris if re.match(r"(?i)(https?|ftp)://", i)]
         kind = "a remote graph" if remote else "a graph"
-        raise SceneError(
+        raise QueryError(
             source,
             f"FROM/FROM NAMED <{(remote or iris)[0]}> would load {kind}; affordnav queries "
             "only the scene and its TBox, so remove the clause",
         )
     names: set[str] = set()
     service: list[bool] = []
+    graph_patterns: list[bool] = []
 
     def visit(node: Any) -> None:
         if isinstance(node, CompValue) and node.name == "ServiceGraphPattern":
             service.append(True)
+        elif isinstance(node, CompValue) and node.name in ("Graph", "GraphGraphPattern"):
+            graph_patterns.append(True)
         elif isinstance(node, Variable):
             if not str(node).startswith("__"):  # rdflib's internal aggregate names
                 names.add(str(node))
 
     traverse(query.algebra, visitPost=visit)
     if service:
-        raise SceneError(source, "SERVICE calls a remote endpoint; affordnav runs no such query")
+        raise QueryError(source, "SERVICE calls a remote endpoint; affordnav runs no such query")
+    if graph_patterns:
+        raise QueryError(
+            source, "uses GRAPH, which needs a dataset of named graphs; affordnav query runs on "
+            "one graph (the scene and its TBox), so remove the GRAPH clause")
     return _Prepared(query, source, frozenset(names))
 
 
@@ -240,7 +293,7 @@ def _init_bindings(
         key = name[1:] if name[:1] in ("?", "$") else name
         if key not in prepared.variables:
             known = ", ".join(f"?{v}" for v in sorted(prepared.variables)) or "none"
-            raise SceneError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
+            raise QueryError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
         init[key] = value if isinstance(value, Identifier) else _literal(value)
     return init
 
@@ -259,7 +312,7 @@ def scene_graph(path: str | Path) -> Graph:
     from affordnav.scene.io import scene_format
 
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise SceneError(path.name, "no such scene file")
     if scene_format(path) == "json":
         from affordnav.scene.io import read

@@ -1,10 +1,17 @@
 """A picture of one explained timestep: map, objects and states, robot, paths, sentence.
 
 Drawn with matplotlib's object API on an Agg canvas (no display, no pyplot state) and written
-as PNG atomically. Cells are unit squares centred on ``(x, y)`` with y growing downwards, as
-in the scene model. Each object type has its own colour and marker; an unfulfilled
-affordance is hatched, a fulfilled one plain, and every object is labelled with its id and
-state. The baseline path is solid, the top factor's hypothetical path dashed.
+atomically as PNG, SVG, PDF or JPEG, the format the file name's suffix names. Cells are unit
+squares centred on ``(x, y)`` with y growing downwards, as in the scene model. Each object
+type has its own colour and marker; an unfulfilled affordance is hatched, a fulfilled one
+plain, and objects are labelled with their id and state. The baseline path is solid, the top
+factor's hypothetical path dashed.
+
+The cost of a picture is bounded whatever the map: the map's longer side is at most
+MAX_MAP_INCHES (cells shrink to fit), cell borders and integer ticks are drawn only while
+cells are large enough to see them, object cells beyond DETAIL_CELLS are painted as one image
+instead of one patch each, and at most MAX_LABELS objects are labelled (those of the reported
+factors first). A 2000 × 2000 map thus costs what a 40 × 40 one does.
 """
 
 from __future__ import annotations
@@ -14,15 +21,17 @@ import math
 import textwrap
 from pathlib import Path
 
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge.tbox import load_vocabulary
-from affordnav.scene.model import Cell, Scene
+from affordnav.scene.model import Cell, Scene, SceneObject
 
 # Known types keep their colour whatever else is in the scene; others take the spare ones
 # in name order, so a picture never depends on the order objects were listed.
@@ -37,6 +46,27 @@ _SPARE = [("#bcbd22", "v"), ("#e377c2", "X"), ("#7f7f7f", "h"), ("#ff7f0e", "p")
 BASELINE_COLOUR = "#1f77b4"
 HYPOTHETICAL_COLOUR = "#ff7f0e"
 
+#: the longer side of the map in the figure, inches (at 100 dpi: 1200 pixels)
+MAX_MAP_INCHES = 12.0
+#: cells per side up to which cell borders and every integer tick are drawn
+GRID_LINES_UP_TO = 80
+#: object cells drawn as individual patches (with hatching and markers) up to this many
+DETAIL_CELLS = 4000
+#: objects labelled with id and state at most (the reported factors' objects first)
+MAX_LABELS = 40
+#: the file formats ``render`` writes, by suffix (matplotlib's writers)
+FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf", ".jpg": "jpeg", ".jpeg": "jpeg"}
+
+
+def format_for(path: str | Path) -> str:
+    """The picture format a file name asks for; ValueError for a suffix we do not write."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        known = ", ".join(FORMATS)
+        raise ValueError(f"a picture is written as {known}; {suffix or '(no suffix)'!r} is none "
+                         "of them")
+    return FORMATS[suffix]
+
 
 def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
     """Colour and marker per object type, deterministic."""
@@ -47,37 +77,58 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
 
 
 def render(scene: Scene, explanation: Explanation, out_path: str | Path) -> Path:
-    """Draw ``explanation`` over ``scene`` and write a PNG atomically; return the path."""
-    from affordnav.outputs.atomic import atomic_write_bytes
+    """Draw ``explanation`` over ``scene`` and write it atomically in the format of the
+    file's suffix (:data:`FORMATS`; ValueError for another); return the path."""
+    from affordnav.outputs.atomic import atomic_write_bytes, check_target
 
-    data = render_png(scene, explanation)
+    check_target(out_path)  # a bad target is refused before the drawing
+    fmt = format_for(out_path)
+    data = render_bytes(scene, explanation, fmt)
     return atomic_write_bytes(Path(out_path), data)
 
 
 def render_png(scene: Scene, explanation: Explanation, dpi: int = 100) -> bytes:
     """The picture as PNG bytes."""
+    return render_bytes(scene, explanation, "png", dpi)
+
+
+def render_bytes(scene: Scene, explanation: Explanation, fmt: str = "png",
+                 dpi: int = 100) -> bytes:
+    """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
     fig = figure(scene, explanation)
     buffer = io.BytesIO()
     FigureCanvasAgg(fig)
-    fig.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
+    metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
+    if fmt == "svg":
+        metadata = {"Date": None}
+    elif fmt == "pdf":
+        metadata = {"CreationDate": None, "ModDate": None, "Producer": None}
+    fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata or None)
     return buffer.getvalue()
+
+
+def cell_inches(width: int, height: int) -> float:
+    """The side of one cell in the figure: 0.3–0.6 in, smaller where the map must fit."""
+    side = max(width, height)
+    return min(max(0.3, min(0.6, 8.0 / side)), MAX_MAP_INCHES / side)
 
 
 def figure(scene: Scene, explanation: Explanation) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it)."""
     w, h = scene.map.width, scene.map.height
-    cell_in = max(0.3, min(0.6, 8.0 / max(w, h)))
+    cell_in = cell_inches(w, h)
     fig = Figure(figsize=(w * cell_in + 3.6, h * cell_in + 1.6), layout="constrained")
     ax = fig.add_subplot()
     _draw_map(ax, scene)
-    handles = _draw_objects(ax, scene)
+    handles = _draw_objects(ax, scene, explanation)
     handles += _draw_paths(ax, scene, explanation)
     handles += _draw_poses(ax, scene)
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)  # y grows downwards, as in the scene model
     ax.set_aspect("equal")
-    ax.set_xticks(range(w))
-    ax.set_yticks(range(h))
+    if max(w, h) <= GRID_LINES_UP_TO:
+        ax.set_xticks(range(w))
+        ax.set_yticks(range(h))
     ax.tick_params(labelsize=7, length=0)
     ax.set_title(
         f"{scene.name}, t = {scene.timestep}: {explanation.status.value.replace('_', ' ')}",
@@ -96,15 +147,16 @@ def _draw_map(ax: Axes, scene: Scene) -> None:
         extent=(-0.5, scene.map.width - 0.5, scene.map.height - 0.5, -0.5),
         interpolation="nearest", zorder=0,
     )
+    if max(scene.map.width, scene.map.height) > GRID_LINES_UP_TO:
+        return  # cell borders would be a grey carpet (and one artist per line)
     for x in range(scene.map.width + 1):
         ax.axvline(x - 0.5, color="#dddddd", linewidth=0.5, zorder=0.5)
     for y in range(scene.map.height + 1):
         ax.axhline(y - 0.5, color="#dddddd", linewidth=0.5, zorder=0.5)
 
 
-def _state_text(scene: Scene, object_id: str) -> tuple[str, bool]:
+def _state_text(obj: SceneObject) -> tuple[str, bool]:
     """The object's states in words ("closed, not moved") and whether any is unfulfilled."""
-    obj = scene.object(object_id)
     labels = load_vocabulary().affordances
     words = []
     for name, state in sorted(obj.affordances.items()):
@@ -116,35 +168,65 @@ def _state_text(scene: Scene, object_id: str) -> tuple[str, bool]:
     return ", ".join(words), not all(obj.affordances.values())
 
 
-def _draw_objects(ax: Axes, scene: Scene) -> list[Patch | Line2D]:
+def _labelled(scene: Scene, explanation: Explanation) -> set[str]:
+    """The ids of the objects that get a label: all, or the factors' first (MAX_LABELS)."""
+    if len(scene.objects) <= MAX_LABELS:
+        return {o.id for o in scene.objects}
+    order = [f.candidate.object_id for f in sorted(explanation.factors, key=lambda f: f.rank)]
+    order += [o.id for o in scene.objects]
+    return set(list(dict.fromkeys(order))[:MAX_LABELS])
+
+
+def _draw_objects(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch | Line2D]:
     styles = type_styles({o.type for o in scene.objects})
+    detailed = sum(len(o.cells) for o in scene.objects) <= DETAIL_CELLS
+    labelled = _labelled(scene, explanation)
+    layer = None if detailed else np.zeros((scene.map.height, scene.map.width, 4))
     for obj in scene.objects:
         colour, marker = styles[obj.type]
-        states, blocked = _state_text(scene, obj.id)
-        for x, y in obj.cells:
-            ax.add_patch(Rectangle(
-                (x - 0.5, y - 0.5), 1, 1, facecolor=colour, alpha=0.55 if blocked else 0.25,
-                edgecolor=colour, hatch="////" if blocked else None, linewidth=1.2, zorder=1,
-            ))
-            ax.plot(x, y, marker=marker, color=colour, markersize=7, markeredgecolor="black",
-                    markeredgewidth=0.6, linestyle="none", zorder=4)
+        states, blocked = _state_text(obj)
+        if layer is not None:
+            rgba = to_rgba(colour, 0.55 if blocked else 0.25)
+            for x, y in obj.cells:
+                layer[y, x] = rgba
+        else:
+            for x, y in obj.cells:
+                ax.add_patch(Rectangle(
+                    (x - 0.5, y - 0.5), 1, 1, facecolor=colour, alpha=0.55 if blocked else 0.25,
+                    edgecolor=colour, hatch="////" if blocked else None, linewidth=1.2,
+                    zorder=1,
+                ))
+                ax.plot(x, y, marker=marker, color=colour, markersize=7,
+                        markeredgecolor="black", markeredgewidth=0.6, linestyle="none", zorder=4)
+        if obj.id not in labelled:
+            continue
         lx, ly = min(obj.cells, key=lambda c: (c[1], c[0]))
+        if layer is not None:  # one marker per labelled object
+            ax.plot(lx, ly, marker=marker, color=colour, markersize=7, markeredgecolor="black",
+                    markeredgewidth=0.6, linestyle="none", zorder=4)
         ax.annotate(
             f"{obj.id}\n{states}" if states else obj.id, (lx, ly - 0.5),
             textcoords="offset points", xytext=(0, 2), ha="center", va="bottom", fontsize=6.5,
             zorder=6, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": colour,
                             "alpha": 0.85, "lw": 0.6},
         )
+    if layer is not None:
+        ax.imshow(layer, extent=(-0.5, scene.map.width - 0.5, scene.map.height - 0.5, -0.5),
+                  interpolation="nearest", zorder=1)
     handles: list[Patch | Line2D] = [
         Line2D([], [], marker=styles[t][1], color=styles[t][0], markeredgecolor="black",
                linestyle="none", label=t.replace("_", " "))
         for t in sorted(styles)
     ]
     if scene.objects:
-        handles.append(Patch(facecolor="#999999", alpha=0.55, hatch="////", edgecolor="#555555",
+        handles.append(Patch(facecolor="#999999", alpha=0.55,
+                             hatch="////" if detailed else None, edgecolor="#555555",
                              label="affordance unfulfilled"))
         handles.append(Patch(facecolor="#999999", alpha=0.25, edgecolor="#555555",
                              label="all fulfilled"))
+    if len(labelled) < len(scene.objects):
+        handles.append(Patch(facecolor="none", edgecolor="none",
+                             label=f"labels: {len(labelled)} of {len(scene.objects)} objects"))
     return handles
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from affordnav.errors import SceneError
+from affordnav.errors import InvalidScene, SceneError
 from affordnav.scene.model import Scene
 
 OWL_SUFFIXES = (".owl", ".rdf", ".xml")
@@ -48,7 +48,7 @@ def save(scene: Scene, path: str | Path) -> None:
         try:
             save_scene(scene, path)
         except ValueError as exc:  # a name the TBox lacks, text XML cannot carry
-            reason = " ".join(str(exc).split())
+            reason = exc.reason if isinstance(exc, InvalidScene) else " ".join(str(exc).split())
             raise SceneError(Path(path).name, f"cannot be written as OWL: {reason}") from None
         return
     from affordnav.outputs.atomic import atomic_write_text

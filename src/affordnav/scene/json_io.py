@@ -25,11 +25,14 @@ from pathlib import Path
 from typing import Any
 
 from affordnav.errors import SceneError
+from affordnav.inputs.files import read_input
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.ros_map import MAX_CELLS, load_ros_map
 
 FORMAT = "affordnav-scene/1"
 MAX_BYTES = 64 * 1024 * 1024
+#: characters of a JSON integer (a 64-bit value has at most 20)
+MAX_INTEGER_CHARS = 32
 
 _TOP_KEYS = {"format", "timestep", "name", "map", "robot", "task", "objects"}
 
@@ -281,8 +284,16 @@ def _parse(text: str, source: str) -> Any:
         constants.append(c)
         return c
 
+    def integer(digits: str) -> int:
+        if len(digits) > MAX_INTEGER_CHARS:
+            raise SceneError(source, f"not valid JSON here: an integer of {len(digits)} "
+                                     f"characters (at most {MAX_INTEGER_CHARS}; no scene value "
+                                     "needs more)")
+        return int(digits)
+
     try:
-        doc = json.loads(text, object_pairs_hook=pairs_hook, parse_constant=constant)
+        doc = json.loads(text, object_pairs_hook=pairs_hook, parse_constant=constant,
+                         parse_int=integer)
     except json.JSONDecodeError as exc:
         raise SceneError(
             source, f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
@@ -313,20 +324,7 @@ def load_json_scene(path: str | Path) -> Scene:
     """Read a JSON scene file; the scene name defaults to the file's stem."""
     p = Path(path)
     source = p.name or str(p)
-    if p.is_dir():
-        raise SceneError(source, "is a directory, not a scene file")
-    try:
-        size = p.stat().st_size
-        if size > MAX_BYTES:
-            raise SceneError(source, f"file of {size} bytes exceeds the limit of {MAX_BYTES}")
-        with p.open("rb") as fh:  # bounded: a FIFO or device reports no size
-            raw = fh.read(MAX_BYTES + 1)
-        if len(raw) > MAX_BYTES:
-            raise SceneError(source, f"file exceeds the limit of {MAX_BYTES} bytes")
-    except FileNotFoundError:
-        raise SceneError(source, "no such file") from None
-    except OSError as exc:
-        raise SceneError(source, f"cannot read ({exc.strerror})") from None
+    raw = read_input(p, limit=MAX_BYTES, what="scene file", source=source)
     if not raw.strip():
         raise SceneError(source, "file is empty")
     try:

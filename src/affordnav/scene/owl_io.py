@@ -12,35 +12,33 @@ keeps insertion order); the writer emits them in ``Scene.objects`` order.
 
 from __future__ import annotations
 
-import json
 import math
 import re
-import xml.parsers.expat
 from collections.abc import Iterable, Iterator, Mapping
 from functools import cache, lru_cache
 from pathlib import Path
 from urllib.parse import quote, unquote
-from xml.sax import SAXParseException
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
-from affordnav.errors import SceneError
+from affordnav.errors import InvalidScene, SceneError
+from affordnav.inputs.files import read_input
+from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented under owl_io
+    MAX_DEPTH,
+    MAX_ENTITY_CHARS,
+    MAX_INTEGER_CHARS,
+    MAX_LITERAL_CHARS,
+    MAX_STATEMENTS,
+    MAX_TAG_CHARS,
+    parse_rdfxml,
+)
 from affordnav.knowledge import vocab
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_of
 
 MAX_SCENE_BYTES = 256 * 1024 * 1024
-#: an internal DTD entity may abbreviate a namespace (Protégé does so), nothing longer
-MAX_ENTITY_CHARS = 512
-#: limits of the screen that runs before rdflib: element nesting (a scene is ~4 deep), the
-#: characters of one start tag (expat 2.5 under rdflib's 64 KiB feeding rescans an unfinished
-#: tag from its start, so a 50 MiB attribute takes minutes) and the number of elements (about
-#: 30 per object; this bounds rdflib's memory, ~1 KiB per triple)
-MAX_DEPTH = 256
-MAX_TAG_CHARS = 1024 * 1024
-MAX_ELEMENTS = 750_000
 
 _RESERVED = {"scene", "map", "robot", "task", "goal_landmark"}
 _CELL_NAME = re.compile(r"cell_-?\d+_-?\d+")
@@ -71,7 +69,7 @@ def object_local_name(object_id: str) -> str:
     names (``robot``, ``cell_1_2``, …) get their first character percent-encoded.
     """
     if not object_id:
-        raise ValueError("an object id must not be empty")
+        raise InvalidScene("scene", "an object id must not be empty")
     encoded = quote(object_id, safe="")
     encoded = re.sub(r"_(?=_)", "%5F", encoded)
     if encoded in _RESERVED or _CELL_NAME.fullmatch(encoded):
@@ -128,7 +126,7 @@ def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
         return node
 
     def text(value: str) -> Literal:
-        _check_xml_text(value)
+        _check_xml_text(value, scene.name)
         return Literal(value, datatype=_XSD_STRING)
 
     cells: dict[tuple[int, int], URIRef] = {}
@@ -170,10 +168,12 @@ def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
     add((k, vocab.goalLandmark, lm))
     add((lm, vocab.occupiesCell, cell(scene.task.goal)))
 
-    for obj in scene.objects:
+    for index, obj in enumerate(scene.objects):
         if obj.type not in voc.types:
-            raise ValueError(f"object {obj.id!r}: unknown object type {obj.type!r}")
-        _check_xml_text(obj.id)
+            raise InvalidScene(scene.name, f"object {obj.id!r}: unknown object type {obj.type!r}")
+        if not obj.id:
+            raise InvalidScene(scene.name, f"objects[{index}]: an object id must not be empty")
+        _check_xml_text(obj.id, scene.name)
         local = object_local_name(obj.id)
         o = individual(local, _class(voc.type_iri(obj.type)), obj.id)
         add((s, vocab.hasObject, o))
@@ -182,7 +182,7 @@ def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
             add((o, vocab.occupiesCell, cell(c)))
         for name, state in obj.affordances.items():
             if name not in voc.affordances:
-                raise ValueError(f"object {obj.id!r}: unknown affordance {name!r}")
+                raise InvalidScene(scene.name, f"object {obj.id!r}: unknown affordance {name!r}")
             a = individual(f"{local}__{name}", _class(voc.affordance_iri(name)), f"{obj.id} {name}")
             add((o, vocab.hasAffordance, a))
             add((a, vocab.affordanceOf, o))
@@ -240,11 +240,14 @@ def _double(value: float) -> Literal:
     return Literal(lexical, datatype=_XSD_DOUBLE)
 
 
-def _check_xml_text(value: str) -> None:
+def _check_xml_text(value: str, source: str = "scene") -> None:
+    """An :class:`InvalidScene` (a ValueError) for text that XML 1.0 cannot carry."""
     bad = _NOT_XML_CHAR.search(value)
     if bad:
-        raise ValueError(
-            f"{value!r} holds the character U+{ord(bad.group()):04X}, which XML cannot carry"
+        shown = repr(value) if len(value) <= 60 else repr(value[:57]) + "..."
+        raise InvalidScene(
+            source, f"{shown} holds the character U+{ord(bad.group()):04X}, which XML cannot "
+            "carry"
         )
 
 
@@ -384,168 +387,21 @@ def save_scene(scene: Scene, path: str | Path) -> None:
 # -- parsing -------------------------------------------------------------------------------
 
 
-def _refuse_dtd_tricks(data: bytes, source: str) -> None:
-    """Refuse DTD tricks and oversized structure before rdflib parses the bytes.
-
-    Refused: external entities/DTDs, parameter entities and nested entities (Protégé may
-    write a DOCTYPE whose entities abbreviate namespaces; those stay allowed), nesting deeper
-    than MAX_DEPTH, a start tag of more than MAX_TAG_CHARS characters and more than
-    MAX_ELEMENTS elements. The whole document goes to expat in one call, which is linear in
-    its size (no handler keeps any data), so the screen costs a fraction of rdflib's parse.
-    """
-    parser = xml.parsers.expat.ParserCreate()
-    parser.SetParamEntityParsing(xml.parsers.expat.XML_PARAM_ENTITY_PARSING_NEVER)
-    parser.ordered_attributes = True
-    depth = [0, 0]  # current depth, elements seen
-
-    def refuse(reason: str) -> None:
-        raise SceneError(source, f"refused: {reason}")
-
-    def doctype(name: str, system_id: str | None, public_id: str | None, _subset: int) -> None:
-        if system_id or public_id:
-            refuse(f"the DOCTYPE loads an external DTD ({system_id or public_id}); scenes may not")
-
-    def entity(
-        name: str,
-        is_parameter: int,
-        value: str | None,
-        _base: str | None,
-        system_id: str | None,
-        public_id: str | None,
-        notation: str | None,
-    ) -> None:
-        if is_parameter:
-            refuse(f"the DOCTYPE declares a parameter entity %{name}; scenes may not")
-        if value is None or system_id or public_id or notation:
-            refuse(f"the DOCTYPE declares an external entity &{name}; (XXE); scenes may not")
-        assert value is not None  # external entities were refused above
-        if "&" in value or "%" in value or "<" in value:
-            refuse(f"the entity &{name}; refers to other entities (entity expansion attack)")
-        if len(value) > MAX_ENTITY_CHARS:
-            refuse(
-                f"the entity &{name}; is {len(value)} characters long (at most {MAX_ENTITY_CHARS})"
-            )
-
-    def start(name: str, attributes: list[str]) -> None:
-        depth[0] += 1
-        depth[1] += 1
-        if depth[0] > MAX_DEPTH:
-            refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
-                   f"{parser.CurrentLineNumber}); a scene is a flat list of individuals")
-        if depth[1] > MAX_ELEMENTS:
-            refuse(f"more than {MAX_ELEMENTS} XML elements (the limit of a scene file)")
-        size = len(name) + sum(len(a) for a in attributes)
-        if size > MAX_TAG_CHARS:
-            refuse(f"the start tag <{name[:40]}> at line {parser.CurrentLineNumber} is "
-                   f"{size} characters long (at most {MAX_TAG_CHARS})")
-
-    def end(_name: str) -> None:
-        depth[0] -= 1
-
-    parser.StartDoctypeDeclHandler = doctype
-    parser.EntityDeclHandler = entity
-    parser.StartElementHandler = start
-    parser.EndElementHandler = end
-    try:
-        parser.Parse(data, True)
-    except LookupError as exc:  # <?xml encoding="..."?> names no codec Python knows
-        refuse(f"the XML declaration names an unknown encoding ({_one_line(exc)})")
-    except xml.parsers.expat.ExpatError as exc:
-        if "amplification" in str(exc):  # expat's own billion-laughs guard
-            refuse(f"entity expansion attack ({_one_line(exc)})")
-        return  # not well-formed: the real parse below says where and why
-
-
-def _sniff_other_format(data: bytes) -> str | None:
-    """What a file that is not RDF/XML holds instead, if recognisable (JSON, Turtle)."""
-    text = data.lstrip(b"\xef\xbb\xbf \t\r\n")
-    if text[:1] in (b"{", b"["):
-        try:
-            json.loads(data.decode("utf-8-sig"))
-        except ValueError:
-            pass
-        else:
-            return "JSON"
-    try:
-        probe = Graph()
-        probe.parse(data=data.decode("utf-8-sig"), format="turtle")
-    except Exception:  # noqa: BLE001 - any failure just means "not Turtle"
-        return None
-    return "Turtle" if len(probe) else None
-
-
-def _one_line(text: object) -> str:
-    return " ".join(str(text).split())
-
-
 def parse_owl_bytes(data: bytes, source: str, base: str | None = None) -> Graph:
     """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError.
 
-    Nothing is fetched: owl:imports are not followed and external entities are refused.
+    Nothing is fetched: owl:imports are not followed and external entities are refused; the
+    document is screened before rdflib parses it (:mod:`affordnav.inputs.rdfxml`).
     """
-    if not data.strip():
-        raise SceneError(source, "the file is empty; an RDF/XML scene was expected")
-    _refuse_dtd_tricks(data, source)
-    graph = Graph()
-    try:
-        graph.parse(data=data, format="xml", publicID=base)
-    except SAXParseException as exc:
-        other = _sniff_other_format(data)
-        if other:
-            raise SceneError(source, _wrong_format(other)) from None
-        msg = exc.getMessage()
-        where = f"line {exc.getLineNumber()}, column {exc.getColumnNumber()}"
-        if msg in ("no element found", "unclosed token", "unclosed CDATA section"):
-            last_line = data.count(b"\n") + 1
-            if (exc.getLineNumber() or 0) >= last_line - 1:
-                raise SceneError(source, f"the XML is truncated ({msg} at {where})") from None
-        if not data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
-            raise SceneError(
-                source, f"not XML, so not an RDF/XML scene ({msg} at {where})"
-            ) from None
-        raise SceneError(source, f"malformed XML: {msg} at {where}") from None
-    except Exception as exc:  # noqa: BLE001 - rdflib raises many types for non-RDF XML
-        other = _sniff_other_format(data)
-        if other:
-            raise SceneError(source, _wrong_format(other)) from None
-        if not data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
-            raise SceneError(
-                source, f"not XML, so not an RDF/XML scene ({_one_line(exc)})"
-            ) from None
-        raise SceneError(source, f"XML but not RDF/XML: {_one_line(exc)}") from None
-    return graph
-
-
-def _wrong_format(kind: str) -> str:
-    if kind == "JSON":
-        return "holds JSON, not RDF/XML; name it .json to read it as the JSON scene format"
-    return (
-        f"holds {kind}, not RDF/XML, though it is named like an OWL file; "
-        "save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)"
-    )
+    return parse_rdfxml(data, source, base)
 
 
 def read_scene_graph(path: str | Path) -> Graph:
     """Read and parse a scene file (no validation); one-line SceneError on any failure."""
     p = Path(path)
-    source = str(path)
-    try:
-        if p.is_dir():
-            raise SceneError(source, "is a directory, not a scene file")
-        if not p.exists():
-            raise SceneError(source, "no such file")
-        if not p.is_file():
-            raise SceneError(source, "not a regular file")
-        size = p.stat().st_size
-        if size > MAX_SCENE_BYTES:
-            raise SceneError(source, f"too large ({size} bytes; at most {MAX_SCENE_BYTES})")
-        data = p.read_bytes()
-    except PermissionError:
-        raise SceneError(source, "permission denied") from None
-    except OSError as exc:
-        raise SceneError(source, f"cannot read ({exc.strerror or exc})") from None
-    graph = parse_owl_bytes(data, source, base=p.resolve().as_uri())
-    check_scene_document(graph, source)
+    data = read_input(p, limit=MAX_SCENE_BYTES, what="scene file", source=str(path))
+    graph = parse_owl_bytes(data, str(path), base=p.resolve().as_uri())
+    check_scene_document(graph, str(path))
     return graph
 
 
@@ -583,6 +439,10 @@ def _catalog_iris() -> frozenset[str]:
     root = ET.parse(catalog_path()).getroot()  # our own file, not user input
     names.update(el.get("name", "") for el in root.iter() if el.tag.endswith("}uri"))
     return frozenset(names - {""})
+
+
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
 
 
 # -- graph → scene -------------------------------------------------------------------------

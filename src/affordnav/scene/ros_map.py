@@ -11,41 +11,45 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from affordnav.errors import SceneError
+from affordnav.inputs.files import read_input, read_input_text
+from affordnav.inputs.yaml_safe import load_yaml, short_repr
 from affordnav.scene.model import GridMap
 
 MAX_CELLS = 4_000_000  # 2000 × 2000; larger maps are refused rather than exhausting memory
 #: a PGM file larger than this is refused unread: room for a plain (P2) image of MAX_CELLS
 #: pixels written as "255 " each, plus a header with comments
 MAX_PGM_BYTES = 4 * MAX_CELLS + 65_536
+#: a map_server YAML is a handful of short lines; anything larger is refused unread
+MAX_YAML_BYTES = 64 * 1024
 
 
 def load_ros_map(yaml_path: str | Path, *, as_written: str | None = None) -> GridMap:
     """Read a map_server YAML and its image. ``as_written`` is the reference kept in the scene."""
     path = Path(yaml_path)
     name = str(path)
+    text = read_input_text(path, limit=MAX_YAML_BYTES, what="ROS map YAML",
+                           missing="ROS map YAML not found")
     try:
-        meta = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SceneError(name, "ROS map YAML not found") from None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise SceneError(name, f"cannot read ROS map YAML ({type(exc).__name__})") from None
+        meta = load_yaml(text, name)
+    except SceneError as exc:
+        raise SceneError(name, f"cannot read ROS map YAML: {exc.reason}") from None
     if not isinstance(meta, dict) or "image" not in meta:
         raise SceneError(name, "not a ROS map_server YAML (no 'image' key)")
     if not isinstance(meta["image"], str) or not meta["image"]:
         raise SceneError(name, "ROS map 'image' must be a file name")
     mode = meta.get("mode", "trinary")
     if mode not in ("trinary", "scale"):
-        raise SceneError(name, f"ROS map mode {mode!r} is not supported (use trinary or scale)")
+        raise SceneError(name, f"ROS map mode {short_repr(mode)} is not supported "
+                               "(use trinary or scale)")
     occupied = _threshold(meta, "occupied_thresh", 0.65, name)
     free = _threshold(meta, "free_thresh", 0.25, name)
     if free > occupied:
         raise SceneError(name, f"free_thresh {free} exceeds occupied_thresh {occupied}")
     negate = meta.get("negate", 0)
-    if negate not in (0, 1) or isinstance(negate, str | float):
-        raise SceneError(name, f"negate must be 0 or 1, got {negate!r}")
+    if isinstance(negate, str | float) or negate not in (0, 1):
+        raise SceneError(name, f"negate must be 0 or 1, got {short_repr(negate)}")
     image = path.parent / meta["image"]
     pixels = read_pgm(image)
     occupancy = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
@@ -56,25 +60,17 @@ def load_ros_map(yaml_path: str | Path, *, as_written: str | None = None) -> Gri
 
 def _threshold(meta: dict[str, object], key: str, default: float, name: str) -> float:
     value = meta.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise SceneError(name, f"{key} must be a number in [0, 1], got {value!r}")
-    if not 0.0 <= value <= 1.0:  # also refuses NaN
-        raise SceneError(name, f"{key} must be a number in [0, 1], got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
+        # (the comparison also refuses NaN)
+        raise SceneError(name, f"{key} must be a number in [0, 1], got {short_repr(value)}")
     return float(value)
 
 
 def read_pgm(path: Path) -> np.ndarray:
     """Read a binary (P5) or ASCII (P2) PGM with maxval ≤ 255 into a uint8-valued float array."""
     name = str(path)
-    try:
-        with path.open("rb") as fh:
-            data = fh.read(MAX_PGM_BYTES + 1)
-    except FileNotFoundError:
-        raise SceneError(name, "PGM image of the ROS map not found") from None
-    except OSError as exc:
-        raise SceneError(name, f"cannot read PGM image ({exc.strerror})") from None
-    if len(data) > MAX_PGM_BYTES:
-        raise SceneError(name, f"PGM image exceeds the limit of {MAX_PGM_BYTES} bytes")
+    data = read_input(path, limit=MAX_PGM_BYTES, what="PGM image",
+                      missing="PGM image of the ROS map not found")
     if data[:2] not in (b"P5", b"P2"):
         raise SceneError(name, "not a PGM image (expected P5 or P2)")
     tokens: list[bytes] = []
@@ -99,10 +95,7 @@ def read_pgm(path: Path) -> np.ndarray:
         raise SceneError(name, "not a PGM image (expected P5 or P2)")
     if not all(t.isdigit() for t in tokens[1:4]):
         raise SceneError(name, "not a PGM image (bad header numbers)")
-    try:
-        width, height, maxval = (int(t) for t in tokens[1:4])
-    except ValueError:
-        raise SceneError(name, "not a PGM image (bad header numbers)") from None
+    width, height, maxval = (int(t) for t in tokens[1:4])  # at most 16 digits each
     if width <= 0 or height <= 0:
         raise SceneError(name, f"PGM image has an empty size {width}x{height}")
     if width * height > MAX_CELLS:
@@ -115,15 +108,27 @@ def read_pgm(path: Path) -> np.ndarray:
             raise SceneError(name, f"PGM image is truncated (expected {width}x{height} pixels)")
         values = np.frombuffer(body, dtype=np.uint8).astype(float)
     else:
-        raster = data[pos:].split()
-        if not all(t.isdigit() for t in raster):
-            raise SceneError(name, "PGM image has a non-numeric pixel")
-        if len(raster) != width * height:
+        values = _plain_raster(data[pos:], maxval, name)
+        if len(values) != width * height:
             raise SceneError(name, f"PGM image is truncated (expected {width}x{height} pixels)")
-        values = np.array([int(t) for t in raster], dtype=float)
     if values.size and values.max() > maxval:
         raise SceneError(name, f"PGM image has a pixel value above its maxval {maxval}")
     return values.reshape(height, width) * (255.0 / maxval)
+
+
+def _plain_raster(raster: bytes, maxval: int, name: str) -> np.ndarray:
+    """The pixel values of a P2 body: decimal numbers separated by white space.
+
+    A value is at most three digits (maxval ≤ 255); a longer digit run is refused before any
+    conversion, so a 5 000-digit "pixel" cannot reach Python's int-string limit.
+    """
+    tokens = raster.split()
+    for t in tokens:
+        if not t.isdigit():
+            raise SceneError(name, "PGM image has a non-numeric pixel")
+        if len(t.lstrip(b"0")) > 3:
+            raise SceneError(name, f"PGM image has a pixel value above its maxval {maxval}")
+    return np.array([int(t) for t in tokens], dtype=float)
 
 
 def write_ros_map(grid: GridMap, yaml_path: str | Path, resolution: float = 0.05) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from rdflib import Graph
 
-from affordnav.errors import SceneError, ValidationFailed
+from affordnav.errors import InvalidScene, SceneError, ValidationFailed
 from affordnav.scene import io
 from affordnav.scene.model import Scene
 from affordnav.validation.shacl import Engine, validate
@@ -63,6 +63,8 @@ def check(
         raise ValidationFailed(source, unknown)
     try:
         graph = scene_to_graph(scene)
+    except InvalidScene as exc:
+        raise SceneError(source, exc.reason) from None
     except ValueError as exc:
         raise SceneError(source, " ".join(str(exc).split())) from None
     _raise_unless_conforms(graph, source, base_dir, engine)

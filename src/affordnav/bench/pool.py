@@ -1,0 +1,58 @@
+"""Worker processes that stop when told to: the benchmark's process pool.
+
+``concurrent.futures.ProcessPoolExecutor`` waits for the running tasks when its ``with``
+block is left by an exception, so Ctrl-C during a benchmark took 72–77 s (the chunks in
+flight ran to the end), and SIGTERM ended the command while its workers ran on. Here:
+
+- on any exception leaving :func:`worker_pool` (Ctrl-C, SIGTERM raised as an exception by the
+  CLI, an error in a worker) the workers are terminated at once and reaped before it
+  propagates;
+- workers ignore SIGINT (the command alone decides, so no worker prints a traceback);
+- a worker whose parent dies (SIGKILL, a crash) exits too: the kernel signals it on Linux
+  (``PR_SET_PDEATHSIG``) and, everywhere, a watchdog thread notices the new parent.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from multiprocessing.pool import Pool
+
+from affordnav.process_guard import die_with_parent
+
+#: how often a worker's watchdog looks for its parent
+WATCHDOG_SECONDS = 1.0
+
+
+@contextmanager
+def worker_pool(jobs: int) -> Iterator[Pool]:
+    """A pool of ``jobs`` worker processes, terminated at once if the block fails."""
+    pool = multiprocessing.get_context().Pool(
+        processes=jobs, initializer=_init_worker, initargs=(os.getpid(),)
+    )
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        pool.join()
+        raise
+    pool.close()
+    pool.join()
+
+
+def _init_worker(parent: int) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent()
+    threading.Thread(target=_watch, args=(parent,), daemon=True, name="parent-watch").start()
+
+
+def _watch(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(WATCHDOG_SECONDS)
+    os._exit(1)  # orphaned: nobody will read our results

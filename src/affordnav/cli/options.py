@@ -1,0 +1,67 @@
+"""Range checks of command-line values: a value out of range is a one-line usage error.
+
+argparse converts the text (``type=int``, ``type=float``); the ranges are checked here so that
+the message is the house's one line — ``affordnav: --seed: must lie in 0..2**63-1, got -1`` —
+with exit code 2, rather than argparse's usage block. Every numeric option of every command
+goes through one of these; the ranges themselves are documented in docs/cli.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+
+from affordnav.errors import UsageError
+
+
+def integer_in(option: str, value: int, low: int, high: int | None = None) -> int:
+    """``value`` if ``low <= value <= high`` (no upper end if ``high`` is None)."""
+    if value < low or (high is not None and value > high):
+        raise UsageError(option, f"must {_range(low, high)}, got {_show(value)}")
+    return value
+
+
+def number_in(
+    option: str,
+    value: float,
+    low: float,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+) -> float:
+    """``value`` if it is a finite number in ``[low, high]`` (``(low, high]`` if
+    ``low_open``); NaN and infinities are refused."""
+    finite = math.isfinite(value)
+    too_low = value <= low if low_open else value < low
+    if not finite or too_low or value > high:
+        left = "(" if low_open else "["
+        right = f"{high:g}]" if math.isfinite(high) else "inf)"
+        raise UsageError(option, f"must be a finite number in {left}{low:g}, {right}, got "
+                                 f"{value!r}")
+    return value
+
+
+def at_least(option: str, low: int) -> Callable[[str], int]:
+    """An argparse ``type`` for an integer of at least ``low`` whose range error is a
+    one-line UsageError (raised when the value is converted, before anything runs)."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text[:40]!r}") from None
+        return integer_in(option, value, low)
+
+    return convert
+
+
+def _range(low: int, high: int | None) -> str:
+    if high is None:
+        return f"be at least {low}"
+    return f"lie in {low}..{high}"
+
+
+def _show(value: int) -> str:
+    text = str(value)
+    return text if len(text) <= 24 else f"an integer of {len(text)} digits"

@@ -1,0 +1,282 @@
+"""RDF/XML parsed defensively: screened by expat before rdflib sees a byte, errors in one line.
+
+Nothing is fetched: external entities and DTDs are refused, ``owl:imports`` are not followed.
+The screen (:func:`screen`) gives the whole document to expat in one call (linear in its
+size: no handler keeps any data) and refuses, before rdflib builds anything:
+
+- DTD tricks: external entities or DTDs, parameter entities, entities that refer to other
+  entities (billion laughs), entities longer than MAX_ENTITY_CHARS (Protégé's namespace
+  abbreviations stay allowed);
+- oversized structure: nesting deeper than MAX_DEPTH, a start tag of more than MAX_TAG_CHARS
+  characters (expat 2.5 under rdflib's 64 KiB feeding rescans an unfinished tag from its
+  start, so a 50 MiB attribute takes minutes), more than MAX_STATEMENTS elements and property
+  attributes (each can be an RDF statement, and a statement is what costs rdflib's memory:
+  ≈ 2 KiB each), a text node of more than MAX_LITERAL_CHARS characters, an integer literal of
+  more than MAX_INTEGER_CHARS characters (Python refuses to convert 4 300 digits and more);
+- encodings the parser cannot read (a multi-byte codec named in the XML declaration).
+
+What a file that is not RDF/XML holds instead (JSON, Turtle) is told from a bounded prefix.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import xml.parsers.expat
+from xml.sax import SAXParseException
+
+from rdflib import Graph
+
+from affordnav.errors import SceneError
+
+#: an internal DTD entity may abbreviate a namespace (Protégé does so), nothing longer
+MAX_ENTITY_CHARS = 512
+#: element nesting (a scene is ~4 deep)
+MAX_DEPTH = 256
+#: characters of one start tag, name and attributes
+MAX_TAG_CHARS = 1024 * 1024
+#: elements plus property attributes: an upper bound on the RDF statements of the document
+#: (a scene has ≈ 21 per object: ≈ 35 000 objects; keeps peak memory under 2 GiB)
+MAX_STATEMENTS = 750_000
+#: characters of one text node: room for the an:occupancyRows of the largest map
+#: (4 000 000 cells plus one newline per row)
+MAX_LITERAL_CHARS = 8_000_000
+#: characters of an xsd:integer literal (and its derived types): 64-bit values need 20
+MAX_INTEGER_CHARS = 32
+#: bytes of a non-XML file looked at to tell what it holds
+SNIFF_BYTES = 64 * 1024
+
+_RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+_XML = "http://www.w3.org/XML/1998/namespace"
+_XSD = "http://www.w3.org/2001/XMLSchema#"
+#: attributes of the RDF/XML syntax itself: they make no statement of their own
+_SYNTAX_ATTRIBUTES = frozenset(
+    f"{_RDF} {name}" for name in
+    ("about", "resource", "datatype", "nodeID", "ID", "parseType", "bagID", "aboutEach",
+     "aboutEachPrefix")
+)
+_DATATYPE = f"{_RDF} datatype"
+_INTEGER_TYPES = frozenset(
+    _XSD + name for name in
+    ("integer", "int", "long", "short", "byte", "nonNegativeInteger", "positiveInteger",
+     "nonPositiveInteger", "negativeInteger", "unsignedLong", "unsignedInt", "unsignedShort",
+     "unsignedByte")
+)
+_WHITESPACE = b"\xef\xbb\xbf \t\r\n"
+
+
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
+
+
+def screen(data: bytes, source: str) -> None:
+    """Refuse DTD tricks and oversized structure (module docstring) before rdflib parses."""
+    parser = xml.parsers.expat.ParserCreate(namespace_separator=" ")
+    parser.namespace_prefixes = True  # names are "namespace local prefix"
+    parser.SetParamEntityParsing(xml.parsers.expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    parser.ordered_attributes = True
+    parser.buffer_text = True
+    parser.buffer_size = 1 << 20
+    depth = 0
+    statements = 0
+    text_chars = 0
+    integer_open = False  # the current element is a property with an integer datatype
+    integer_chars = 0
+
+    def refuse(reason: str) -> None:
+        raise SceneError(source, f"refused: {reason}")
+
+    def doctype(name: str, system_id: str | None, public_id: str | None, _subset: int) -> None:
+        if system_id or public_id:
+            refuse(f"the DOCTYPE loads an external DTD ({system_id or public_id}); scenes may not")
+
+    def entity(
+        name: str,
+        is_parameter: int,
+        value: str | None,
+        _base: str | None,
+        system_id: str | None,
+        public_id: str | None,
+        notation: str | None,
+    ) -> None:
+        if is_parameter:
+            refuse(f"the DOCTYPE declares a parameter entity %{name}; scenes may not")
+        if value is None or system_id or public_id or notation:
+            refuse(f"the DOCTYPE declares an external entity &{name}; (XXE); scenes may not")
+        assert value is not None  # external entities were refused above
+        if "&" in value or "%" in value or "<" in value:
+            refuse(f"the entity &{name}; refers to other entities (entity expansion attack)")
+        if len(value) > MAX_ENTITY_CHARS:
+            refuse(
+                f"the entity &{name}; is {len(value)} characters long (at most {MAX_ENTITY_CHARS})"
+            )
+
+    def start(name: str, attributes: list[str]) -> None:
+        nonlocal depth, statements, text_chars, integer_open, integer_chars
+        depth += 1
+        if depth > MAX_DEPTH:
+            refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
+                   f"{parser.CurrentLineNumber}); a scene is a flat list of individuals")
+        size = len(name) + sum(len(a) for a in attributes)
+        if size > MAX_TAG_CHARS:
+            refuse(f"the start tag <{_qname(name)[:40]}> at line {parser.CurrentLineNumber} "
+                   f"is {size} characters long (at most {MAX_TAG_CHARS})")
+        names = [_expanded(a) for a in attributes[0::2]]
+        statements += 1 + sum(
+            1 for a in names if a not in _SYNTAX_ATTRIBUTES and not a.startswith(_XML)
+        )
+        if statements > MAX_STATEMENTS:
+            refuse(f"more than {MAX_STATEMENTS} XML elements and property attributes, each an "
+                   "RDF statement (the limit of a scene file)")
+        text_chars = integer_chars = 0
+        integer_open = False
+        if _DATATYPE in names:
+            datatype = attributes[2 * names.index(_DATATYPE) + 1]
+            integer_open = datatype in _INTEGER_TYPES
+
+    def end(_name: str) -> None:
+        nonlocal depth, text_chars, integer_open, integer_chars
+        depth -= 1
+        text_chars = integer_chars = 0
+        integer_open = False
+
+    def text(chunk: str) -> None:
+        nonlocal text_chars, integer_chars
+        text_chars += len(chunk)
+        if text_chars > MAX_LITERAL_CHARS:
+            refuse(f"a text node at line {parser.CurrentLineNumber} is longer than "
+                   f"{MAX_LITERAL_CHARS} characters (the limit of one literal)")
+        if integer_open:
+            integer_chars += len(chunk) - sum(chunk.count(c) for c in " \t\r\n")
+            if integer_chars > MAX_INTEGER_CHARS:
+                refuse(f"the integer literal at line {parser.CurrentLineNumber} has "
+                       f"{integer_chars} digits (at most {MAX_INTEGER_CHARS})")
+
+    parser.StartDoctypeDeclHandler = doctype
+    parser.EntityDeclHandler = entity
+    parser.StartElementHandler = start
+    parser.EndElementHandler = end
+    parser.CharacterDataHandler = text
+    try:
+        parser.Parse(data, True)
+    except LookupError as exc:  # <?xml encoding="..."?> names no codec Python knows
+        refuse(f"the XML declaration names an unknown encoding ({_one_line(exc)})")
+    except (ValueError, UnicodeError) as exc:  # a codec expat cannot use (multi-byte, idna)
+        if not isinstance(exc, UnicodeError) and "encoding" not in str(exc):
+            raise
+        refuse(f"the XML declaration names the encoding {_declared_encoding(data)!r}, which "
+               f"the XML parser cannot read ({_one_line(exc)[:120]}); save the file as UTF-8")
+    except xml.parsers.expat.ExpatError as exc:
+        if "amplification" in str(exc):  # expat's own billion-laughs guard
+            refuse(f"entity expansion attack ({_one_line(exc)})")
+        return  # not well-formed: the real parse says where and why
+
+
+def _expanded(name: str) -> str:
+    """``"namespace local"`` of an expat name that may end in its prefix."""
+    parts = name.split(" ")
+    return " ".join(parts[:2]) if len(parts) == 3 else name
+
+
+def _qname(name: str) -> str:
+    """The name as written (``owl:Ontology``) from expat's ``"namespace local prefix"``."""
+    parts = name.split(" ")
+    if len(parts) == 3:
+        return f"{parts[2]}:{parts[1]}"
+    return parts[-1]
+
+
+_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*["']([^"']{1,60})["']""")
+
+
+def _declared_encoding(data: bytes) -> str:
+    match = _ENCODING.match(data.lstrip(b"\xef\xbb\xbf")[:512])
+    return match.group(1).decode("ascii", "replace") if match else "?"
+
+
+def sniff_other_format(data: bytes) -> str | None:
+    """What a file that is not RDF/XML holds instead, if recognisable ("JSON", "Turtle").
+
+    Only the first SNIFF_BYTES are looked at, so a large file costs no more than a small one.
+    """
+    head = data[:SNIFF_BYTES]
+    stripped = head.lstrip(_WHITESPACE)
+    if stripped[:1] in (b"{", b"["):
+        if len(data) <= SNIFF_BYTES:
+            try:
+                json.loads(data.decode("utf-8-sig"))
+            except ValueError:
+                pass
+            else:
+                return "JSON"
+        elif re.match(rb'\{\s*"', stripped):  # an object with a string key: not XML, JSON
+            return "JSON"
+    text = head.decode("utf-8-sig", errors="replace")
+    if _TURTLE_START.match(_strip_comments(text)):
+        return "Turtle"
+    # a prefix cut after its last complete statement: bounded, and parses if it is Turtle
+    cut = text.rfind(" .\n")
+    if cut < 0:
+        return None
+    try:
+        probe = Graph()
+        probe.parse(data=text[: cut + 3], format="turtle")
+    except Exception:  # noqa: BLE001 - any failure just means "not Turtle"
+        return None
+    return "Turtle" if len(probe) else None
+
+
+_TURTLE_START = re.compile(r"\s*(@prefix|@base|PREFIX\s|BASE\s)", re.IGNORECASE)
+
+
+def _strip_comments(text: str) -> str:
+    """``text`` without leading blank and ``#`` comment lines."""
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines) and (not lines[i].strip() or lines[i].lstrip().startswith("#")):
+        i += 1
+    return "\n".join(lines[i:])
+
+
+def parse_rdfxml(data: bytes, source: str, base: str | None = None) -> Graph:
+    """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError."""
+    if not data.strip():
+        raise SceneError(source, "the file is empty; an RDF/XML scene was expected")
+    screen(data, source)
+    graph = Graph()
+    try:
+        graph.parse(data=data, format="xml", publicID=base)
+    except SAXParseException as exc:
+        other = sniff_other_format(data)
+        if other:
+            raise SceneError(source, _wrong_format(other)) from None
+        msg = exc.getMessage()
+        where = f"line {exc.getLineNumber()}, column {exc.getColumnNumber()}"
+        if msg in ("no element found", "unclosed token", "unclosed CDATA section"):
+            last_line = data.count(b"\n") + 1
+            if (exc.getLineNumber() or 0) >= last_line - 1:
+                raise SceneError(source, f"the XML is truncated ({msg} at {where})") from None
+        if not data.lstrip(_WHITESPACE).startswith(b"<"):
+            raise SceneError(
+                source, f"not XML, so not an RDF/XML scene ({msg} at {where})"
+            ) from None
+        raise SceneError(source, f"malformed XML: {msg} at {where}") from None
+    except Exception as exc:  # noqa: BLE001 - rdflib raises many types for non-RDF XML
+        other = sniff_other_format(data)
+        if other:
+            raise SceneError(source, _wrong_format(other)) from None
+        if not data.lstrip(_WHITESPACE).startswith(b"<"):
+            raise SceneError(
+                source, f"not XML, so not an RDF/XML scene ({_one_line(exc)[:200]})"
+            ) from None
+        raise SceneError(source, f"XML but not RDF/XML: {_one_line(exc)[:200]}") from None
+    return graph
+
+
+def _wrong_format(kind: str) -> str:
+    if kind == "JSON":
+        return "holds JSON, not RDF/XML; name it .json to read it as the JSON scene format"
+    return (
+        f"holds {kind}, not RDF/XML, though it is named like an OWL file; "
+        "save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)"
+    )
