@@ -16,6 +16,11 @@ size: no handler keeps any data) and refuses, before rdflib builds anything:
 - encodings the parser cannot read (a multi-byte codec named in the XML declaration).
 
 What a file that is not RDF/XML holds instead (JSON, Turtle) is told from a bounded prefix.
+
+rdflib's RDF/XML handler joins a literal's text with ``data += chunk``, and expat hands text
+over line by line (and at every character reference), so a literal of n lines cost O(n²):
+800 000 lines took 200 s. The parser here is rdflib's with expat's text buffering switched
+on (``buffer_text``, 1 MiB), which hands the handler a few large chunks instead: linear.
 """
 
 from __future__ import annotations
@@ -23,9 +28,13 @@ from __future__ import annotations
 import json
 import re
 import xml.parsers.expat
+from typing import Any
 from xml.sax import SAXParseException
 
 from rdflib import Graph
+from rdflib import plugin as rdflib_plugin
+from rdflib.parser import InputSource, Parser
+from rdflib.plugins.parsers.rdfxml import RDFXMLParser, create_parser
 
 from affordnav.errors import SceneError
 
@@ -238,6 +247,29 @@ def _strip_comments(text: str) -> str:
     return "\n".join(lines[i:])
 
 
+class BufferedRDFXMLParser(RDFXMLParser):
+    """rdflib's RDF/XML parser with expat's text buffering on (module docstring)."""
+
+    def parse(self, source: InputSource, sink: Graph, **args: Any) -> None:
+        reader = create_parser(source, sink)
+        reset = reader.reset  # type: ignore[attr-defined]
+
+        def buffered_reset() -> None:
+            reset()
+            expat = reader._parser  # type: ignore[attr-defined]  # created by reset()
+            expat.buffer_text = True
+            expat.buffer_size = 1 << 20
+
+        reader.reset = buffered_reset  # type: ignore[attr-defined]
+        self._parser = reader
+        reader.parse(source)
+
+
+#: the rdflib format name of :class:`BufferedRDFXMLParser`
+BUFFERED_XML = "affordnav-rdfxml"
+rdflib_plugin.register(BUFFERED_XML, Parser, __name__, "BufferedRDFXMLParser")
+
+
 def parse_rdfxml(data: bytes, source: str, base: str | None = None) -> Graph:
     """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError."""
     if not data.strip():
@@ -245,7 +277,7 @@ def parse_rdfxml(data: bytes, source: str, base: str | None = None) -> Graph:
     screen(data, source)
     graph = Graph()
     try:
-        graph.parse(data=data, format="xml", publicID=base)
+        graph.parse(data=data, format=BUFFERED_XML, publicID=base)
     except SAXParseException as exc:
         other = sniff_other_format(data)
         if other:

@@ -59,28 +59,59 @@ def cells_after_change(
     A cell shared with other objects keeps the highest of their costs; walls stay walls.
     Cells whose cost does not change are left out.
     """
-    objects, occupants = _occupancy(scene)
+    objects, _ = _occupancy(scene)
+    highest = _highest_occupants(scene, base)
     obj = objects[object_id]
     states = dict(obj.affordances)
     states[affordance] = True
     new = object_cost(profile, obj, states)
-    others: dict[Cell, float] = {}
-    for cell in obj.cells:
-        for other_id in occupants[cell]:
-            if other_id != object_id:
-                cost = base.object_costs[other_id]
-                others[cell] = max(others[cell], cost) if cell in others else cost
     cells: list[Cell] = []
     values: list[float] = []
     for cell in obj.cells:
         x, y = cell
         if scene.map.walls[y, x]:
             continue
-        value = max(new, others[cell]) if cell in others else new
+        top_id, top, second = highest[cell]
+        other = second if top_id == object_id else top  # the dearest *other* occupant
+        value = new if other is None else max(new, other)
         if value != base.costs[y, x]:
             cells.append(cell)
             values.append(value)
     return tuple(cells), tuple(values)
+
+
+_last_highest: tuple[Scene, CostMap, dict[Cell, tuple[str, float, float | None]]] | None = None
+
+
+def _highest_occupants(
+    scene: Scene, base: CostMap
+) -> dict[Cell, tuple[str, float, float | None]]:
+    """Per occupied cell: the dearest occupant's id and cost, and the second-highest cost.
+
+    The cost a cell keeps when one occupant's changes is that of the dearest *other*
+    occupant: the top one's, or the second's for the top object itself. Kept for the
+    (scene, cost map) last asked about, so a change costs O(its cells) even when thousands
+    of objects share a cell (a scan of the occupants per change made that quadratic).
+    """
+    global _last_highest
+    hit = _last_highest
+    if hit is not None and hit[0] is scene and hit[1] is base:
+        return hit[2]
+    highest: dict[Cell, tuple[str, float, float | None]] = {}
+    for o in scene.objects:
+        cost = base.object_costs[o.id]
+        for cell in dict.fromkeys(o.cells):
+            entry = highest.get(cell)
+            if entry is None:
+                highest[cell] = (o.id, cost, None)
+                continue
+            top_id, top, second = entry
+            if cost > top:
+                highest[cell] = (o.id, cost, top)
+            elif second is None or cost > second:
+                highest[cell] = (top_id, top, cost)
+    _last_highest = (scene, base, highest)
+    return highest
 
 
 _last_occupancy: tuple[Scene, dict[str, SceneObject], dict[Cell, list[str]]] | None = None

@@ -207,7 +207,14 @@ class _Reader:
                 raise self.fail(f"objects[{i}].id", f"duplicate object id {obj.id!r}")
             seen.add(obj.id)
             objects.append(obj)
-        return Scene(grid, robot, task, tuple(objects), timestep, name)
+        scene = Scene(grid, robot, task, tuple(objects), timestep, name)
+        from affordnav.scene.owl_io import check_abox_size
+
+        try:  # the RDF/XML statement limit bounds a JSON scene's memory as well
+            check_abox_size(scene)
+        except SceneError as exc:
+            raise self.fail("objects", exc.reason) from None
+        return scene
 
 
 def _kind(value: Any) -> str:

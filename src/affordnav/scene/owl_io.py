@@ -92,8 +92,35 @@ def _scene_name_from_iri(iri: str, source: str) -> tuple[str, int | None]:
 
 
 def scene_to_graph(scene: Scene) -> Graph:
-    """The ABox of ``scene`` exactly as docs/architecture.md lays it out."""
+    """The ABox of ``scene`` exactly as docs/architecture.md lays it out.
+
+    A scene whose ABox would exceed MAX_STATEMENTS statements is an InvalidScene: the limit
+    that bounds an RDF/XML file's memory bounds an in-memory or JSON scene's too.
+    """
+    check_abox_size(scene)
     return _build(scene)[0]
+
+
+def abox_statements(scene: Scene) -> int:
+    """The number of statements :func:`scene_to_graph` makes of ``scene`` (exactly)."""
+    cells = {scene.robot.cell, scene.task.start, scene.task.goal}
+    total = 3 + 7 + 6 + 5 + 7 + 4  # header, scene, map, robot, task, goal landmark
+    for obj in scene.objects:
+        cells.update(obj.cells)
+        total += 8 + len(set(obj.cells))
+        total += sum(6 + (name in obj.probabilities) for name in obj.affordances)
+    return total + 5 * len(cells)
+
+
+def check_abox_size(scene: Scene, source: str | None = None) -> None:
+    """An InvalidScene if the scene's ABox would hold more than MAX_STATEMENTS statements."""
+    size = abox_statements(scene)
+    if size > MAX_STATEMENTS:
+        raise InvalidScene(
+            source or scene.name, f"the scene's ABox would hold {size} RDF statements, more "
+            f"than the {MAX_STATEMENTS} a scene may have (about 35 000 objects; the limit "
+            "keeps a command's memory under 2 GiB)"
+        )
 
 
 def _build(scene: Scene) -> tuple[Graph, list[URIRef]]:
