@@ -13,12 +13,15 @@ work could grow faster than the input:
 - ``one-line``: an RDF/XML scene of n objects written on one line (no line break at all) —
   ``read``, ``explain``.
 
-For each case the script times n and 4n (interleaved, best of ``--repeats``), per stage, and
-prints the ratio t(4n) / t(n) of the total and of every stage that takes at least 10 % of the
-total at 4n. Linear work gives ≈ 4, n log n a little more; the script exits 1 if a ratio
-exceeds ``--max-ratio`` (6, which allows n log n and noise). ``tests/test_hostile_scaling.py``
-runs it on small n in the test suite; ``--sizes`` prints the curve up to the limits
-(docs/performance.md), each size in its own process with its peak RSS.
+For each case the script times n and 4n (interleaved, best of ``--repeats``), per stage, in
+CPU seconds of this process (``time.process_time``: the machine is shared, and other jobs'
+load must not look like growth), and prints the ratio t(4n) / t(n) of the total and of every
+stage that takes at least a quarter of the total (and 0.25 s) at 4n; shorter stages follow
+CPU cache sizes more than the algorithm. Linear work gives ≈ 4, n log n a little more; the
+script exits 1 if a ratio exceeds ``--max-ratio`` (6, which allows n log n and noise).
+``tests/test_hostile_scaling.py`` runs it on small n in the test suite; ``--sizes`` prints
+the curve up to the limits (docs/performance.md), each size in its own process with its
+peak RSS.
 
     python benchmarks/bench_hostile.py                       # every case at its default n, 4n
     python benchmarks/bench_hostile.py --only one-cell --n 1000
@@ -34,15 +37,18 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 
 MAX_RATIO = 6.0
-#: a stage counts in the verdict if it takes this share of the total at 4n (and 20 ms)
-STAGE_SHARE = 0.10
+#: a stage counts in the verdict if it takes this share of the total at 4n and at least
+#: STAGE_SECONDS (shorter stages are dominated by CPU cache sizes, not by the algorithm)
+STAGE_SHARE = 0.25
+STAGE_SECONDS = 0.25
 Stages = dict[str, float]
 
 
@@ -57,17 +63,37 @@ class Case:
 
 
 def _timed(stages: Stages, name: str, fn: Callable[[], object]) -> object:
-    start = time.perf_counter()
+    start = time.process_time()
     value = fn()
-    stages[name] = stages.get(name, 0.0) + time.perf_counter() - start
+    stages[name] = stages.get(name, 0.0) + time.process_time() - start
     return value
 
 
-def _explain(scene: Scene, stages: Stages) -> None:
-    from affordnav.explanation.explainer import explain
+def _explain(scene: Scene, stages: Stages, validate: bool = True) -> None:
+    """``explain(scene)``'s three stages, each stage timed in CPU seconds."""
+    from affordnav.explanation.explainer import (
+        Clock,
+        assemble,
+        evaluate_candidates,
+        reason,
+        resolve_profile,
+    )
 
-    result = explain(scene)  # validate=True: the native engine, as every timestep
-    for stage, seconds in result.timings.items():
+    class CpuClock(Clock):
+        @contextmanager
+        def stage(self, name: str) -> Iterator[None]:
+            start = time.process_time()
+            try:
+                yield
+            finally:
+                self.timings[name] = self.timings.get(name, 0.0) + time.process_time() - start
+
+    clock = CpuClock()
+    profile = resolve_profile(None)
+    reasoned = reason(scene, validate=validate, clock=clock)  # validate: the native engine
+    evaluated = evaluate_candidates(scene, reasoned.pairs, profile, clock=clock)
+    assemble(scene, evaluated, profile, clock=clock)
+    for stage, seconds in clock.timings.items():
         stages[f"explain.{stage}"] = seconds
 
 
@@ -114,11 +140,7 @@ def _read_validate_explain(path: Path, stages: Stages, validate: bool = True) ->
         _timed(stages, "validate", lambda: shacl_validate(graph, source=path.name,  # type: ignore[arg-type]
                                                           engine="native"))
     assert isinstance(scene, Scene)
-    from affordnav.explanation.explainer import explain
-
-    result = explain(scene, validate=False)
-    for stage, seconds in result.timings.items():
-        stages[f"explain.{stage}"] = seconds
+    _explain(scene, stages, validate=False)
 
 
 def many_affordances(n: int, work: Path) -> Stages:
@@ -218,7 +240,7 @@ def ratios(small: Stages, large: Stages) -> dict[str, float]:
     for stage, seconds in large.items():
         if stage == "total" or stage not in small:
             continue
-        if seconds >= max(0.02, STAGE_SHARE * large["total"]):
+        if seconds >= max(STAGE_SECONDS, STAGE_SHARE * large["total"]):
             out[stage] = seconds / max(small[stage], 1e-3)
     return out
 

@@ -31,6 +31,7 @@ from rdflib import Graph
 from rdflib.namespace import SH
 
 from affordnav.cli import main
+from affordnav.errors import OutputError
 from affordnav.knowledge.shapes import shapes_graph
 from affordnav.outputs import atomic
 from affordnav.scene.json_io import MAX_BYTES
@@ -250,6 +251,8 @@ class Bad:
     ``{name}`` in ``message`` (a regular expression) stands for the input file's name.
     ``lines`` is the number of stderr lines (several for several SHACL violations); ``None``:
     at least one, each matching ``message`` (a shape may report both ends of a duplicate).
+    ``names`` is what every line must name, when it is not the input file (an option, an
+    output).
     """
 
     id: str
@@ -260,6 +263,7 @@ class Bad:
     code: int
     message: str
     lines: int | None = 1
+    names: str | None = None
 
 
 def file_case(name: str, data: bytes | str) -> Callable[[Path], list[str]]:
@@ -337,6 +341,420 @@ def _shacl_cases() -> Iterator[Bad]:
 
 
 Q_PREFIX = "PREFIX an: <https://w3id.org/affordnav/affordnav.owl#>\n"
+
+
+# -- hostile inputs (issue 13): helpers -----------------------------------------------------
+
+
+def _fifo(tmp: Path, name: str) -> Path:
+    path = tmp / name
+    os.mkfifo(path)
+    return path
+
+
+def _fifo_case(name: str, link: bool = False) -> Callable[[Path], list[str]]:
+    def make(tmp: Path) -> list[str]:
+        fifo = _fifo(tmp, "pipe" + Path(name).suffix)
+        if not link:
+            fifo.rename(tmp / name)
+            return [str(tmp / name)]
+        (tmp / name).symlink_to(fifo)
+        return [str(tmp / name)]
+
+    return make
+
+
+def _socket_case(tmp: Path) -> list[str]:
+    path = tmp / "scene.json"
+    server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    server.bind(str(path))  # the file stays (a socket node) after the close
+    server.close()
+    return [str(path)]
+
+
+def _ros_yaml_link(target: str) -> Callable[[Path], list[str]]:
+    """A ROS-map scene whose map.yaml is a symbolic link to ``target`` (a device, a FIFO)."""
+
+    def make(tmp: Path) -> list[str]:
+        scene = ros_scene(tmp, None, pgm(6, 4))
+        if target == "fifo":
+            os.mkfifo(tmp / "map.yaml")
+        else:
+            (tmp / "map.yaml").symlink_to(target)
+        return [str(scene)]
+
+    return make
+
+
+def _ros_pgm_fifo(tmp: Path) -> list[str]:
+    scene = ros_scene(tmp, ROS_YAML, None)
+    os.mkfifo(tmp / "map.pgm")
+    return [str(scene)]
+
+
+def yaml_bomb(key: str) -> str:
+    """A billion-laughs YAML document: ``key`` is 9 levels of 9 aliases (9^9 items)."""
+    lines = ["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    for i in range(1, 10):
+        refs = ", ".join(f"*a{i - 1}" for _ in range(9))
+        lines.append(f"a{i}: &a{i} [{refs}]")
+    body = ROS_YAML.replace(f"{key}:", f"old_{key}:") if f"{key}:" in ROS_YAML else ROS_YAML
+    return "\n".join(lines) + "\n" + body + f"{key}: *a9\n"
+
+
+def _yaml_bomb_case(key: str) -> Callable[[Path], list[str]]:
+    return _ros(yaml_bomb(key), pgm(6, 4))
+
+
+def _query_fifo(tmp: Path) -> list[str]:
+    return [str(OWL), str(_fifo(tmp, "q.rq"))]
+
+
+def _big_query(tmp: Path) -> list[str]:
+    path = tmp / "q.rq"
+    path.write_text("SELECT ?s WHERE { ?s ?p ?o }\n" + "#" * (1 << 20) + "\n")
+    return [str(OWL), str(path)]
+
+
+def _query_with(rq: str, *options: str) -> Callable[[Path], list[str]]:
+    def make(tmp: Path) -> list[str]:
+        return [*_query(rq)(tmp), *options]
+
+    return make
+
+
+def _catastrophic_regex(tmp: Path) -> list[str]:
+    """A scene holding a 40-character run of 'a' and a query that backtracks on it."""
+    scene = tmp / "scene.json"
+    scene.write_text(jmod(_set("task.goal_label", "a" * 40 + "!")))
+    query = tmp / "q.rq"
+    query.write_text('SELECT ?s WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "^(a|aa)+$")) }')
+    return [str(scene), str(query), "--timeout", "2"]
+
+
+def attribute_flood() -> bytes:
+    """20 elements with 50 000 property attributes each: 10^6 statements in 17 MB."""
+    attrs = b"".join(b' an:p%d="v"' % i for i in range(50_000))
+    elements = b"".join(b'<rdf:Description rdf:about="urn:x:%d"%s/>' % (i, attrs)
+                        for i in range(20))
+    return (b'<rdf:RDF xmlns:rdf="' + RDF_NS + b'" xmlns:an="https://w3id.org/affordnav/'
+            b'affordnav.owl#">' + elements + b"</rdf:RDF>")
+
+
+def not_xml(size: int = 25 << 20) -> bytes:
+    """25 MB of Turtle-looking text that is no RDF/XML (its format named from a prefix)."""
+    line = b"<urn:x:s> <urn:x:p> <urn:x:o> .\n"
+    return b"@prefix x: <urn:x:> .\n" + line * (size // len(line))
+
+
+def with_encoding(name: bytes) -> Callable[[], bytes]:
+    return lambda: owl_text().replace(b'encoding="utf-8"', b'encoding="' + name + b'"', 1)
+
+
+def huge_integer_width() -> bytes:
+    data = owl_text()
+    marker = b'<an:width rdf:datatype="http://www.w3.org/2001/XMLSchema#integer">13</an:width>'
+    assert marker in data
+    return data.replace(marker, marker.replace(b">13<", b">" + b"1" * 5000 + b"<"), 1)
+
+
+def huge_literal() -> bytes:
+    return owl_text().replace(LABEL, b"<rdfs:label>" + b"x" * 8_000_001 + b"</rdfs:label>", 1)
+
+
+def many_objects_json(n: int = 60_000) -> str:
+    """A JSON scene of n chairs (each on its own cell): beyond the ABox statement limit."""
+    side = int(n ** 0.5) + 2
+    objects = [{"id": f"chair_{i}", "type": "chair", "cells": [[i % side, 1 + i // side]],
+                "affordances": {"movable": False}} for i in range(n)]
+    return json.dumps({
+        "format": "affordnav-scene/1", "map": {"width": side, "height": side + 2},
+        "robot": {"cell": [0, 0]}, "task": {"start": [0, 0], "goal": [1, 0]},
+        "objects": objects})
+
+
+def _explain_to(name: str, *options: str, scene: Path = JSON) -> Callable[[Path], list[str]]:
+    def make(tmp: Path) -> list[str]:
+        return [str(scene), *options, "-o", str(tmp / name)]
+
+    return make
+
+
+def _to_special(kind: str) -> Callable[[Path], list[str]]:
+    """explain IN -o X where X is a device, a FIFO, a link, a loop, a too-long name..."""
+
+    def make(tmp: Path) -> list[str]:
+        if kind == "dev-null":
+            target = Path("/dev/null")
+        elif kind == "fifo":
+            target = _fifo(tmp, "out.txt")
+        elif kind == "symlink":
+            (tmp / "victim.txt").write_text("precious")
+            target = tmp / "out.txt"
+            target.symlink_to(tmp / "victim.txt")
+        elif kind == "loop":
+            (tmp / "loop").symlink_to(tmp / "loop")
+            target = tmp / "loop" / "out.txt"
+        elif kind == "long-name":
+            target = tmp / ("x" * 300 + ".txt")
+        else:  # a directory
+            target = tmp / "out.txt"
+            target.mkdir()
+        return [str(JSON), "-o", str(target)]
+
+    return make
+
+
+def _planted_default_link(tmp: Path) -> list[str]:
+    """explain IN --format owl where IN.explained.owl is a link planted to another file."""
+    src = tmp / "scene.json"
+    src.write_bytes(JSON.read_bytes())
+    (tmp / "victim.txt").write_text("precious")
+    (tmp / "scene.explained.owl").symlink_to(tmp / "victim.txt")
+    return [str(src), "--format", "owl"]
+
+
+def _onto_ros_yaml(tmp: Path) -> list[str]:
+    """explain d/scene.json -o d/map.txt, where map.txt is the scene's ROS map YAML."""
+    (tmp / "map.txt").write_text(ROS_YAML)
+    (tmp / "map.pgm").write_bytes((ROS / "map.pgm").read_bytes())
+    doc = json.loads((ROS / "scene.json").read_text())
+    doc["map"] = {"ros_map": "map.txt"}
+    (tmp / "scene.json").write_text(json.dumps(doc))
+    return [str(tmp / "scene.json"), "-o", str(tmp / "map.txt")]
+
+
+def _onto_series_member(tmp: Path) -> list[str]:
+    for t in (0, 1):
+        (tmp / f"scene_t00{t}.json").write_bytes((LIBRARY / f"scene_t00{t}.json").read_bytes())
+    return ["--series", str(tmp), "--format", "json", "-o", str(tmp / "scene_t001.json")]
+
+
+def _onto_tbox(tmp: Path) -> list[str]:
+    return [str(JSON), "--format", "owl", "-o", str(ROOT / "ontology" / "x.explained.owl")]
+
+
+def _render_onto_pgm(tmp: Path) -> list[str]:
+    scene = ros_scene(tmp, ROS_YAML, (ROS / "map.pgm").read_bytes())
+    return [str(scene), "-o", str(tmp / "map.pgm")]
+
+
+def _usage(*options: str, scene: Path = JSON) -> Callable[[Path], list[str]]:
+    return lambda tmp: [str(scene), *options]
+
+
+def _bench_usage(*options: str) -> Callable[[Path], list[str]]:
+    return lambda tmp: ["--out", str(tmp / "out"), *options]
+
+
+UNCERTAIN = ROOT / "examples" / "uncertain" / "corridor.owl"
+
+HOSTILE: list[Bad] = [
+    # files that are no regular files, behind links or not
+    Bad("fifo-scene-owl", "file", "a FIFO named scene.owl", "validate",
+        _fifo_case("scene.owl"), 2,
+        r"{name}: is a FIFO \(named pipe\), not a regular file; affordnav reads a scene file "
+        r"only from a regular file"),
+    Bad("fifo-scene-json", "file", "a FIFO named scene.json", "explain",
+        _fifo_case("scene.json"), 2, r"{name}: is a FIFO \(named pipe\), not a regular file"),
+    Bad("fifo-behind-link", "file", "scene.json, a symbolic link to a FIFO", "info",
+        _fifo_case("scene.json", link=True), 2,
+        r"{name}: is a symbolic link to a FIFO \(named pipe\) \([^)]*pipe.json\), not a "
+        r"regular file"),
+    Bad("fifo-convert", "file", "convert of a FIFO", "convert",
+        lambda tmp: [*_fifo_case("scene.json")(tmp), str(tmp / "out.owl")], 2,
+        r"{name}: is a FIFO \(named pipe\), not a regular file"),
+    Bad("fifo-render", "file", "render of a FIFO", "render",
+        lambda tmp: [*_fifo_case("scene.json")(tmp), "-o", str(tmp / "x.png")], 2,
+        r"{name}: is a FIFO \(named pipe\), not a regular file"),
+    Bad("socket-scene", "file", "a UNIX socket named scene.json", "explain", _socket_case, 2,
+        r"{name}: is a socket, not a regular file"),
+    Bad("ros-yaml-dev-zero", "file", "the ROS map YAML a link to /dev/zero", "explain",
+        _ros_yaml_link("/dev/zero"), 2,
+        r"{name}: map.ros_map: \S*map.yaml: is a symbolic link to a character device "
+        r"\(/dev/zero\), not a regular file"),
+    Bad("ros-yaml-dev-urandom", "file", "the ROS map YAML a link to /dev/urandom", "explain",
+        _ros_yaml_link("/dev/urandom"), 2,
+        r"{name}: map.ros_map: \S*map.yaml: is a symbolic link to a character device "
+        r"\(/dev/urandom\)"),
+    Bad("ros-yaml-fifo", "file", "the ROS map YAML a FIFO", "explain", _ros_yaml_link("fifo"),
+        2, r"{name}: map.ros_map: \S*map.yaml: is a FIFO \(named pipe\), not a regular file"),
+    Bad("ros-pgm-fifo", "file", "the ROS map PGM a FIFO", "explain", _ros_pgm_fifo, 2,
+        r"{name}: map.ros_map: \S*map.pgm: is a FIFO \(named pipe\), not a regular file"),
+    Bad("query-fifo", "SPARQL", "a FIFO named q.rq", "query", _query_fifo, 2,
+        r"q.rq: is a FIFO \(named pipe\), not a regular file"),
+    # sizes checked before reading
+    Bad("ros-yaml-too-large", "file", "a ROS map YAML of 64 KiB + 1 byte", "explain",
+        _ros(ROS_YAML + "#" * ((64 << 10) + 1 - len(ROS_YAML)), pgm(6, 4)), 2,
+        r"{name}: map.ros_map: \S*map.yaml: file of 65537 bytes exceeds the limit of 65536 "
+        r"bytes for a ROS map YAML"),
+    Bad("query-too-large", "SPARQL", "a .rq file of more than 1 MiB", "query", _big_query, 2,
+        r"q.rq: file of \d+ bytes exceeds the limit of 1048576 bytes for a query file"),
+    # YAML: aliases, depth, integers
+    Bad("yaml-bomb-mode", "file", "billion laughs (9^9 aliases) as the ROS map's mode",
+        "explain", _yaml_bomb_case("mode"), 2,
+        r"{name}: map.ros_map: \S*map.yaml: cannot read ROS map YAML: not valid YAML here "
+        r"\(line 2, column \d+: uses the alias \*a0; aliases are not allowed here\)"),
+    Bad("yaml-bomb-negate", "file", "billion laughs as negate", "explain",
+        _yaml_bomb_case("negate"), 2, r"{name}: map.ros_map: \S*map.yaml: cannot read ROS map "
+        r"YAML: not valid YAML here \(line 2, column \d+: uses the alias \*a0"),
+    Bad("yaml-bomb-threshold", "file", "billion laughs as occupied_thresh", "explain",
+        _yaml_bomb_case("occupied_thresh"), 2, r"{name}: map.ros_map: \S*map.yaml: cannot read "
+        r"ROS map YAML: not valid YAML here \(line 2, column \d+: uses the alias \*a0"),
+    Bad("yaml-deep-nesting", "file", "a ROS map YAML nested 10 000 deep", "explain",
+        _ros(ROS_YAML + "origin2: " + "[" * 10_000 + "]" * 10_000 + "\n", pgm(6, 4)), 2,
+        r"{name}: map.ros_map: \S*map.yaml: cannot read ROS map YAML: not valid YAML here "
+        r"\(line 8, column 41: nests more than 32 levels deep\)"),
+    Bad("yaml-huge-integer", "file", "negate: an integer of 5000 digits", "explain",
+        _ros(ROS_YAML.replace("negate: 0", "negate: " + "1" * 5000), pgm(6, 4)), 2,
+        r"{name}: map.ros_map: \S*map.yaml: cannot read ROS map YAML: not valid YAML here "
+        r"\(line 5, column 9: an integer of 5000 characters \(at most 32\)\)"),
+    Bad("pgm-huge-integer", "file", "a P2 pixel of 5000 digits", "explain",
+        _ros(ROS_YAML, b"P2\n6 4\n255\n" + b"254 " * 23 + b"9" * 5000 + b"\n"), 2,
+        r"{name}: map.ros_map: \S*map.pgm: PGM image has a pixel value above its maxval 255"),
+    Bad("pgm-huge-header", "file", "a PGM width of 5000 digits", "explain",
+        _ros(ROS_YAML, b"P5\n" + b"9" * 5000 + b" 4\n255\n" + bytes(24)), 2,
+        r"{name}: map.ros_map: \S*map.pgm: not a PGM image \(bad header numbers\)"),
+    # RDF/XML: what costs memory, encodings, bounded literals
+    Bad("owl-attribute-flood", "file", "20 elements x 50 000 property attributes (17 MB)",
+        "validate", lazy_file("scene.owl", attribute_flood), 2,
+        r"{name}: refused: more than 750000 XML elements and property attributes, each an RDF "
+        r"statement"),
+    Bad("owl-not-xml-25mb", "file", "25 MB of Turtle named .owl (named from a prefix)",
+        "validate", lazy_file("scene.owl", not_xml), 2,
+        r"{name}: holds Turtle, not RDF/XML, though it is named like an OWL file"),
+    *[Bad(f"owl-encoding-{enc.decode().lower()}", "file", f'<?xml encoding="{enc.decode()}"?>',
+          "validate", lazy_file("scene.owl", with_encoding(enc)), 2,
+          rf"{{name}}: refused: the XML declaration names the encoding '{enc.decode()}', which "
+          r"the XML parser cannot read")
+      for enc in (b"UTF-7", b"UTF-32", b"Shift_JIS", b"EUC-JP", b"GB18030", b"Big5", b"idna",
+                  b"punycode")],
+    Bad("owl-huge-integer", "file", "an:width of 5000 digits (pyshacl)", "validate",
+        lazy_file("scene.owl", huge_integer_width), 2,
+        r"{name}: refused: the integer literal at line \d+ has 5000 digits \(at most 32\)"),
+    Bad("owl-huge-integer-native", "file", "an:width of 5000 digits (native engine)",
+        "validate", lambda tmp: [*lazy_file("scene.owl", huge_integer_width)(tmp), "--engine",
+                                 "native"], 2,
+        r"{name}: refused: the integer literal at line \d+ has 5000 digits \(at most 32\)"),
+    Bad("owl-huge-literal", "file", "a literal of 8 000 001 characters", "validate",
+        lazy_file("scene.owl", huge_literal), 2,
+        r"{name}: refused: a text node at line \d+ is longer than 8000000 characters"),
+    Bad("json-huge-integer", "JSON", "a timestep of 5000 digits", "explain",
+        file_case("scene.json", jmod(_set("timestep", 0)).replace(
+            '"timestep": 0', '"timestep": ' + "9" * 5000)), 2,
+        r"{name}: not valid JSON here: an integer of 5000 characters \(at most 32"),
+    Bad("json-too-many-statements", "JSON", "60 000 objects (beyond the ABox limit)",
+        "validate", lazy_file("scene.json", many_objects_json), 2,
+        r"{name}: objects: the scene's ABox would hold \d+ RDF statements, more than the "
+        r"750000 a scene may have"),
+    # SPARQL: dataset queries, evaluation errors, limits
+    Bad("sparql-graph", "SPARQL", "SELECT ... { GRAPH ?g { ... } }", "query",
+        _query("SELECT ?s WHERE { GRAPH ?g { ?s ?p ?o } }"), 2,
+        r"q.rq: uses GRAPH, which needs a dataset of named graphs"),
+    Bad("sparql-bnode-aggregate", "SPARQL", "SUM over blank nodes", "query",
+        _query("SELECT (SUM(?b) AS ?x) WHERE { ?s ?p ?b . FILTER(isBlank(?b)) }"), 2,
+        r"q.rq: query failed: 'BNode' object has no attribute 'datatype'"),
+    Bad("sparql-bad-regex", "SPARQL", 'REGEX(?o, "(")', "query",
+        _query('SELECT ?s WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "(")) }'), 2,
+        r"q.rq: query failed: missing \), unterminated subpattern at position 0"),
+    Bad("sparql-bad-replace", "SPARQL", 'REPLACE(?o, "[", "x")', "query",
+        _query('SELECT (REPLACE(STR(?o), "[", "x") AS ?r) WHERE { ?s ?p ?o }'), 2,
+        r"q.rq: query failed: unterminated character set at position 0"),
+    Bad("sparql-timeout", "SPARQL", "a catastrophic regular expression, --timeout 2", "query",
+        _catastrophic_regex, 5,
+        r"q.rq: stopped after 2 s \(the time limit; --timeout raises it\)"),
+    Bad("sparql-too-many-rows", "SPARQL", "a cartesian product, --max-rows 1000", "query",
+        _query_with("SELECT * WHERE { ?a ?b ?c . ?d ?e ?f }", "--max-rows", "1000"), 6,
+        r"q.rq: the answer has more than 1000 rows \(the limit; --max-rows raises it\)"),
+    Bad("sparql-too-many-chars", "SPARQL", "GROUP_CONCAT of everything, --max-chars 1000",
+        "query", _query_with("SELECT (GROUP_CONCAT(STR(?o)) AS ?all) WHERE { ?s ?p ?o }",
+                             "--max-chars", "1000"), 6,
+        r"q.rq: the answer holds more than 1000 characters \(the limit; --max-chars raises it\)"),
+    Bad("query-timeout-zero", "usage", "query --timeout 0", "query",
+        _query_with("SELECT ?s WHERE { ?s ?p ?o }", "--timeout", "0"), 2,
+        r"--timeout: must be a number of seconds in \(0, 86400\], got 0", names="--timeout"),
+    Bad("query-max-rows-zero", "usage", "query --max-rows 0", "query",
+        _query_with("SELECT ?s WHERE { ?s ?p ?o }", "--max-rows", "0"), 2,
+        r"--max-rows: must lie in 1..1000000, got 0", names="--max-rows"),
+    # options: range-checked, one line, exit 2
+    Bad("seed-negative", "usage", "explain --uncertain --seed -1", "explain",
+        _usage("--uncertain", "--seed", "-1", scene=UNCERTAIN), 2,
+        r"--seed: must lie in 0..9223372036854775807, got -1", names="--seed"),
+    Bad("samples-huge", "usage", "explain --uncertain --samples 1000000000000", "explain",
+        _usage("--uncertain", "--samples", "1000000000000", scene=UNCERTAIN), 2,
+        r"--samples: must lie in 1..100000, got 1000000000000", names="--samples"),
+    Bad("samples-zero", "usage", "explain --uncertain --samples 0", "explain",
+        _usage("--uncertain", "--samples", "0", scene=UNCERTAIN), 2,
+        r"--samples: must lie in 1..100000, got 0", names="--samples"),
+    Bad("exact-limit-huge", "usage", "explain --uncertain --exact-limit 40", "explain",
+        _usage("--uncertain", "--exact-limit", "40", scene=UNCERTAIN), 2,
+        r"--exact-limit: must lie in 0..16, got 40", names="--exact-limit"),
+    Bad("top-huge", "usage", "explain --top 100000", "explain", _usage("--top", "100000"), 2,
+        r"--top: must lie in 1..100, got 100000"),
+    *[Bad(f"lambda-{label}", "usage", f"explain --lambda={value}", "explain",
+          _usage(f"--lambda={value}"), 2,
+          rf"--lambda: must be a finite number in \(0, inf\), got {re.escape(shown)}",
+          names="--lambda")
+      for label, value, shown in (("nan", "nan", "nan"), ("inf", "inf", "inf"),
+                                  ("minus-inf", "-inf", "-inf"), ("zero", "0", "0.0"),
+                                  ("negative", "-1000", "-1000.0"))],
+    Bad("beta-nan", "usage", "explain --ranking effort --beta nan", "explain",
+        _usage("--ranking", "effort", "--beta", "nan"), 2,
+        r"--beta: must be a finite number in \[0, inf\), got nan", names="--beta"),
+    Bad("jobs-huge", "usage", "bench --jobs 100000", "bench", _bench_usage("--jobs", "100000"),
+        2, r"--jobs: must lie in 1..\d+, got 100000", names="--jobs"),
+    Bad("seeds-huge", "usage", "bench --seeds 1000000000", "bench",
+        _bench_usage("--seeds", "1000000000"), 2, r"--seeds: must lie in 1..100000, got "
+        r"1000000000", names="--seeds"),
+    Bad("dask-not-an-address", "usage", "bench --dask nonsense", "bench",
+        _bench_usage("--dask", "nonsense"), 2,
+        r"--dask: expected a scheduler address such as tcp://127.0.0.1:8786, got 'nonsense'",
+        names="--dask"),
+    Bad("render-suffix-gif", "usage", "render -o x.gif", "render",
+        lambda tmp: [str(JSON), "-o", str(tmp / "x.gif")], 2,
+        r"-o: a picture is written as .png, .svg, .pdf, .jpg, .jpeg; '.gif' is none of them",
+        names="-o"),
+    Bad("format-owl-into-json", "usage", "explain --format owl -o x.json", "explain",
+        _explain_to("x.json", "--format", "owl"), 2,
+        r"--format: owl does not match -o '[^']*x.json', which names json", names="--format"),
+    Bad("format-into-png", "usage", "explain -o x.png", "explain", _explain_to("x.png"), 2,
+        r"-o: '[^']*x.png' names a PNG image; this command writes text", names="-o"),
+    Bad("render-onto-ros-pgm", "usage", "render d/scene.json -o d/map.pgm (its ROS map)",
+        "render", _render_onto_pgm, 2, r"-o: a picture is written as .png", names="-o"),
+    # outputs: nothing read is replaced, only regular files are written
+    Bad("output-is-ros-yaml", "output", "explain d/scene.json -o d/map.txt (its ROS map YAML)",
+        "explain", _onto_ros_yaml, 3,
+        r"\S*map.txt: output is the ROS map YAML '[^']*map.txt' that this command read; "
+        r"refusing to overwrite an input", names="map.txt"),
+    Bad("output-is-series-step", "output", "explain --series DIR -o DIR/scene_t001.json",
+        "explain", _onto_series_member, 3,
+        r"\S*scene_t001.json: output is the scene file '[^']*scene_t001.json' that this "
+        r"command read", names="scene_t001.json"),
+    Bad("output-in-tbox-dir", "output", "explain --format owl -o ontology/x.explained.owl",
+        "explain", _onto_tbox, 3,
+        r"\S*x.explained.owl: is inside affordnav's data files", names="x.explained.owl"),
+    Bad("output-dev-null", "output", "explain -o /dev/null", "explain", _to_special("dev-null"),
+        3, r"/dev/null: is a character device, not a regular file; affordnav writes only "
+        r"regular files \(-o - writes to standard output\)", names="/dev/null"),
+    Bad("output-fifo", "output", "explain -o out.txt, a FIFO", "explain", _to_special("fifo"),
+        3, r"\S*out.txt: is a FIFO \(named pipe\), not a regular file", names="out.txt"),
+    Bad("output-symlink", "output", "explain -o out.txt, a link to another file", "explain",
+        _to_special("symlink"), 3,
+        r"\S*out.txt: is a symbolic link \(to '[^']*victim.txt'\); affordnav does not write "
+        r"through links", names="out.txt"),
+    Bad("output-default-symlink", "output", "explain --format owl with a planted "
+        "scene.explained.owl link", "explain", _planted_default_link, 3,
+        r"\S*scene.explained.owl: is a symbolic link", names="scene.explained.owl"),
+    Bad("output-symlink-loop", "output", "explain -o loop/out.txt, loop a link to itself",
+        "explain", _to_special("loop"), 3,
+        r"\S*out.txt: cannot write here \(too many levels of symbolic links", names="out.txt"),
+    Bad("output-name-too-long", "output", "explain -o a file name of 304 characters",
+        "explain", _to_special("long-name"), 3, r"\S*\.txt: cannot write here \(File name too "
+        r"long\)", names=".txt"),
+    Bad("output-is-directory", "output", "explain -o out.txt, a directory", "explain",
+        _to_special("directory"), 3, r"\S*out.txt: is a directory", names="out.txt"),
+]
+
 
 CATALOGUE: list[Bad] = [
     # files
@@ -557,6 +975,7 @@ CATALOGUE: list[Bad] = [
     Bad("render-top-0", "usage", "render --top 0", "render",
         lambda tmp: [str(JSON), "--top", "0", "-o", str(tmp / "x.png")], 2,
         r"--top: must be at least 1"),
+    *HOSTILE,
     *_shacl_cases(),
     Bad("shacl-several", "SHACL", "several violations in one file", "validate",
         lambda tmp: [str(BAD_SCENES / "several_violations.owl")], 1,
@@ -597,6 +1016,7 @@ def _digests(paths: list[str]) -> dict[str, str]:
     }
 
 
+@pytest.mark.timeout(180)  # a hang fails the case (pytest-timeout)
 @pytest.mark.parametrize("case", CATALOGUE, ids=[c.id for c in CATALOGUE])
 def test_bad_input(case: Bad, tmp_path: Path) -> None:
     code, out, err, args = _run(case, tmp_path)
@@ -610,7 +1030,11 @@ def test_bad_input(case: Bad, tmp_path: Path) -> None:
     for line in lines:
         body = line.removeprefix("affordnav: ")
         assert re.match(pattern, body), f"{body!r} !~ {pattern!r}"
-        assert Path(name).name in body or "q.rq" in body or "--top" in body
+        if case.names is not None:
+            assert case.names in body
+        else:
+            assert Path(name).name in body or "q.rq" in body or "--top" in body
+    assert not (ROOT / "ontology" / "x.explained.owl").exists()
 
 
 def test_catalogue_is_large_and_unique() -> None:
@@ -752,13 +1176,6 @@ def _enospc(*_args: object, **_kwargs: object) -> None:
     raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
 
-FAILURES: dict[str, Callable[[pytest.MonkeyPatch], None]] = {
-    "write": lambda mp: mp.setattr(atomic.os, "fdopen",
-                                   lambda fd, *a, _f=os.fdopen, **k: _FullDisk(_f(fd, *a, **k))),
-    "fsync": lambda mp: mp.setattr(atomic.os, "fsync", _enospc),
-    "replace": lambda mp: mp.setattr(atomic.os, "replace", _enospc),
-}
-
 COMMANDS: dict[str, Callable[[Path, Path], list[str]]] = {
     "convert-owl": lambda src, d: ["convert", str(src), str(d / "out.owl")],
     "convert-json": lambda src, d: ["convert", str(src), str(d / "out.json")],
@@ -770,12 +1187,29 @@ COMMANDS: dict[str, Callable[[Path, Path], list[str]]] = {
 }
 
 
+def _erofs(*_args: object, **_kwargs: object) -> None:
+    raise OSError(errno.EROFS, os.strerror(errno.EROFS))
+
+
+#: (how the write fails, the reason the one line must give)
+FAILURES: dict[str, tuple[Callable[[pytest.MonkeyPatch], None], str]] = {
+    "write": (lambda mp: mp.setattr(
+        atomic.os, "fdopen", lambda fd, *a, _f=os.fdopen, **k: _FullDisk(_f(fd, *a, **k))),
+        "No space left on device"),
+    "fsync": (lambda mp: mp.setattr(atomic.os, "fsync", _enospc), "No space left on device"),
+    "replace": (lambda mp: mp.setattr(atomic.os, "replace", _enospc), "No space left on device"),
+    "read-only": (lambda mp: mp.setattr(atomic.tempfile, "mkstemp", _erofs),
+                  "Read-only file system"),
+}
+
+
 @pytest.mark.parametrize("failure", sorted(FAILURES))
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_disk_full_keeps_input_and_leaves_nothing(
     command: str, failure: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
+    """ENOSPC (write, fsync, rename) and EROFS: exit 3, one line, old output, no temp file."""
     src = tmp_path / "scene.json"
     src.write_bytes(JSON.read_bytes())
     out = tmp_path / "out"
@@ -785,12 +1219,13 @@ def test_disk_full_keeps_input_and_leaves_nothing(
         (out / name).write_bytes(data)
     before = _digests([str(src)])
     args = COMMANDS[command](src, out)
-    FAILURES[failure](monkeypatch)
+    fail, reason = FAILURES[failure]
+    fail(monkeypatch)
     code = main(args)
     monkeypatch.undo()
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 3
-    assert len(err) == 1 and "No space left on device" in err[0] and "out." in err[0]
+    assert len(err) == 1 and reason in err[0] and "out." in err[0]
     assert _digests([str(src)]) == before
     assert {p.name: p.read_bytes() for p in out.iterdir()} == previous
     assert _leftovers(out) == [] and _leftovers(tmp_path) == []
@@ -888,3 +1323,182 @@ def test_limits_are_the_documented_ones() -> None:
     assert owl_io.MAX_SCENE_BYTES == 256 << 20 and "256 MiB" in text
     assert f"{owl_io.MAX_STATEMENTS:_}".replace("_", " ") in text
     assert str(owl_io.MAX_DEPTH) in text and owl_io.MAX_TAG_CHARS == 1 << 20
+
+
+# -- outputs: modes, formats by suffix, the -o - stream ----------------------------------
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_every_output_honours_the_umask(umask: int, tmp_path: Path) -> None:
+    """One writer for the package: scene, explanation and bench files get 0o666 & ~umask."""
+    from affordnav.bench.outputs import write_all
+    from affordnav.bench.runner import run
+
+    old = os.umask(umask)
+    try:
+        assert main(["convert", str(JSON), str(tmp_path / "s.owl")]) == 0
+        assert main(["explain", str(JSON), "-o", str(tmp_path / "e.json")]) == 0
+        written = write_all(run(range(2), ("main",), "paper", jobs=1), tmp_path / "bench")
+    finally:
+        os.umask(old)
+    expected = 0o666 & ~umask
+    for path in [tmp_path / "s.owl", tmp_path / "e.json", *written]:
+        assert path.stat().st_mode & 0o777 == expected, (path.name, oct(path.stat().st_mode))
+    existing = tmp_path / "e.json"
+    existing.chmod(0o640)  # a file replaced keeps its own mode
+    assert main(["explain", str(JSON), "-o", str(existing)]) == 0
+    assert existing.stat().st_mode & 0o777 == 0o640
+
+
+def test_a_set_of_files_is_committed_together(tmp_path: Path,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """write_files: a failure before the renames leaves every old file and no temporary."""
+    for name in ("a.csv", "b.csv"):
+        (tmp_path / name).write_text("old")
+    calls = []
+
+    def flaky(tmp: str, target: object) -> None:
+        calls.append(target)
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(atomic.os, "replace", flaky)
+    with pytest.raises(OutputError, match="No space left on device"):
+        atomic.write_files([(tmp_path / "a.csv", b"new"), (tmp_path / "b.csv", b"new")])
+    assert [(tmp_path / n).read_text() for n in ("a.csv", "b.csv")] == ["old", "old"]
+    assert _leftovers(tmp_path) == [] and len(calls) == 1
+
+
+def test_explain_format_follows_the_suffix(tmp_path: Path) -> None:
+    """No --format: -o x.json writes JSON, -o x.owl RDF/XML, -o x.txt text."""
+    for name, start in (("x.json", b"{"), ("x.owl", b"<?xml"), ("x.txt", b"Please")):
+        assert main(["explain", str(JSON), "-o", str(tmp_path / name)]) == 0
+        assert (tmp_path / name).read_bytes().startswith(start), name
+
+
+def test_dash_is_standard_output(capsysbinary: pytest.CaptureFixture[bytes]) -> None:
+    assert main(["explain", str(JSON), "--format", "owl", "-o", "-"]) == 0
+    assert capsysbinary.readouterr().out.startswith(b"<?xml")
+    assert main(["render", str(JSON), "-o", "-"]) == 0
+    captured = capsysbinary.readouterr()
+    assert captured.out.startswith(b"\x89PNG") and b"Please" in captured.err
+
+
+def test_the_protected_input_survives_byte_for_byte(tmp_path: Path) -> None:
+    """explain d/scene.json -o d/map.txt (its ROS map YAML): refused, the map unchanged."""
+    args = _onto_ros_yaml(tmp_path)
+    before = (tmp_path / "map.txt").read_bytes()
+    assert main(["explain", *args]) == 3
+    assert (tmp_path / "map.txt").read_bytes() == before
+    assert main(["explain", str(tmp_path / "scene.json"), "-o", str(tmp_path / "ok.txt")]) == 0
+
+
+def test_a_link_planted_at_the_default_output_is_left_alone(tmp_path: Path) -> None:
+    args = _planted_default_link(tmp_path)
+    assert main(["explain", *args]) == 3
+    assert (tmp_path / "victim.txt").read_text() == "precious"
+    assert (tmp_path / "scene.explained.owl").is_symlink()
+
+
+# -- a silent port is no Dask scheduler (needs a loopback socket: outside the catalogue) ----
+
+
+@pytest.mark.timeout(120)
+def test_dask_at_a_port_that_is_no_scheduler(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    """A listener that never answers (as a web server waiting for a request): exit 2, fast."""
+    monkeypatch.undo()  # this case needs loopback TCP (nothing leaves the machine)
+    from affordnav.bench import dask_runner
+
+    monkeypatch.setattr(dask_runner, "CONNECT_SECONDS", 1.0)
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    port = server.getsockname()[1]
+    try:
+        code = main(["bench", "--out", str(tmp_path / "out"), "--seeds", "2", "--dask",
+                     f"tcp://127.0.0.1:{port}"])
+    finally:
+        server.close()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0] == (f"affordnav: --dask: tcp://127.0.0.1:{port} accepts connections but sent "
+                      "no Dask handshake within 1 s: not a Dask scheduler")
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+# -- signals: Ctrl-C and SIGTERM stop at once, leave nothing behind -------------------------
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children", encoding="ascii") as fh:
+            return [int(p) for p in fh.read().split()]
+    except OSError:
+        return []
+
+
+def _signal_when_busy(args: list[str], sig: int, ready: Callable[[int], bool],
+                      cwd: Path) -> tuple[int, float, list[int], str]:
+    """Start the CLI, send ``sig`` once ``ready(pid)``; (exit code, seconds to exit after the
+    signal, children alive 2 s later, stderr)."""
+    import signal as signal_module
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-c", GUARDED_CLI, *args], cwd=cwd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal_module.signal(signal_module.SIGINT,
+                                                                    signal_module.SIG_DFL))
+    deadline = time.monotonic() + 240
+    kids: list[int] = []
+    while time.monotonic() < deadline and proc.poll() is None:
+        kids = _children(proc.pid) or kids
+        if ready(proc.pid):
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()[1]
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    took = time.monotonic() - sent
+    time.sleep(2)
+    alive = [k for k in kids if Path(f"/proc/{k}").exists() and
+             "zombie" not in Path(f"/proc/{k}/status").read_text().lower()]
+    return proc.returncode, took, alive, err
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize(("signame", "code", "said"), [("SIGINT", 130, "interrupted"),
+                                                       ("SIGTERM", 143, "terminated")])
+def test_bench_stops_at_once_and_leaves_nothing(signame: str, code: int, said: str,
+                                                tmp_path: Path) -> None:
+    """Ctrl-C / SIGTERM while two workers run: exit within seconds, no worker, no file."""
+    import signal as signal_module
+
+    out = tmp_path / "out"
+    args = ["bench", "--experiment", "all", "--seeds", "2000", "--jobs", "2", "--out", str(out)]
+
+    def busy(pid: int) -> bool:  # both workers started and the run under way
+        return len(_children(pid)) >= 2 and out.exists()
+
+    rc, took, alive, err = _signal_when_busy(args, getattr(signal_module, signame), busy,
+                                             tmp_path)
+    assert rc == code, err
+    assert err.strip() == f"affordnav: {said}"
+    assert took < 10, f"took {took:.1f} s after the signal"  # 72-77 s before (load allowance)
+    assert alive == []
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.timeout(300)
+def test_a_running_query_stops_on_ctrl_c(tmp_path: Path) -> None:
+    import signal as signal_module
+
+    query = tmp_path / "q.rq"
+    query.write_text("SELECT (GROUP_CONCAT(STR(?o)) AS ?all) WHERE { ?a ?b ?c . ?d ?e ?o }")
+    args = ["query", str(OWL), str(query), "--timeout", "600"]
+    rc, took, alive, err = _signal_when_busy(args, signal_module.SIGINT,
+                                             lambda pid: len(_children(pid)) >= 1, tmp_path)
+    assert rc == 130 and err.strip() == "affordnav: interrupted", err
+    assert took < 10 and alive == []

@@ -1,14 +1,17 @@
-"""Fuzzing the scene loaders: every outcome is a Scene or a documented one-line affordnav error.
+"""Fuzzing the readers: every outcome is a value or a documented one-line affordnav error.
 
 hypothesis mutates valid JSON and RDF/XML scenes (byte flips, truncation, insertion, key
 deletion and duplication, type swaps, line deletion/duplication/swaps in the XML, random
 attribute and text values, random XML documents) and feeds them to
 ``json_io.scene_from_json_text`` / ``json_io.load_json_scene`` and
 ``owl_io.scene_from_owl_bytes`` (without and with SHACL validation, and JSON through
-``scene.io.load`` with validation). Any other exception —
-a ``KeyError``, a ``RecursionError``, an rdflib error — fails the test. The numbers of inputs
-tried are printed at the end of the module's run (``inputs tried``); docs/errors.md records
-them with the command. Budget: well under 60 s on 2 cores.
+``scene.io.load`` with validation). It also mutates ROS map_server YAML files (keys, values,
+aliases and anchors, tags, nesting, long integers) and PGM images (P5 and P2) for
+``ros_map.load_ros_map``, and user SPARQL ``.rq`` files (token edits of the bundled queries
+and of hostile ones) for ``outputs.query.run_query`` under limits. Any other exception —
+a ``KeyError``, a ``RecursionError``, an rdflib error, ``re.error`` — fails the test. The
+numbers of inputs tried are printed at the end of the module's run (``inputs tried``);
+docs/errors.md records them with the command. Budget: about a minute on 2 cores.
 """
 
 from __future__ import annotations
@@ -59,8 +62,9 @@ def report_counts(request: pytest.FixtureRequest) -> Iterator[None]:
             reporter.write_line(line)
 
 
-def check_outcome(target: str, load: Callable[[], Scene]) -> None:
-    """Run ``load``: a Scene, a one-line SceneError or one-line-per-violation ValidationFailed."""
+def check_outcome(target: str, load: Callable[[], object], expect: type = Scene) -> None:
+    """Run ``load``: an ``expect`` (a Scene), a one-line SceneError (QueryError, ...) or a
+    one-line-per-violation ValidationFailed."""
     TRIED[target] += 1
     try:
         scene = load()
@@ -78,8 +82,8 @@ def check_outcome(target: str, load: Callable[[], Scene]) -> None:
     except AffordnavError as exc:  # pragma: no cover - would be a new, undocumented kind
         pytest.fail(f"undocumented affordnav error {type(exc).__name__}: {exc}")
     else:
-        OUTCOMES["Scene"] += 1
-        assert isinstance(scene, Scene)
+        OUTCOMES[expect.__name__] += 1
+        assert isinstance(scene, expect)
 
 
 # -- mutations -----------------------------------------------------------------------------
@@ -286,9 +290,159 @@ def test_json_structure_mutations_validated(
     check_outcome("json-structure-validated", lambda: load.load(path, validate=True))
 
 
+# -- ROS map_server YAML and PGM ---------------------------------------------------------
+
+ROS_DIR = ROOT / "tests" / "data" / "ros"
+ROS_YAML = (ROS_DIR / "map.yaml").read_text(encoding="utf-8")
+ROS_PGM = (ROS_DIR / "map.pgm").read_bytes()
+YAML_VALUES = st.sampled_from([
+    "", "0", "1", "-1", "0.5", "1.5", ".nan", ".inf", "true", "null", "~", "[]", "{}",
+    "trinary", "scale", "raw", "map.pgm", "missing.pgm", "/dev/zero", "'map.pgm'",
+    "[0.0, 0.0, 0.0]", "*a", "&a 0.3", "&a [1, 2]", "!!python/object:os.system x",
+    "!!binary aGVsbG8=", "!!float 1e400", "9" * 5000, "0x" + "f" * 40, "1:2:3:4:5:6",
+    "[" * 40 + "]" * 40, "{a: {b: {c: {d: 1}}}}", "|\n  text", ">-\n  folded",
+    "\"\\x00\"", "2001-01-01", "<<: *a",
+])
+
+
+@st.composite
+def ros_yaml_mutations(draw: st.DrawFn) -> str:
+    """Line edits of a map_server YAML: delete, duplicate, new value, new key, a document
+    break, an anchor with aliases (a small billion-laughs), a deep flow collection."""
+    lines = ROS_YAML.splitlines()
+    for _ in range(draw(st.integers(1, 4))):
+        i = draw(st.integers(0, max(0, len(lines) - 1)))
+        kind = draw(st.sampled_from(["delete", "duplicate", "value", "key", "document",
+                                     "bomb", "indent"]))
+        if not lines:
+            lines.append("image: map.pgm")
+        elif kind == "delete":
+            del lines[i]
+        elif kind == "duplicate":
+            lines.insert(i, lines[i])
+        elif kind == "value":
+            key = lines[i].split(":", 1)[0]
+            lines[i] = f"{key}: {draw(YAML_VALUES)}"
+        elif kind == "key":
+            lines.insert(i, f"{draw(st.sampled_from(['mode', 'negate', 'x', '? [a]']))}: "
+                            f"{draw(YAML_VALUES)}")
+        elif kind == "document":
+            lines.insert(i, draw(st.sampled_from(["---", "...", "%YAML 1.1", "%TAG ! !x"])))
+        elif kind == "bomb":
+            key = draw(st.sampled_from(["mode", "negate", "occupied_thresh", "free_thresh"]))
+            lines[:0] = ["a: &a [x, x, x]", "b: &b [*a, *a, *a]"]
+            lines.append(f"{key}: *b")
+        else:
+            lines[i] = " " * draw(st.integers(1, 4)) + lines[i]
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=500, **SETTINGS)
+@given(ros_yaml_mutations())
+def test_ros_yaml_mutations(tmp_path_factory: pytest.TempPathFactory, text: str) -> None:
+    from affordnav.scene.model import GridMap
+    from affordnav.scene.ros_map import load_ros_map
+
+    directory = tmp_path_factory.getbasetemp() / "ros_yaml"
+    directory.mkdir(exist_ok=True)
+    (directory / "map.pgm").write_bytes(ROS_PGM)
+    path = directory / "map.yaml"
+    path.write_text(text, encoding="utf-8")
+    check_outcome("ros-yaml", lambda: load_ros_map(path), GridMap)
+
+
+def _plain_pgm() -> bytes:
+    from affordnav.scene.ros_map import read_pgm
+
+    pixels = read_pgm(ROS_DIR / "map.pgm").astype(int)
+    body = "\n".join(" ".join(str(v) for v in row) for row in pixels)
+    return f"P2\n# plain\n{pixels.shape[1]} {pixels.shape[0]}\n255\n{body}\n".encode()
+
+
+@settings(max_examples=500, **SETTINGS)
+@given(st.sampled_from([ROS_PGM, _plain_pgm()]).flatmap(byte_mutations))
+def test_pgm_byte_mutations(tmp_path_factory: pytest.TempPathFactory, data: bytes) -> None:
+    import numpy as np
+
+    from affordnav.scene.ros_map import read_pgm
+
+    path = tmp_path_factory.getbasetemp() / "fuzz.pgm"
+    path.write_bytes(data)
+    check_outcome("pgm-bytes", lambda: read_pgm(path), np.ndarray)
+
+
+# -- user SPARQL (.rq) under limits --------------------------------------------------------
+
+BUNDLED_RQ = sorted((ROOT / "ontology" / "queries").glob("*.rq"))
+HOSTILE_RQ = [
+    "SELECT * WHERE { ?a ?b ?c . ?d ?e ?f }",
+    'SELECT ?s WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "^(a|aa)+$")) }',
+    "SELECT (GROUP_CONCAT(STR(?o)) AS ?g) WHERE { ?s ?p ?o }",
+    "SELECT ?s WHERE { GRAPH ?g { ?s ?p ?o } }",
+    "SELECT (SUM(?b) AS ?x) WHERE { ?s ?p ?b FILTER(isBlank(?b)) }",
+    "CONSTRUCT { ?s ?p ?o } WHERE { ?s ?p ?o }",
+    "ASK { ?s a ?t }",
+    "DESCRIBE ?s WHERE { ?s ?p ?o } LIMIT 2",
+]
+RQ_TOKENS = st.sampled_from([
+    "SELECT", "*", "?s", "?p", "?o", "WHERE", "{", "}", ".", ";", ",", "(", ")", "FILTER",
+    "REGEX", "REPLACE", '"("', '"["', '"x"', "GRAPH", "?g", "SERVICE", "<http://example.org/>",
+    "FROM", "OPTIONAL", "UNION", "MINUS", "BIND", "AS", "GROUP BY", "ORDER BY", "LIMIT", "1",
+    "OFFSET", "COUNT", "SUM", "GROUP_CONCAT", "DISTINCT", "VALUES", "UNDEF", "a", "an:Door",
+    "PREFIX", "an:", "<https://w3id.org/affordnav/affordnav.owl#>", "INSERT", "DELETE",
+    "DATA", "LOAD", "CLEAR", "#", "\n", "xsd:integer", "STRLEN", "9" * 400, "?s+", "/", "|",
+    "^", "!", "SUBSTR", "IRI", "STR", "isBlank", "BNODE()", "NOW()", "RAND()",
+])
+
+
+@st.composite
+def rq_mutations(draw: st.DrawFn) -> str:
+    """Token edits (delete, insert, replace, repeat) of a bundled or a hostile query."""
+    base = draw(st.sampled_from([*(p.read_text(encoding="utf-8") for p in BUNDLED_RQ),
+                                 *HOSTILE_RQ]))
+    tokens = re.findall(r"\S+|\n", base)
+    for _ in range(draw(st.integers(0, 4))):
+        if not tokens:
+            tokens.append(draw(RQ_TOKENS))
+            continue
+        i = draw(st.integers(0, len(tokens) - 1))
+        kind = draw(st.sampled_from(["delete", "insert", "replace", "repeat"]))
+        if kind == "delete":
+            del tokens[i]
+        elif kind == "insert":
+            tokens.insert(i, draw(RQ_TOKENS))
+        elif kind == "replace":
+            tokens[i] = draw(RQ_TOKENS)
+        else:
+            tokens[i:i] = tokens[i : i + draw(st.integers(1, 6))] * draw(st.integers(1, 4))
+    return " ".join(tokens)
+
+
+@pytest.fixture(scope="module")
+def query_graph() -> Any:
+    from affordnav.outputs.query import scene_graph
+
+    return scene_graph(ROOT / "examples" / "library" / "scene_t000.owl")
+
+
+@settings(max_examples=250, **SETTINGS)
+@given(rq_mutations())
+def test_user_query_mutations(tmp_path_factory: pytest.TempPathFactory, query_graph: Any,
+                              text: str) -> None:
+    """A user .rq file: an answer, or one line (QueryError, QueryTimeout, QueryTooLarge)."""
+    from affordnav.outputs.query import QueryResult, run_query
+    from affordnav.outputs.query_limits import QueryLimits
+
+    path = tmp_path_factory.getbasetemp() / "fuzz.rq"
+    path.write_text(text, encoding="utf-8")
+    limits = QueryLimits(seconds=3, rows=2000, characters=200_000)
+    check_outcome("rq-text", lambda: run_query(query_graph, path, limits=limits), QueryResult)
+
+
 def test_the_fuzzer_reaches_every_outcome() -> None:
     """The mutations are neither all fatal nor all harmless (runs after the fuzz tests)."""
     if sum(TRIED.values()) < 4000:
         pytest.skip("run with the whole module")
     assert OUTCOMES["Scene"] > 0 and OUTCOMES["SceneError"] > 0
     assert OUTCOMES["ValidationFailed"] > 0
+    assert OUTCOMES["GridMap"] > 0 and OUTCOMES["ndarray"] > 0 and OUTCOMES["QueryResult"] > 0

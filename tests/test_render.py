@@ -66,3 +66,74 @@ def test_unwritable_target(tmp_path: Path) -> None:
         render.render(scene, exp, tmp_path / "missing" / "x.png")
     with pytest.raises(OutputError):
         render.render(scene, exp, tmp_path)
+
+
+# -- the format the suffix names; bounded cost on any map ---------------------------------
+
+MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".svg": b"<?xml", ".pdf": b"%PDF", ".jpg": b"\xff\xd8\xff",
+         ".jpeg": b"\xff\xd8\xff"}
+
+
+@pytest.mark.parametrize("suffix", sorted(MAGIC))
+def test_the_suffix_names_the_format(tmp_path: Path, suffix: str) -> None:
+    scene, exp = demo()
+    out = render.render(scene, exp, tmp_path / f"x{suffix}")
+    data = out.read_bytes()
+    assert data.startswith(MAGIC[suffix]), data[:16]
+    if suffix == ".svg":
+        assert b"<svg" in data[:2000]
+
+
+@pytest.mark.parametrize("suffix", [".svg", ".pdf"])
+def test_vector_formats_are_deterministic(suffix: str) -> None:
+    scene, exp = demo()
+    fmt = render.FORMATS[suffix]
+    assert render.render_bytes(scene, exp, fmt) == render.render_bytes(scene, exp, fmt)
+
+
+@pytest.mark.parametrize("name", ["x.gif", "x.bmp", "x", "x.png.txt"])
+def test_a_suffix_without_a_writer_is_refused(tmp_path: Path, name: str) -> None:
+    scene, exp = demo()
+    with pytest.raises(ValueError, match="a picture is written as"):
+        render.render(scene, exp, tmp_path / name)
+    assert not (tmp_path / name).exists()
+
+
+def _big(scene_side: int, objects: int = 0) -> tuple[object, Explanation]:
+    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+
+    small, exp = demo()
+    objs = tuple(SceneObject(f"chair_{i}", "chair", ((i % scene_side, 5 + i // scene_side),),
+                             {"movable": i % 2 == 0}) for i in range(objects))
+    scene = Scene(GridMap.empty(scene_side, scene_side), small.robot, small.task,
+                  small.objects + objs, 3, "big")
+    del Robot, Task
+    return scene, exp
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize(("side", "objects"), [(300, 0), (2000, 0), (300, 9000)])
+def test_large_maps_are_drawn_at_a_bounded_resolution(side: int, objects: int) -> None:
+    """An empty 300 × 300 map took 3.7 GB, 2000 × 2000 failed (MemoryError): now the
+    figure is at most MAX_MAP_INCHES + the margins at 100 dpi, whatever the map."""
+    scene, exp = _big(side, objects)
+    fig = render.figure(scene, exp)  # type: ignore[arg-type]
+    width, height = fig.get_size_inches()
+    assert width <= render.MAX_MAP_INCHES + 3.6 + 1e-9
+    assert height <= render.MAX_MAP_INCHES + 1.6 + 1e-9
+    ax = fig.axes[0]
+    assert len(ax.patches) <= render.DETAIL_CELLS + 10  # + the robot's arrow, legend patches
+    assert len(ax.texts) <= render.MAX_LABELS + 2
+    assert len(ax.lines) <= 2 * render.MAX_LABELS + 10  # no grid line per cell at this size
+    png = render.render_png(scene, exp)  # type: ignore[arg-type]
+    img = imread(__import__("io").BytesIO(png))
+    assert img.shape[0] * img.shape[1] <= (render.MAX_MAP_INCHES + 3.6) * (
+        render.MAX_MAP_INCHES + 1.6) * 100 * 100
+
+
+def test_small_maps_keep_their_look() -> None:
+    """Up to 40 cells a side the cell size is what it was (0.3-0.6 inch)."""
+    assert render.cell_inches(13, 6) == pytest.approx(0.6)
+    assert render.cell_inches(20, 6) == pytest.approx(8.0 / 20)
+    assert render.cell_inches(40, 10) == pytest.approx(0.3)
+    assert render.cell_inches(2000, 2000) == pytest.approx(render.MAX_MAP_INCHES / 2000)

@@ -126,7 +126,9 @@ def screen(data: bytes, source: str) -> None:
         if depth > MAX_DEPTH:
             refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
                    f"{parser.CurrentLineNumber}); a scene is a flat list of individuals")
-        size = len(name) + sum(len(a) for a in attributes)
+        size = _written_len(name) + sum(
+            _written_len(a) if i % 2 == 0 else len(a) for i, a in enumerate(attributes)
+        )
         if size > MAX_TAG_CHARS:
             refuse(f"the start tag <{_qname(name)[:40]}> at line {parser.CurrentLineNumber} "
                    f"is {size} characters long (at most {MAX_TAG_CHARS})")
@@ -185,6 +187,14 @@ def _expanded(name: str) -> str:
     """``"namespace local"`` of an expat name that may end in its prefix."""
     parts = name.split(" ")
     return " ".join(parts[:2]) if len(parts) == 3 else name
+
+
+def _written_len(name: str) -> int:
+    """The length of a name as written (``prefix:local``), not as expat expands it."""
+    parts = name.split(" ")
+    if len(parts) == 3:
+        return len(parts[2]) + 1 + len(parts[1])
+    return len(parts[-1])
 
 
 def _qname(name: str) -> str:

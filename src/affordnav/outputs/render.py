@@ -22,6 +22,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgba
@@ -95,15 +96,17 @@ def render_png(scene: Scene, explanation: Explanation, dpi: int = 100) -> bytes:
 def render_bytes(scene: Scene, explanation: Explanation, fmt: str = "png",
                  dpi: int = 100) -> bytes:
     """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
-    fig = figure(scene, explanation)
-    buffer = io.BytesIO()
-    FigureCanvasAgg(fig)
     metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
     if fmt == "svg":
         metadata = {"Date": None}
     elif fmt == "pdf":
         metadata = {"CreationDate": None, "ModDate": None, "Producer": None}
-    fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata or None)
+    # a fixed salt makes SVG element ids (clip paths) the same on every run
+    with rc_context({"svg.hashsalt": "affordnav"}):
+        fig = figure(scene, explanation)
+        buffer = io.BytesIO()
+        FigureCanvasAgg(fig)
+        fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata or None)
     return buffer.getvalue()
 
 
