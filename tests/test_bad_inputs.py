@@ -1254,7 +1254,9 @@ def test_interrupted_write_leaves_old_output(
 
 SUBPROCESS_CASES = ["binary-owl", "ill-typed-boolean", "truncated-owl", "deep-nesting",
                     "remote-import", "xxe-url", "json-unknown-type", "sparql-from", "shacl-several",
-                    "json-control-char-id", "output-under-file"]
+                    "json-control-char-id", "output-under-file", "fifo-behind-link",
+                    "ros-yaml-dev-zero", "yaml-bomb-mode", "owl-encoding-utf-7",
+                    "sparql-bad-regex", "sparql-timeout", "seed-negative", "output-symlink"]
 
 
 @pytest.mark.parametrize("case_id", SUBPROCESS_CASES)
@@ -1288,7 +1290,8 @@ def markdown_table(tmp_root: Path) -> str:
         lines = err.strip().splitlines()
         shown = " / ".join(lines[:1]) + (f" (+{len(lines) - 1} more)" if len(lines) > 1 else "")
         for a in args:
-            shown = shown.replace(str(Path(a).parent) + os.sep, "")
+            if str(Path(a).parent).startswith(str(tmp_root)):  # keep /dev/null as it is
+                shown = shown.replace(str(Path(a).parent) + os.sep, "")
         shown = shown.replace(str(ROOT) + os.sep, "")
         shown = shown.replace("|", "\\|")
         if len(shown) > 220:

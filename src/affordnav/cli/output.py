@@ -12,7 +12,7 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -39,7 +39,7 @@ def json_number(x: float) -> float | None:
     return None if math.isinf(x) else x
 
 
-def check_output(args: argparse.Namespace, formats: Iterable[str] = ("text", "json", "owl"),
+def check_output(args: argparse.Namespace, formats: Sequence[str] = ("text", "json", "owl"),
                  default: str = "text") -> None:
     """Settle ``args.format`` against ``args.output``'s suffix and refuse a bad ``-o`` now,
     before the work (a UsageError for a format the suffix contradicts, exit 2; an
@@ -55,7 +55,7 @@ def check_output(args: argparse.Namespace, formats: Iterable[str] = ("text", "js
                                f"writes {_choices(formats)}")
     implied = SUFFIX_FORMATS.get(suffix)
     if chosen is None:
-        chosen = implied if implied in formats else default
+        chosen = implied if implied is not None and implied in formats else default
     elif implied is not None and implied != chosen:
         raise UsageError("--format", f"{chosen} does not match -o {output!r}, which names "
                                      f"{implied} (name the file {_suffix_of(chosen)} or drop "

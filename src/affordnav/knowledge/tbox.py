@@ -211,10 +211,17 @@ def read_vocabulary(path: str | Path) -> Vocabulary:
     return vocabulary_from_graph(_parse(Path(path)))
 
 
+#: a TBox file larger than this is refused unread (the bundled one is ~0.1 MiB)
+MAX_TBOX_BYTES = 64 * 1024 * 1024
+
+
 def _parse(path: Path) -> Graph:
-    graph = Graph()
-    graph.parse(str(path), format="xml")
-    return graph
+    """The TBox file, read bounded and screened like a scene (``affordnav.inputs``)."""
+    from affordnav.inputs.files import read_input
+    from affordnav.inputs.rdfxml import parse_rdfxml
+
+    data = read_input(path, limit=MAX_TBOX_BYTES, what="TBox", source=str(path))
+    return parse_rdfxml(data, str(path), base=path.resolve().as_uri())
 
 
 def vocabulary_from_graph(g: Graph) -> Vocabulary:

@@ -147,7 +147,7 @@ def _evaluate(
             assert result.graph is not None
             triples = []
             for t in result.graph:
-                budget.add_row(sum(len(x) for x in t))
+                budget.add_row(sum(len(str(x)) for x in t))
                 triples.append(t)
             triples.sort(key=lambda t: tuple(x.n3() for x in t))
             return QueryResult(("subject", "predicate", "object"),
@@ -156,7 +156,7 @@ def _evaluate(
         rows = []
         for row in result:
             values = tuple(row[i] for i in range(len(columns)))  # type: ignore[index]
-            budget.add_row(sum(len(v) for v in values if v is not None))
+            budget.add_row(sum(len(str(v)) for v in values if v is not None))
             rows.append(values)
         return QueryResult(columns, tuple(rows))
     except AffordnavError:

@@ -114,7 +114,7 @@ def run_limited(work: Callable[[Budget], T], limits: QueryLimits, source: str) -
         receive.close()
     kind, value = message
     if kind == "ok":
-        return value  # type: ignore[no-any-return]
+        return value
     raise value
 
 
@@ -127,7 +127,7 @@ def _wait(receive: Any, child: Any, limits: QueryLimits, source: str) -> tuple[s
             raise _timeout(source, limits)
         if receive.poll(min(remaining, 0.2)):
             try:
-                return receive.recv()  # type: ignore[no-any-return]
+                return receive.recv()
             except EOFError:
                 break
         elif not child.is_alive():

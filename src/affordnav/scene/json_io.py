@@ -24,7 +24,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from affordnav.errors import SceneError
+from affordnav.errors import InvalidScene, SceneError
 from affordnav.inputs.files import read_input
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.ros_map import MAX_CELLS, load_ros_map
@@ -324,7 +324,10 @@ def scene_from_json_text(
     text: str, source: str = "<json>", base_dir: Path | None = None, name: str = "scene"
 ) -> Scene:
     """Parse a JSON scene document; ``base_dir`` resolves a relative ``ros_map``."""
-    return _Reader(source, base_dir).scene(_parse(text, source), name)
+    try:
+        return _Reader(source, base_dir).scene(_parse(text, source), name)
+    except InvalidScene as exc:  # the model's own checks, named after the file
+        raise SceneError(source, exc.reason) from None
 
 
 def load_json_scene(path: str | Path) -> Scene:

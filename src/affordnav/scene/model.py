@@ -4,7 +4,9 @@ Coordinates are ``(x, y)`` cells: ``x`` the column, ``y`` the row counted from t
 (image / MiniGrid convention). Arrays derived from a map are indexed ``[y, x]``.
 
 The model knows no engine (no RDF, no planner); object types and affordances are plain
-names (``"door"``, ``"openable"``) whose meaning lives in the TBox.
+names (``"door"``, ``"openable"``) whose meaning lives in the TBox. Content the model cannot
+hold (a fractional coordinate, an object without cells, a state that is no boolean) raises
+:class:`affordnav.errors.InvalidScene`, a ``SceneError`` that is also a ``ValueError``.
 """
 
 from __future__ import annotations
@@ -17,7 +19,14 @@ from typing import Any
 
 import numpy as np
 
+from affordnav.errors import InvalidScene
+
 Cell = tuple[int, int]
+
+
+def _invalid(reason: str) -> InvalidScene:
+    """Content the model cannot hold (a SceneError and a ValueError)."""
+    return InvalidScene("scene", reason)
 
 
 def _cell(value: Iterable[object]) -> Cell:
@@ -28,7 +37,7 @@ def _cell(value: Iterable[object]) -> Cell:
 
 def _coord(value: object) -> int:
     if isinstance(value, float) and not value.is_integer():
-        raise ValueError(f"a cell coordinate must be an integer, got {value!r}")
+        raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
     return int(value)  # type: ignore[call-overload]
 
 
@@ -67,7 +76,7 @@ class GridMap:
     def __post_init__(self) -> None:
         walls = np.array(self.walls, dtype=bool, copy=True)
         if walls.ndim != 2:
-            raise ValueError("a grid map must be two-dimensional")
+            raise _invalid("a grid map must be two-dimensional")
         walls.setflags(write=False)
         object.__setattr__(self, "walls", walls)
 
@@ -98,10 +107,10 @@ class GridMap:
     def from_rows(cls, rows: Iterable[str], ros_map: str | None = None) -> GridMap:
         rows = list(rows)
         if not rows or any(len(r) != len(rows[0]) for r in rows):
-            raise ValueError("map rows must be non-empty strings of equal length")
+            raise _invalid("map rows must be non-empty strings of equal length")
         bad = {ch for r in rows for ch in r} - {"#", "."}
         if bad:
-            raise ValueError(f"map rows may hold only '#' and '.', found {sorted(bad)!r}")
+            raise _invalid(f"map rows may hold only '#' and '.', found {sorted(bad)!r}")
         return cls(np.array([[ch == "#" for ch in r] for r in rows], dtype=bool), ros_map)
 
     @classmethod
@@ -114,7 +123,7 @@ class GridMap:
         for x, y in walls:
             # negative indices would silently wrap round to the far side of the map
             if not (0 <= x < width and 0 <= y < height):
-                raise ValueError(f"wall cell {(x, y)} is outside the {width}x{height} map")
+                raise _invalid(f"wall cell {(x, y)} is outside the {width}x{height} map")
             grid[y, x] = True
         return cls(grid)
 
@@ -179,19 +188,19 @@ class SceneObject:
     def __post_init__(self) -> None:
         cells = tuple(_cell(c) for c in self.cells)
         if not cells:
-            raise ValueError(f"object {self.id!r} must cover at least one cell")
+            raise _invalid(f"object {self.id!r} must cover at least one cell")
         states = {}
         for name, state in dict(self.affordances).items():
             if isinstance(state, str) or state not in (0, 1):
-                raise ValueError(f"{self.id}: state of {name!r} must be a boolean, got {state!r}")
+                raise _invalid(f"{self.id}: state of {name!r} must be a boolean, got {state!r}")
             states[str(name)] = bool(state)
         probs = {}
         for name, p in dict(self.probabilities).items():
             if name not in states:
-                raise ValueError(f"{self.id}: probability for unknown affordance {name!r}")
+                raise _invalid(f"{self.id}: probability for unknown affordance {name!r}")
             p = float(p)
             if not (math.isfinite(p) and 0.0 <= p <= 1.0):
-                raise ValueError(f"{self.id}: P({name}) must lie in [0, 1], got {p!r}")
+                raise _invalid(f"{self.id}: P({name}) must lie in [0, 1], got {p!r}")
             probs[str(name)] = p
         object.__setattr__(self, "cells", cells)
         object.__setattr__(self, "affordances", _FrozenDict(states))
@@ -239,10 +248,11 @@ class Scene:
 
     def __post_init__(self) -> None:
         objects = tuple(self.objects)
-        ids = [o.id for o in objects]
-        if len(set(ids)) != len(ids):
-            dup = next(i for i in ids if ids.count(i) > 1)
-            raise ValueError(f"two objects share the id {dup!r}")
+        seen: set[str] = set()
+        for o in objects:  # one pass: a scan per id was quadratic in a file of duplicates
+            if o.id in seen:
+                raise InvalidScene(self.name, f"two objects share the id {o.id!r}")
+            seen.add(o.id)
         object.__setattr__(self, "objects", objects)
 
     # -- lookup ---------------------------------------------------------------------------
@@ -258,7 +268,7 @@ class Scene:
     # -- changes (each returns a new Scene) ------------------------------------------------
     def with_object(self, obj: SceneObject) -> Scene:
         if any(o.id == obj.id for o in self.objects):
-            raise ValueError(f"an object with id {obj.id!r} already exists")
+            raise _invalid(f"an object with id {obj.id!r} already exists")
         return replace(self, objects=self.objects + (obj,))
 
     def without_object(self, object_id: str) -> Scene:

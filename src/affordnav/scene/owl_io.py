@@ -472,6 +472,11 @@ def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
+def _reason_of(exc: ValueError) -> str:
+    """The reason of a model error, without the ``scene:`` its InvalidScene starts with."""
+    return exc.reason if isinstance(exc, InvalidScene) else _one_line(exc)
+
+
 # -- graph → scene -------------------------------------------------------------------------
 
 
@@ -608,11 +613,11 @@ def graph_to_scene(graph: Graph, source: str, base_dir: str | Path | None = None
         try:
             objects.append(SceneObject(object_id, types[0], cells, states, probabilities))
         except ValueError as exc:
-            raise rd.fail(node, _one_line(exc)) from None
+            raise rd.fail(node, _reason_of(exc)) from None
     try:
         return Scene(grid, robot, task, tuple(objects), timestep, name)
     except ValueError as exc:
-        raise SceneError(source, _one_line(exc)) from None
+        raise SceneError(source, _reason_of(exc)) from None
 
 
 def _ordered_unique(nodes: Iterable[Node]) -> list[Node]:
@@ -638,7 +643,7 @@ def _read_map(rd: _Reader, node: Node, directory: Path) -> GridMap:
         try:
             grid = GridMap.from_rows(str(rows[0]).split("\n"))
         except ValueError as exc:
-            raise rd.fail(node, f"an:occupancyRows: {_one_line(exc)}") from None
+            raise rd.fail(node, f"an:occupancyRows: {_reason_of(exc)}") from None
     if (grid.width, grid.height) != (width, height):
         raise rd.fail(
             node,
