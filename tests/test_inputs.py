@@ -173,9 +173,9 @@ def test_the_literal_limit_leaves_room_for_the_largest_map() -> None:
                                    min_size=1, max_size=4),
                           st.booleans(), st.booleans()), max_size=6))
 def test_abox_statements_counts_the_abox_exactly(objects: list[tuple]) -> None:
-    from affordnav.knowledge.tbox import load_vocabulary
+    from affordnav.knowledge.base import bundled
 
-    vocab = load_vocabulary()
+    vocab = bundled().vocabulary
     built = []
     for i, (kind, cells, state, uncertain) in enumerate(objects):
         names = vocab.types[kind].affordances

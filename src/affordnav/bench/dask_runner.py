@@ -17,6 +17,7 @@ from affordnav.bench.methods import EvalMethod
 from affordnav.bench.runner import Options, Progress, chunks, run_chunk
 from affordnav.bench.varied import MAX_SIZE
 from affordnav.errors import UsageError
+from affordnav.knowledge.base import KnowledgeBase
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -100,6 +101,7 @@ def run_dask(
     oracle: bool = False,
     max_size: int = MAX_SIZE,
     progress: Progress | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> BenchResults:
     """Run ``experiments`` on every seed on the scheduler at ``address`` (or a ``Client``).
 
@@ -111,7 +113,7 @@ def run_dask(
     try:
         threads = max(1, sum(client.nthreads().values()))
         options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle,
-                          max_size)
+                          max_size, kb)
         parts = chunks(seeds, max(1, threads * CHUNKS_PER_THREAD // 4))
         futures: list[Any] = [
             client.submit(run_chunk, part, options, pure=False) for part in parts

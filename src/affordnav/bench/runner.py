@@ -16,6 +16,7 @@ from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, coll
 from affordnav.bench.methods import EvalMethod
 from affordnav.bench.pool import worker_pool
 from affordnav.bench.varied import MAX_SIZE
+from affordnav.knowledge.base import KnowledgeBase
 
 Progress = Callable[[int, int], None]
 
@@ -31,6 +32,8 @@ class Options:
     shacl: bool = True
     oracle: bool = False
     max_size: int = MAX_SIZE
+    #: the knowledge base (pickled as its file paths; None: the bundled one)
+    kb: KnowledgeBase | None = None
 
 
 def run_chunk(seeds: Sequence[int], options: Options) -> list[SeedResult]:
@@ -38,7 +41,7 @@ def run_chunk(seeds: Sequence[int], options: Options) -> list[SeedResult]:
     return [
         run_seed(s, options.experiments, options.profile, options.method,
                  pipeline=options.pipeline, shacl=options.shacl, use_oracle=options.oracle,
-                 max_size=options.max_size)
+                 max_size=options.max_size, kb=options.kb)
         for s in seeds
     ]
 
@@ -75,6 +78,7 @@ def run(
     oracle: bool = False,
     max_size: int = MAX_SIZE,
     progress: Progress | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> BenchResults:
     """Run ``experiments`` on every seed with ``jobs`` processes (default: all cores).
 
@@ -83,7 +87,7 @@ def run(
     jobs = default_jobs() if jobs is None else jobs
     if not 1 <= jobs <= max_jobs():
         raise ValueError(f"jobs must lie in 1..{max_jobs()}")
-    options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle, max_size)
+    options = Options(tuple(experiments), profile, method, pipeline, shacl, oracle, max_size, kb)
     total = len(seeds)
     results: list[SeedResult] = []
     parts = chunks(seeds, jobs)

@@ -18,9 +18,10 @@ from affordnav.bench.outputs import (
     write_all,
 )
 from affordnav.bench.plots import render_plots
-from affordnav.bench.profiles import PROFILES
+from affordnav.bench.profiles import PROFILES, get_profile
 from affordnav.bench.runner import default_jobs, max_jobs, run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE
+from affordnav.cli import COMMANDS, knowledge
 from affordnav.cli.options import integer_in
 
 #: ``--seeds``: each seed's results stay in memory until the files are written (≈ 5 KiB per
@@ -31,7 +32,7 @@ MAX_SEEDS = 100_000
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "bench",
-        help="reproduce the paper's benchmark and report our extra metrics",
+        help=COMMANDS["bench"],
         description="Run the procedural benchmark (seeds 0..N-1) and write the reference's "
         "CSV/JSON files, our extra files (oracle ground truth, varied maps) and PNG plots "
         "into --out. 'all' runs main, clutter, noise and varied.",
@@ -135,6 +136,8 @@ def run_command(args: argparse.Namespace) -> int:
         from affordnav.bench.dask_runner import check_address
 
         check_address(args.dask)
+    kb = knowledge(args)  # a bad TBox is reported before the long run
+    get_profile(args.profile, kb)
     out = prepare_out_dir(args.out)  # refuse a bad --out before the long run
     experiments = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     jobs = args.jobs or default_jobs()
@@ -147,12 +150,13 @@ def run_command(args: argparse.Namespace) -> int:
         results = run_dask(seeds, experiments, args.profile, address=args.dask,
                            method=args.method, pipeline=args.pipeline, shacl=not args.no_shacl,
                            oracle=not args.no_oracle, max_size=args.max_size,
-                           progress=progress)
+                           progress=progress, kb=kb)
         where = f"dask {args.dask}"
     else:
         results = run(seeds, experiments, args.profile, jobs=jobs, method=args.method,
                       pipeline=args.pipeline, shacl=not args.no_shacl,
-                      oracle=not args.no_oracle, max_size=args.max_size, progress=progress)
+                      oracle=not args.no_oracle, max_size=args.max_size, progress=progress,
+                      kb=kb)
         where = f"{jobs} jobs"
     plots = {} if args.no_plots else render_plots(results)
     written = write_all(results, out, plots)

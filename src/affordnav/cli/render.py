@@ -10,13 +10,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from affordnav.cli import COMMANDS
 from affordnav.cli.options import at_least
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "render",
-        help="explain a scene and draw map, objects, robot, paths and sentence as a picture",
+        help=COMMANDS["render"],
         description="The format follows OUT's suffix: .png, .svg, .pdf, .jpg or .jpeg; "
         "'-o -' writes PNG to standard output.",
     )
@@ -32,6 +33,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.errors import UsageError
     from affordnav.explanation.explainer import explain
     from affordnav.outputs.atomic import atomic_write_bytes, check_target, refuse_inputs
@@ -50,10 +52,11 @@ def run(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise UsageError("-o", str(exc)) from None
         check_target(target, inputs=[source])
-    scene = load.load(source, validate=True)
-    result = explain(scene, top_k=args.top, profile=args.profile,
-                     connectivity=args.connectivity, validate=False)
-    data = render_bytes(scene, result, fmt)
+    kb = knowledge(args)
+    loaded = load.load_input(source, kb=kb, engine="native")  # one parse, validated once
+    result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
+                     connectivity=args.connectivity)
+    data = render_bytes(loaded.scene, result, fmt, kb=kb)
     report = sys.stderr if to_stdout else sys.stdout
     print(result.sentence, file=report)
     if target is None:

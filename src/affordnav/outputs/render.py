@@ -19,6 +19,7 @@ from __future__ import annotations
 import io
 import math
 import textwrap
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
 from affordnav.explanation.result import Explanation
-from affordnav.knowledge.tbox import load_vocabulary
+from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.model import AffordanceInfo
 from affordnav.scene.model import Cell, Scene, SceneObject
 
 # Known types keep their colour whatever else is in the scene; others take the spare ones
@@ -77,24 +79,30 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
     return styles
 
 
-def render(scene: Scene, explanation: Explanation, out_path: str | Path) -> Path:
+def render(
+    scene: Scene, explanation: Explanation, out_path: str | Path,
+    kb: KnowledgeBase | None = None,
+) -> Path:
     """Draw ``explanation`` over ``scene`` and write it atomically in the format of the
-    file's suffix (:data:`FORMATS`; ValueError for another); return the path."""
+    file's suffix (:data:`FORMATS`; ValueError for another); return the path. The words
+    (state names, verbs) come from ``kb`` (default: the bundled knowledge base)."""
     from affordnav.outputs.atomic import atomic_write_bytes, check_target
 
     check_target(out_path)  # a bad target is refused before the drawing
     fmt = format_for(out_path)
-    data = render_bytes(scene, explanation, fmt)
+    data = render_bytes(scene, explanation, fmt, kb=kb)
     return atomic_write_bytes(Path(out_path), data)
 
 
-def render_png(scene: Scene, explanation: Explanation, dpi: int = 100) -> bytes:
+def render_png(
+    scene: Scene, explanation: Explanation, dpi: int = 100, kb: KnowledgeBase | None = None
+) -> bytes:
     """The picture as PNG bytes."""
-    return render_bytes(scene, explanation, "png", dpi)
+    return render_bytes(scene, explanation, "png", dpi, kb)
 
 
 def render_bytes(scene: Scene, explanation: Explanation, fmt: str = "png",
-                 dpi: int = 100) -> bytes:
+                 dpi: int = 100, kb: KnowledgeBase | None = None) -> bytes:
     """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
     metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
     if fmt == "svg":
@@ -103,7 +111,7 @@ def render_bytes(scene: Scene, explanation: Explanation, fmt: str = "png",
         metadata = {"CreationDate": None, "ModDate": None, "Producer": None}
     # a fixed salt makes SVG element ids (clip paths) the same on every run
     with rc_context({"svg.hashsalt": "affordnav"}):
-        fig = figure(scene, explanation)
+        fig = figure(scene, explanation, kb)
         buffer = io.BytesIO()
         FigureCanvasAgg(fig)
         fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata or None)
@@ -116,15 +124,16 @@ def cell_inches(width: int, height: int) -> float:
     return min(max(0.3, min(0.6, 8.0 / side)), MAX_MAP_INCHES / side)
 
 
-def figure(scene: Scene, explanation: Explanation) -> Figure:
+def figure(scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it)."""
+    labels = (kb or bundled()).vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = cell_inches(w, h)
     fig = Figure(figsize=(w * cell_in + 3.6, h * cell_in + 1.6), layout="constrained")
     ax = fig.add_subplot()
     _draw_map(ax, scene)
-    handles = _draw_objects(ax, scene, explanation)
-    handles += _draw_paths(ax, scene, explanation)
+    handles = _draw_objects(ax, scene, explanation, labels)
+    handles += _draw_paths(ax, scene, explanation, labels)
     handles += _draw_poses(ax, scene)
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)  # y grows downwards, as in the scene model
@@ -158,9 +167,8 @@ def _draw_map(ax: Axes, scene: Scene) -> None:
         ax.axhline(y - 0.5, color="#dddddd", linewidth=0.5, zorder=0.5)
 
 
-def _state_text(obj: SceneObject) -> tuple[str, bool]:
+def _state_text(obj: SceneObject, labels: Mapping[str, AffordanceInfo]) -> tuple[str, bool]:
     """The object's states in words ("closed, not moved") and whether any is unfulfilled."""
-    labels = load_vocabulary().affordances
     words = []
     for name, state in sorted(obj.affordances.items()):
         info = labels.get(name)
@@ -180,14 +188,16 @@ def _labelled(scene: Scene, explanation: Explanation) -> set[str]:
     return set(list(dict.fromkeys(order))[:MAX_LABELS])
 
 
-def _draw_objects(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch | Line2D]:
+def _draw_objects(
+    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+) -> list[Patch | Line2D]:
     styles = type_styles({o.type for o in scene.objects})
     detailed = sum(len(o.cells) for o in scene.objects) <= DETAIL_CELLS
     labelled = _labelled(scene, explanation)
     layer = None if detailed else np.zeros((scene.map.height, scene.map.width, 4))
     for obj in scene.objects:
         colour, marker = styles[obj.type]
-        states, blocked = _state_text(obj)
+        states, blocked = _state_text(obj, labels)
         if layer is not None:
             rgba = to_rgba(colour, 0.55 if blocked else 0.25)
             for x, y in obj.cells:
@@ -239,7 +249,9 @@ def _line(ax: Axes, path: tuple[Cell, ...], shift: float = 0.0, **style: object)
     ax.plot(xs, ys, **style)  # type: ignore[arg-type]
 
 
-def _draw_paths(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch | Line2D]:
+def _draw_paths(
+    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+) -> list[Patch | Line2D]:
     handles: list[Patch | Line2D] = []
     if explanation.baseline_path:
         _line(ax, explanation.baseline_path, color=BASELINE_COLOUR, linewidth=2.5,
@@ -262,15 +274,15 @@ def _draw_paths(ax: Axes, scene: Scene, explanation: Explanation) -> list[Patch 
             c = top.candidate
             handles.append(Line2D(
                 [], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0, linestyle=(0, (4, 2)),
-                label=f"route if {c.object_id} {_done(c.affordance)} "
+                label=f"route if {c.object_id} {_done(c.affordance, labels)} "
                 f"(cost {c.hypothetical_cost:g})",
             ))
     return handles
 
 
-def _done(affordance: str) -> str:
+def _done(affordance: str, labels: Mapping[str, AffordanceInfo]) -> str:
     """The affordance as fulfilled, in words: "opened", "stepped aside"."""
-    info = load_vocabulary().affordances.get(affordance)
+    info = labels.get(affordance)
     return info.past_participle if info is not None else affordance.replace("_", " ")
 
 
