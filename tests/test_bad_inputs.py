@@ -364,6 +364,20 @@ def _fifo_case(name: str, link: bool = False) -> Callable[[Path], list[str]]:
     return make
 
 
+def _link(path: Path, target: str) -> Path:
+    path.symlink_to(target)
+    return path
+
+
+def _tbox_with_xxe(tmp: Path) -> Path:
+    data = (ROOT / "ontology" / "affordnav.owl").read_bytes()
+    assert b"<!DOCTYPE rdf:RDF [" in data
+    path = tmp / "tbox.owl"
+    xxe = b'<!DOCTYPE rdf:RDF [<!ENTITY xxe SYSTEM "file:///etc/passwd">'
+    path.write_bytes(data.replace(b"<!DOCTYPE rdf:RDF [", xxe, 1))
+    return path
+
+
 def _socket_case(tmp: Path) -> list[str]:
     path = tmp / "scene.json"
     server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -583,6 +597,22 @@ HOSTILE: list[Bad] = [
         r"{name}: map.ros_map: \S*map.pgm: is a FIFO \(named pipe\), not a regular file"),
     Bad("query-fifo", "SPARQL", "a FIFO named q.rq", "query", _query_fifo, 2,
         r"q.rq: is a FIFO \(named pipe\), not a regular file"),
+    Bad("tbox-fifo", "file", "--tbox a FIFO", "info",
+        lambda tmp: ["--tbox", str(_fifo(tmp, "tbox.owl")), str(JSON)], 2,
+        r"\S*tbox.owl: file: is a FIFO \(named pipe\), not a regular file; affordnav reads a "
+        r"TBox only from a regular file", names="tbox.owl"),
+    Bad("tbox-dev-zero", "file", "--tbox a link to /dev/zero", "info",
+        lambda tmp: ["--tbox", str(_link(tmp / "tbox.owl", "/dev/zero")), str(JSON)], 2,
+        r"\S*tbox.owl: file: is a symbolic link to a character device \(/dev/zero\)",
+        names="tbox.owl"),
+    Bad("tbox-xxe", "XML attack", "--tbox with an external entity (file:///etc/passwd)",
+        "info", lambda tmp: ["--tbox", str(_tbox_with_xxe(tmp)), str(JSON)], 2,
+        r"\S*tbox.owl: file: refused: the DOCTYPE declares an external entity &xxe; \(XXE\)",
+        names="tbox.owl"),
+    Bad("shapes-fifo", "file", "--shapes a FIFO", "info",
+        lambda tmp: ["--shapes", str(_fifo(tmp, "shapes.ttl")), str(JSON)], 2,
+        r"\S*shapes.ttl: file: is a FIFO \(named pipe\), not a regular file",
+        names="shapes.ttl"),
     # sizes checked before reading
     Bad("ros-yaml-too-large", "file", "a ROS map YAML of 64 KiB + 1 byte", "explain",
         _ros(ROS_YAML + "#" * ((64 << 10) + 1 - len(ROS_YAML)), pgm(6, 4)), 2,
@@ -990,12 +1020,19 @@ def _sparse(path: Path, size: int) -> list[str]:
     return [str(path)]
 
 
+def _words(case: Bad, args: list[str]) -> list[str]:
+    """The command line: global options (``--tbox F``, ``--shapes F``) go before the command."""
+    if args[:1] and args[0] in ("--tbox", "--shapes"):
+        return [*args[:2], case.command, *args[2:]]
+    return [case.command, *args]
+
+
 def _run(case: Bad, tmp: Path) -> tuple[int, str, str, list[str]]:
     args = case.make(tmp)
     out, err = io.StringIO(), io.StringIO()
     with redirect_stdout(out), redirect_stderr(err):
         try:
-            code = main([case.command, *args])
+            code = main(_words(case, args))
         except SystemExit as exc:  # argparse
             code = int(exc.code or 0)
     return code, out.getvalue(), err.getvalue(), args
@@ -1266,7 +1303,7 @@ def test_subprocess_stderr_is_the_message_only(case_id: str, tmp_path: Path) -> 
     digests = _digests(args)
     # the timeout only keeps a regression from hanging the suite; it is not a speed test
     proc = subprocess.run(
-        [sys.executable, "-c", GUARDED_CLI, case.command, *args],
+        [sys.executable, "-c", GUARDED_CLI, *_words(case, args)],
         capture_output=True, text=True, timeout=300, cwd=tmp_path,
     )
     assert proc.returncode == case.code, proc.stderr

@@ -97,7 +97,8 @@ def screen(data: bytes, source: str) -> None:
 
     def doctype(name: str, system_id: str | None, public_id: str | None, _subset: int) -> None:
         if system_id or public_id:
-            refuse(f"the DOCTYPE loads an external DTD ({system_id or public_id}); scenes may not")
+            refuse(f"the DOCTYPE loads an external DTD ({system_id or public_id}); affordnav "
+                   "loads none")
 
     def entity(
         name: str,
@@ -109,9 +110,10 @@ def screen(data: bytes, source: str) -> None:
         notation: str | None,
     ) -> None:
         if is_parameter:
-            refuse(f"the DOCTYPE declares a parameter entity %{name}; scenes may not")
+            refuse(f"the DOCTYPE declares a parameter entity %{name}; affordnav allows none")
         if value is None or system_id or public_id or notation:
-            refuse(f"the DOCTYPE declares an external entity &{name}; (XXE); scenes may not")
+            refuse(f"the DOCTYPE declares an external entity &{name}; (XXE); affordnav "
+                   "allows none")
         assert value is not None  # external entities were refused above
         if "&" in value or "%" in value or "<" in value:
             refuse(f"the entity &{name}; refers to other entities (entity expansion attack)")
