@@ -18,7 +18,9 @@ CPU seconds of this process (``time.process_time``: the machine is shared, and o
 load must not look like growth), and prints the ratio t(4n) / t(n) of the total and of every
 stage that takes at least a quarter of the total (and 0.25 s) at 4n; shorter stages follow
 CPU cache sizes more than the algorithm. Linear work gives ≈ 4, n log n a little more; the
-script exits 1 if a ratio exceeds ``--max-ratio`` (6, which allows n log n and noise).
+script exits 1 if a ratio exceeds ``--max-ratio`` (6, which allows n log n and noise). The
+cyclic garbage collector is paused while a size runs (``--collector`` keeps it on; see
+:func:`measure`).
 ``tests/test_hostile_scaling.py`` runs it on small n in the test suite; ``--sizes`` prints
 the curve up to the limits (docs/performance.md), each size in its own process with its
 peak RSS.
@@ -31,6 +33,7 @@ peak RSS.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import resource
 import subprocess
@@ -70,16 +73,11 @@ def _timed(stages: Stages, name: str, fn: Callable[[], object]) -> object:
 
 
 def _explain(scene: Scene, stages: Stages, validate: bool = True) -> None:
-    """``explain(scene)``'s three stages, each stage timed in CPU seconds."""
-    from affordnav.explanation.explainer import (
-        Clock,
-        assemble,
-        evaluate_candidates,
-        reason,
-        resolve_profile,
-    )
+    """``explain(scene)``, each of its stages timed in CPU seconds (its Clock swapped for one
+    that reads ``time.process_time``, so the explainer itself is what runs)."""
+    from affordnav.explanation import explainer
 
-    class CpuClock(Clock):
+    class CpuClock(explainer.Clock):
         @contextmanager
         def stage(self, name: str) -> Iterator[None]:
             start = time.process_time()
@@ -88,12 +86,13 @@ def _explain(scene: Scene, stages: Stages, validate: bool = True) -> None:
             finally:
                 self.timings[name] = self.timings.get(name, 0.0) + time.process_time() - start
 
-    clock = CpuClock()
-    profile = resolve_profile(None)
-    reasoned = reason(scene, validate=validate, clock=clock)  # validate: the native engine
-    evaluated = evaluate_candidates(scene, reasoned.pairs, profile, clock=clock)
-    assemble(scene, evaluated, profile, clock=clock)
-    for stage, seconds in clock.timings.items():
+    wall_clock = explainer.Clock
+    explainer.Clock = CpuClock  # type: ignore[misc]
+    try:
+        result = explainer.explain(scene, validate=validate)  # validate: the native engine
+    finally:
+        explainer.Clock = wall_clock  # type: ignore[misc]
+    for stage, seconds in result.timings.items():
         stages[f"explain.{stage}"] = seconds
 
 
@@ -218,8 +217,15 @@ def total(stages: Stages) -> float:
     return sum(stages.values())
 
 
-def measure(case: str, n: int, repeats: int = 2) -> tuple[Stages, Stages]:
-    """Best-of-``repeats`` stage times at n and at 4n, measured interleaved."""
+def measure(case: str, n: int, repeats: int = 2, collector: bool = False
+            ) -> tuple[Stages, Stages]:
+    """Best-of-``repeats`` stage times at n and at 4n, measured interleaved.
+
+    CPython's cyclic garbage collector is paused during each run (after a full collection)
+    unless ``collector``: at these small sizes its full collections, which traverse every
+    live object, add up to ≈ 1.6× to the 4n run and would hide what the algorithms do. The
+    curves (``--sizes``) run with it, as a user does.
+    """
     run = CASES[case].run
     best: list[Stages] = [{}, {}]
     with tempfile.TemporaryDirectory() as d:
@@ -227,7 +233,13 @@ def measure(case: str, n: int, repeats: int = 2) -> tuple[Stages, Stages]:
         run(max(1, n // 8), work)  # warm caches (TBox, shapes, imports) outside the timing
         for _ in range(max(1, repeats)):
             for i, size in enumerate((n, 4 * n)):
-                stages = run(size, work)
+                gc.collect()
+                if not collector:
+                    gc.disable()
+                try:
+                    stages = run(size, work)
+                finally:
+                    gc.enable()
                 stages["total"] = total(stages)
                 for k, v in stages.items():
                     best[i][k] = min(best[i].get(k, v), v)
@@ -286,6 +298,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n", type=int, default=None, help="n (default: per case)")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--max-ratio", type=float, default=MAX_RATIO)
+    parser.add_argument("--collector", action="store_true",
+                        help="keep Python's cyclic garbage collector on while timing")
     parser.add_argument("--sizes", default=None, help="comma-separated sizes: print the curve")
     parser.add_argument("--timeout", type=float, default=1800.0, help="--sizes: per size")
     parser.add_argument("--child", nargs=2, metavar=("CASE", "N"), help=argparse.SUPPRESS)
@@ -301,7 +315,7 @@ def main(argv: list[str] | None = None) -> int:
     worst = 0.0
     for case in cases:
         n = args.n or CASES[case].default_n
-        small, large = measure(case, n, args.repeats)
+        small, large = measure(case, n, args.repeats, args.collector)
         found = ratios(small, large)
         worst = max(worst, *found.values())
         shown = ", ".join(f"{k} {v:.1f}" for k, v in found.items())

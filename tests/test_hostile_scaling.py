@@ -1,8 +1,8 @@
 """Adversarial layouts grow about linearly: benchmarks/bench_hostile.py on small n in CI.
 
-Each case is timed at n and 4n (interleaved, best of three, CPU seconds); the total and every
-stage that takes at least a quarter of the 4n total (and 0.25 s) may grow at most MAX_RATIO
-(6) times. Linear work gives ≈ 4, n log n a little more, and a quadratic stage (the
+Each case is timed at n and 4n (interleaved, best of three, CPU seconds, the cyclic garbage
+collector paused: see ``bench_hostile.measure``); the total and every stage that takes at
+least a quarter of the 4n total (and 0.25 s) may grow at most MAX_RATIO (6) times. Linear work gives ≈ 4, n log n a little more, and a quadratic stage (the
 per-change occupant scan with all objects on one cell, rdflib's literal joining) gives 16.
 Sizes are small so the suite stays quick; docs/performance.md has the curves up to the
 limits.
@@ -19,8 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 import bench_hostile  # noqa: E402
 
 #: n per case: large enough that a quadratic stage would dominate its 4n run
-SMALL = {"one-cell": 300, "many-cells": 1500, "many-affordances": 400,
-         "huge-literal": 20_000, "one-line": 200}
+SMALL = {"one-cell": 1000, "many-cells": 4000, "many-affordances": 1000,
+         "huge-literal": 50_000, "one-line": 500}
 
 
 @pytest.mark.timeout(900)
