@@ -155,3 +155,46 @@ def test_validate_engines_print_the_same_lines(
     shacl = capsys.readouterr().err
     assert main(["validate", "--engine", "native", path]) == 1
     assert capsys.readouterr().err == shacl
+
+
+def test_option_ranges_are_the_documented_ones() -> None:
+    """docs/cli.md's range table says what the code checks (cli/options.py callers)."""
+    from affordnav.bench.varied import MAX_SIZE, MIN_SIZE
+    from affordnav.cli import bench, explain
+    from affordnav.outputs import query_limits
+
+    text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
+
+    def spaced(n: int) -> str:
+        return f"{n:_}".replace("_", " ")
+
+    assert f"1 … {explain.MAX_TOP}" in text
+    assert f"0 … {explain.MAX_EXACT_LIMIT}" in text and f"2^{explain.MAX_EXACT_LIMIT}" in text
+    assert f"1 … {spaced(explain.MAX_SAMPLES)}" in text
+    assert explain.MAX_SEED == 2**63 - 1 and "0 … 2^63 − 1" in text
+    assert f"1 … {spaced(bench.MAX_SEEDS)}" in text
+    assert f"{MIN_SIZE} … {MAX_SIZE}" in text
+    assert (f"(0, {spaced(int(query_limits.MAX_SECONDS))}] s / 1 … "
+            f"{spaced(query_limits.MAX_ROWS)} / 1 … {spaced(query_limits.MAX_CHARACTERS)}") in text
+
+
+@pytest.mark.parametrize(("command", "options"), [
+    ("query", ["--timeout", "--max-rows", "--max-chars"]),
+    ("explain", ["--top", "--lambda", "--exact-limit", "--samples", "--seed"]),
+    ("bench", ["--seeds", "--jobs", "--dask"]),
+])
+def test_help_names_the_limits(command: str, options: list[str],
+                               capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    out = capsys.readouterr().out
+    for option in options:
+        assert option in out
+
+
+def test_an_out_of_range_option_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The range check comes first: no scene is read (a missing one would say so)."""
+    assert main(["explain", str(tmp_path / "missing.json"), "--top", "0"]) == 2
+    assert capsys.readouterr().err.strip() == "affordnav: --top: must lie in 1..100, got 0"
