@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
                 for u in result.candidates
             ],
         }
-        text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+        text = json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
     else:
         lines = [to_text(result.explanation), "",
                  f"expected utility, {result.method} over {result.worlds} worlds "

@@ -23,6 +23,7 @@ from rdflib import Graph
 
 from affordnav.errors import AffordnavError, ValidationFailed
 from affordnav.explanation import ranking, verbalize
+from affordnav.explanation.ranking import check_lambda
 from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
 from affordnav.knowledge.base import KnowledgeBase, bundled
@@ -124,7 +125,13 @@ def reason(
     built = abox is None or abox_from_scene  # our own ABox: the compiled rules apply
     if abox is None:
         with clock.stage("abox"):
-            abox = scene_to_graph(scene, kb)
+            if validate:  # unknown names fail validation, as they do in a file (exit code 1)
+                from affordnav.validation.load import unknown_names
+
+                unknown = unknown_names(scene, name, kb)
+                if unknown:
+                    raise ValidationFailed(name, unknown)
+            abox = scene_to_graph(scene, kb)  # InvalidScene (a SceneError): no file holds it
     if validate:
         from affordnav.validation.shacl import validate as shacl_validate
 
@@ -404,6 +411,7 @@ def explain(
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
     _check_mode(ranking, beta)
+    check_lambda(lam)
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
     kb = kb or bundled()

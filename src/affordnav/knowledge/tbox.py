@@ -43,18 +43,22 @@ def _curie(iri: object) -> str:
 # -- reading -------------------------------------------------------------------------------
 
 
+#: a TBox file larger than this is refused unread (the bundled one is ~0.1 MiB)
+MAX_TBOX_BYTES = 32 * 1024 * 1024
+
+
 def parse_tbox(path: str | Path) -> Graph:
     """Parse a TBox file (RDF/XML) into a graph; a one-line TBoxError if it cannot be read."""
-    p = Path(path)
-    graph = Graph()
+    from affordnav.errors import SceneError
+    from affordnav.inputs.files import read_input
+    from affordnav.inputs.rdfxml import parse_rdfxml
+
+    p = Path(path)  # read bounded and screened like a scene (affordnav.inputs)
     try:
-        graph.parse(str(p), format="xml")
-    except OSError as exc:
-        raise TBoxError(str(p), "file", f"cannot be read ({exc.strerror or exc})") from None
-    except Exception as exc:  # rdflib raises many kinds for a malformed file
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise TBoxError(str(p), "file", f"is not RDF/XML ({reason[:200]})") from None
-    return graph
+        data = read_input(p, limit=MAX_TBOX_BYTES, what="TBox", source=str(p))
+        return parse_rdfxml(data, str(p), base=p.resolve().as_uri())
+    except SceneError as exc:
+        raise TBoxError(str(p), "file", exc.reason) from None
 
 
 def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:

@@ -24,12 +24,15 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from affordnav.errors import SceneError
+from affordnav.errors import InvalidScene, SceneError
+from affordnav.inputs.files import read_input
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.ros_map import MAX_CELLS, load_ros_map
 
 FORMAT = "affordnav-scene/1"
 MAX_BYTES = 64 * 1024 * 1024
+#: characters of a JSON integer (a 64-bit value has at most 20)
+MAX_INTEGER_CHARS = 32
 
 _TOP_KEYS = {"format", "timestep", "name", "map", "robot", "task", "objects"}
 
@@ -204,7 +207,14 @@ class _Reader:
                 raise self.fail(f"objects[{i}].id", f"duplicate object id {obj.id!r}")
             seen.add(obj.id)
             objects.append(obj)
-        return Scene(grid, robot, task, tuple(objects), timestep, name)
+        scene = Scene(grid, robot, task, tuple(objects), timestep, name)
+        from affordnav.scene.owl_io import check_abox_size
+
+        try:  # the RDF/XML statement limit bounds a JSON scene's memory as well
+            check_abox_size(scene)
+        except SceneError as exc:
+            raise self.fail("objects", exc.reason) from None
+        return scene
 
 
 def _kind(value: Any) -> str:
@@ -281,8 +291,16 @@ def _parse(text: str, source: str) -> Any:
         constants.append(c)
         return c
 
+    def integer(digits: str) -> int:
+        if len(digits) > MAX_INTEGER_CHARS:
+            raise SceneError(source, f"not valid JSON here: an integer of {len(digits)} "
+                                     f"characters (at most {MAX_INTEGER_CHARS}; no scene value "
+                                     "needs more)")
+        return int(digits)
+
     try:
-        doc = json.loads(text, object_pairs_hook=pairs_hook, parse_constant=constant)
+        doc = json.loads(text, object_pairs_hook=pairs_hook, parse_constant=constant,
+                         parse_int=integer)
     except json.JSONDecodeError as exc:
         raise SceneError(
             source, f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
@@ -306,27 +324,17 @@ def scene_from_json_text(
     text: str, source: str = "<json>", base_dir: Path | None = None, name: str = "scene"
 ) -> Scene:
     """Parse a JSON scene document; ``base_dir`` resolves a relative ``ros_map``."""
-    return _Reader(source, base_dir).scene(_parse(text, source), name)
+    try:
+        return _Reader(source, base_dir).scene(_parse(text, source), name)
+    except InvalidScene as exc:  # the model's own checks, named after the file
+        raise SceneError(source, exc.reason) from None
 
 
 def load_json_scene(path: str | Path) -> Scene:
     """Read a JSON scene file; the scene name defaults to the file's stem."""
     p = Path(path)
     source = p.name or str(p)
-    if p.is_dir():
-        raise SceneError(source, "is a directory, not a scene file")
-    try:
-        size = p.stat().st_size
-        if size > MAX_BYTES:
-            raise SceneError(source, f"file of {size} bytes exceeds the limit of {MAX_BYTES}")
-        with p.open("rb") as fh:  # bounded: a FIFO or device reports no size
-            raw = fh.read(MAX_BYTES + 1)
-        if len(raw) > MAX_BYTES:
-            raise SceneError(source, f"file exceeds the limit of {MAX_BYTES} bytes")
-    except FileNotFoundError:
-        raise SceneError(source, "no such file") from None
-    except OSError as exc:
-        raise SceneError(source, f"cannot read ({exc.strerror})") from None
+    raw = read_input(p, limit=MAX_BYTES, what="scene file", source=source)
     if not raw.strip():
         raise SceneError(source, "file is empty")
     try:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from rdflib import Graph
 
-from affordnav.errors import SceneError, ValidationFailed
+from affordnav.errors import InvalidScene, SceneError, ValidationFailed
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene import io
 from affordnav.scene.model import Scene
@@ -111,6 +111,8 @@ def _graph_of(scene: Scene, source: str, kb: KnowledgeBase) -> Graph:
 
     try:
         return scene_to_graph(scene, kb)
+    except InvalidScene as exc:
+        raise SceneError(source, exc.reason) from None
     except ValueError as exc:
         raise SceneError(source, " ".join(str(exc).split())) from None
 
