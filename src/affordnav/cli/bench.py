@@ -39,7 +39,10 @@ def register(subparsers: Any) -> None:
         "CSV/JSON files, our extra files (oracle ground truth, varied maps) and PNG plots "
         "into --out. 'all' runs main, clutter, noise and varied.",
     )
-    p.add_argument("--experiment", choices=(*EXPERIMENTS, "all"), default="all")
+    p.add_argument("--experiment", type=experiment_list, default=EXPERIMENTS,
+                   metavar="{" + ",".join((*EXPERIMENTS, "all")) + "}",
+                   help="one experiment, a comma-separated list (main,clutter,noise) or "
+                   "'all' (default)")
     p.add_argument("--profile", choices=tuple(PROFILES), default="paper",
                    help="paper (the reference, quirks kept), affordnav (quirks fixed), or a "
                    "paper+<fix> variant")
@@ -62,6 +65,19 @@ def register(subparsers: Any) -> None:
                    "extra); --jobs is then ignored")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=run_command)
+
+
+def experiment_list(text: str) -> tuple[str, ...]:
+    """``--experiment``'s value: ``all``, one experiment or a comma-separated list of them."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if names == ["all"]:
+        return EXPERIMENTS
+    unknown = [n for n in names if n not in EXPERIMENTS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown experiment {', '.join(unknown) or repr(text)}; choose from "
+            f"{', '.join(EXPERIMENTS)} or all")
+    return tuple(e for e in EXPERIMENTS if e in names)
 
 
 def _progress(start: float) -> Any:
@@ -137,7 +153,7 @@ def run_command(args: argparse.Namespace) -> int:
     kb = knowledge(args)  # a bad TBox is reported before the long run
     get_profile(args.profile, kb)
     out = prepare_out_dir(args.out)  # refuse a bad --out before the long run
-    experiments = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
+    experiments = args.experiment
     jobs = args.jobs or default_jobs()
     start = time.monotonic()
     progress = _progress(start) if sys.stderr.isatty() else None
