@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import csv
 import heapq
-import io
 import json
 import math
 import os
@@ -529,9 +528,10 @@ def main() -> None:
         our_cpu = statistics.median(cpu[(name, "affordnav")])
         ratios = [r / o for r, o in zip(cpu[(name, "reference")], cpu[(name, "affordnav")],
                                        strict=True)]
+        ref_wall = statistics.median(wall[(name, "reference")])
+        our_wall = statistics.median(wall[(name, "affordnav")])
         print(f"{name:<20} {ref_cpu:16.3f} {our_cpu:16.3f} "
-              f"{statistics.median(ratios):11.1f}× {statistics.median(wall[(name, 'reference')]):11.2f} "
-              f"{statistics.median(wall[(name, 'affordnav')]):12.2f}")
+              f"{statistics.median(ratios):11.1f}× {ref_wall:11.2f} {our_wall:12.2f}")
     print("ratio = median over rounds of reference CPU / affordnav CPU in the same round")
 
 

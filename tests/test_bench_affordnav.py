@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 from types import MappingProxyType
 
+import numpy as np
 import pytest
 
 from affordnav.bench import oracle as oracle_mod
@@ -25,6 +26,7 @@ from affordnav.bench.runner import run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE, make_varied
 from affordnav.cli import bench as bench_cli
 from affordnav.knowledge.base import bundled
+from affordnav.planning.grid import shortest_path
 from affordnav.reasoning.semantics import object_semantics
 from kb_edits import edited_kb
 
@@ -187,21 +189,112 @@ def test_oracle_replans_from_scratch_without_the_method(monkeypatch: pytest.Monk
     def refuse(*a: object, **k: object) -> None:
         raise AssertionError("the oracle used the method")
 
-    for name in ("evaluate", "interventions", "reason", "cost_array"):
+    for name in ("evaluate", "interventions", "intervention_specs", "reason", "reason_many",
+                 "cost_array", "planning_engine"):
         monkeypatch.setattr(methods, name, refuse)
-    calls: list[int] = []
-    real = oracle_mod.shortest_path
+    maps: list[int] = []
+    real = oracle_mod.route_costs
 
-    def counting(*a: object, **k: object) -> object:
-        calls.append(1)
-        return real(*a, **k)  # type: ignore[arg-type]
+    def counting(problems: list[tuple[object, ...]], *a: object, **k: object) -> object:
+        maps.append(len(problems))
+        return real(problems, *a, **k)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(oracle_mod, "shortest_path", counting)
+    monkeypatch.setattr(oracle_mod, "route_costs", counting)
     seed = next(s for s in range(100) if oracle(make_environment(s, PAPER), PAPER).pairs)
-    calls.clear()
+    maps.clear()
     t = oracle(make_environment(seed, PAPER), PAPER)
-    assert len(calls) == t.replans > 1 + len(t.single_costs)  # pairs were replanned too
-    assert t.pairs_checked >= t.replans - 1 - len(t.single_costs)
+    assert sum(maps) == t.replans > 1 + len(t.single_costs)  # pairs were replanned too
+    assert t.pairs_checked == t.replans - 1 - len(t.single_costs)
+    # every replan is a plain search on a map rebuilt from the world's objects
+    keys = list(t.single_costs)
+    world = oracle_mod.World(make_environment(seed, PAPER), PAPER)
+    for k in keys:
+        assert t.single_costs[k] == shortest_path(world.costs((k,)), world.env.start,
+                                                  world.env.goal).cost
+    for pair, cost in t.pair_costs.items():
+        assert cost == shortest_path(world.costs(pair), world.env.start, world.env.goal).cost
+
+
+def test_oracle_world_maps_are_rebuilt_from_the_objects() -> None:
+    """``World.costs`` equals the map built cell by cell from the objects' changed states."""
+    for seed in range(40):
+        for env in (make_environment(seed, PAPER), make_varied(seed, AFFORDNAV, 40)):
+            profile = PAPER if env.size == 15 else AFFORDNAV
+            world = oracle_mod.World(env, profile)
+            keys = [(o.object_id, a) for o in env.objects
+                    for a in profile.candidates(o.type_name, o.states)]
+            for chosen in [(), *((k,) for k in keys[:4]), tuple(keys[:2]), tuple(keys[-2:])]:
+                worst: dict[tuple[int, int], float] = {}
+                for obj in env.objects:
+                    mine = {a for oid, a in chosen if oid == obj.object_id}
+                    c = profile.object_cost(obj.type_name, {a: 1 if a in mine else v
+                                                            for a, v in obj.states.items()})
+                    for cell in obj.footprint:
+                        worst[cell] = max(worst.get(cell, c), c)
+                expected = np.where(world.free, profile.free_cost, math.inf)
+                for (x, y), c in worst.items():
+                    if world.free[y, x]:
+                        expected[y, x] = c
+                for x, y in (env.start, env.goal):
+                    expected[y, x] = profile.free_cost
+                assert np.array_equal(world.costs(chosen), expected)
+
+
+def _random_envs(count: int) -> list[tuple[BenchEnv, object]]:
+    """Paper, clutter, noise and varied environments of both profiles."""
+    from affordnav.bench.paper import add_clutter, corrupt
+
+    out: list[tuple[BenchEnv, object]] = []
+    for seed in range(count):
+        for profile in (PAPER, AFFORDNAV):
+            base = make_environment(seed, profile)
+            out += [(base, profile), (add_clutter(base, 2 + seed % 7, profile), profile),
+                    (corrupt(base, 0.1 * (1 + seed % 3)), profile)]
+            if seed % 4 == 0:
+                out.append((make_varied(seed, profile, 48), profile))
+    return out
+
+
+def test_batched_reasoning_equals_one_environment_at_a_time() -> None:
+    from affordnav.bench.methods import reason_many
+
+    envs = _random_envs(30)
+    for profile in (PAPER, AFFORDNAV):
+        mine = [e for e, p in envs if p is profile]
+        batched = reason_many(mine, profile)
+        assert batched == [reason(e, profile) for e in mine]
+        assert batched == [reason(e, profile, "brute") for e in mine]
+
+
+def test_oracle_in_batches_equals_one_environment_at_a_time() -> None:
+    envs = _random_envs(25)
+    for profile in (PAPER, AFFORDNAV):
+        mine = [e for e, p in envs if p is profile]
+        batched = oracle_mod.oracle_many(mine, profile)
+        for env, truth in zip(mine, batched, strict=True):
+            one = oracle(env, profile)
+            assert truth == one and truth.pair_costs == one.pair_costs
+
+
+def test_batched_joint_proposals_equal_planning_joint_solve() -> None:
+    from affordnav.bench.joint_method import joint_proposals, solved_proposal
+
+    envs = _random_envs(40)
+    for profile in (PAPER, AFFORDNAV):
+        mine = [e for e, p in envs if p is profile]
+        expected = [solved_proposal(e, profile) for e in mine]
+        assert joint_proposals(mine, profile) == expected
+        assert joint_proposals(mine, profile, [reason(e, profile) for e in mine]) == expected
+        assert any(len(j) == 2 for j in expected) and any(len(j) == 1 for j in expected)
+
+
+def test_clutter_and_noise_level_zero_are_the_base_environment() -> None:
+    from affordnav.bench.paper import add_clutter, corrupt
+
+    for seed in range(50):
+        base = make_environment(seed, PAPER)
+        assert add_clutter(base, 0, PAPER) == base
+        assert corrupt(base, 0.0) == base
 
 
 # -- varied maps ---------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from affordnav.bench.methods import (
     ONTOLOGY,
     EvalMethod,
     ground_truth,
-    reason,
+    reason_many,
     semantic_only,
 )
 from affordnav.bench.metrics import OracleOutcome, Outcome, oracle_outcome, outcome
@@ -100,7 +100,13 @@ class SeedResult:
 
 
 class _Seed:
-    """One seed's reasoner: pipeline, memo of reasonings and oracle verdicts by environment."""
+    """One seed's reasoner: pipeline, memo of reasonings, oracle verdicts and joint proposals
+    by environment (the environment objects themselves: each is built once per seed).
+
+    :meth:`prepare` reasons about many environments at once (the fast pipeline plans them in
+    one call of the planning engine), :meth:`prepare_truths` and :meth:`prepare_joint` batch
+    the oracle and the joint proposals likewise; what is not prepared is computed on demand.
+    """
 
     def __init__(self, profile: BenchProfile, method: EvalMethod, pipeline: Pipeline,
                  shacl: bool, use_oracle: bool) -> None:
@@ -109,31 +115,65 @@ class _Seed:
         self.pipeline = pipeline
         self.shacl = shacl
         self.use_oracle = use_oracle
-        self._reasoning: dict[BenchEnv, Reasoning] = {}
-        self._truth: dict[BenchEnv, oracle.OracleTruth] = {}
+        self._reasoning: dict[int, tuple[BenchEnv, Reasoning]] = {}
+        self._truth: dict[int, tuple[BenchEnv, oracle.OracleTruth]] = {}
+        self._joint: dict[int, tuple[BenchEnv, tuple[tuple[str, str], ...]]] = {}
+
+    def prepare(self, envs: Iterable[BenchEnv]) -> None:
+        todo = list({id(e): e for e in envs if id(e) not in self._reasoning}.values())
+        if not todo:
+            return
+        if self.pipeline == "ontology":
+            from affordnav.bench.pipeline import reason_ontology
+
+            done = [reason_ontology(e, self.profile, self.method, validate=self.shacl)
+                    for e in todo]
+        else:
+            done = reason_many(todo, self.profile, self.method)
+        for env, r in zip(todo, done, strict=True):
+            self._reasoning[id(env)] = (env, r)
 
     def reason(self, env: BenchEnv) -> Reasoning:
-        if env not in self._reasoning:
-            if self.pipeline == "ontology":
-                from affordnav.bench.pipeline import reason_ontology
+        hit = self._reasoning.get(id(env))
+        if hit is None:
+            self.prepare((env,))
+            hit = self._reasoning[id(env)]
+        return hit[1]
 
-                self._reasoning[env] = reason_ontology(env, self.profile, self.method,
-                                                       validate=self.shacl)
-            else:
-                self._reasoning[env] = reason(env, self.profile, self.method)
-        return self._reasoning[env]
+    def prepare_truths(self, envs: Iterable[BenchEnv]) -> None:
+        todo = list({id(e): e for e in envs if id(e) not in self._truth}.values())
+        if not todo:
+            return
+        for env, t in zip(todo, oracle.oracle_many(todo, self.profile), strict=True):
+            self._truth[id(env)] = (env, t)
 
     def truth(self, env: BenchEnv) -> oracle.OracleTruth:
-        if env not in self._truth:
-            self._truth[env] = oracle.oracle(env, self.profile)
-        return self._truth[env]
+        hit = self._truth.get(id(env))
+        if hit is None:
+            self.prepare_truths((env,))
+            hit = self._truth[id(env)]
+        return hit[1]
 
-    def joint(self, env: BenchEnv) -> tuple[tuple[str, str], ...] | None:
+    def prepare_joint(self, envs: Iterable[BenchEnv]) -> None:
+        todo = list({id(e): e for e in envs if id(e) not in self._joint}.values())
+        if not todo:
+            return
         if self.pipeline == "ontology":
             from affordnav.bench.pipeline import joint_ontology
 
-            return joint_ontology(env, self.profile, self.reason(env))
-        return joint_method.joint_proposal(env, self.profile)
+            done = [joint_ontology(e, self.profile, self.reason(e)) for e in todo]
+        else:
+            done = joint_method.joint_proposals(todo, self.profile,
+                                                [self.reason(e) for e in todo])
+        for env, j in zip(todo, done, strict=True):
+            self._joint[id(env)] = (env, j)
+
+    def joint(self, env: BenchEnv) -> tuple[tuple[str, str], ...] | None:
+        hit = self._joint.get(id(env))
+        if hit is None:
+            self.prepare_joint((env,))
+            hit = self._joint[id(env)]
+        return hit[1]
 
     def judge(self, seed: int, predicted: Sequence[tuple[tuple[str, str], ...]],
               env: BenchEnv, judge_env: BenchEnv, force: bool = False
@@ -149,7 +189,7 @@ class _Seed:
             if truth.needs_pair:
                 joint = tuple(pred[:2]) if name == BASELINE else self.joint(env)
                 if joint:
-                    cost = oracle.pair_cost(judge_env, self.profile, joint)
+                    cost = oracle.pair_cost(judge_env, self.profile, joint, truth)
             outs.append(oracle_outcome(seed, name, list(pred), truth, self.profile.lam,
                                        joint, cost))
         return tuple(outs)
@@ -160,9 +200,8 @@ def _predictions(run: _Seed, env: BenchEnv) -> tuple[tuple[tuple[str, str], ...]
     return (tuple(semantic_only(env, run.profile)), tuple(c.key for c in r.top()))
 
 
-def _main(seed: int, run: _Seed) -> tuple[Case, tuple[Outcome, ...], tuple[OracleOutcome, ...]]:
-    profile = run.profile
-    env = make_environment(seed, profile)
+def _main(seed: int, run: _Seed, env: BenchEnv
+          ) -> tuple[Case, tuple[Outcome, ...], tuple[OracleOutcome, ...]]:
     r = run.reason(env)
     top = r.top()
     truth = ground_truth(r)
@@ -186,11 +225,22 @@ def _main(seed: int, run: _Seed) -> tuple[Case, tuple[Outcome, ...], tuple[Oracl
     return case, outcomes, run.judge(seed, pred, env, env)
 
 
-def _clutter(seed: int, run: _Seed) -> tuple[Level, ...]:
-    base = make_environment(seed, run.profile)
+def clutter_envs(base: BenchEnv, profile: BenchProfile) -> list[BenchEnv]:
+    """The clutter experiment's environments, one per level (level 0 is ``base`` itself:
+    ``add_clutter(base, 0) == base``)."""
+    return [base if extra == 0 else add_clutter(base, extra, profile)
+            for extra in CLUTTER_LEVELS]
+
+
+def noise_envs(clean: BenchEnv) -> list[BenchEnv]:
+    """The noise experiment's corrupted copies, one per miss rate (rate 0 is ``clean``
+    itself: ``corrupt(clean, 0.0) == clean``)."""
+    return [clean if rate == 0.0 else corrupt(clean, rate) for rate in MISS_RATES]
+
+
+def _clutter(seed: int, run: _Seed, envs: Sequence[BenchEnv]) -> tuple[Level, ...]:
     levels = []
-    for extra in CLUTTER_LEVELS:
-        env = add_clutter(base, extra, run.profile)
+    for extra, env in zip(CLUTTER_LEVELS, envs, strict=True):
         r = run.reason(env)
         truth = ground_truth(r)
         pred = _predictions(run, env)
@@ -202,14 +252,13 @@ def _clutter(seed: int, run: _Seed) -> tuple[Level, ...]:
     return tuple(levels)
 
 
-def _noise(seed: int, run: _Seed) -> tuple[Level, ...]:
+def _noise(seed: int, run: _Seed, clean: BenchEnv, envs: Sequence[BenchEnv]
+           ) -> tuple[Level, ...]:
     """Predict on a corrupted copy; ground truth and route effects come from the clean one."""
-    clean = make_environment(seed, run.profile)
     clean_r = run.reason(clean)
     truth = ground_truth(clean_r)
     levels = []
-    for rate in MISS_RATES:
-        noisy = corrupt(clean, rate)
+    for rate, noisy in zip(MISS_RATES, envs, strict=True):
         pred = _predictions(run, noisy)
         outs = (
             outcome(seed, BASELINE, list(pred[0]), truth, clean_r),
@@ -272,19 +321,50 @@ def run_seed(
         raise ValueError(f"unknown experiments: {sorted(unknown)}")
     if pipeline not in PIPELINES:
         raise ValueError(f"unknown pipeline {pipeline!r}; known: {', '.join(PIPELINES)}")
-    run = _Seed(get_profile(profile_name, kb), method, pipeline, shacl, use_oracle)
-    case, main, main_oracle = _main(seed, run) if "main" in experiments else (None, None, None)
+    run = _Seed(bound_profile(profile_name, kb), method, pipeline, shacl, use_oracle)
+    paper = [e for e in PAPER_EXPERIMENTS if e in experiments]
+    base = make_environment(seed, run.profile) if paper else None
+    cluttered = clutter_envs(base, run.profile) if base and "clutter" in experiments else []
+    noisy = noise_envs(base) if base and "noise" in experiments else []
+    if base is not None:
+        run.prepare([base, *cluttered, *noisy])
+        if use_oracle:
+            judged = [base, *cluttered]
+            _prepare_judging(run, judged, [*((e, e) for e in judged), *((n, base) for n in noisy)])
+    case, main, main_oracle = (_main(seed, run, base) if base and "main" in experiments
+                               else (None, None, None))
     varied_case, varied = _varied(seed, run, max_size) if "varied" in experiments else (None, None)
     return SeedResult(
         seed=seed,
         case=case,
         main=main,
-        clutter=_clutter(seed, run) if "clutter" in experiments else None,
-        noise=_noise(seed, run) if "noise" in experiments else None,
+        clutter=_clutter(seed, run, cluttered) if cluttered else None,
+        noise=_noise(seed, run, base, noisy) if base and noisy else None,
         main_oracle=main_oracle if use_oracle else None,
         varied_case=varied_case,
         varied=varied,
     )
+
+
+def _prepare_judging(run: _Seed, judged: Sequence[BenchEnv],
+                     predicted_on: Sequence[tuple[BenchEnv, BenchEnv]]) -> None:
+    """The oracle's verdicts on ``judged`` in one batch, then the joint proposals of every
+    (prediction env, judged env) whose judged env needs a pair, in one batch."""
+    run.prepare_truths(judged)
+    run.prepare_joint(env for env, judge in predicted_on if run.truth(judge).needs_pair)
+
+
+_BOUND: dict[tuple[str, str | None], tuple[KnowledgeBase | None, BenchProfile]] = {}
+
+
+def bound_profile(name: str, kb: KnowledgeBase | None) -> BenchProfile:
+    """``get_profile(name, kb)``, bound once per process and knowledge base (so what the
+    rules conclude per object pattern is asked once per run, not once per seed)."""
+    key = (name, kb.digest if kb is not None else None)
+    hit = _BOUND.get(key)
+    if hit is None or hit[0] is not kb:
+        hit = _BOUND[key] = (kb, get_profile(name, kb))
+    return hit[1]
 
 
 @dataclass(frozen=True)

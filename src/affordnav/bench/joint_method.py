@@ -1,38 +1,179 @@
-"""The method's joint explanation of an environment: ``affordnav.planning.joint`` with k = 2.
+"""The method's joint explanation of an environment: the preferred set of at most two changes.
 
-Used only where no single change restores a route. The problem is built from the method's
-own cost map (``paper.cost_array``) and, per object, the cost the rules conclude for every
-subset of its admissible interventions fulfilled (``BenchProfile.object_cost``).
+Used only where no single change restores a route (judged by the oracle). The problem is the
+one ``affordnav.planning.joint`` defines (docs/joint.md): the method's own cost map
+(``paper.cost_array``) and, per object, the cost the rules conclude for every subset of its
+admissible interventions fulfilled (``BenchProfile.object_cost``). The objective is
+``planning.joint``'s with k = 2 — C0 = ∞: the fewest changes giving a route, then the lowest
+cost, the lowest total effort, the first set in natural order; C0 < ∞: the lowest cost, then
+the fewest changes, effort, order — with its tie tolerance (``close_or_below``).
+
+:func:`joint_proposals` solves it exhaustively for many environments at once: every set of
+one or two interventions becomes one change of the counterfactual evaluator, and all sets of
+all environments are costed in one ``evaluate_many`` call of the planning engine (on these
+maps a layered search in Python costs more than the whole batch). :func:`solved_proposal`
+asks ``planning.joint.solve`` instead; the two agree (tests/test_bench_affordnav.py).
 """
 
 from __future__ import annotations
 
 import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
-from affordnav.bench.paper import BenchEnv, cost_array
+from affordnav.bench.methods import planning_engine
+from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import BenchProfile
-from affordnav.planning.joint import Intervention, JointObject, JointProblem, solve
+from affordnav.bench.records import Reasoning
+from affordnav.planning.joint import (
+    Intervention,
+    JointObject,
+    JointProblem,
+    beats,
+    close_or_below,
+    set_key,
+    solve,
+)
 
 Key = tuple[str, str]
 MAX_CHANGES = 2
 
 
-def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...]:
-    """The method's preferred set of at most two changes (``()`` if none helps)."""
-    costs = cost_array(env, profile)
-    objects: list[JointObject] = []
-    interventions: list[Intervention] = []
+@dataclass(frozen=True)
+class _Costed:
+    members: tuple[Intervention, ...]
+    cost: float
+    effort: float
+
+
+def _tables(env: BenchEnv, profile: BenchProfile
+            ) -> list[tuple[BenchObject, tuple[str, ...], dict[frozenset[str], float]]]:
+    """Per object: its admissible interventions and its cell cost for each subset fulfilled."""
+    out = []
     for obj in env.objects:
-        affs = profile.candidates(obj.type_name, obj.states)
+        affs = profile.candidates_of(obj)
         table: dict[frozenset[str], float] = {}
         for r in range(len(affs) + 1):
             for subset in itertools.combinations(affs, r):
-                states = {a: 1 if a in subset else v for a, v in obj.states.items()}
-                table[frozenset(subset)] = profile.object_cost(obj.type_name, states)
+                table[frozenset(subset)] = profile.cost_fulfilled(obj, frozenset(subset))
+        out.append((obj, affs, table))
+    return out
+
+
+def joint_problem(env: BenchEnv, profile: BenchProfile) -> JointProblem:
+    """The environment as a ``planning.joint`` problem."""
+    objects: list[JointObject] = []
+    interventions: list[Intervention] = []
+    for obj, affs, table in _tables(env, profile):
         objects.append(JointObject(obj.object_id, obj.footprint, table))
         interventions += [
             Intervention(obj.object_id, a, profile.effort(obj.type_name, a)) for a in affs
         ]
-    problem = JointProblem(costs, env.start, env.goal, objects, interventions)
-    result = solve(problem, max_changes=MAX_CHANGES)
+    return JointProblem(cost_array(env, profile), env.start, env.goal, objects, interventions)
+
+
+def solved_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...]:
+    """The preferred set as ``planning.joint.solve`` finds it (``()`` if none helps)."""
+    result = solve(joint_problem(env, profile), max_changes=MAX_CHANGES)
     return tuple((m.object_id, m.affordance) for m in result.members)
+
+
+def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...]:
+    """The method's preferred set of at most two changes (``()`` if none helps)."""
+    return joint_proposals((env,), profile)[0]
+
+
+Spec = tuple[tuple[Cell, ...], tuple[float, ...]]
+
+
+class _Sets:
+    """An environment's interventions, and the cost-map change of any set of them."""
+
+    def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
+        self.tables = _tables(env, profile)
+        self.singles = [(i, Intervention(obj.object_id, a, profile.effort(obj.type_name, a)))
+                        for i, (obj, affs, _t) in enumerate(self.tables) for a in affs]
+        self.owners: dict[Cell, list[int]] = {}
+        for i, (obj, _affs, _table) in enumerate(self.tables):
+            for cell in obj.footprint:
+                self.owners.setdefault(cell, []).append(i)
+        #: every object one cell of its own: a change is its objects' cells and new costs
+        self.simple = all(len(o) == 1 for o in self.owners.values()) and all(
+            len(obj.footprint) == 1 for obj, _a, _t in self.tables)
+
+    def change(self, chosen: Sequence[tuple[int, Intervention]]) -> Spec:
+        done: dict[int, set[str]] = {}
+        for i, m in chosen:
+            done.setdefault(i, set()).add(m.affordance)
+        tables = self.tables
+        if self.simple:
+            return (tuple(tables[i][0].cell for i in done),
+                    tuple(tables[i][2][frozenset(affs)] for i, affs in done.items()))
+        cells = tuple(dict.fromkeys(c for i in done for c in tables[i][0].footprint))
+        return cells, tuple(
+            max(tables[j][2][frozenset(done.get(j, ()))] for j in self.owners[c]) for c in cells)
+
+
+def _least(items: list[_Costed], key: str) -> list[_Costed]:
+    best = min(getattr(e, key) for e in items)
+    return [e for e in items if close_or_below(getattr(e, key), best)]
+
+
+def _select(costed: list[_Costed], c0: float) -> tuple[Intervention, ...]:
+    """``planning.joint``'s choice among the sets that beat C0 (exhaustive, k = 2)."""
+    found = [e for e in costed if beats(e.cost, c0)]
+    if not found:
+        return ()
+    if math.isinf(c0):  # restore: the fewest changes first
+        size = min(len(e.members) for e in found)
+        items = _least([e for e in found if len(e.members) == size], "cost")
+    else:
+        items = _least(found, "cost")
+        size = min(len(e.members) for e in items)
+        items = [e for e in items if len(e.members) == size]
+    items = _least(items, "effort")
+    best = min(items, key=lambda e: set_key(e.members))
+    return tuple(sorted(best.members, key=lambda m: m.order_key))
+
+
+def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
+                    reasonings: Sequence[Reasoning] | None = None) -> list[tuple[Key, ...]]:
+    """The method's preferred set for each environment; the sets to cost of every
+    environment go to one call of the planning engine.
+
+    With ``reasonings`` (the method's :func:`~affordnav.bench.methods.reason` of each
+    environment), C0 and the single changes' costs are taken from them, and pairs are costed
+    only where they can be preferred (no single change restores a route, or C0 is finite).
+    """
+    sets = [_Sets(env, profile) for env in envs]
+    todo: list[list[tuple[tuple[int, Intervention], ...]]] = []
+    known: list[tuple[float, list[tuple[tuple[int, Intervention], ...]], list[float]] | None] = []
+    for k, env_sets in enumerate(sets):
+        pairs = list(itertools.combinations(env_sets.singles, 2))
+        if reasonings is None:
+            known.append(None)
+            todo.append([(s,) for s in env_sets.singles] + pairs)
+            continue
+        r = reasonings[k]
+        by_key = r.by_key()
+        single_costs = [by_key[(m.object_id, m.affordance)].hypothetical_cost
+                        for _i, m in env_sets.singles]
+        restored = math.isinf(r.base_cost) and any(map(math.isfinite, single_costs))
+        known.append((r.base_cost, [(s,) for s in env_sets.singles], single_costs))
+        todo.append([] if restored else pairs)
+    planned = planning_engine().evaluate_many(
+        [(cost_array(env, profile), env.start, env.goal, [s.change(c) for c in chosen])
+         for env, s, chosen in zip(envs, sets, todo, strict=True)], 4)
+    out: list[tuple[Key, ...]] = []
+    for given, chosen, (c0, costs) in zip(known, todo, planned, strict=True):
+        every, every_cost = list(chosen), list(costs)
+        if given is not None:
+            c0, singles, single_costs = given
+            every, every_cost = singles + every, single_costs + every_cost
+        costed = [_Costed(tuple(m for _i, m in ms), float(c),
+                          math.fsum(m.effort for _i, m in ms))
+                  for ms, c in zip(every, every_cost, strict=True) if beats(float(c), c0)]
+        best = _select(costed, float(c0))
+        out.append(tuple((m.object_id, m.affordance) for m in best))
+    return out

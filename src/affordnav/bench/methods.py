@@ -10,6 +10,7 @@ direct corridor's row.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Literal
 
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
@@ -18,6 +19,7 @@ from affordnav.bench.records import TOP_K, Candidate, Reasoning
 from affordnav.explanation import verbalize
 from affordnav.explanation.ranking import utility
 from affordnav.explanation.result import Candidate as ExplainedCandidate
+from affordnav.planning import engine as engines
 from affordnav.planning.counterfactual import Change, evaluate
 from affordnav.planning.grid import shortest_path
 from affordnav.scene.model import Robot, SceneObject
@@ -33,9 +35,7 @@ EvalMethod = Literal["fast", "brute"]
 
 
 def _fulfilled_cost(obj: BenchObject, affordance: str, profile: BenchProfile) -> float:
-    states = dict(obj.states)
-    states[affordance] = 1
-    return profile.object_cost(obj.type_name, states)
+    return profile.cost_fulfilled(obj, frozenset((affordance,)))
 
 
 def _change(env: BenchEnv, obj: BenchObject, affordance: str, profile: BenchProfile) -> Change:
@@ -46,7 +46,7 @@ def _change(env: BenchEnv, obj: BenchObject, affordance: str, profile: BenchProf
     others: dict[Cell, float] = {}
     for other in env.objects:
         if other.object_id != obj.object_id:
-            c = profile.object_cost(other.type_name, other.states)
+            c = profile.cost_of(other)
             for cell in other.footprint:
                 others[cell] = max(others.get(cell, c), c)
     return Change(obj.footprint, tuple(max(new, others.get(c, new)) for c in obj.footprint))
@@ -57,10 +57,24 @@ def interventions(
 ) -> tuple[list[tuple[BenchObject, str]], list[Change]]:
     """Every admissible h(x, a) (as the rules conclude for x), in object then affordance
     order, and its cell change."""
-    pairs = [(obj, a) for obj in env.objects
-             for a in profile.candidates(obj.type_name, obj.states)]
-    changes = [_change(env, obj, a, profile) for obj, a in pairs]
-    return pairs, changes
+    pairs, specs = intervention_specs(env, profile)
+    return pairs, [Change(cells, costs) for cells, costs in specs]
+
+
+def intervention_specs(
+    env: BenchEnv, profile: BenchProfile
+) -> tuple[list[tuple[BenchObject, str]], list[tuple[tuple[Cell, ...], tuple[float, ...]]]]:
+    """:func:`interventions` with each change as the planning engine takes it,
+    ``(cells, new costs)``."""
+    pairs = [(obj, a) for obj in env.objects for a in profile.candidates_of(obj)]
+    specs = []
+    for obj, a in pairs:
+        if obj.cells:
+            change = _change(env, obj, a, profile)
+            specs.append((change.cells, change.new_costs))
+        else:  # one cell, never shared (the paper's objects)
+            specs.append(((obj.cell,), (_fulfilled_cost(obj, a, profile),)))
+    return pairs, specs
 
 
 def role_of(env: BenchEnv, obj: BenchObject, profile: BenchProfile) -> str:
@@ -106,14 +120,48 @@ def top_sentence(
 
 def reason(env: BenchEnv, profile: BenchProfile, method: EvalMethod = "fast") -> Reasoning:
     """Evaluate every unmet affordance of every object and rank the interventions."""
-    costs = cost_array(env, profile)
-    base = shortest_path(costs, env.start, env.goal).cost
-    pairs, changes = interventions(env, profile)
-    new_costs: list[float] = (
-        [float(c) for c in evaluate(costs, env.start, env.goal, changes, method=method)]
-        if changes
-        else []
-    )
+    return reason_many((env,), profile, method)[0]
+
+
+def reason_many(
+    envs: Sequence[BenchEnv], profile: BenchProfile, method: EvalMethod = "fast"
+) -> list[Reasoning]:
+    """:func:`reason` for many environments; with ``fast``, C0 and every intervention's cost
+    of all of them come from one ``evaluate_many`` call of the planning engine (the same
+    numbers as ``shortest_path`` + ``evaluate``, docs/planner.md)."""
+    prepared = [(cost_array(env, profile), *intervention_specs(env, profile)) for env in envs]
+    planned: list[tuple[float, Sequence[float]]]
+    if method == "fast":
+        planned = planning_engine().evaluate_many(
+            [(costs, env.start, env.goal, specs)
+             for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)], 4)
+    else:
+        planned = [
+            (shortest_path(costs, env.start, env.goal).cost,
+             evaluate(costs, env.start, env.goal, [Change(*c) for c in specs], method=method)
+             if specs else ())
+            for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)
+        ]
+    return [
+        _ranked(env, profile, float(base), pairs, new_costs)
+        for env, (_costs, pairs, _changes), (base, new_costs) in zip(
+            envs, prepared, planned, strict=True)
+    ]
+
+
+_ENGINE: list[engines.Engine] = []
+
+
+def planning_engine() -> engines.Engine:
+    """The planning engine (``planning.engine.default()``), chosen once per process."""
+    if not _ENGINE:
+        _ENGINE.append(engines.default())
+    return _ENGINE[0]
+
+
+def _ranked(env: BenchEnv, profile: BenchProfile, base: float,
+            pairs: Sequence[tuple[BenchObject, str]], new_costs: Sequence[float]) -> Reasoning:
+    lam, relation, start = profile.lam, profile.relation, env.start
     candidates = [
         Candidate(
             object_id=obj.object_id,
@@ -121,14 +169,14 @@ def reason(env: BenchEnv, profile: BenchProfile, method: EvalMethod = "fast") ->
             cell=obj.cell,
             affordance=a,
             role=role_of(env, obj, profile),
-            relation=profile.relation(env.start, obj.cell),
-            hypothetical_cost=c,
-            utility=utility(base, c, profile.lam),
+            relation=relation(start, obj.cell),
+            hypothetical_cost=float(c),
+            utility=utility(base, float(c), lam),
             effort=profile.effort(obj.type_name, a),
         )
         for (obj, a), c in zip(pairs, new_costs, strict=True)
     ]
-    r = Reasoning(float(base), tuple(sorted(candidates, key=profile.ranking_key)))
+    r = Reasoning(base, tuple(sorted(candidates, key=profile.ranking_key)))
     return Reasoning(r.base_cost, r.ranked, top_sentence(env, r, profile))
 
 
@@ -139,8 +187,7 @@ def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[
     by object id under the profile's id key; no utility filter (the baseline knows nothing
     about routes). On the paper's map the line is the start's row: −|row − start row|.
     """
-    admissible = {obj.object_id: profile.candidates(obj.type_name, obj.states)
-                  for obj in env.objects}
+    admissible = {obj.object_id: profile.candidates_of(obj) for obj in env.objects}
     scored = [
         (-min(line_distance(env, c) for c in obj.footprint), obj.object_id,
          admissible[obj.object_id][0])

@@ -13,25 +13,27 @@ Ground truth (``docs/benchmark.md``):
   distinct changes (on one object or two) whose joint application reaches the lowest finite
   cost of any pair; empty if no pair restores a route.
 
-A pair is replanned only if it connects start and goal (a connected-components test on the
-rebuilt map, exact for the 4-connected grid); the others cannot restore a route.
+Every replan is a plain Dijkstra from the start that stops at the goal (or when the start's
+component is exhausted: a pair that does not connect start and goal costs ∞ after searching
+that component only). The maps of one environment are rebuilt together, as rows of one array
+(:meth:`World.costs_many`), and searched in one call of the planning engine
+(``planning.grid.route_costs``), so the oracle costs about one small search per map.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from affordnav.bench.paper import BenchEnv
 from affordnav.bench.profiles import BenchProfile
-from affordnav.planning.grid import shortest_path
+from affordnav.planning.grid import route_costs
 
 Key = tuple[str, str]
 Pair = frozenset[Key]
@@ -39,40 +41,108 @@ REL_TOL = 1e-9
 
 
 class World:
-    """The world of one environment: its free cells once, its cost map under any changes."""
+    """The world of one environment: its free cells once, its cost maps under any changes."""
 
     def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
         self.env = env
         self.profile = profile
-        self.free = np.zeros((env.size, env.size), dtype=bool)
+        size = env.size
+        self.free = np.zeros((size, size), dtype=bool)
         for x, y in env.free_cells:
             self.free[y, x] = True
+        self._empty = np.where(self.free, profile.free_cost, math.inf).ravel()
+        #: per object, its (type, states) and the flat indices of its cells that are free
+        self._objects = [
+            (o.object_id, o.type_name, o.states,
+             [y * size + x for x, y in o.footprint if self.free[y, x]])
+            for o in env.objects
+        ]
+        self._bench_objects = env.objects
+        self._index = {oid: i for i, (oid, *_rest) in enumerate(self._objects)}
+        self._cost_now = [profile.cost_of(o) for o in env.objects]
+        covered: dict[int, list[int]] = {}
+        for i, (_oid, _t, _st, cells) in enumerate(self._objects):
+            for cell in cells:
+                covered.setdefault(cell, []).append(i)
+        single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
+        self._single_owner = (np.array([c for c, _o in single], dtype=np.intp),
+                              np.array([o for _c, o in single], dtype=np.intp))
+        self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
+
+    def _cost_with(self, i: int, done: set[str]) -> float:
+        """Object ``i``'s cost with the affordances ``done`` fulfilled (the cost rule)."""
+        return self.profile.cost_fulfilled(self._bench_objects[i], frozenset(done))
+
+    def costs_many(self, fulfilled: Sequence[Iterable[Key]]) -> npt.NDArray[np.float64]:
+        """One cost map per set of fulfilled affordances, rebuilt from the objects: row ``i``
+        is the flat map (``y * size + x``) of the world with ``fulfilled[i]`` made true.
+
+        Every object's cost in every map comes from the profile's cost rule on the object's
+        (changed) states; a cell covered by several objects costs the most expensive of them;
+        start and goal cost the free-cell cost.
+        """
+        per_object = np.empty((len(fulfilled), len(self._objects)))
+        per_object[:] = self._cost_now
+        for row, keys in enumerate(fulfilled):
+            done: dict[int, set[str]] = {}
+            for oid, aff in keys:
+                done.setdefault(self._index[oid], set()).add(aff)
+            for i, affs in done.items():
+                per_object[row, i] = self._cost_with(i, affs)
+        return self._maps(per_object)
+
+    def single_and_pair_maps(
+        self, keys: Sequence[Key], pairs: bool
+    ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]]]:
+        """``costs_many`` of ``[(), (k,) for each key]`` (and, with ``pairs``, of every pair of
+        distinct keys after them, in ``itertools.combinations`` order), built column-wise."""
+        m = len(keys)
+        owner = np.array([self._index[oid] for oid, _a in keys], dtype=np.intp)
+        alone = np.array([self._cost_with(self._index[oid], {a}) for oid, a in keys])
+        combos = list(itertools.combinations(keys, 2)) if pairs else []
+        per_object = np.empty((1 + m + len(combos), len(self._objects)))
+        per_object[:] = self._cost_now
+        rows = np.arange(1, 1 + m)
+        per_object[rows, owner] = alone
+        if combos:
+            first, second = np.triu_indices(m, 1)
+            rows = np.arange(1 + m, 1 + m + len(combos))
+            per_object[rows, owner[first]] = alone[first]
+            per_object[rows, owner[second]] = alone[second]
+            for r in np.flatnonzero(owner[first] == owner[second]):
+                (oid, a), (_same, b) = combos[r]
+                i = self._index[oid]
+                per_object[1 + m + r, i] = self._cost_with(i, {a, b})
+        return self._maps(per_object), combos
+
+    def _maps(self, per_object: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Flat maps, one row per row of object costs (see ``costs_many``)."""
+        maps = np.repeat(self._empty[None, :], len(per_object), axis=0)
+        cells, owners = self._single_owner
+        if cells.size:
+            maps[:, cells] = per_object[:, owners]
+        for cell, covering in self._shared:
+            maps[:, cell] = per_object[:, covering].max(axis=1)
+        size = self.env.size
+        for x, y in (self.env.start, self.env.goal):
+            maps[:, y * size + x] = self.profile.free_cost
+        return maps
 
     def costs(self, fulfilled: Iterable[Key] = ()) -> npt.NDArray[np.float64]:
-        """The cost map with the affordances ``fulfilled`` made true, rebuilt from the objects."""
-        env = self.env
-        done: dict[str, set[str]] = {}
-        for oid, aff in fulfilled:
-            done.setdefault(oid, set()).add(aff)
-        free_cost = self.profile.free_cost
-        costs = np.where(self.free, free_cost, math.inf)
-        worst: dict[tuple[int, int], float] = {}
-        for obj in env.objects:
-            mine = done.get(obj.object_id, set())
-            states = {a: 1 if a in mine else v for a, v in obj.states.items()}
-            c = self.profile.object_cost(obj.type_name, states)
-            for cell in obj.footprint:
-                worst[cell] = max(worst.get(cell, c), c)
-        for (x, y), c in worst.items():
-            if self.free[y, x]:
-                costs[y, x] = c
-        for x, y in (env.start, env.goal):
-            costs[y, x] = free_cost
-        return costs
+        """The cost map ``[y, x]`` with the affordances ``fulfilled`` made true."""
+        size = self.env.size
+        return self.costs_many([tuple(fulfilled)])[0].reshape(size, size)
+
+    def routes(self, fulfilled: Sequence[Iterable[Key]]) -> list[float]:
+        """C with each set in ``fulfilled`` applied: a fresh Dijkstra on each rebuilt map,
+        all in one call of the planning engine."""
+        if not fulfilled:
+            return []
+        return _route_costs([(self, self.costs_many(fulfilled))])[0]
 
     def route(self, fulfilled: Iterable[Key] = ()) -> float:
         """C with ``fulfilled`` applied: a fresh Dijkstra on the rebuilt map."""
-        return float(shortest_path(self.costs(fulfilled), self.env.start, self.env.goal).cost)
+        return self.routes([tuple(fulfilled)])[0]
 
 
 def world_costs(
@@ -80,12 +150,6 @@ def world_costs(
 ) -> npt.NDArray[np.float64]:
     """The cost map of the world with the affordances ``fulfilled`` made true, from scratch."""
     return World(env, profile).costs(fulfilled)
-
-
-def _connected(costs: npt.NDArray[np.float64], env: BenchEnv) -> bool:
-    labels, _ = ndimage.label(np.isfinite(costs))
-    (sx, sy), (gx, gy) = env.start, env.goal
-    return bool(labels[sy, sx] == labels[gy, gx])
 
 
 T = TypeVar("T")
@@ -123,6 +187,8 @@ class OracleTruth:
     best_pair_cost: float
     pairs_checked: int
     replans: int
+    #: the route cost of every pair replanned (where ``needs_pair``)
+    pair_costs: Mapping[Pair, float] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def feasible(self) -> bool:
@@ -143,41 +209,73 @@ class OracleTruth:
 
 
 def oracle(env: BenchEnv, profile: BenchProfile, *, pairs: bool = True) -> OracleTruth:
-    """Replan once per single change, and per connecting pair where no single change restores."""
-    world = World(env, profile)
-    base = world.route()
-    keys = [(o.object_id, a) for o in env.objects
-            for a in profile.candidates(o.type_name, o.states)]
-    single = {k: world.route((k,)) for k in keys}
-    best = _best(single)
-    gt = _ties(single, best)
-    if not improves(best, base):
-        gt = set()
-    replans = 1 + len(keys)
-    pair_gt: frozenset[Pair] = frozenset()
-    best_pair, checked = math.inf, 0
-    if pairs and math.isinf(base) and math.isinf(best):
+    """Replan once per single change, and per pair where no single change restores."""
+    return oracle_many((env,), profile, pairs=pairs)[0]
+
+
+def _route_costs(jobs: Sequence[tuple[World, npt.NDArray[np.float64]]]) -> list[list[float]]:
+    """Per (world, flat maps): each map's route cost, every map searched in one engine call."""
+    problems = []
+    for world, maps in jobs:
+        env, size = world.env, world.env.size
+        problems += [(m, env.start, env.goal) for m in maps.reshape(len(maps), size, size)]
+    costs = route_costs(problems) if problems else []
+    out, at = [], 0
+    for _world, maps in jobs:
+        out.append([float(c) for c in costs[at:at + len(maps)]])
+        at += len(maps)
+    return out
+
+
+def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool = True
+                ) -> list[OracleTruth]:
+    """:func:`oracle` for many environments: the single changes of all of them replanned in
+    one engine call, then the pairs of those that need them in one more."""
+    worlds = [World(env, profile) for env in envs]
+    keys = [[(o.object_id, a) for o in env.objects for a in profile.candidates_of(o)]
+            for env in envs]
+    built = [w.single_and_pair_maps(ks, False)[0] for w, ks in zip(worlds, keys, strict=True)]
+    singles = _route_costs(list(zip(worlds, built, strict=True)))
+    needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
+             for c in singles]
+    pair_jobs = [(w, *w.single_and_pair_maps(ks, True)) for w, ks, need
+                 in zip(worlds, keys, needs, strict=True) if need]
+    pair_maps = iter(_route_costs([(w, maps[1 + len(ks):]) for (w, maps, _c), ks in zip(
+        pair_jobs, (k for k, need in zip(keys, needs, strict=True) if need), strict=True)]))
+    combos = iter([c for _w, _m, c in pair_jobs])
+    out = []
+    for ks, (base, *costs), need in zip(keys, singles, needs, strict=True):
+        single = dict(zip(ks, costs, strict=True))
+        best = _best(single)
+        gt = _ties(single, best) if improves(best, base) else set()
         pair_costs: dict[Pair, float] = {}
-        for a, b in itertools.combinations(keys, 2):
-            costs = world.costs((a, b))
-            checked += 1
-            if _connected(costs, env):
-                pair_costs[frozenset((a, b))] = shortest_path(costs, env.start, env.goal).cost
-                replans += 1
+        checked = 0
+        if need:
+            cs = next(combos)
+            checked = len(cs)
+            pair_costs = {frozenset(c): v for c, v in zip(cs, next(pair_maps), strict=True)}
         best_pair = _best(pair_costs)
-        pair_gt = frozenset(_ties(pair_costs, best_pair))
-    return OracleTruth(
-        base_cost=float(base),
-        single_costs=single,
-        singles=frozenset(gt),
-        best_single_cost=float(best),
-        pairs=pair_gt,
-        best_pair_cost=float(best_pair),
-        pairs_checked=checked,
-        replans=replans,
-    )
+        out.append(OracleTruth(
+            base_cost=float(base),
+            single_costs=single,
+            singles=frozenset(gt),
+            best_single_cost=float(best),
+            pairs=frozenset(_ties(pair_costs, best_pair)),
+            best_pair_cost=float(best_pair),
+            pairs_checked=checked,
+            replans=1 + len(ks) + checked,
+            pair_costs=pair_costs,
+        ))
+    return out
 
 
-def pair_cost(env: BenchEnv, profile: BenchProfile, keys: Iterable[Key]) -> float:
-    """Route cost with every change in ``keys`` applied together (a fresh replan)."""
-    return World(env, profile).route(keys)
+def pair_cost(env: BenchEnv, profile: BenchProfile, keys: Iterable[Key],
+              truth: OracleTruth | None = None) -> float:
+    """Route cost with every change in ``keys`` applied together (a fresh replan, or the
+    replan ``truth`` already made of this pair)."""
+    chosen = tuple(keys)
+    if truth is not None:
+        hit = truth.pair_costs.get(frozenset(chosen)) if len(set(chosen)) == 2 else None
+        if hit is not None:
+            return hit
+    return World(env, profile).route(chosen)

@@ -66,16 +66,28 @@ def _fmt(value: Cell) -> str:
     return str(value)
 
 
-def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
-    """CSV as the reference writes it: commas, ``\\n``, quoting only where a field needs it."""
-    def field(v: Cell) -> str:
-        s = _fmt(v)
-        if any(ch in s for ch in ',"\n'):
-            s = '"' + s.replace('"', '""') + '"'
-        return s
+def _quoted(s: str) -> str:
+    if '"' in s or "," in s or "\n" in s:
+        return '"' + s.replace('"', '""') + '"'
+    return s
 
+
+def _field(v: Cell) -> str:
+    return _quoted(_fmt(v))
+
+
+#: the formatter of each exact cell type (``_field`` for anything else): one dict look-up per
+#: cell, since the oracle's file alone has some 400 000 cells
+_FIELD = {float: repr, int: str, bool: lambda v: "1" if v else "0",
+          type(None): lambda v: "", str: _quoted}
+
+
+def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
+    """CSV as the reference writes it: commas, ``\n``, quoting only where a field needs it."""
+    get = _FIELD.get
     lines = [",".join(header)]
-    lines.extend(",".join(field(v) for v in row) for row in rows)
+    lines.extend([",".join([get(type(v), _field)(v) for v in row])  # type: ignore[operator]
+                  for row in rows])
     return "\n".join(lines) + "\n"
 
 

@@ -18,6 +18,7 @@ import math
 import random
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property, lru_cache
 from types import MappingProxyType
 
 import numpy as np
@@ -52,6 +53,11 @@ class BenchObject:
         """All cells the object covers (``cell`` first)."""
         return self.cells or (self.cell,)
 
+    @cached_property
+    def pattern(self) -> tuple[str, tuple[tuple[str, int], ...]]:
+        """(type, states in order): what the rules' conclusions about the object depend on."""
+        return (self.type_name, tuple(self.states.items()))
+
     def unresolved(self) -> tuple[str, ...]:
         """Affordances whose state is 0, in the object's order."""
         return tuple(a for a in self.affordances if self.states[a] == 0)
@@ -80,6 +86,12 @@ def _rc_to_xy(cell: tuple[int, int]) -> Cell:
 
 def corridors(size: int = SIZE) -> tuple[list[Cell], list[Cell], list[Cell]]:
     """Direct corridor, detour corridor and free cells, as (x, y), in the reference's orders."""
+    return tuple(list(part) for part in _corridors(size))  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=8)
+def _corridors(size: int) -> tuple[tuple[Cell, ...], tuple[Cell, ...], tuple[Cell, ...]]:
+    """``corridors`` once per size (every environment of a size shares these tuples)."""
     mid = size // 2
     direct_rc = [(mid, c) for c in range(size)]
     detour_rc: list[tuple[int, int]] = []
@@ -88,9 +100,9 @@ def corridors(size: int = SIZE) -> tuple[list[Cell], list[Cell], list[Cell]]:
     detour_rc.extend((r, size - 1) for r in range(1, mid + 1))
     free_rc = set(direct_rc) | set(detour_rc)  # this exact construction fixes the order
     return (
-        [_rc_to_xy(c) for c in direct_rc],
-        [_rc_to_xy(c) for c in detour_rc],
-        [_rc_to_xy(c) for c in free_rc],
+        tuple(_rc_to_xy(c) for c in direct_rc),
+        tuple(_rc_to_xy(c) for c in detour_rc),
+        tuple(_rc_to_xy(c) for c in free_rc),
     )
 
 
@@ -114,7 +126,7 @@ def _draw_object(
 def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> BenchEnv:
     """The base environment of ``seed``: 2–4 shortcut blockers, then 3–6 distractors."""
     rnd = random.Random(seed)
-    direct, _detour, free = corridors(size)
+    direct, _detour, free = _corridors(size)
     start, goal = direct[0], direct[-1]
     shortcut_cells = rnd.sample(direct[2:-2], rnd.randint(2, 4))
     objects = [
@@ -124,7 +136,7 @@ def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> Benc
     pool = [c for c in free if c not in occupied]
     for cell in rnd.sample(pool, rnd.randint(3, 6)):
         objects.append(_draw_object(rnd, profile, len(objects), cell, "distractor"))
-    return BenchEnv(seed, size, start, goal, tuple(direct), tuple(free), tuple(objects))
+    return BenchEnv(seed, size, start, goal, direct, free, tuple(objects))
 
 
 def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile) -> BenchEnv:
@@ -168,18 +180,45 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     ``affordnav.reasoning.costs``); walls stay walls.
     """
     free_cost = profile.free_cost
-    costs = np.full((env.size, env.size), math.inf)
-    free = np.zeros((env.size, env.size), dtype=bool)
-    for x, y in env.free_cells:
-        costs[y, x] = free_cost
-        free[y, x] = True
-    occupied = np.zeros_like(free)
+    costs, free = free_map(env, free_cost)
+    costs = costs.copy()
+    occupied: set[Cell] = set()
     for obj in env.objects:
-        c = profile.object_cost(obj.type_name, obj.states)
+        c = profile.cost_of(obj)
         for x, y in obj.footprint:
             if free[y, x]:
-                costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
-                occupied[y, x] = True
+                if (x, y) in occupied:
+                    c_here = max(float(costs[y, x]), c)
+                else:
+                    c_here = c
+                    occupied.add((x, y))
+                costs[y, x] = c_here
     for x, y in (env.start, env.goal):
         costs[y, x] = free_cost
     return costs
+
+
+_FREE_MAPS: dict[tuple[int, int, float], tuple[tuple[Cell, ...], npt.NDArray[np.float64],
+                                               npt.NDArray[np.bool_]]] = {}
+
+
+def free_map(
+    env: BenchEnv, free_cost: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """The map without objects (free cells at ``free_cost``, walls ∞) and the free mask, both
+    read-only and shared by every environment with the same free-cell tuple (the paper's
+    environments share one; clutter and noise copies share their base's)."""
+    key = (env.size, id(env.free_cells), free_cost)
+    hit = _FREE_MAPS.get(key)
+    if hit is None or hit[0] is not env.free_cells:
+        costs = np.full((env.size, env.size), math.inf)
+        free = np.zeros((env.size, env.size), dtype=bool)
+        for x, y in env.free_cells:
+            costs[y, x] = free_cost
+            free[y, x] = True
+        costs.flags.writeable = False
+        free.flags.writeable = False
+        if len(_FREE_MAPS) > 64:  # varied maps: each has its own free cells
+            _FREE_MAPS.clear()
+        hit = _FREE_MAPS[key] = (env.free_cells, costs, free)
+    return hit[1], hit[2]

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 from affordnav.errors import TBoxError
 from affordnav.explanation.ranking import DEFAULT_LAMBDA, natural_key
@@ -43,6 +43,17 @@ ROBOT_HEADING = Heading.EAST
 #: the object types the paper's generator draws from, in its draw order (``random.choice``
 #: over this list decides every object's type, so the order is part of the benchmark)
 REFERENCE_TYPES = ("chair", "door", "cabinet", "person", "cart")
+
+class BenchObject(Protocol):
+    """What the profile reads of a benchmark object (``bench.paper.BenchObject``)."""
+
+    @property
+    def type_name(self) -> str: ...
+    @property
+    def states(self) -> Mapping[str, int]: ...
+    @property
+    def pattern(self) -> tuple[str, tuple[tuple[str, int], ...]]: ...
+
 
 RankingKey = Callable[["Candidate"], tuple[object, ...]]
 IdKey = Callable[[str], object]
@@ -73,6 +84,13 @@ class BenchProfile:
     #: draw, after the reference's types, every other object type of the TBox too
     extra_types: bool = False
     kb: KnowledgeBase | None = field(default=None, compare=False, repr=False)
+    #: what the rules concluded per object pattern (type, states) in this run: the knowledge
+    #: base's table asked once per pattern, not a copy of its costs (fresh for every bind)
+    _concluded: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[float, tuple[str, ...]]] = (
+        field(default_factory=dict, init=False, compare=False, repr=False)
+    )
+    _fulfilled: dict[tuple[object, frozenset[str]], float] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
 
     # -- the knowledge base --------------------------------------------------------------
 
@@ -133,18 +151,49 @@ class BenchProfile:
 
     # -- what the rules conclude ---------------------------------------------------------
 
+    def concluded(
+        self, type_name: str, states: Mapping[str, int]
+    ) -> tuple[float, tuple[str, ...]]:
+        """(cell cost, admissible interventions) of an object of this type in these (0/1)
+        states, as the knowledge base's rules conclude (asked once per pattern and run)."""
+        key = (type_name, tuple(states.items()))
+        hit = self._concluded.get(key)
+        if hit is None:
+            semantics, onto = self.semantics, self._states(type_name, states)
+            cost = semantics.cell_cost(self.cost_profile, type_name, onto)
+            found = set(semantics.candidates(type_name, onto))
+            hit = (cost, tuple(a for a in states if self.ontology_name(type_name, a) in found))
+            self._concluded[key] = hit
+        return hit
+
+    def cost_of(self, obj: BenchObject) -> float:
+        """``object_cost`` of a benchmark object as it is."""
+        hit = self._concluded.get(obj.pattern)
+        return hit[0] if hit is not None else self.concluded(obj.type_name, obj.states)[0]
+
+    def candidates_of(self, obj: BenchObject) -> tuple[str, ...]:
+        """``candidates`` of a benchmark object as it is."""
+        hit = self._concluded.get(obj.pattern)
+        return hit[1] if hit is not None else self.concluded(obj.type_name, obj.states)[1]
+
+    def cost_fulfilled(self, obj: BenchObject, affordances: frozenset[str]) -> float:
+        """``object_cost`` of ``obj`` with ``affordances`` fulfilled (h(x, a) for one or more a)."""
+        key = (obj.pattern, affordances)
+        hit = self._fulfilled.get(key)
+        if hit is None:
+            states = {a: 1 if a in affordances else v for a, v in obj.states.items()}
+            hit = self._fulfilled[key] = self.object_cost(obj.type_name, states)
+        return hit
+
     def object_cost(self, type_name: str, states: Mapping[str, int]) -> float:
         """The cost of entering a cell of an object of this type in these (0/1) states: the
         TBox cost rule, passable or not as the rules and the criterion conclude."""
-        return self.semantics.cell_cost(
-            self.cost_profile, type_name, self._states(type_name, states)
-        )
+        return self.concluded(type_name, states)[0]
 
     def candidates(self, type_name: str, states: Mapping[str, int]) -> tuple[str, ...]:
         """The admissible interventions the rules conclude for such an object, by output
         name, in the order of ``states``."""
-        found = set(self.semantics.candidates(type_name, self._states(type_name, states)))
-        return tuple(a for a in states if self.ontology_name(type_name, a) in found)
+        return self.concluded(type_name, states)[1]
 
     def effort(self, type_name: str, affordance: str) -> float:
         """The TBox intervention effort of h(x, a) for an object of ``type_name``."""

@@ -6,8 +6,9 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from affordnav.bench.experiments import EXPERIMENTS, PIPELINES, BenchResults
 from affordnav.bench.outputs import (
@@ -17,7 +18,6 @@ from affordnav.bench.outputs import (
     reference_summary,
     write_all,
 )
-from affordnav.bench.plots import render_plots
 from affordnav.bench.profiles import PROFILES, get_profile
 from affordnav.bench.runner import default_jobs, run
 from affordnav.bench.varied import MAX_SIZE, MIN_SIZE
@@ -80,13 +80,30 @@ def experiment_list(text: str) -> tuple[str, ...]:
     return tuple(e for e in EXPERIMENTS if e in names)
 
 
-def _progress(start: float) -> Any:
+#: seconds between two progress lines when stderr is not a terminal (a log, a pipe)
+PROGRESS_EVERY_S = 5.0
+
+
+def progress_reporter(start: float, stream: TextIO, tty: bool | None = None,
+                      every: float = PROGRESS_EVERY_S) -> Callable[[int, int], None]:
+    """``progress(done, total)`` for the runner: on a terminal one line rewritten in place;
+    otherwise (piped, redirected) a full line at most every ``every`` seconds, and one when
+    the last seed is done, so a long run is never silent."""
+    tty = stream.isatty() if tty is None else tty
+    last = [start]
+
     def report(done: int, total: int) -> None:
-        rate = done / max(time.monotonic() - start, 1e-9)
-        print(f"\rbench: {done}/{total} seeds ({rate:.0f}/s)", end="", file=sys.stderr,
-              flush=True)
-        if done == total:
-            print(file=sys.stderr)
+        now = time.monotonic()
+        elapsed = max(now - start, 1e-9)
+        rate = done / elapsed
+        left = (total - done) / rate if rate > 0 else math.inf
+        text = (f"bench: {done}/{total} seeds ({rate:.0f}/s, {elapsed:.0f} s"
+                + (f", ~{left:.0f} s left)" if done < total and math.isfinite(left) else ")"))
+        if tty:
+            print("\r" + text, end="\n" if done == total else "", file=stream, flush=True)
+        elif done == total or now - last[0] >= every:
+            last[0] = now
+            print(text, file=stream, flush=True)
 
     return report
 
@@ -156,7 +173,7 @@ def run_command(args: argparse.Namespace) -> int:
     experiments = args.experiment
     jobs = args.jobs or default_jobs()
     start = time.monotonic()
-    progress = _progress(start) if sys.stderr.isatty() else None
+    progress = progress_reporter(start, sys.stderr)
     seeds = range(args.seeds)
     if args.dask:
         from affordnav.bench.dask_runner import run_dask
@@ -172,7 +189,11 @@ def run_command(args: argparse.Namespace) -> int:
                       oracle=not args.no_oracle, max_size=args.max_size, progress=progress,
                       kb=kb)
         where = f"{jobs} jobs"
-    plots = {} if args.no_plots else render_plots(results)
+    plots: dict[str, bytes] = {}
+    if not args.no_plots:
+        from affordnav.bench.plots import render_plots  # matplotlib: only when drawing
+
+        plots = render_plots(results)
     written = write_all(results, out, plots)
     print(format_table(results))
     print(f"\n{len(written)} files written to {out} ({args.seeds} seeds, {args.profile} "
