@@ -14,6 +14,9 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+import numpy.typing as npt
+
 from affordnav.bench import joint_method, oracle
 from affordnav.bench.methods import (
     BASELINE,
@@ -118,6 +121,9 @@ class _Seed:
         self._reasoning: dict[int, tuple[BenchEnv, Reasoning]] = {}
         self._truth: dict[int, tuple[BenchEnv, oracle.OracleTruth]] = {}
         self._joint: dict[int, tuple[BenchEnv, tuple[tuple[str, str], ...]]] = {}
+        #: the fast pipeline's cost map of every environment it reasoned about
+        self._costs: dict[int, npt.NDArray[np.float64]] = {}
+        self.predicted: dict[int, tuple[BenchEnv, tuple[tuple[tuple[str, str], ...], ...]]] = {}
 
     def prepare(self, envs: Iterable[BenchEnv]) -> None:
         todo = list({id(e): e for e in envs if id(e) not in self._reasoning}.values())
@@ -129,7 +135,10 @@ class _Seed:
             done = [reason_ontology(e, self.profile, self.method, validate=self.shacl)
                     for e in todo]
         else:
-            done = reason_many(todo, self.profile, self.method)
+            maps: list[npt.NDArray[np.float64]] = []
+            done = reason_many(todo, self.profile, self.method, maps)
+            for env, costs in zip(todo, maps, strict=True):
+                self._costs[id(env)] = costs
         for env, r in zip(todo, done, strict=True):
             self._reasoning[id(env)] = (env, r)
 
@@ -163,8 +172,9 @@ class _Seed:
 
             done = [joint_ontology(e, self.profile, self.reason(e)) for e in todo]
         else:
-            done = joint_method.joint_proposals(todo, self.profile,
-                                                [self.reason(e) for e in todo])
+            reasonings = [self.reason(e) for e in todo]
+            done = joint_method.joint_proposals(todo, self.profile, reasonings,
+                                                [self._costs[id(e)] for e in todo])
         for env, j in zip(todo, done, strict=True):
             self._joint[id(env)] = (env, j)
 
@@ -196,8 +206,13 @@ class _Seed:
 
 
 def _predictions(run: _Seed, env: BenchEnv) -> tuple[tuple[tuple[str, str], ...], ...]:
-    r = run.reason(env)
-    return (tuple(semantic_only(env, run.profile)), tuple(c.key for c in r.top()))
+    """(baseline, ontology-guided) predictions on ``env`` (once per environment)."""
+    hit = run.predicted.get(id(env))
+    if hit is None or hit[0] is not env:
+        r = run.reason(env)
+        hit = run.predicted[id(env)] = (
+            env, (tuple(semantic_only(env, run.profile)), tuple(c.key for c in r.top())))
+    return hit[1]
 
 
 def _main(seed: int, run: _Seed, env: BenchEnv

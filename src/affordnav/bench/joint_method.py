@@ -22,6 +22,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+import numpy.typing as npt
+
 from affordnav.bench.methods import planning_engine
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import BenchProfile
@@ -85,6 +88,8 @@ def joint_proposal(env: BenchEnv, profile: BenchProfile) -> tuple[Key, ...]:
 
 
 Spec = tuple[tuple[Cell, ...], tuple[float, ...]]
+Chosen = tuple[tuple[int, Intervention], ...]
+"""A set of interventions, each with the index of its object."""
 
 
 class _Sets:
@@ -101,6 +106,23 @@ class _Sets:
         #: every object one cell of its own: a change is its objects' cells and new costs
         self.simple = all(len(o) == 1 for o in self.owners.values()) and all(
             len(obj.footprint) == 1 for obj, _a, _t in self.tables)
+
+    def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
+                     ) -> list[Spec]:
+        """``change`` of each pair of interventions."""
+        if not self.simple:
+            return [self.change(c) for c in pairs]
+        tables = self.tables
+        out: list[Spec] = []
+        for (i, a), (j, b) in pairs:
+            if i == j:
+                out.append(((tables[i][0].cell,),
+                            (tables[i][2][frozenset((a.affordance, b.affordance))],)))
+            else:
+                out.append(((tables[i][0].cell, tables[j][0].cell),
+                            (tables[i][2][frozenset((a.affordance,))],
+                             tables[j][2][frozenset((b.affordance,))])))
+        return out
 
     def change(self, chosen: Sequence[tuple[int, Intervention]]) -> Spec:
         done: dict[int, set[str]] = {}
@@ -138,22 +160,27 @@ def _select(costed: list[_Costed], c0: float) -> tuple[Intervention, ...]:
 
 
 def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
-                    reasonings: Sequence[Reasoning] | None = None) -> list[tuple[Key, ...]]:
+                    reasonings: Sequence[Reasoning] | None = None,
+                    cost_maps: Sequence[npt.NDArray[np.float64]] | None = None,
+                    ) -> list[tuple[Key, ...]]:
     """The method's preferred set for each environment; the sets to cost of every
     environment go to one call of the planning engine.
 
     With ``reasonings`` (the method's :func:`~affordnav.bench.methods.reason` of each
     environment), C0 and the single changes' costs are taken from them, and pairs are costed
     only where they can be preferred (no single change restores a route, or C0 is finite).
+    ``cost_maps`` are the environments' ``cost_array`` maps, if already built.
     """
+    maps = cost_maps if cost_maps is not None else [cost_array(e, profile) for e in envs]
     sets = [_Sets(env, profile) for env in envs]
-    todo: list[list[tuple[tuple[int, Intervention], ...]]] = []
-    known: list[tuple[float, list[tuple[tuple[int, Intervention], ...]], list[float]] | None] = []
+    todo: list[list[Chosen]] = []
+    known: list[tuple[float, list[Chosen], list[float]] | None] = []
     for k, env_sets in enumerate(sets):
-        pairs = list(itertools.combinations(env_sets.singles, 2))
+        pairs: list[Chosen] = list(itertools.combinations(env_sets.singles, 2))
         if reasonings is None:
             known.append(None)
-            todo.append([(s,) for s in env_sets.singles] + pairs)
+            singles: list[Chosen] = [(s,) for s in env_sets.singles]
+            todo.append(singles + pairs)  # singles first
             continue
         r = reasonings[k]
         by_key = r.by_key()
@@ -163,8 +190,10 @@ def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
         known.append((r.base_cost, [(s,) for s in env_sets.singles], single_costs))
         todo.append([] if restored else pairs)
     planned = planning_engine().evaluate_many(
-        [(cost_array(env, profile), env.start, env.goal, [s.change(c) for c in chosen])
-         for env, s, chosen in zip(envs, sets, todo, strict=True)], 4)
+        [(costs, env.start, env.goal,
+          [s.change(c) for c in chosen if len(c) == 1]
+          + s.pair_changes([c for c in chosen if len(c) == 2]))
+         for env, costs, s, chosen in zip(envs, maps, sets, todo, strict=True)], 4)
     out: list[tuple[Key, ...]] = []
     for given, chosen, (c0, costs) in zip(known, todo, planned, strict=True):
         every, every_cost = list(chosen), list(costs)

@@ -13,6 +13,9 @@ import math
 from collections.abc import Sequence
 from typing import Literal
 
+import numpy as np
+import numpy.typing as npt
+
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import ROBOT_HEADING, BenchProfile
 from affordnav.bench.records import TOP_K, Candidate, Reasoning
@@ -124,13 +127,17 @@ def reason(env: BenchEnv, profile: BenchProfile, method: EvalMethod = "fast") ->
 
 
 def reason_many(
-    envs: Sequence[BenchEnv], profile: BenchProfile, method: EvalMethod = "fast"
+    envs: Sequence[BenchEnv], profile: BenchProfile, method: EvalMethod = "fast",
+    cost_maps: list[npt.NDArray[np.float64]] | None = None,
 ) -> list[Reasoning]:
     """:func:`reason` for many environments; with ``fast``, C0 and every intervention's cost
     of all of them come from one ``evaluate_many`` call of the planning engine (the same
-    numbers as ``shortest_path`` + ``evaluate``, docs/planner.md)."""
+    numbers as ``shortest_path`` + ``evaluate``, docs/planner.md). ``cost_maps`` (a list)
+    receives each environment's cost map."""
     prepared = [(cost_array(env, profile), *intervention_specs(env, profile)) for env in envs]
-    planned: list[tuple[float, Sequence[float]]]
+    if cost_maps is not None:
+        cost_maps.extend(costs for costs, _pairs, _specs in prepared)
+    planned: Sequence[tuple[float, Sequence[float]]]
     if method == "fast":
         planned = planning_engine().evaluate_many(
             [(costs, env.start, env.goal, specs)
@@ -138,8 +145,9 @@ def reason_many(
     else:
         planned = [
             (shortest_path(costs, env.start, env.goal).cost,
-             evaluate(costs, env.start, env.goal, [Change(*c) for c in specs], method=method)
-             if specs else ())
+             [float(c) for c in evaluate(costs, env.start, env.goal,
+                                         [Change(*c) for c in specs], method=method)]
+             if specs else [])
             for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)
         ]
     return [

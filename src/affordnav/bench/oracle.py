@@ -26,12 +26,13 @@ import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
-from affordnav.bench.paper import BenchEnv
+from affordnav.bench.paper import BenchEnv, free_map, free_set
 from affordnav.bench.profiles import BenchProfile
 from affordnav.planning.grid import route_costs
 
@@ -47,14 +48,13 @@ class World:
         self.env = env
         self.profile = profile
         size = env.size
-        self.free = np.zeros((size, size), dtype=bool)
-        for x, y in env.free_cells:
-            self.free[y, x] = True
-        self._empty = np.where(self.free, profile.free_cost, math.inf).ravel()
+        empty, self.free = free_map(env, profile.free_cost)  # the walls and the floor
+        self._empty = empty.ravel()
+        free_cells = free_set(env)
         #: per object, its (type, states) and the flat indices of its cells that are free
         self._objects = [
             (o.object_id, o.type_name, o.states,
-             [y * size + x for x, y in o.footprint if self.free[y, x]])
+             [y * size + x for x, y in o.footprint if (x, y) in free_cells])
             for o in env.objects
         ]
         self._bench_objects = env.objects
@@ -68,6 +68,8 @@ class World:
         self._single_owner = (np.array([c for c, _o in single], dtype=np.intp),
                               np.array([o for _c, o in single], dtype=np.intp))
         self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
+        (sx, sy), (gx, gy) = env.start, env.goal
+        self._ends = [sy * size + sx, gy * size + gx]
 
     def _cost_with(self, i: int, done: set[str]) -> float:
         """Object ``i``'s cost with the affordances ``done`` fulfilled (the cost rule)."""
@@ -91,29 +93,37 @@ class World:
                 per_object[row, i] = self._cost_with(i, affs)
         return self._maps(per_object)
 
-    def single_and_pair_maps(
-        self, keys: Sequence[Key], pairs: bool
-    ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]]]:
-        """``costs_many`` of ``[(), (k,) for each key]`` (and, with ``pairs``, of every pair of
-        distinct keys after them, in ``itertools.combinations`` order), built column-wise."""
-        m = len(keys)
-        owner = np.array([self._index[oid] for oid, _a in keys], dtype=np.intp)
-        alone = np.array([self._cost_with(self._index[oid], {a}) for oid, a in keys])
-        combos = list(itertools.combinations(keys, 2)) if pairs else []
-        per_object = np.empty((1 + m + len(combos), len(self._objects)))
-        per_object[:] = self._cost_now
-        rows = np.arange(1, 1 + m)
-        per_object[rows, owner] = alone
-        if combos:
-            first, second = np.triu_indices(m, 1)
-            rows = np.arange(1 + m, 1 + m + len(combos))
-            per_object[rows, owner[first]] = alone[first]
-            per_object[rows, owner[second]] = alone[second]
-            for r in np.flatnonzero(owner[first] == owner[second]):
-                (oid, a), (_same, b) = combos[r]
-                i = self._index[oid]
-                per_object[1 + m + r, i] = self._cost_with(i, {a, b})
+    def single_maps(self, keys: Sequence[Key]) -> npt.NDArray[np.float64]:
+        """``costs_many([(), (k₀,), (k₁,), …])``, built column-wise."""
+        owner, alone = self._alone(keys)
+        per_object = np.tile(self._cost_now, (1 + len(keys), 1))
+        per_object[np.arange(1, 1 + len(keys)), owner] = alone
+        return self._maps(per_object)
+
+    def pair_maps(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.float64],
+                                                       list[tuple[Key, Key]]]:
+        """``costs_many`` of every pair of distinct keys (``itertools.combinations`` order),
+        built column-wise, and the pairs."""
+        owner, alone = self._alone(keys)
+        combos = list(itertools.combinations(keys, 2))
+        first, second = np.triu_indices(len(keys), 1)
+        per_object = np.tile(self._cost_now, (len(combos), 1))
+        rows = np.arange(len(combos))
+        per_object[rows, owner[first]] = alone[first]
+        per_object[rows, owner[second]] = alone[second]
+        for r in np.flatnonzero(owner[first] == owner[second]):  # both on one object
+            (oid, a), (_same, b) = combos[r]
+            i = self._index[oid]
+            per_object[r, i] = self._cost_with(i, {a, b})
         return self._maps(per_object), combos
+
+    def _alone(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+        """Per key: the index of its object, and the object's cost with only it fulfilled."""
+        index = self._index
+        owner = [index[oid] for oid, _a in keys]
+        return (np.array(owner, dtype=np.intp),
+                np.array([self._cost_with(i, {a}) for i, (_o, a) in zip(owner, keys,
+                                                                       strict=True)]))
 
     def _maps(self, per_object: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Flat maps, one row per row of object costs (see ``costs_many``)."""
@@ -123,9 +133,7 @@ class World:
             maps[:, cells] = per_object[:, owners]
         for cell, covering in self._shared:
             maps[:, cell] = per_object[:, covering].max(axis=1)
-        size = self.env.size
-        for x, y in (self.env.start, self.env.goal):
-            maps[:, y * size + x] = self.profile.free_cost
+        maps[:, self._ends] = self.profile.free_cost
         return maps
 
     def costs(self, fulfilled: Iterable[Key] = ()) -> npt.NDArray[np.float64]:
@@ -187,8 +195,14 @@ class OracleTruth:
     best_pair_cost: float
     pairs_checked: int
     replans: int
-    #: the route cost of every pair replanned (where ``needs_pair``)
-    pair_costs: Mapping[Pair, float] = field(default_factory=dict, compare=False, repr=False)
+    #: every pair replanned (where ``needs_pair``) and its route cost, in the same order
+    pair_table: tuple[tuple[tuple[Key, Key], ...], tuple[float, ...]] = field(
+        default=((), ()), compare=False, repr=False)
+
+    @cached_property
+    def pair_costs(self) -> Mapping[Pair, float]:
+        """The route cost of every pair replanned (where ``needs_pair``)."""
+        return {frozenset(c): v for c, v in zip(*self.pair_table, strict=True)}
 
     @property
     def feasible(self) -> bool:
@@ -201,6 +215,10 @@ class OracleTruth:
 
     def positive(self) -> int:
         """How many single changes have U > 0 (restore a route or shorten it)."""
+        return self._positive
+
+    @cached_property
+    def _positive(self) -> int:
         return sum(improves(c, self.base_cost) for c in self.single_costs.values())
 
     def cost_of(self, key: Key) -> float:
@@ -234,37 +252,35 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     worlds = [World(env, profile) for env in envs]
     keys = [[(o.object_id, a) for o in env.objects for a in profile.candidates_of(o)]
             for env in envs]
-    built = [w.single_and_pair_maps(ks, False)[0] for w, ks in zip(worlds, keys, strict=True)]
-    singles = _route_costs(list(zip(worlds, built, strict=True)))
+    singles = _route_costs([(w, w.single_maps(ks)) for w, ks in zip(worlds, keys,
+                                                                     strict=True)])
     needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
              for c in singles]
-    pair_jobs = [(w, *w.single_and_pair_maps(ks, True)) for w, ks, need
-                 in zip(worlds, keys, needs, strict=True) if need]
-    pair_maps = iter(_route_costs([(w, maps[1 + len(ks):]) for (w, maps, _c), ks in zip(
-        pair_jobs, (k for k, need in zip(keys, needs, strict=True) if need), strict=True)]))
+    pair_jobs = [(w, *w.pair_maps(ks)) for w, ks, need in zip(worlds, keys, needs, strict=True)
+                 if need]
+    pair_maps = iter(_route_costs([(w, maps) for w, maps, _c in pair_jobs]))
     combos = iter([c for _w, _m, c in pair_jobs])
     out = []
     for ks, (base, *costs), need in zip(keys, singles, needs, strict=True):
         single = dict(zip(ks, costs, strict=True))
         best = _best(single)
         gt = _ties(single, best) if improves(best, base) else set()
-        pair_costs: dict[Pair, float] = {}
-        checked = 0
-        if need:
-            cs = next(combos)
-            checked = len(cs)
-            pair_costs = {frozenset(c): v for c, v in zip(cs, next(pair_maps), strict=True)}
-        best_pair = _best(pair_costs)
+        cs: list[tuple[Key, Key]] = next(combos) if need else []
+        values: list[float] = next(pair_maps) if need else []
+        best_pair = min((v for v in values if math.isfinite(v)), default=math.inf)
+        bound = best_pair + REL_TOL * max(1.0, abs(best_pair))
+        pair_gt = frozenset(frozenset(c) for c, v in zip(cs, values, strict=True)
+                            if v <= bound) if math.isfinite(best_pair) else frozenset()
         out.append(OracleTruth(
             base_cost=float(base),
             single_costs=single,
             singles=frozenset(gt),
             best_single_cost=float(best),
-            pairs=frozenset(_ties(pair_costs, best_pair)),
+            pairs=pair_gt,
             best_pair_cost=float(best_pair),
-            pairs_checked=checked,
-            replans=1 + len(ks) + checked,
-            pair_costs=pair_costs,
+            pairs_checked=len(cs),
+            replans=1 + len(ks) + len(cs),
+            pair_table=(tuple(cs), tuple(values)),
         ))
     return out
 

@@ -20,9 +20,10 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -54,6 +55,7 @@ _PREFIX = {ONTOLOGY: "ontology", BASELINE: "baseline"}
 _SUMMARY_METHOD_ORDER = tuple(sorted(METHODS))
 
 Cell = str | int | float | bool | None
+T = TypeVar("T")
 
 
 def _fmt(value: Cell) -> str:
@@ -82,12 +84,25 @@ _FIELD = {float: repr, int: str, bool: lambda v: "1" if v else "0",
           type(None): lambda v: "", str: _quoted}
 
 
+def _column(values: tuple[Cell, ...]) -> Iterable[str]:
+    """One column's fields: a column of one exact type formats in one pass."""
+    kinds = set(map(type, values))
+    if len(kinds) == 1:
+        (kind,) = kinds
+        if kind is float:
+            return map(repr, values)
+        if kind is int:
+            return map(str, values)
+    get = _FIELD.get
+    return [get(type(v), _field)(v) for v in values]  # type: ignore[operator]
+
+
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
     """CSV as the reference writes it: commas, ``\n``, quoting only where a field needs it."""
-    get = _FIELD.get
+    table = list(rows)
     lines = [",".join(header)]
-    lines.extend([",".join([get(type(v), _field)(v) for v in row])  # type: ignore[operator]
-                  for row in rows])
+    if table:
+        lines.extend(map(",".join, zip(*map(_column, zip(*table, strict=True)), strict=True)))
     return "\n".join(lines) + "\n"
 
 
@@ -163,8 +178,27 @@ def reference_summary(results: BenchResults) -> dict[str, float | int]:
     }
 
 
+_SUMMARIES: dict[tuple[str, int], tuple[BenchResults, list[object]]] = {}
+
+
+def _once(kind: str, results: BenchResults, compute: Callable[[], list[T]]) -> list[T]:
+    """``compute()`` once per results object (the files, summary.json and the CLI's table all
+    read the same summaries)."""
+    key = (kind, id(results))
+    hit = _SUMMARIES.get(key)
+    if hit is None or hit[0] is not results:
+        if len(_SUMMARIES) > 8:
+            _SUMMARIES.clear()
+        hit = _SUMMARIES[key] = (results, list(compute()))
+    return list(hit[1])  # type: ignore[arg-type]
+
+
 def method_summaries(results: BenchResults) -> list[tuple[str, float | None, MethodSummary]]:
     """(experiment, level, summary) for every experiment, level and method that ran."""
+    return _once("method", results, lambda: _method_summaries(results))
+
+
+def _method_summaries(results: BenchResults) -> list[tuple[str, float | None, MethodSummary]]:
     out: list[tuple[str, float | None, MethodSummary]] = []
     if "main" in results.experiments:
         out += [("main", None, summarize(m, [o for o in results.main if o.method == m]))
@@ -192,6 +226,10 @@ def oracle_groups(
 
 def oracle_summaries(results: BenchResults) -> list[tuple[str, float | None, OracleSummary]]:
     """(experiment, level, oracle summary) for every judged experiment, level and method."""
+    return _once("oracle", results, lambda: _oracle_summaries(results))
+
+
+def _oracle_summaries(results: BenchResults) -> list[tuple[str, float | None, OracleSummary]]:
     return [
         (exp, lvl, summarize_oracle(m, [o for o in outs if o.method == m]))
         for exp, lvl, outs in oracle_groups(results)

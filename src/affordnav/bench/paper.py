@@ -114,8 +114,9 @@ def _draw_object(
     role: str,
 ) -> BenchObject:
     """A type, then (distractors only) one ``random()`` per affordance in order."""
-    type_name = rnd.choice(profile.types)
-    affordances = profile.type_affordances[type_name]
+    types, type_affordances = profile.draw_tables
+    type_name = rnd.choice(types)
+    affordances = type_affordances[type_name]
     if role == "shortcut":
         states = {a: 0 for a in affordances}
     else:
@@ -147,7 +148,8 @@ def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile) -> BenchEnv:
     objects = list(env.objects)
     for cell in rnd.sample(pool, min(extra, len(pool))):
         objects.append(_draw_object(rnd, profile, len(objects), cell, "distractor"))
-    return replace(env, objects=tuple(objects))
+    return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
+                    tuple(objects))
 
 
 def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
@@ -166,9 +168,13 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
         ]
         if not kept and obj.affordances:
             kept = [rnd.choice(obj.affordances)]
+        if len(kept) == len(obj.affordances):  # nothing dropped: the object as it is
+            objects.append(obj)
+            continue
         states = MappingProxyType({a: obj.states[a] for a in kept})
         objects.append(replace(obj, affordances=tuple(kept), states=states))
-    return replace(env, objects=tuple(objects))
+    return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
+                    tuple(objects))
 
 
 def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
@@ -180,22 +186,33 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     ``affordnav.reasoning.costs``); walls stay walls.
     """
     free_cost = profile.free_cost
-    costs, free = free_map(env, free_cost)
-    costs = costs.copy()
-    occupied: set[Cell] = set()
+    base, _free = free_map(env, free_cost)
+    free = free_set(env)
+    worst: dict[Cell, float] = {}
     for obj in env.objects:
         c = profile.cost_of(obj)
-        for x, y in obj.footprint:
-            if free[y, x]:
-                if (x, y) in occupied:
-                    c_here = max(float(costs[y, x]), c)
-                else:
-                    c_here = c
-                    occupied.add((x, y))
-                costs[y, x] = c_here
-    for x, y in (env.start, env.goal):
-        costs[y, x] = free_cost
+        for cell in obj.cells or (obj.cell,):
+            if cell in free:
+                worst[cell] = max(worst[cell], c) if cell in worst else c
+    worst[env.start] = worst[env.goal] = free_cost
+    size = env.size
+    costs = base.copy()
+    costs.ravel()[[y * size + x for x, y in worst]] = list(worst.values())
     return costs
+
+
+def free_set(env: BenchEnv) -> frozenset[Cell]:
+    """The free cells of ``env`` as a set (shared like :func:`free_map`)."""
+    key = id(env.free_cells)
+    hit = _FREE_SETS.get(key)
+    if hit is None or hit[0] is not env.free_cells:
+        if len(_FREE_SETS) > 64:
+            _FREE_SETS.clear()
+        hit = _FREE_SETS[key] = (env.free_cells, frozenset(env.free_cells))
+    return hit[1]
+
+
+_FREE_SETS: dict[int, tuple[tuple[Cell, ...], frozenset[Cell]]] = {}
 
 
 _FREE_MAPS: dict[tuple[int, int, float], tuple[tuple[Cell, ...], npt.NDArray[np.float64],

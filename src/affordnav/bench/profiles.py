@@ -91,6 +91,10 @@ class BenchProfile:
     )
     _fulfilled: dict[tuple[object, frozenset[str]], float] = field(
         default_factory=dict, init=False, compare=False, repr=False)
+    _efforts: dict[tuple[str, str], float] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
+    _draw: list[tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = field(
+        default_factory=list, init=False, compare=False, repr=False)
 
     # -- the knowledge base --------------------------------------------------------------
 
@@ -117,6 +121,13 @@ class BenchProfile:
     @property
     def cost_profile(self) -> CostProfile:
         return self.knowledge.profile(self.tbox_profile)
+
+    @property
+    def draw_tables(self) -> tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]:
+        """(``types``, ``type_affordances``), read once per bound profile."""
+        if not self._draw:
+            self._draw.append(_tables(self))
+        return self._draw[0]
 
     @property
     def types(self) -> tuple[str, ...]:
@@ -197,9 +208,11 @@ class BenchProfile:
 
     def effort(self, type_name: str, affordance: str) -> float:
         """The TBox intervention effort of h(x, a) for an object of ``type_name``."""
-        return self.knowledge.vocabulary.effort(
-            type_name, self.ontology_name(type_name, affordance)
-        )
+        hit = self._efforts.get((type_name, affordance))
+        if hit is None:
+            hit = self._efforts[(type_name, affordance)] = self.knowledge.vocabulary.effort(
+                type_name, self.ontology_name(type_name, affordance))
+        return hit
 
 
 _TABLES: dict[tuple[object, ...], tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = {}
