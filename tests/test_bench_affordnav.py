@@ -203,8 +203,10 @@ def test_oracle_replans_from_scratch_without_the_method(monkeypatch: pytest.Monk
     seed = next(s for s in range(100) if oracle(make_environment(s, PAPER), PAPER).pairs)
     maps.clear()
     t = oracle(make_environment(seed, PAPER), PAPER)
-    assert sum(maps) == t.replans > 1 + len(t.single_costs)  # pairs were replanned too
-    assert t.pairs_checked == t.replans - 1 - len(t.single_costs)
+    assert sum(maps) == t.replans  # every map searched is counted
+    n = len(t.single_costs)
+    assert t.pairs_checked == n * (n - 1) // 2 and t.replans <= 1 + n + t.pairs_checked
+    # a map is searched once: changes that leave their object as it is share a map
     # every replan is a plain search on a map rebuilt from the world's objects
     keys = list(t.single_costs)
     world = oracle_mod.World(make_environment(seed, PAPER), PAPER)

@@ -106,6 +106,25 @@ class _Sets:
         #: every object one cell of its own: a change is its objects' cells and new costs
         self.simple = all(len(o) == 1 for o in self.owners.values()) and all(
             len(obj.footprint) == 1 for obj, _a, _t in self.tables)
+        #: per single intervention: does it leave the cost map as it is?
+        self.noop = [self._noop((s,)) for s in self.singles]
+
+    def _noop(self, chosen: Chosen) -> bool:
+        cells, new = self.change(chosen)
+        tables, owners = self.tables, self.owners
+        return all(
+            v == max(tables[j][2][frozenset()] for j in owners[c])
+            for c, v in zip(cells, new, strict=True))
+
+    def pairs(self) -> list[Chosen]:
+        """The pairs worth costing: a change that leaves the map as it is, joined to one on
+        another object, gives that one's map — its cost and fewer changes (so ``planning.joint``
+        never prefers the pair)."""
+        noop = self.noop
+        return [
+            (a, b) for (x, a), (y, b) in itertools.combinations(enumerate(self.singles), 2)
+            if a[0] == b[0] or not (noop[x] or noop[y])
+        ]
 
     def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
                      ) -> list[Spec]:
@@ -176,7 +195,7 @@ def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
     todo: list[list[Chosen]] = []
     known: list[tuple[float, list[Chosen], list[float]] | None] = []
     for k, env_sets in enumerate(sets):
-        pairs: list[Chosen] = list(itertools.combinations(env_sets.singles, 2))
+        pairs = env_sets.pairs()
         if reasonings is None:
             known.append(None)
             singles: list[Chosen] = [(s,) for s in env_sets.singles]

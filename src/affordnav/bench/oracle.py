@@ -51,25 +51,32 @@ class World:
         empty, self.free = free_map(env, profile.free_cost)  # the walls and the floor
         self._empty = empty.ravel()
         free_cells = free_set(env)
-        #: per object, its (type, states) and the flat indices of its cells that are free
-        self._objects = [
-            (o.object_id, o.type_name, o.states,
-             [y * size + x for x, y in o.footprint if (x, y) in free_cells])
-            for o in env.objects
-        ]
-        self._bench_objects = env.objects
-        self._index = {oid: i for i, (oid, *_rest) in enumerate(self._objects)}
-        self._cost_now = [profile.cost_of(o) for o in env.objects]
+        objects = env.objects
+        self._bench_objects = objects
+        self._index = {o.object_id: i for i, o in enumerate(objects)}
+        self._cost_now = np.array([profile.cost_of(o) for o in objects])
+        #: per object, the flat indices of its cells that are free
+        if all(not o.cells and o.cell in free_cells for o in objects):  # one cell each
+            cells = [[y * size + x] for x, y in (o.cell for o in objects)]
+        else:
+            cells = [[y * size + x for x, y in o.footprint if (x, y) in free_cells]
+                     for o in objects]
         covered: dict[int, list[int]] = {}
-        for i, (_oid, _t, _st, cells) in enumerate(self._objects):
-            for cell in cells:
+        for i, mine in enumerate(cells):
+            for cell in mine:
                 covered.setdefault(cell, []).append(i)
         single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
-        self._single_owner = (np.array([c for c, _o in single], dtype=np.intp),
-                              np.array([o for _c, o in single], dtype=np.intp))
+        owners = [o for _c, o in single]
+        #: cells covered by one object, and which (None: object i covers cell i, in order)
+        self._single_cells = np.array([c for c, _o in single], dtype=np.intp)
+        self._single_owner = (None if owners == list(range(len(objects)))
+                              else np.array(owners, dtype=np.intp))
         self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
         (sx, sy), (gx, gy) = env.start, env.goal
-        self._ends = [sy * size + sx, gy * size + gx]
+        free_cost = profile.free_cost
+        #: start and goal cost the free-cell cost (forced only where that changes the map)
+        self._ends = [c for c in (sy * size + sx, gy * size + gx)
+                      if c in covered or self._empty[c] != free_cost]
 
     def _cost_with(self, i: int, done: set[str]) -> float:
         """Object ``i``'s cost with the affordances ``done`` fulfilled (the cost rule)."""
@@ -83,8 +90,7 @@ class World:
         (changed) states; a cell covered by several objects costs the most expensive of them;
         start and goal cost the free-cell cost.
         """
-        per_object = np.empty((len(fulfilled), len(self._objects)))
-        per_object[:] = self._cost_now
+        per_object = self._per_object(len(fulfilled))
         for row, keys in enumerate(fulfilled):
             done: dict[int, set[str]] = {}
             for oid, aff in keys:
@@ -93,29 +99,53 @@ class World:
                 per_object[row, i] = self._cost_with(i, affs)
         return self._maps(per_object)
 
-    def single_maps(self, keys: Sequence[Key]) -> npt.NDArray[np.float64]:
-        """``costs_many([(), (k₀,), (k₁,), …])``, built column-wise."""
+    def single_maps(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.float64], list[int]]:
+        """The distinct maps among ``costs_many([(), (k₀,), (k₁,), …])``, built column-wise:
+        row 0 is the world as it is, then one row per key that changes its object's cost; and
+        per key the row of its map (0 where fulfilling it leaves the map as it is)."""
         owner, alone = self._alone(keys)
-        per_object = np.tile(self._cost_now, (1 + len(keys), 1))
-        per_object[np.arange(1, 1 + len(keys)), owner] = alone
-        return self._maps(per_object)
+        changed = np.flatnonzero(alone != self._cost_now[owner])
+        rows = [0] * len(keys)
+        for r, k in enumerate(changed.tolist(), start=1):
+            rows[k] = r
+        per_object = self._per_object(1 + len(changed))
+        per_object[np.arange(1, 1 + len(changed)), owner[changed]] = alone[changed]
+        return self._maps(per_object), rows
 
-    def pair_maps(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.float64],
-                                                       list[tuple[Key, Key]]]:
-        """``costs_many`` of every pair of distinct keys (``itertools.combinations`` order),
-        built column-wise, and the pairs."""
+    def pair_maps(self, keys: Sequence[Key], single_rows: Sequence[int]
+                  ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]], list[int]]:
+        """The maps of every pair of distinct keys (``itertools.combinations`` order) that are
+        not already a map of :meth:`single_maps`, the pairs, and per pair where its map is:
+        ``r ≥ 0`` row r of the maps returned here, ``-1 - s`` row s of ``single_maps``'s
+        (a pair with a change that leaves its object as it is, on another object than the
+        other change, is the other change's map)."""
         owner, alone = self._alone(keys)
         combos = list(itertools.combinations(keys, 2))
         first, second = np.triu_indices(len(keys), 1)
-        per_object = np.tile(self._cost_now, (len(combos), 1))
-        rows = np.arange(len(combos))
-        per_object[rows, owner[first]] = alone[first]
-        per_object[rows, owner[second]] = alone[second]
-        for r in np.flatnonzero(owner[first] == owner[second]):  # both on one object
-            (oid, a), (_same, b) = combos[r]
-            i = self._index[oid]
-            per_object[r, i] = self._cost_with(i, {a, b})
-        return self._maps(per_object), combos
+        changed = alone != self._cost_now[owner]
+        same = owner[first] == owner[second]
+        own = np.flatnonzero(same | (changed[first] & changed[second]))
+        where = [0] * len(combos)
+        for p, (a, b) in enumerate(zip(first.tolist(), second.tolist(), strict=True)):
+            where[p] = -1 - (single_rows[a] or single_rows[b])  # a no-op joined to the other
+        per_object = self._per_object(len(own))
+        rows = np.arange(len(own))
+        f, g = first[own], second[own]
+        per_object[rows, owner[f]] = alone[f]
+        per_object[rows, owner[g]] = alone[g]
+        for r, p in enumerate(own.tolist()):
+            where[p] = r
+            if same[p]:  # both on one object: its cost with both fulfilled
+                (oid, a), (_same, b) = combos[p]
+                i = self._index[oid]
+                per_object[r, i] = self._cost_with(i, {a, b})
+        return self._maps(per_object), combos, where
+
+    def _per_object(self, rows: int) -> npt.NDArray[np.float64]:
+        """``rows`` rows of every object's current cost."""
+        out = np.empty((rows, len(self._cost_now)))
+        out[:] = self._cost_now
+        return out
 
     def _alone(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
         """Per key: the index of its object, and the object's cost with only it fulfilled."""
@@ -127,13 +157,15 @@ class World:
 
     def _maps(self, per_object: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Flat maps, one row per row of object costs (see ``costs_many``)."""
-        maps = np.repeat(self._empty[None, :], len(per_object), axis=0)
-        cells, owners = self._single_owner
+        maps = np.empty((len(per_object), self._empty.size))
+        maps[:] = self._empty
+        cells, owners = self._single_cells, self._single_owner
         if cells.size:
-            maps[:, cells] = per_object[:, owners]
+            maps[:, cells] = per_object if owners is None else per_object[:, owners]
         for cell, covering in self._shared:
             maps[:, cell] = per_object[:, covering].max(axis=1)
-        maps[:, self._ends] = self.profile.free_cost
+        if self._ends:
+            maps[:, self._ends] = self.profile.free_cost
         return maps
 
     def costs(self, fulfilled: Iterable[Key] = ()) -> npt.NDArray[np.float64]:
@@ -252,21 +284,30 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     worlds = [World(env, profile) for env in envs]
     keys = [[(o.object_id, a) for o in env.objects for a in profile.candidates_of(o)]
             for env in envs]
-    singles = _route_costs([(w, w.single_maps(ks)) for w, ks in zip(worlds, keys,
-                                                                     strict=True)])
+    built = [w.single_maps(ks) for w, ks in zip(worlds, keys, strict=True)]
+    searched = _route_costs([(w, maps) for w, (maps, _rows) in zip(worlds, built, strict=True)])
+    singles = [[found[0], *(found[r] for r in rows)]
+               for found, (_maps, rows) in zip(searched, built, strict=True)]
     needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
              for c in singles]
-    pair_jobs = [(w, *w.pair_maps(ks)) for w, ks, need in zip(worlds, keys, needs, strict=True)
-                 if need]
-    pair_maps = iter(_route_costs([(w, maps) for w, maps, _c in pair_jobs]))
-    combos = iter([c for _w, _m, c in pair_jobs])
+    pair_jobs = [(w, *w.pair_maps(ks, rows)) for w, ks, (_m, rows), need
+                 in zip(worlds, keys, built, needs, strict=True) if need]
+    pair_found = iter(_route_costs([(w, maps) for w, maps, _c, _where in pair_jobs]))
+    pair_searched = iter([len(maps) for _w, maps, _c, _where in pair_jobs])
+    pair_values = iter([
+        [own[at] if at >= 0 else found[-1 - at] for at in where]
+        for (_w, _maps, _c, where), own, found in zip(
+            pair_jobs, [next(pair_found) for _ in pair_jobs],
+            [s for s, need in zip(searched, needs, strict=True) if need], strict=True)
+    ])
+    combos = iter([c for _w, _m, c, _where in pair_jobs])
     out = []
-    for ks, (base, *costs), need in zip(keys, singles, needs, strict=True):
+    for ks, (base, *costs), need, found in zip(keys, singles, needs, searched, strict=True):
         single = dict(zip(ks, costs, strict=True))
         best = _best(single)
         gt = _ties(single, best) if improves(best, base) else set()
         cs: list[tuple[Key, Key]] = next(combos) if need else []
-        values: list[float] = next(pair_maps) if need else []
+        values: list[float] = next(pair_values) if need else []
         best_pair = min((v for v in values if math.isfinite(v)), default=math.inf)
         bound = best_pair + REL_TOL * max(1.0, abs(best_pair))
         pair_gt = frozenset(frozenset(c) for c, v in zip(cs, values, strict=True)
@@ -279,7 +320,7 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
             pairs=pair_gt,
             best_pair_cost=float(best_pair),
             pairs_checked=len(cs),
-            replans=1 + len(ks) + len(cs),
+            replans=len(found) + (next(pair_searched) if need else 0),
             pair_table=(tuple(cs), tuple(values)),
         ))
     return out

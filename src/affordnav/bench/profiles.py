@@ -95,6 +95,7 @@ class BenchProfile:
         default_factory=dict, init=False, compare=False, repr=False)
     _draw: list[tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = field(
         default_factory=list, init=False, compare=False, repr=False)
+    _free: list[float] = field(default_factory=list, init=False, compare=False, repr=False)
 
     # -- the knowledge base --------------------------------------------------------------
 
@@ -142,7 +143,9 @@ class BenchProfile:
     @property
     def free_cost(self) -> float:
         """What entering a free cell costs (the TBox profile's an:freeCellCost)."""
-        return self.cost_profile.free_cell_cost
+        if not self._free:
+            self._free.append(self.cost_profile.free_cell_cost)
+        return self._free[0]
 
     # -- names ---------------------------------------------------------------------------
 
