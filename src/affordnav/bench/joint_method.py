@@ -108,6 +108,15 @@ class _Sets:
             len(obj.footprint) == 1 for obj, _a, _t in self.tables)
         #: per single intervention: does it leave the cost map as it is?
         self.noop = [self._noop((s,)) for s in self.singles]
+        #: per single intervention: does it make an impassable cell passable?
+        self.opens = [self._opens((s,)) for s in self.singles]
+
+    def _opens(self, chosen: Chosen) -> bool:
+        cells, new = self.change(chosen)
+        tables, owners = self.tables, self.owners
+        return any(
+            math.isfinite(v) and math.isinf(max(tables[j][2][frozenset()] for j in owners[c]))
+            for c, v in zip(cells, new, strict=True))
 
     def _noop(self, chosen: Chosen) -> bool:
         cells, new = self.change(chosen)
@@ -116,14 +125,15 @@ class _Sets:
             v == max(tables[j][2][frozenset()] for j in owners[c])
             for c, v in zip(cells, new, strict=True))
 
-    def pairs(self) -> list[Chosen]:
+    def pairs(self, no_route: bool = False) -> list[Chosen]:
         """The pairs worth costing: a change that leaves the map as it is, joined to one on
         another object, gives that one's map — its cost and fewer changes (so ``planning.joint``
-        never prefers the pair)."""
-        noop = self.noop
+        never prefers the pair). With ``no_route`` (no route, and no single change gives one),
+        a pair on two objects gives a route only if both changes make a cell passable."""
+        skip = self.noop if not no_route else [not o for o in self.opens]
         return [
             (a, b) for (x, a), (y, b) in itertools.combinations(enumerate(self.singles), 2)
-            if a[0] == b[0] or not (noop[x] or noop[y])
+            if a[0] == b[0] or not (skip[x] or skip[y])
         ]
 
     def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
@@ -205,9 +215,10 @@ def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
         by_key = r.by_key()
         single_costs = [by_key[(m.object_id, m.affordance)].hypothetical_cost
                         for _i, m in env_sets.singles]
-        restored = math.isinf(r.base_cost) and any(map(math.isfinite, single_costs))
+        stuck = math.isinf(r.base_cost)
+        restored = stuck and any(map(math.isfinite, single_costs))
         known.append((r.base_cost, [(s,) for s in env_sets.singles], single_costs))
-        todo.append([] if restored else pairs)
+        todo.append([] if restored else env_sets.pairs(no_route=stuck))
     planned = planning_engine().evaluate_many(
         [(costs, env.start, env.goal,
           [s.change(c) for c in chosen if len(c) == 1]

@@ -169,20 +169,13 @@ def planning_engine() -> engines.Engine:
 
 def _ranked(env: BenchEnv, profile: BenchProfile, base: float,
             pairs: Sequence[tuple[BenchObject, str]], new_costs: Sequence[float]) -> Reasoning:
-    lam, relation, start = profile.lam, profile.relation, env.start
+    lam, relation, start, effort = profile.lam, profile.relation, env.start, profile.effort
+    roles = {obj.object_id: role_of(env, obj, profile) for obj, _a in pairs}
     candidates = [
-        Candidate(
-            object_id=obj.object_id,
-            type_name=obj.type_name,
-            cell=obj.cell,
-            affordance=a,
-            role=role_of(env, obj, profile),
-            relation=relation(start, obj.cell),
-            hypothetical_cost=float(c),
-            utility=utility(base, float(c), lam),
-            effort=profile.effort(obj.type_name, a),
-        )
-        for (obj, a), c in zip(pairs, new_costs, strict=True)
+        Candidate(obj.object_id, obj.type_name, obj.cell, a, roles[obj.object_id],
+                  relation(start, obj.cell), c, utility(base, c, lam),
+                  effort(obj.type_name, a))
+        for (obj, a), c in zip(pairs, map(float, new_costs), strict=True)
     ]
     r = Reasoning(base, tuple(sorted(candidates, key=profile.ranking_key)))
     return Reasoning(r.base_cost, r.ranked, top_sentence(env, r, profile))
@@ -195,12 +188,11 @@ def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[
     by object id under the profile's id key; no utility filter (the baseline knows nothing
     about routes). On the paper's map the line is the start's row: −|row − start row|.
     """
-    admissible = {obj.object_id: profile.candidates_of(obj) for obj in env.objects}
+    candidates_of = profile.candidates_of
     scored = [
-        (-min(line_distance(env, c) for c in obj.footprint), obj.object_id,
-         admissible[obj.object_id][0])
-        for obj in env.objects
-        if admissible[obj.object_id]
+        (-min(line_distance(env, c) for c in obj.footprint), obj.object_id, affs[0])
+        for obj, affs in ((o, candidates_of(o)) for o in env.objects)
+        if affs
     ]
     scored.sort(key=lambda t: (-t[0], profile.id_key(t[1])))
     return [(oid, aff) for _, oid, aff in scored[:k]]

@@ -9,7 +9,7 @@ infeasible environment, and the utility of the top factor.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Sequence, Set
 from dataclasses import dataclass
 
 from affordnav.bench.oracle import OracleTruth
@@ -40,7 +40,7 @@ class Outcome:
 
 
 def precision_recall(
-    predicted: Iterable[tuple[str, str]], truth: set[tuple[str, str]]
+    predicted: Iterable[tuple[str, str]], truth: Set[tuple[str, str]]
 ) -> tuple[float, float]:
     """The reference's P@k and R@k of a prediction (``truth`` must be non-empty)."""
     pred = set(predicted)
@@ -167,34 +167,24 @@ def oracle_outcome(
     joint_cost: float = math.inf,
 ) -> OracleOutcome:
     """Score ``predicted`` and the pair ``joint`` (route cost ``joint_cost``) by ``truth``."""
-    gt = set(truth.singles)
+    gt = truth.singles
     p, r = precision_recall(predicted, gt) if gt else (None, None)
     base = truth.base_cost
     costs = [truth.cost_of(k) for k in predicted]
-    utilities = [utility(base, c, lam) for c in costs]
-    restores = [math.isfinite(c) for c in costs]
-    best = utility(base, truth.best_single_cost, lam)
+    feasible = truth.feasible
     needs = truth.needs_pair
     has_joint = needs and joint is not None
     return OracleOutcome(
-        seed=seed,
-        method=method,
-        gt_size=len(gt),
-        precision=p,
-        recall=r,
-        base_feasible=truth.feasible,
-        num_predicted=len(predicted),
-        top_utility=utilities[0] if utilities else 0.0,
-        best_utility=best,
-        top1_optimal=(bool(predicted) and predicted[0] in gt) if gt else None,
-        restores_top1=None if truth.feasible else any(restores[:1]),
-        restores_top2=None if truth.feasible else any(restores[:2]),
-        oracle_positive=truth.positive(),
-        needs_pair=needs,
-        pair_gt_size=len(truth.pairs),
-        joint_size=(len(joint) if joint is not None else None) if needs else None,
-        joint_hit=(frozenset(joint or ()) in truth.pairs) if has_joint and truth.pairs else None,
-        joint_restores=math.isfinite(joint_cost) if has_joint else None,
+        seed, method, len(gt), p, r, feasible, len(predicted),
+        utility(base, costs[0], lam) if costs else 0.0,
+        utility(base, truth.best_single_cost, lam),
+        (bool(predicted) and predicted[0] in gt) if gt else None,
+        None if feasible else any(math.isfinite(c) for c in costs[:1]),
+        None if feasible else any(math.isfinite(c) for c in costs[:2]),
+        truth.positive_count, needs, len(truth.pairs),
+        (len(joint) if joint is not None else None) if needs else None,
+        (frozenset(joint or ()) in truth.pairs) if has_joint and truth.pairs else None,
+        math.isfinite(joint_cost) if has_joint else None,
     )
 
 

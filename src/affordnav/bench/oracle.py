@@ -26,7 +26,6 @@ import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import TypeVar
 
 import numpy as np
@@ -112,22 +111,32 @@ class World:
         per_object[np.arange(1, 1 + len(changed)), owner[changed]] = alone[changed]
         return self._maps(per_object), rows
 
-    def pair_maps(self, keys: Sequence[Key], single_rows: Sequence[int]
-                  ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]], list[int]]:
-        """The maps of every pair of distinct keys (``itertools.combinations`` order) that are
-        not already a map of :meth:`single_maps`, the pairs, and per pair where its map is:
-        ``r ≥ 0`` row r of the maps returned here, ``-1 - s`` row s of ``single_maps``'s
-        (a pair with a change that leaves its object as it is, on another object than the
-        other change, is the other change's map)."""
+    def pair_maps(self, keys: Sequence[Key], single_rows: Sequence[int], no_route: bool = False
+                  ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]], list[int | None]]:
+        """The maps of every pair of distinct keys (``itertools.combinations`` order) that
+        must be searched, the pairs, and per pair where its map is: ``r ≥ 0`` row r of the
+        maps returned here, ``-1 - s`` row s of ``single_maps``'s, ``None`` no route.
+
+        A pair on two objects is the other change's map when one change leaves its object's
+        cost as it is. With ``no_route`` (neither the world nor any single change has a
+        route), a pair on two objects one of which keeps its passability (its cost stays
+        finite, or stays ∞) has the passable cells of the other change's map, so no route
+        either: it is not searched.
+        """
         owner, alone = self._alone(keys)
         combos = list(itertools.combinations(keys, 2))
         first, second = np.triu_indices(len(keys), 1)
-        changed = alone != self._cost_now[owner]
+        now = self._cost_now[owner]
+        changed = alone != now
         same = owner[first] == owner[second]
-        own = np.flatnonzero(same | (changed[first] & changed[second]))
-        where = [0] * len(combos)
-        for p, (a, b) in enumerate(zip(first.tolist(), second.tolist(), strict=True)):
-            where[p] = -1 - (single_rows[a] or single_rows[b])  # a no-op joined to the other
+        if no_route:
+            opens = np.isinf(now) & np.isfinite(alone)  # the change makes its object passable
+            own = np.flatnonzero(same | (opens[first] & opens[second]))
+            where: list[int | None] = [None] * len(combos)
+        else:
+            own = np.flatnonzero(same | (changed[first] & changed[second]))
+            where = [-1 - (single_rows[a] or single_rows[b])  # a no-op joined to the other
+                     for a, b in zip(first.tolist(), second.tolist(), strict=True)]
         per_object = self._per_object(len(own))
         rows = np.arange(len(own))
         f, g = first[own], second[own]
@@ -230,11 +239,16 @@ class OracleTruth:
     #: every pair replanned (where ``needs_pair``) and its route cost, in the same order
     pair_table: tuple[tuple[tuple[Key, Key], ...], tuple[float, ...]] = field(
         default=((), ()), compare=False, repr=False)
+    positive_count: int = field(init=False, compare=False, repr=False, default=0)
 
-    @cached_property
+    @property
     def pair_costs(self) -> Mapping[Pair, float]:
         """The route cost of every pair replanned (where ``needs_pair``)."""
-        return {frozenset(c): v for c, v in zip(*self.pair_table, strict=True)}
+        table = self.__dict__.get("_pair_costs")
+        if table is None:
+            table = {frozenset(c): v for c, v in zip(*self.pair_table, strict=True)}
+            object.__setattr__(self, "_pair_costs", table)
+        return table  # type: ignore[no-any-return]
 
     @property
     def feasible(self) -> bool:
@@ -247,11 +261,11 @@ class OracleTruth:
 
     def positive(self) -> int:
         """How many single changes have U > 0 (restore a route or shorten it)."""
-        return self._positive
+        return self.positive_count
 
-    @cached_property
-    def _positive(self) -> int:
-        return sum(improves(c, self.base_cost) for c in self.single_costs.values())
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "positive_count", sum(
+            improves(c, self.base_cost) for c in self.single_costs.values()))
 
     def cost_of(self, key: Key) -> float:
         """Route cost after ``key`` alone (C0 for a change the world does not admit)."""
@@ -290,12 +304,12 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
                for found, (_maps, rows) in zip(searched, built, strict=True)]
     needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
              for c in singles]
-    pair_jobs = [(w, *w.pair_maps(ks, rows)) for w, ks, (_m, rows), need
+    pair_jobs = [(w, *w.pair_maps(ks, rows, no_route=True)) for w, ks, (_m, rows), need
                  in zip(worlds, keys, built, needs, strict=True) if need]
     pair_found = iter(_route_costs([(w, maps) for w, maps, _c, _where in pair_jobs]))
     pair_searched = iter([len(maps) for _w, maps, _c, _where in pair_jobs])
     pair_values = iter([
-        [own[at] if at >= 0 else found[-1 - at] for at in where]
+        [math.inf if at is None else own[at] if at >= 0 else found[-1 - at] for at in where]
         for (_w, _maps, _c, where), own, found in zip(
             pair_jobs, [next(pair_found) for _ in pair_jobs],
             [s for s, need in zip(searched, needs, strict=True) if need], strict=True)

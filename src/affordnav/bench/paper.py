@@ -18,7 +18,7 @@ import math
 import random
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from functools import cached_property, lru_cache
+from functools import lru_cache
 from types import MappingProxyType
 
 import numpy as np
@@ -27,6 +27,8 @@ import numpy.typing as npt
 from affordnav.bench.profiles import BenchProfile
 
 Cell = tuple[int, int]
+#: (type, states) → its pattern number (``BenchObject.pattern``)
+_PATTERNS: dict[tuple[str, tuple[tuple[str, int], ...]], int] = {}
 
 SIZE = 15
 UNRESOLVED_PROBABILITY = 0.35
@@ -47,16 +49,18 @@ class BenchObject:
     role: str  # "shortcut" or "distractor" (varied maps: "blocker", "door", "distractor")
     #: every cell the object covers when it covers more than ``cell`` (varied maps)
     cells: tuple[Cell, ...] = ()
+    #: a number per (type, states in order): what the rules' conclusions about the object
+    #: depend on (equal objects, equal patterns; interned once per process, not an input)
+    pattern: int = field(init=False, compare=False, repr=False, hash=False)
 
     @property
     def footprint(self) -> tuple[Cell, ...]:
         """All cells the object covers (``cell`` first)."""
         return self.cells or (self.cell,)
 
-    @cached_property
-    def pattern(self) -> tuple[str, tuple[tuple[str, int], ...]]:
-        """(type, states in order): what the rules' conclusions about the object depend on."""
-        return (self.type_name, tuple(self.states.items()))
+    def __post_init__(self) -> None:
+        key = (self.type_name, tuple(self.states.items()))
+        object.__setattr__(self, "pattern", _PATTERNS.setdefault(key, len(_PATTERNS)))
 
     def unresolved(self) -> tuple[str, ...]:
         """Affordances whose state is 0, in the object's order."""

@@ -52,7 +52,7 @@ class BenchObject(Protocol):
     @property
     def states(self) -> Mapping[str, int]: ...
     @property
-    def pattern(self) -> tuple[str, tuple[tuple[str, int], ...]]: ...
+    def pattern(self) -> int: ...
 
 
 RankingKey = Callable[["Candidate"], tuple[object, ...]]
@@ -89,6 +89,8 @@ class BenchProfile:
     _concluded: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[float, tuple[str, ...]]] = (
         field(default_factory=dict, init=False, compare=False, repr=False)
     )
+    _by_pattern: dict[int, tuple[float, tuple[str, ...]]] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
     _fulfilled: dict[tuple[object, frozenset[str]], float] = field(
         default_factory=dict, init=False, compare=False, repr=False)
     _efforts: dict[tuple[str, str], float] = field(
@@ -182,13 +184,17 @@ class BenchProfile:
 
     def cost_of(self, obj: BenchObject) -> float:
         """``object_cost`` of a benchmark object as it is."""
-        hit = self._concluded.get(obj.pattern)
-        return hit[0] if hit is not None else self.concluded(obj.type_name, obj.states)[0]
+        return self._of(obj)[0]
 
     def candidates_of(self, obj: BenchObject) -> tuple[str, ...]:
         """``candidates`` of a benchmark object as it is."""
-        hit = self._concluded.get(obj.pattern)
-        return hit[1] if hit is not None else self.concluded(obj.type_name, obj.states)[1]
+        return self._of(obj)[1]
+
+    def _of(self, obj: BenchObject) -> tuple[float, tuple[str, ...]]:
+        hit = self._by_pattern.get(obj.pattern)
+        if hit is None:
+            hit = self._by_pattern[obj.pattern] = self.concluded(obj.type_name, obj.states)
+        return hit
 
     def cost_fulfilled(self, obj: BenchObject, affordances: frozenset[str]) -> float:
         """``object_cost`` of ``obj`` with ``affordances`` fulfilled (h(x, a) for one or more a)."""

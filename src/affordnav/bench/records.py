@@ -48,5 +48,9 @@ class Reasoning:
         return [c for c in self.ranked if c.utility > 0]
 
     def by_key(self) -> dict[tuple[str, str], Candidate]:
-        """Candidates indexed by (object, affordance)."""
-        return {c.key: c for c in self.ranked}
+        """Candidates indexed by (object, affordance) (built once; do not modify)."""
+        table = self.__dict__.get("_by_key")
+        if table is None:
+            table = {(c.object_id, c.affordance): c for c in self.ranked}
+            object.__setattr__(self, "_by_key", table)
+        return table  # type: ignore[no-any-return]
