@@ -19,8 +19,6 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
-    if args.format == "owl":
-        raise UsageError("--format", "--uncertain writes text or json")
     kb = knowledge(args)
     scene = load.load(args.scene, validate=True, engine="native", kb=kb)
     result = explain_uncertain(
@@ -28,6 +26,12 @@ def run(args: argparse.Namespace) -> int:
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,
         exact_limit=args.exact_limit, samples=args.samples, seed=args.seed, kb=kb,
     )
+    if args.format == "owl":
+        from affordnav.outputs.writeback import write_explained_uncertain
+
+        out = Path(args.output) if args.output else None
+        print(f"{args.scene} -> {write_explained_uncertain(scene, result, out, args.scene, kb)}")
+        return 0
     if args.format == "json":
         data: dict[str, Any] = to_json(result.explanation, Path(args.scene).name)
         data["uncertainty"] = {

@@ -114,7 +114,8 @@ def reason(
     already (an ``.owl`` file as parsed, or built from the scene: ``abox_from_scene``), else
     it is built from the scene here."""
     from affordnav.reasoning.passability import scene_conclusions
-    from affordnav.reasoning.rules import infer, infer_scene
+    from affordnav.reasoning.rules import infer
+    from affordnav.reasoning.semantics import infer_scene
     from affordnav.scene.owl_io import scene_to_graph
 
     kb = kb or bundled()
@@ -153,6 +154,7 @@ def evaluate_candidates(
     clock: Clock | None = None,
     base: CostMap | None = None,
     changes: Sequence[Change] | None = None,
+    previous: Baseline | None = None,
 ) -> Evaluated:
     """Cost map, baseline C0 and the hypothetical cost and utility of every candidate.
 
@@ -161,7 +163,8 @@ def evaluate_candidates(
     for its pattern (``semantics``, default: the native engine's table of ``kb``).
     Hypothetical changes are always costed from ``semantics``. ``base`` (the scene's cost map)
     and ``changes`` (one ``cells_after_change`` per pair) may be passed in when the caller
-    already has them (the stream explainer patches both).
+    already has them (the stream explainer patches both); ``previous`` is the last timestep's
+    baseline, whose field to the goal is reused when only the robot moved on the same map.
     """
     if connectivity not in (4, 8):
         raise ValueError("connectivity must be 4 or 8")
@@ -178,7 +181,10 @@ def evaluate_candidates(
             base = cost_map(scene, profile, costs_by_object)
     start, goal = scene.robot.cell, scene.task.goal
     with clock.stage("baseline"):  # both distance fields, once; the route read off d_s
-        plan = Baseline.plan(base.costs, start, goal, connectivity)
+        if previous is not None and previous.serves(base.costs, goal, connectivity):
+            plan = previous.from_start(start)
+        else:
+            plan = Baseline.plan(base.costs, start, goal, connectivity)
         baseline = plan.route()
     c0 = baseline.cost
     with clock.stage("interventions"):
@@ -345,6 +351,25 @@ def load_input(
         return replace(loaded, source=Path(scene).name)
 
 
+def reason_input(
+    scene: Scene | SceneInput | str | Path,
+    profile: CostProfile,
+    *,
+    kb: KnowledgeBase,
+    reasoner: Reasoner = "native",
+    validate: bool = True,
+    clock: Clock | None = None,
+) -> Reasoned:
+    """:func:`load_input` then :func:`reason`: an input read once, validated once (not again
+    if it was loaded validated), reasoned over its own ABox."""
+    clock = clock or Clock()
+    loaded = load_input(scene, clock, kb)
+    return reason(loaded.scene, profile, kb=kb, reasoner=reasoner,
+                  validate=validate and not loaded.validated, source=loaded.source,
+                  clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                  abox_from_scene=loaded.built)
+
+
 def status_of(c0: float, factors: Sequence[object]) -> Status:
     """The status that a baseline cost and a list of factors amount to."""
     if math.isinf(c0):
@@ -372,9 +397,9 @@ def explain(
     (its ABox is used as it is, and not validated again if it was) or the path of a
     ``.owl``/``.json`` scene file. ``kb`` is the knowledge base (default: the bundled TBox and
     shapes). ``profile`` names a cost profile of the TBox (default: the TBox's default
-    profile). ``ranking``
-    orders the candidates: ``"utility"`` (the paper's, default), ``"effort"`` (U − β·effort)
-    or ``"lexicographic"`` (kind of effect, then effort); see docs/effort.md.
+    profile). ``ranking`` orders the candidates: ``"utility"`` (the paper's, default),
+    ``"effort"`` (U − β·effort) or ``"lexicographic"`` (kind of effect, then effort); see
+    docs/effort.md.
     """
     if top_k < 1:
         raise ValueError("top_k must be at least 1")
@@ -384,12 +409,9 @@ def explain(
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
-    loaded = load_input(scene, clock, kb)
-    scene = loaded.scene
-    reasoned = reason(scene, cost_profile, kb=kb, reasoner=reasoner,
-                      validate=validate and not loaded.validated, source=loaded.source,
-                      clock=clock, abox=loaded.abox if len(loaded.abox) else None,
-                      abox_from_scene=loaded.built)
+    reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,
+                            clock=clock)
+    scene = reasoned.scene
     evaluated = evaluate_candidates(
         scene, reasoned.pairs, cost_profile, kb=kb, passable=reasoned.passable,
         semantics=object_semantics(kb, reasoner), connectivity=connectivity, lam=lam,
@@ -411,6 +433,7 @@ __all__ = [
     "hypothetical_path",
     "load_input",
     "reason",
+    "reason_input",
     "resolve_profile",
     "scene_cost_map",
     "status_of",

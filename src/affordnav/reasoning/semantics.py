@@ -27,7 +27,7 @@ rdflib nor the engines at run time.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -37,7 +37,10 @@ from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.model import CostProfile
 
 if TYPE_CHECKING:
+    from rdflib import Graph
+
     from affordnav.knowledge.rules import RuleProgram
+    from affordnav.scene.model import Scene
 
 #: patterns per type computed ahead of use; a type with more (many affordances) is tabulated
 #: lazily, pattern by pattern, as scenes need them
@@ -168,29 +171,37 @@ def _all_patterns(kb: KnowledgeBase) -> list[Pattern]:
     return out
 
 
+def pattern_scene(patterns: Sequence[Pattern]) -> Scene:
+    """A one-row scene with one object per pattern (ids ``pattern_<i>``): what the engines
+    are asked about when patterns are tabulated."""
+    import numpy as np
+
+    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+
+    objects = tuple(
+        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
+        for i, p in enumerate(patterns)
+    )
+    return Scene(GridMap(np.zeros((1, len(patterns) + 1), dtype=bool)), Robot((0, 0)),
+                 Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+
+
 def conclude(
     kb: KnowledgeBase, patterns: Iterable[Pattern], reasoner: Reasoner = "native"
 ) -> dict[Pattern, Conclusions]:
     """Run the rules, the candidate query and every profile's passability criterion on one
     ABox holding one object per pattern, and read each pattern's conclusions back."""
-    import numpy as np
-
     from affordnav.reasoning.candidates import admissible_candidates
     from affordnav.reasoning.passability import passable_objects
     from affordnav.reasoning.rules import infer
-    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
     from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
 
     todo = sorted(set(patterns))
     if not todo:
         return {}
     check_object_local(kb.rules, kb.source)
-    objects = tuple(
-        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
-        for i, p in enumerate(todo)
-    )
-    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
-                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    scene = pattern_scene(todo)
+    objects = scene.objects
     abox = scene_to_graph(scene, kb)
     inferred = infer(abox, kb, reasoner, source="object patterns")  # type: ignore[arg-type]
     by_id: dict[str, list[str]] = {}
@@ -279,21 +290,15 @@ def _templates(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, Slo
 def fact_templates(
     kb: KnowledgeBase, patterns: Iterable[Pattern]
 ) -> dict[Pattern, tuple[tuple[Slot, object, Slot], ...]] | None:
-    import numpy as np
     from rdflib import URIRef
 
     from affordnav.reasoning.rules import infer
-    from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
     from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
 
     todo = sorted(set(patterns))
     check_object_local(kb.rules, kb.source)
-    objects = tuple(
-        SceneObject(f"pattern_{i}", p.type_name, ((i + 1, 0),), dict(p.states))
-        for i, p in enumerate(todo)
-    )
-    scene = Scene(GridMap(np.zeros((1, len(todo) + 1), dtype=bool)), Robot((0, 0)),
-                  Task((0, 0), (0, 0), "patterns"), objects, 0, "object-patterns")
+    scene = pattern_scene(todo)
+    objects = scene.objects
     ns = scene_iri(scene) + "#"
     slots: dict[object, tuple[int, Slot]] = {URIRef(ns + "scene"): (-1, SCENE)}
     for i, obj in enumerate(objects):
@@ -315,3 +320,45 @@ def object_facts(kb: KnowledgeBase) -> dict[Pattern, tuple[tuple[Slot, object, S
     """The fact templates of every pattern of every type, computed once per knowledge base
     and cached with it (None: the rules conclude about more than one object at a time)."""
     return kb.derived("object-facts/1", _templates)
+
+
+def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> Graph:
+    """:func:`infer` with the native engine for an ABox that ``scene_to_graph(scene, kb)``
+    built, from the rules' conclusions compiled per object pattern
+    (``reasoning/semantics.object_facts``): the same triples, without running the engine on
+    every scene. Falls back to the engine when the program concludes about more than one
+    object at a time, or a pattern is not tabulated."""
+    from rdflib import Graph, URIRef
+
+    from affordnav.knowledge.base import bundled
+    from affordnav.reasoning.rules import infer
+    from affordnav.scene.owl_io import object_local_name, scene_iri
+
+    kb = kb or bundled()
+    templates = object_facts(kb)
+    if templates is None:
+        return infer(abox, kb)
+    ns = scene_iri(scene) + "#"
+    scene_node = URIRef(ns + "scene")
+    out = Graph(store="SimpleMemory", bind_namespaces="none")
+    for obj in scene.objects:
+        facts = templates.get(Pattern.of(obj.type, obj.affordances))
+        if facts is None:
+            return infer(abox, kb)
+        local = object_local_name(obj.id)
+        node = URIRef(ns + local)
+
+        def place(slot: object, node: URIRef = node, local: str = local) -> object:
+            if slot == OBJECT:
+                return node
+            if slot == SCENE:
+                return scene_node
+            if isinstance(slot, tuple):
+                return URIRef(f"{ns}{local}__{slot[1]}")
+            return slot
+
+        for s, p, o in facts:
+            triple = (place(s), p, place(o))
+            if triple not in abox:  # type: ignore[operator]
+                out.add(triple)  # type: ignore[arg-type]
+    return out
