@@ -125,7 +125,7 @@ class World:
         """
         owner, alone = self._alone(keys)
         combos = list(itertools.combinations(keys, 2))
-        first, second = np.triu_indices(len(keys), 1)
+        first, second = _pair_indices(len(keys))
         now = self._cost_now[owner]
         changed = alone != now
         same = owner[first] == owner[second]
@@ -194,6 +194,17 @@ class World:
         return self.routes([tuple(fulfilled)])[0]
 
 
+_PAIR_INDICES: dict[int, tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]] = {}
+
+
+def _pair_indices(n: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """``np.triu_indices(n, 1)``: the index pairs of ``itertools.combinations(range(n), 2)``."""
+    hit = _PAIR_INDICES.get(n)
+    if hit is None:
+        hit = _PAIR_INDICES[n] = np.triu_indices(n, 1)
+    return hit
+
+
 def world_costs(
     env: BenchEnv, profile: BenchProfile, fulfilled: Iterable[Key] = ()
 ) -> npt.NDArray[np.float64]:
@@ -248,7 +259,7 @@ class OracleTruth:
         if table is None:
             table = {frozenset(c): v for c, v in zip(*self.pair_table, strict=True)}
             object.__setattr__(self, "_pair_costs", table)
-        return table  # type: ignore[no-any-return]
+        return table
 
     @property
     def feasible(self) -> bool:

@@ -53,4 +53,4 @@ class Reasoning:
         if table is None:
             table = {(c.object_id, c.affordance): c for c in self.ranked}
             object.__setattr__(self, "_by_key", table)
-        return table  # type: ignore[no-any-return]
+        return table
