@@ -9,7 +9,9 @@ touched and no display is needed.
 from __future__ import annotations
 
 import io
+import multiprocessing
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 
 from matplotlib.figure import Figure
 
@@ -199,22 +201,52 @@ def _zero(v: float) -> float:
     return 0.0 if v != v else v  # NaN (no such envs) plots as 0
 
 
-def render_plots(results: BenchResults) -> dict[str, bytes]:
-    """File name → PNG bytes for every figure the run's experiments allow."""
-    plots: dict[str, bytes] = {}
+def figures(results: BenchResults) -> list[tuple[str, Callable[[BenchResults], bytes]]]:
+    """(file name, drawing function) of every figure the run's experiments allow."""
+    out: list[tuple[str, Callable[[BenchResults], bytes]]] = []
     judged = _oracle_by(results)
     for exp in ("main", "varied"):
         if exp in judged:
-            plots[f"oracle_{exp}.png"] = oracle_bars(results, exp)
+            out.append((f"oracle_{exp}.png",
+                        lambda r, exp=exp: oracle_bars(r, exp)))  # type: ignore[misc]
     if judged:
-        plots["joint_explanations.png"] = joint_bars(results)
+        out.append(("joint_explanations.png", joint_bars))
     if results.varied_cases:
-        plots["varied_by_size.png"] = varied_by_size(results)
+        out.append(("varied_by_size.png", varied_by_size))
     if "main" in results.experiments:
-        plots["precision_recall_barplot.png"] = precision_recall_bars(results)
-        plots["feasibility_recovery.png"] = recovery_bars(results)
+        out.append(("precision_recall_barplot.png", precision_recall_bars))
+        out.append(("feasibility_recovery.png", recovery_bars))
     if "clutter" in results.experiments:
-        plots["distractor_robustness.png"] = clutter_curves(results)
+        out.append(("distractor_robustness.png", clutter_curves))
     if "noise" in results.experiments:
-        plots["ontology_noise_robustness.png"] = noise_curves(results)
-    return plots
+        out.append(("ontology_noise_robustness.png", noise_curves))
+    return out
+
+
+def render_plots(results: BenchResults, jobs: int = 1) -> dict[str, bytes]:
+    """File name → PNG bytes for every figure the run's experiments allow.
+
+    With ``jobs`` > 1 (and where processes can be forked) the figures are drawn by up to
+    ``jobs`` forked processes, which see ``results`` without pickling it; the PNGs are the
+    same bytes as drawn here.
+    """
+    todo = figures(results)
+    if jobs > 1 and len(todo) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        _SHARED.append((results, todo))
+        try:
+            with ProcessPoolExecutor(min(jobs, len(todo)),
+                                     mp_context=multiprocessing.get_context("fork")) as pool:
+                pngs = list(pool.map(_draw, range(len(todo))))
+        finally:
+            _SHARED.clear()
+        return {name: png for (name, _draw_it), png in zip(todo, pngs, strict=True)}
+    return {name: draw(results) for name, draw in todo}
+
+
+#: what a forked drawing process draws from (set only while ``render_plots`` runs)
+_SHARED: list[tuple[BenchResults, list[tuple[str, Callable[[BenchResults], bytes]]]]] = []
+
+
+def _draw(index: int) -> bytes:
+    results, todo = _SHARED[0]
+    return todo[index][1](results)

@@ -6,6 +6,7 @@ orders everything by seed, so ``jobs`` changes only the wall-clock time.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -50,6 +51,14 @@ def chunks(seeds: Sequence[int], jobs: int) -> list[list[int]]:
     return [list(seeds[i : i + size]) for i in range(0, len(seeds), size)]
 
 
+def _context() -> multiprocessing.context.BaseContext:
+    """Forked workers where the platform has fork: they start with this process's imports and
+    knowledge base instead of importing and loading them again (spawn, forkserver)."""
+    if "fork" in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context()
+
+
 def default_jobs() -> int:
     """All cores this process may use."""
     try:
@@ -89,7 +98,7 @@ def run(
             if progress:
                 progress(len(results), total)
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=_context()) as pool:
             futures = [pool.submit(run_chunk, chunk, options) for chunk in parts]
             for fut in as_completed(futures):
                 results.extend(fut.result())

@@ -193,7 +193,7 @@ def run_command(args: argparse.Namespace) -> int:
     if not args.no_plots:
         from affordnav.bench.plots import render_plots  # matplotlib: only when drawing
 
-        plots = render_plots(results)
+        plots = render_plots(results, 1 if args.dask else jobs)
     written = write_all(results, out, plots)
     print(format_table(results))
     print(f"\n{len(written)} files written to {out} ({args.seeds} seeds, {args.profile} "
