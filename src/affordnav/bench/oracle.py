@@ -13,25 +13,27 @@ Ground truth (``docs/benchmark.md``):
   distinct changes (on one object or two) whose joint application reaches the lowest finite
   cost of any pair; empty if no pair restores a route.
 
-A pair is replanned only if it connects start and goal (a connected-components test on the
-rebuilt map, exact for the 4-connected grid); the others cannot restore a route.
+Every replan is a plain Dijkstra from the start that stops at the goal (or when the start's
+component is exhausted: a pair that does not connect start and goal costs ∞ after searching
+that component only). The maps of one environment are rebuilt together, as rows of one array
+(:meth:`World.costs_many`), and searched in one call of the planning engine
+(``planning.grid.route_costs``), so the oracle costs about one small search per map.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
-from affordnav.bench.paper import BenchEnv
+from affordnav.bench.paper import BenchEnv, free_map, free_set
 from affordnav.bench.profiles import BenchProfile
-from affordnav.planning.grid import shortest_path
+from affordnav.planning.grid import route_costs
 
 Key = tuple[str, str]
 Pair = frozenset[Key]
@@ -39,40 +41,168 @@ REL_TOL = 1e-9
 
 
 class World:
-    """The world of one environment: its free cells once, its cost map under any changes."""
+    """The world of one environment: its free cells once, its cost maps under any changes."""
 
     def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
         self.env = env
         self.profile = profile
-        self.free = np.zeros((env.size, env.size), dtype=bool)
-        for x, y in env.free_cells:
-            self.free[y, x] = True
+        size = env.size
+        empty, self.free = free_map(env, profile.free_cost)  # the walls and the floor
+        self._empty = empty.ravel()
+        free_cells = free_set(env)
+        objects = env.objects
+        self._bench_objects = objects
+        self._index = {o.object_id: i for i, o in enumerate(objects)}
+        self._cost_now = np.array([profile.cost_of(o) for o in objects])
+        #: per object, the flat indices of its cells that are free
+        if all(not o.cells and o.cell in free_cells for o in objects):  # one cell each
+            cells = [[y * size + x] for x, y in (o.cell for o in objects)]
+        else:
+            cells = [[y * size + x for x, y in o.footprint if (x, y) in free_cells]
+                     for o in objects]
+        covered: dict[int, list[int]] = {}
+        for i, mine in enumerate(cells):
+            for cell in mine:
+                covered.setdefault(cell, []).append(i)
+        single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
+        owners = [o for _c, o in single]
+        #: cells covered by one object, and which (None: object i covers cell i, in order)
+        self._single_cells = np.array([c for c, _o in single], dtype=np.intp)
+        self._single_owner = (None if owners == list(range(len(objects)))
+                              else np.array(owners, dtype=np.intp))
+        self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
+        (sx, sy), (gx, gy) = env.start, env.goal
+        free_cost = profile.free_cost
+        #: start and goal cost the free-cell cost (forced only where that changes the map)
+        self._ends = [c for c in (sy * size + sx, gy * size + gx)
+                      if c in covered or self._empty[c] != free_cost]
+
+    def _cost_with(self, i: int, done: set[str]) -> float:
+        """Object ``i``'s cost with the affordances ``done`` fulfilled (the cost rule)."""
+        return self.profile.cost_fulfilled(self._bench_objects[i], frozenset(done))
+
+    def costs_many(self, fulfilled: Sequence[Iterable[Key]]) -> npt.NDArray[np.float64]:
+        """One cost map per set of fulfilled affordances, rebuilt from the objects: row ``i``
+        is the flat map (``y * size + x``) of the world with ``fulfilled[i]`` made true.
+
+        Every object's cost in every map comes from the profile's cost rule on the object's
+        (changed) states; a cell covered by several objects costs the most expensive of them;
+        start and goal cost the free-cell cost.
+        """
+        per_object = self._per_object(len(fulfilled))
+        for row, keys in enumerate(fulfilled):
+            done: dict[int, set[str]] = {}
+            for oid, aff in keys:
+                done.setdefault(self._index[oid], set()).add(aff)
+            for i, affs in done.items():
+                per_object[row, i] = self._cost_with(i, affs)
+        return self._maps(per_object)
+
+    def single_maps(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.float64], list[int]]:
+        """The distinct maps among ``costs_many([(), (k₀,), (k₁,), …])``, built column-wise:
+        row 0 is the world as it is, then one row per key that changes its object's cost; and
+        per key the row of its map (0 where fulfilling it leaves the map as it is)."""
+        owner, alone = self._alone(keys)
+        changed = np.flatnonzero(alone != self._cost_now[owner])
+        rows = [0] * len(keys)
+        for r, k in enumerate(changed.tolist(), start=1):
+            rows[k] = r
+        per_object = self._per_object(1 + len(changed))
+        per_object[np.arange(1, 1 + len(changed)), owner[changed]] = alone[changed]
+        return self._maps(per_object), rows
+
+    def pair_maps(self, keys: Sequence[Key], single_rows: Sequence[int], no_route: bool = False
+                  ) -> tuple[npt.NDArray[np.float64], list[tuple[Key, Key]], list[int | None]]:
+        """The maps of every pair of distinct keys (``itertools.combinations`` order) that
+        must be searched, the pairs, and per pair where its map is: ``r ≥ 0`` row r of the
+        maps returned here, ``-1 - s`` row s of ``single_maps``'s, ``None`` no route.
+
+        A pair on two objects is the other change's map when one change leaves its object's
+        cost as it is. With ``no_route`` (neither the world nor any single change has a
+        route), a pair on two objects one of which keeps its passability (its cost stays
+        finite, or stays ∞) has the passable cells of the other change's map, so no route
+        either: it is not searched.
+        """
+        owner, alone = self._alone(keys)
+        combos = list(itertools.combinations(keys, 2))
+        first, second = _pair_indices(len(keys))
+        now = self._cost_now[owner]
+        changed = alone != now
+        same = owner[first] == owner[second]
+        if no_route:
+            opens = np.isinf(now) & np.isfinite(alone)  # the change makes its object passable
+            own = np.flatnonzero(same | (opens[first] & opens[second]))
+            where: list[int | None] = [None] * len(combos)
+        else:
+            own = np.flatnonzero(same | (changed[first] & changed[second]))
+            where = [-1 - (single_rows[a] or single_rows[b])  # a no-op joined to the other
+                     for a, b in zip(first.tolist(), second.tolist(), strict=True)]
+        per_object = self._per_object(len(own))
+        rows = np.arange(len(own))
+        f, g = first[own], second[own]
+        per_object[rows, owner[f]] = alone[f]
+        per_object[rows, owner[g]] = alone[g]
+        for r, p in enumerate(own.tolist()):
+            where[p] = r
+            if same[p]:  # both on one object: its cost with both fulfilled
+                (oid, a), (_same, b) = combos[p]
+                i = self._index[oid]
+                per_object[r, i] = self._cost_with(i, {a, b})
+        return self._maps(per_object), combos, where
+
+    def _per_object(self, rows: int) -> npt.NDArray[np.float64]:
+        """``rows`` rows of every object's current cost."""
+        out = np.empty((rows, len(self._cost_now)))
+        out[:] = self._cost_now
+        return out
+
+    def _alone(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+        """Per key: the index of its object, and the object's cost with only it fulfilled."""
+        index = self._index
+        owner = [index[oid] for oid, _a in keys]
+        return (np.array(owner, dtype=np.intp),
+                np.array([self._cost_with(i, {a}) for i, (_o, a) in zip(owner, keys,
+                                                                       strict=True)]))
+
+    def _maps(self, per_object: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Flat maps, one row per row of object costs (see ``costs_many``)."""
+        maps = np.empty((len(per_object), self._empty.size))
+        maps[:] = self._empty
+        cells, owners = self._single_cells, self._single_owner
+        if cells.size:
+            maps[:, cells] = per_object if owners is None else per_object[:, owners]
+        for cell, covering in self._shared:
+            maps[:, cell] = per_object[:, covering].max(axis=1)
+        if self._ends:
+            maps[:, self._ends] = self.profile.free_cost
+        return maps
 
     def costs(self, fulfilled: Iterable[Key] = ()) -> npt.NDArray[np.float64]:
-        """The cost map with the affordances ``fulfilled`` made true, rebuilt from the objects."""
-        env = self.env
-        done: dict[str, set[str]] = {}
-        for oid, aff in fulfilled:
-            done.setdefault(oid, set()).add(aff)
-        free_cost = self.profile.free_cost
-        costs = np.where(self.free, free_cost, math.inf)
-        worst: dict[tuple[int, int], float] = {}
-        for obj in env.objects:
-            mine = done.get(obj.object_id, set())
-            states = {a: 1 if a in mine else v for a, v in obj.states.items()}
-            c = self.profile.object_cost(obj.type_name, states)
-            for cell in obj.footprint:
-                worst[cell] = max(worst.get(cell, c), c)
-        for (x, y), c in worst.items():
-            if self.free[y, x]:
-                costs[y, x] = c
-        for x, y in (env.start, env.goal):
-            costs[y, x] = free_cost
-        return costs
+        """The cost map ``[y, x]`` with the affordances ``fulfilled`` made true."""
+        size = self.env.size
+        return self.costs_many([tuple(fulfilled)])[0].reshape(size, size)
+
+    def routes(self, fulfilled: Sequence[Iterable[Key]]) -> list[float]:
+        """C with each set in ``fulfilled`` applied: a fresh Dijkstra on each rebuilt map,
+        all in one call of the planning engine."""
+        if not fulfilled:
+            return []
+        return _route_costs([(self, self.costs_many(fulfilled))])[0]
 
     def route(self, fulfilled: Iterable[Key] = ()) -> float:
         """C with ``fulfilled`` applied: a fresh Dijkstra on the rebuilt map."""
-        return float(shortest_path(self.costs(fulfilled), self.env.start, self.env.goal).cost)
+        return self.routes([tuple(fulfilled)])[0]
+
+
+_PAIR_INDICES: dict[int, tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]] = {}
+
+
+def _pair_indices(n: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """``np.triu_indices(n, 1)``: the index pairs of ``itertools.combinations(range(n), 2)``."""
+    hit = _PAIR_INDICES.get(n)
+    if hit is None:
+        hit = _PAIR_INDICES[n] = np.triu_indices(n, 1)
+    return hit
 
 
 def world_costs(
@@ -80,12 +210,6 @@ def world_costs(
 ) -> npt.NDArray[np.float64]:
     """The cost map of the world with the affordances ``fulfilled`` made true, from scratch."""
     return World(env, profile).costs(fulfilled)
-
-
-def _connected(costs: npt.NDArray[np.float64], env: BenchEnv) -> bool:
-    labels, _ = ndimage.label(np.isfinite(costs))
-    (sx, sy), (gx, gy) = env.start, env.goal
-    return bool(labels[sy, sx] == labels[gy, gx])
 
 
 T = TypeVar("T")
@@ -123,6 +247,19 @@ class OracleTruth:
     best_pair_cost: float
     pairs_checked: int
     replans: int
+    #: every pair replanned (where ``needs_pair``) and its route cost, in the same order
+    pair_table: tuple[tuple[tuple[Key, Key], ...], tuple[float, ...]] = field(
+        default=((), ()), compare=False, repr=False)
+    positive_count: int = field(init=False, compare=False, repr=False, default=0)
+
+    @property
+    def pair_costs(self) -> Mapping[Pair, float]:
+        """The route cost of every pair replanned (where ``needs_pair``)."""
+        table = self.__dict__.get("_pair_costs")
+        if table is None:
+            table = {frozenset(c): v for c, v in zip(*self.pair_table, strict=True)}
+            object.__setattr__(self, "_pair_costs", table)
+        return table
 
     @property
     def feasible(self) -> bool:
@@ -135,7 +272,11 @@ class OracleTruth:
 
     def positive(self) -> int:
         """How many single changes have U > 0 (restore a route or shorten it)."""
-        return sum(improves(c, self.base_cost) for c in self.single_costs.values())
+        return self.positive_count
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "positive_count", sum(
+            improves(c, self.base_cost) for c in self.single_costs.values()))
 
     def cost_of(self, key: Key) -> float:
         """Route cost after ``key`` alone (C0 for a change the world does not admit)."""
@@ -143,41 +284,80 @@ class OracleTruth:
 
 
 def oracle(env: BenchEnv, profile: BenchProfile, *, pairs: bool = True) -> OracleTruth:
-    """Replan once per single change, and per connecting pair where no single change restores."""
-    world = World(env, profile)
-    base = world.route()
-    keys = [(o.object_id, a) for o in env.objects
-            for a in profile.candidates(o.type_name, o.states)]
-    single = {k: world.route((k,)) for k in keys}
-    best = _best(single)
-    gt = _ties(single, best)
-    if not improves(best, base):
-        gt = set()
-    replans = 1 + len(keys)
-    pair_gt: frozenset[Pair] = frozenset()
-    best_pair, checked = math.inf, 0
-    if pairs and math.isinf(base) and math.isinf(best):
-        pair_costs: dict[Pair, float] = {}
-        for a, b in itertools.combinations(keys, 2):
-            costs = world.costs((a, b))
-            checked += 1
-            if _connected(costs, env):
-                pair_costs[frozenset((a, b))] = shortest_path(costs, env.start, env.goal).cost
-                replans += 1
-        best_pair = _best(pair_costs)
-        pair_gt = frozenset(_ties(pair_costs, best_pair))
-    return OracleTruth(
-        base_cost=float(base),
-        single_costs=single,
-        singles=frozenset(gt),
-        best_single_cost=float(best),
-        pairs=pair_gt,
-        best_pair_cost=float(best_pair),
-        pairs_checked=checked,
-        replans=replans,
-    )
+    """Replan once per single change, and per pair where no single change restores."""
+    return oracle_many((env,), profile, pairs=pairs)[0]
 
 
-def pair_cost(env: BenchEnv, profile: BenchProfile, keys: Iterable[Key]) -> float:
-    """Route cost with every change in ``keys`` applied together (a fresh replan)."""
-    return World(env, profile).route(keys)
+def _route_costs(jobs: Sequence[tuple[World, npt.NDArray[np.float64]]]) -> list[list[float]]:
+    """Per (world, flat maps): each map's route cost, every map searched in one engine call."""
+    problems = []
+    for world, maps in jobs:
+        env, size = world.env, world.env.size
+        problems += [(m, env.start, env.goal) for m in maps.reshape(len(maps), size, size)]
+    costs = route_costs(problems) if problems else []
+    out, at = [], 0
+    for _world, maps in jobs:
+        out.append([float(c) for c in costs[at:at + len(maps)]])
+        at += len(maps)
+    return out
+
+
+def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool = True
+                ) -> list[OracleTruth]:
+    """:func:`oracle` for many environments: the single changes of all of them replanned in
+    one engine call, then the pairs of those that need them in one more."""
+    worlds = [World(env, profile) for env in envs]
+    keys = [[(o.object_id, a) for o in env.objects for a in profile.candidates_of(o)]
+            for env in envs]
+    built = [w.single_maps(ks) for w, ks in zip(worlds, keys, strict=True)]
+    searched = _route_costs([(w, maps) for w, (maps, _rows) in zip(worlds, built, strict=True)])
+    singles = [[found[0], *(found[r] for r in rows)]
+               for found, (_maps, rows) in zip(searched, built, strict=True)]
+    needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
+             for c in singles]
+    pair_jobs = [(w, *w.pair_maps(ks, rows, no_route=True)) for w, ks, (_m, rows), need
+                 in zip(worlds, keys, built, needs, strict=True) if need]
+    pair_found = iter(_route_costs([(w, maps) for w, maps, _c, _where in pair_jobs]))
+    pair_searched = iter([len(maps) for _w, maps, _c, _where in pair_jobs])
+    pair_values = iter([
+        [math.inf if at is None else own[at] if at >= 0 else found[-1 - at] for at in where]
+        for (_w, _maps, _c, where), own, found in zip(
+            pair_jobs, [next(pair_found) for _ in pair_jobs],
+            [s for s, need in zip(searched, needs, strict=True) if need], strict=True)
+    ])
+    combos = iter([c for _w, _m, c, _where in pair_jobs])
+    out = []
+    for ks, (base, *costs), need, found in zip(keys, singles, needs, searched, strict=True):
+        single = dict(zip(ks, costs, strict=True))
+        best = _best(single)
+        gt = _ties(single, best) if improves(best, base) else set()
+        cs: list[tuple[Key, Key]] = next(combos) if need else []
+        values: list[float] = next(pair_values) if need else []
+        best_pair = min((v for v in values if math.isfinite(v)), default=math.inf)
+        bound = best_pair + REL_TOL * max(1.0, abs(best_pair))
+        pair_gt = frozenset(frozenset(c) for c, v in zip(cs, values, strict=True)
+                            if v <= bound) if math.isfinite(best_pair) else frozenset()
+        out.append(OracleTruth(
+            base_cost=float(base),
+            single_costs=single,
+            singles=frozenset(gt),
+            best_single_cost=float(best),
+            pairs=pair_gt,
+            best_pair_cost=float(best_pair),
+            pairs_checked=len(cs),
+            replans=len(found) + (next(pair_searched) if need else 0),
+            pair_table=(tuple(cs), tuple(values)),
+        ))
+    return out
+
+
+def pair_cost(env: BenchEnv, profile: BenchProfile, keys: Iterable[Key],
+              truth: OracleTruth | None = None) -> float:
+    """Route cost with every change in ``keys`` applied together (a fresh replan, or the
+    replan ``truth`` already made of this pair)."""
+    chosen = tuple(keys)
+    if truth is not None:
+        hit = truth.pair_costs.get(frozenset(chosen)) if len(set(chosen)) == 2 else None
+        if hit is not None:
+            return hit
+    return World(env, profile).route(chosen)

@@ -32,7 +32,7 @@ WATCHDOG_SECONDS = 1.0
 @contextmanager
 def worker_pool(jobs: int) -> Iterator[Pool]:
     """A pool of ``jobs`` worker processes, terminated at once if the block fails."""
-    pool = multiprocessing.get_context().Pool(
+    pool = _context().Pool(
         processes=jobs, initializer=_init_worker, initargs=(os.getpid(),)
     )
     try:
@@ -43,6 +43,14 @@ def worker_pool(jobs: int) -> Iterator[Pool]:
         raise
     pool.close()
     pool.join()
+
+
+def _context() -> multiprocessing.context.BaseContext:
+    """Forked workers where the platform has fork: they start with this process's imports and
+    knowledge base instead of importing and loading them again (spawn, forkserver)."""
+    if "fork" in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context()
 
 
 def _init_worker(parent: int) -> None:
