@@ -27,7 +27,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from affordnav.errors import AffordnavError, SceneError, ValidationFailed
+from affordnav.errors import AffordnavError, SceneError, UsageError, ValidationFailed
 from affordnav.scene import json_io, owl_io
 from affordnav.scene.model import Scene
 from affordnav.validation import load
@@ -64,7 +64,8 @@ def report_counts(request: pytest.FixtureRequest) -> Iterator[None]:
 
 def check_outcome(target: str, load: Callable[[], object], expect: type = Scene) -> None:
     """Run ``load``: an ``expect`` (a Scene), a one-line SceneError (QueryError, ...) or a
-    one-line-per-violation ValidationFailed."""
+    one-line-per-violation ValidationFailed; a user query may also give a one-line UsageError
+    (a declared parameter left unbound)."""
     TRIED[target] += 1
     try:
         scene = load()
@@ -74,6 +75,10 @@ def check_outcome(target: str, load: Callable[[], object], expect: type = Scene)
         assert "\n" not in text and "\r" not in text, repr(text)
         assert text.startswith(f"{exc.source}: ") and exc.reason.strip()
         assert "Traceback" not in text
+    except UsageError as exc:  # a query's declared parameter left unbound, a VALUES clause
+        OUTCOMES["UsageError"] += 1
+        text = str(exc)
+        assert "\n" not in text and text.startswith(f"{exc.option}: ") and exc.reason.strip()
     except ValidationFailed as exc:
         OUTCOMES["ValidationFailed"] += 1
         assert exc.messages

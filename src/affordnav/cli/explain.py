@@ -88,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
         from affordnav.cli import rosbag
 
         return rosbag.run(args)
-    check_output(args)
+    if not (args.series is not None and args.format == "owl"):
+        check_output(args)  # (--series --format owl: -o names a folder, cli/series.py checks it)
     if args.joint:
         from affordnav.cli import joint
 

@@ -68,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
         write_directory,
     )
     from affordnav.rosbag.scenes import DEFAULT_COSTMAP_SCALE, NAV2_LETHAL, ReadOptions
+
+    args.format = args.format or "text"  # -o names the output directory, not a format
     from affordnav.rosbag.topics import Topics, read_topics
 
     if args.uncertain or args.joint:

@@ -363,7 +363,7 @@ def check_bindings(
         key = name[1:] if name[:1] in ("?", "$") else name
         if key not in prepared.variables:
             known = ", ".join(f"?{v}" for v in sorted(prepared.variables)) or "none"
-            raise QueryError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
+            raise UsageError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
         init[key] = value if isinstance(value, Identifier) else _literal(value)
     missing = [p for p in prepared.info.parameters if p.name not in init]
     if missing:
