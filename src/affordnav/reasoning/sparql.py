@@ -6,10 +6,12 @@ interventions (``admissible-candidates.rq``), which objects a passability criter
 pyoxigraph (default; a Rust store, about ten times faster here, which matters when a robot
 re-explains every timestep) or rdflib (the reference). A test checks they return the same rows.
 
-pyoxigraph keeps one store per TBox graph with the TBox in a named graph; each question loads
-the scene triples whose predicates the query can match into the default graph (loading is the
-costly part; a triple with another predicate matches no pattern, so the answer is the same),
-asks with the union of all graphs as the default graph, and clears the default graph again.
+pyoxigraph keeps stores per TBox graph with the TBox in a named graph (a ``StorePool``: a store
+is rebuilt every few dozen scenes, since oxigraph's in-memory store slows down with every
+statement ever removed from it); each question loads the scene triples whose predicates the
+query can match into the default graph (loading is the costly part; a triple with another
+predicate matches no pattern, so the answer is the same), asks with the union of all graphs as
+the default graph, and the default graph is cleared again.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.paths import AlternativePath, InvPath, MulPath, SequencePath
 from rdflib.term import Node
+
+from affordnav.store_pool import StorePool
 
 if TYPE_CHECKING:
     from rdflib.plugins.sparql.sparql import Query
@@ -153,16 +157,21 @@ def _value(term: object) -> str:
 
 
 class _TBoxStore:
-    """One pyoxigraph store holding a TBox in a named graph (see the module docstring)."""
+    """Pooled pyoxigraph stores holding a TBox in a named graph (see the module docstring)."""
 
     def __init__(self, tbox: Graph) -> None:
         self.tbox = tbox
         self.size = len(tbox)
-        self.store = ox.Store()
         conv = _Converter()
-        self.store.bulk_extend(
-            [ox.Quad(q.subject, q.predicate, q.object, _TBOX_GRAPH) for q in conv.quads(tbox)]
-        )
+        quads = [ox.Quad(q.subject, q.predicate, q.object, _TBOX_GRAPH)
+                 for q in conv.quads(tbox)]
+
+        def build() -> ox.Store:
+            store = ox.Store()
+            store.bulk_extend(quads)
+            return store
+
+        self.pool = StorePool(build, (ox.DefaultGraph(),))
         self.lock = threading.Lock()
         # terms recur from one timestep to the next (object, cell, class IRIs): keep the
         # converted ones, within a bound
@@ -174,24 +183,21 @@ class _TBoxStore:
         for text in texts:
             preds = _query_predicates(text)
             needed = None if preds is None or needed is None else needed | preds
-        with self.lock:
+        with self.lock, self.pool.loan() as store:  # the pool clears the default graph
             conv = self.conv
             if len(conv) > _MEMO_LIMIT:
                 conv = self.conv = _Converter()
             wanted = frozenset(needed) if needed is not None else None
             for g in graphs:
-                self.store.extend(conv.quads_of(g, wanted))  # small: extend beats bulk_extend
-            try:
-                return [self._select(text) for text in texts]
-            finally:
-                self.store.clear_graph(ox.DefaultGraph())
+                store.extend(conv.quads_of(g, wanted))  # small: extend beats bulk_extend
+            return [self._select(store, text) for text in texts]
 
-
-    def _select(self, text: str) -> list[Row]:
+    @staticmethod
+    def _select(store: ox.Store, text: str) -> list[Row]:
         """One query's rows; its result iterator is gone before the scene is cleared (a live
         one keeps a snapshot of the store, which makes the clear copy it)."""
         names = _variables(text)
-        solutions = self.store.query(text, use_default_graph_as_union=True)
+        solutions = store.query(text, use_default_graph_as_union=True)
         return [
             tuple(_value(sol[n]) if sol[n] is not None else "" for n in names)
             for sol in solutions  # type: ignore[union-attr]

@@ -22,9 +22,9 @@ Each message reads ``<file>: <label> <<IRI>> <reason>``; the list is sorted.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
-from functools import lru_cache
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any
 from typing import Literal as TypingLiteral
@@ -62,11 +62,25 @@ _CURIES = {
 
 @dataclass(frozen=True)
 class ValidationResult:
-    """The outcome of validating one scene: ``messages`` has one sorted line per violation."""
+    """The outcome of validating one scene: ``messages`` has one sorted line per violation.
+
+    The report graph may be given as a function that builds it: it is then built on first
+    use (``explain`` validates every scene and never reads it; building it, with rdflib's
+    namespace bindings, cost more than a third of the engine's own Python work).
+    """
 
     conforms: bool
     messages: list[str]
-    report_graph: Graph
+    report: Graph | Callable[[], Graph] = field(repr=False, compare=False)
+
+    @property
+    def report_graph(self) -> Graph:
+        """The ``sh:ValidationReport`` graph, as pyshacl's."""
+        report = self.report
+        if not isinstance(report, Graph):
+            report = report()
+            object.__setattr__(self, "report", report)
+        return report
 
 
 #: the key the compiled shapes are cached under with a knowledge base (bump on a format change)
@@ -225,10 +239,9 @@ def _validate_native(
     geometry check and the labels read: the same graph, or a part of a store)."""
     found = program.validate(data, focus_nodes=focus)
     found.extend(_geometry_check(program, scene_graph, directory, focus))
-    report = report_graph(program, found)
     labels = RdflibSource(scene_graph)
     messages = sorted(line(labels, name, f) for f in found)
-    return ValidationResult(not found, messages, report)
+    return ValidationResult(not found, messages, partial(report_graph, program, found))
 
 
 def line(data: DataSource, source: str, finding: Finding) -> str:

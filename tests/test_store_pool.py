@@ -1,0 +1,148 @@
+"""Reusable pyoxigraph stores (``affordnav.store_pool``) and the query store they back
+(``affordnav.reasoning.sparql``): a borrower sees the fixed statements and nothing another
+borrower left behind, a store is rebuilt after its loans (and after an error), and a changed
+TBox is never answered from the store of the old one."""
+
+from __future__ import annotations
+
+import threading
+
+import pyoxigraph as ox
+import pytest
+from rdflib import Graph, URIRef
+
+from affordnav.knowledge import vocab
+from affordnav.knowledge.base import bundled
+from affordnav.reasoning import sparql
+from affordnav.reasoning.candidates import admissible_candidates
+from affordnav.reasoning.rules import infer
+from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
+from affordnav.scene.owl_io import scene_to_graph
+from affordnav.store_pool import StorePool
+
+FIXED = ox.NamedNode("urn:test:fixed")
+S, P = ox.NamedNode("urn:test:s"), ox.NamedNode("urn:test:p")
+COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }"
+
+
+def _pool(renew_after: int = 3) -> StorePool:
+    def build() -> ox.Store:
+        store = ox.Store()
+        store.add(ox.Quad(S, P, ox.Literal("fixed"), FIXED))
+        return store
+
+    return StorePool(build, (ox.DefaultGraph(), ox.NamedNode("urn:test:scratch")),
+                     renew_after=renew_after)
+
+
+def _count(store: ox.Store) -> int:
+    (row,) = list(store.query(COUNT, use_default_graph_as_union=True))  # type: ignore[union-attr]
+    return int(row[0].value)
+
+
+def test_a_loan_sees_the_fixed_statements_and_no_scratch_of_an_earlier_loan() -> None:
+    pool = _pool(renew_after=100)
+    for i in range(5):
+        with pool.loan() as store:
+            assert _count(store) == 1
+            store.add(ox.Quad(S, P, ox.Literal(str(i))))
+            store.add(ox.Quad(S, P, ox.Literal(str(i)), ox.NamedNode("urn:test:scratch")))
+            assert _count(store) == 3
+    assert pool.builds == 1
+
+
+def test_a_store_is_rebuilt_after_its_loans() -> None:
+    pool = _pool(renew_after=3)
+    seen = []
+    for _ in range(7):
+        with pool.loan() as store:
+            seen.append(id(store))
+    assert pool.builds == 3  # loans 1-3, 4-6, 7
+    assert seen[0] == seen[1] == seen[2]
+
+
+def test_a_store_whose_borrower_raised_is_not_lent_again() -> None:
+    pool = _pool(renew_after=100)
+    with pytest.raises(RuntimeError), pool.loan() as store:
+        store.add(ox.Quad(S, P, ox.Literal("left behind")))
+        raise RuntimeError("boom")
+    with pool.loan() as store:
+        assert _count(store) == 1
+    assert pool.builds == 2
+
+
+def test_two_loans_at_once_get_two_stores() -> None:
+    pool = _pool(renew_after=100)
+    with pool.loan() as first, pool.loan() as second:
+        assert first is not second
+    barrier = threading.Barrier(4)
+    counts: list[int] = []
+
+    def borrow() -> None:
+        with pool.loan() as store:
+            store.add(ox.Quad(S, P, ox.Literal(threading.current_thread().name)))
+            barrier.wait(timeout=10)
+            counts.append(_count(store))
+
+    threads = [threading.Thread(target=borrow) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert counts == [2, 2, 2, 2]
+
+
+def test_renew_after_must_be_positive() -> None:
+    with pytest.raises(ValueError):
+        _pool(renew_after=0)
+
+
+def _scene(name: str, objects: tuple[SceneObject, ...]) -> Scene:
+    return Scene(GridMap.empty(6, 4), Robot((0, 0)), Task((0, 0), (5, 3), "bookshelf"), objects,
+                 0, name)
+
+
+def _pairs(scene: Scene, engine: str, tbox: Graph | None = None) -> list[tuple[str, str]]:
+    g = scene_to_graph(scene)
+    kb = bundled()
+    if tbox is None:
+        found = admissible_candidates(g, infer(g), kb, engine=engine)  # type: ignore[arg-type]
+        return [(p.object_id, p.affordance) for p in found]
+    rows = sparql.select(kb.query("admissible-candidates"), g, infer(g), tbox, engine)  # type: ignore[arg-type]
+    return sorted((r[0], r[1]) for r in rows)
+
+
+def test_scenes_asked_one_after_another_get_independent_answers(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Many scenes through the pooled query store (renewed every 2 loans here) give the rows
+    rdflib gives on each scene alone."""
+    store = sparql._store_for(bundled().tbox)
+    monkeypatch.setattr(store.pool, "renew_after", 2)
+    store.pool.clear()
+    door = SceneObject("door", "door", ((2, 1),), {"openable": False})
+    person = SceneObject("person", "person", ((3, 2),), {"can_step_aside": False})
+    scenes = [_scene(f"s{i}", objs) for i, objs in enumerate(
+        [(door,), (person,), (), (door, person), (door,)])]
+    for scene in scenes * 2:
+        assert _pairs(scene, "oxigraph") == _pairs(scene, "rdflib")
+    assert _pairs(scenes[2], "oxigraph") == []
+
+
+def test_an_edited_tbox_is_not_answered_from_the_old_store() -> None:
+    """A TBox in which the door no longer admits its affordance: the candidate query, asked
+    with it, no longer finds the door (with the bundled TBox it does)."""
+    kb = bundled()
+    door = SceneObject("door", "door", ((2, 1),), {"openable": False})
+    scene = _scene("edited", (door,))
+    assert _pairs(scene, "oxigraph", kb.tbox) == _pairs(scene, "rdflib", kb.tbox) != []
+    edited = Graph()
+    for triple in kb.tbox:
+        edited.add(triple)
+    removed = [t for t in edited.triples((None, vocab.AN.admitsAffordance, None))
+               if t[0] == URIRef(kb.vocabulary.type_iri("door"))]
+    assert removed
+    for t in removed:
+        edited.remove(t)
+    assert _pairs(scene, "oxigraph", edited) == _pairs(scene, "rdflib", edited)
+    assert _pairs(scene, "oxigraph", edited) != _pairs(scene, "oxigraph", kb.tbox)
