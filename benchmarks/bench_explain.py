@@ -110,7 +110,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args()
 
-    from affordnav.explanation.result.explainer import explain, resolve_profile, scene_cost_map
+    from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
 
     scene = make_scene(args.objects, args.size)
     costs = scene_cost_map(scene, resolve_profile(None)).costs
@@ -186,7 +186,7 @@ def main() -> None:
             [sys.executable, "-c", "import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph"],
             check=True, capture_output=True), 3)
     print(f"cold CLI explain (library t0): {cli:.2f} s wall; "
-          "import affordnav.explanation.result.explainer: "
+          "import affordnav.explanation.explainer: "
           f"{imp - bare:.2f} s over a bare interpreter ({bare:.2f} s); "
           f"python -c 'import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph': {deps:.2f} s "
           f"(CLI / that: {cli / deps:.2f})")

@@ -41,7 +41,8 @@ import json, resource, sys, time
 from affordnav.explanation.explainer import explain
 from affordnav.scene import io
 t = time.perf_counter()
-scene = io.load(sys.argv[1], validate=False)
+read = getattr(io, "read", None)  # io.load(path, validate=False) in older trees
+scene = read(sys.argv[1]) if read else io.load(sys.argv[1], validate=False)
 load = time.perf_counter() - t
 t, c = time.perf_counter(), time.process_time()
 result = explain(scene, validate=False)

@@ -18,13 +18,17 @@ Stages: ``write`` (build and save the input, not timed as part of the pipeline),
 run it), ``validate_native`` (the same shapes by ``validation``'s native engine, which
 ``explain(validate=True)`` uses), ``explain`` (``explain(scene, validate=False)``: ABox,
 rules, candidates, cost map, baseline, counterfactuals, ranking) with the explainer's own
-per-stage timings. A case that exceeds ``--timeout`` seconds is reported as such.
+per-stage timings, and ``cli``: the whole ``python -m affordnav explain FILE`` command in a
+subprocess of its own (read, validate, explain, write the answer), its wall time and, as
+``cli_cpu_s`` and ``cli_peak_rss_mib``, its CPU time and peak RSS (``os.wait4``). A case that
+exceeds ``--timeout`` seconds is reported as such.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import random
 import resource
@@ -174,11 +178,28 @@ def run_case(case: str, arg: int, fmt: str) -> dict[str, Any]:
             out["explain_stages"] = {k: round(v, 3) for k, v in result.timings.items()}
             out["candidates"] = len(result.candidates)
             out["status"] = result.status.value
+            out.update(_cli(path))
+            out["seconds"]["cli"] = out.pop("cli_wall_s")
         except AffordnavError as exc:
             out["seconds"]["refused"] = time.perf_counter() - t
             out["refused"] = str(exc).replace(str(directory) + "/", "")
     out["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return out
+
+
+def _cli(path: Path) -> dict[str, Any]:
+    """``affordnav explain path`` as a user runs it: wall and CPU time, peak RSS."""
+    cmd = [sys.executable, "-m", "affordnav", "explain", str(path)]
+    t = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t
+    code = os.waitstatus_to_exitcode(status)
+    err = proc.stderr.read().decode() if proc.stderr else ""
+    if code != 0:
+        raise RuntimeError(f"affordnav explain exited {code}: {err.strip()[-300:]}")
+    return {"cli_wall_s": wall, "cli_cpu_s": usage.ru_utime + usage.ru_stime,
+            "cli_peak_rss_mib": usage.ru_maxrss / 1024}
 
 
 def _child(case: str, arg: int, fmt: str, timeout: float) -> dict[str, Any]:
@@ -226,8 +247,10 @@ def main(argv: list[str] | None = None) -> int:
         extra = r.get("error") or r.get("refused") or (
             f"{r.get('candidates')} candidates, {r.get('status')}; {r.get('explain_stages')}")
         rss = r.get("peak_rss_mib")
+        cli = ("" if "cli_cpu_s" not in r else
+               f"  cli cpu {r['cli_cpu_s']:.2f}s rss {r['cli_peak_rss_mib']:.0f} MiB")
         print(f"{name:24} {fmt:5} {secs:60} "
-              f"{'' if rss is None else f'{rss:7.0f} MiB'}  {extra}", flush=True)
+              f"{'' if rss is None else f'{rss:7.0f} MiB'}{cli}  {extra}", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))
     over = [r for r in results if r.get("peak_rss_mib", 0) * (1 << 20) > 2 * GIB]
