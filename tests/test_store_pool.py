@@ -1,7 +1,8 @@
-"""Reusable pyoxigraph stores (``affordnav.store_pool``) and the query store they back
+"""Reusable pyoxigraph stores (``affordnav.store_pool``), the query store they back
 (``affordnav.reasoning.sparql``): a borrower sees the fixed statements and nothing another
 borrower left behind, a store is rebuilt after its loans (and after an error), and a changed
-TBox is never answered from the store of the old one."""
+TBox is never answered from the store of the old one; and the collector pause
+(``affordnav.gc_pause``) the ABox build and validation run in."""
 
 from __future__ import annotations
 
@@ -146,3 +147,24 @@ def test_an_edited_tbox_is_not_answered_from_the_old_store() -> None:
         edited.remove(t)
     assert _pairs(scene, "oxigraph", edited) == _pairs(scene, "rdflib", edited)
     assert _pairs(scene, "oxigraph", edited) != _pairs(scene, "oxigraph", kb.tbox)
+
+
+def test_paused_gc_restores_the_collector_and_leaves_a_disabled_one_alone() -> None:
+    import gc
+
+    from affordnav.gc_pause import paused_gc
+
+    assert gc.isenabled()
+    with paused_gc():
+        assert not gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(KeyError), paused_gc():
+        raise KeyError("x")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with paused_gc():
+            assert not gc.isenabled()
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

@@ -24,6 +24,7 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
 from affordnav.errors import InvalidScene, SceneError
+from affordnav.gc_pause import paused_gc
 from affordnav.inputs.files import read_input
 from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented under owl_io
     MAX_DEPTH,
@@ -100,7 +101,8 @@ def scene_to_graph(scene: Scene, kb: KnowledgeBase | None = None) -> Graph:
     that bounds an RDF/XML file's memory bounds an in-memory or JSON scene's too.
     """
     check_abox_size(scene)
-    return _build(scene, kb)[0]
+    with paused_gc():  # the graph holds no cycles: gc_pause.py
+        return _build(scene, kb)[0]
 
 
 def abox_statements(scene: Scene) -> int:
@@ -399,7 +401,8 @@ def _comment(value: str) -> str:
 
 def scene_to_owl_bytes(scene: Scene, kb: KnowledgeBase | None = None) -> bytes:
     """The RDF/XML file content of ``scene``."""
-    graph, order = _build(scene, kb)
+    with paused_gc():
+        graph, order = _build(scene, kb)
     return graph_to_rdfxml(graph, base=scene_iri(scene), order=order)
 
 

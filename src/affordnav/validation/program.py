@@ -35,6 +35,7 @@ from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.errors import ShapesError
+from affordnav.gc_pause import paused_gc
 from affordnav.knowledge.frozen import FrozenDict
 from affordnav.validation import components as cc
 from affordnav.validation import paths, terms
@@ -125,7 +126,8 @@ class ShapesProgram:
     ) -> list[Finding]:
         """Every validation result of ``data``. ``focus_nodes`` restricts the top-level focus
         nodes to those (every shape targeting one of them still checks it)."""
-        return Evaluation(self, source_of(data), focus_nodes).run()
+        with paused_gc():  # indexes of the whole data graph: gc_pause.py
+            return Evaluation(self, source_of(data), focus_nodes).run()
 
     def has_shape(self, node: Node) -> bool:
         shape = self.shapes.get(node)
