@@ -37,7 +37,7 @@ def _pool(renew_after: int = 3) -> StorePool:
 
 
 def _count(store: ox.Store) -> int:
-    (row,) = list(store.query(COUNT, use_default_graph_as_union=True))  # type: ignore[union-attr]
+    (row,) = list(store.query(COUNT, use_default_graph_as_union=True))  # type: ignore[arg-type]
     return int(row[0].value)
 
 
