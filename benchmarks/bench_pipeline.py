@@ -1,6 +1,8 @@
 """Timing: the 1000-environment main experiment through the fast path, with brute-force
 replanning, and through the ontology pipeline (``explain``: ABox, SHACL, rules, SPARQL,
-planner), all in one process, one after another, so the ratios come from one run.
+planner), all in one process, one after another, so the ratios come from one run. Each
+variant is timed in wall time and in CPU time of this process (``time.process_time``: on a
+shared machine the CPU figures and ratios are the ones to read).
 
 Every variant must give identical per-seed results (checked before the ratios are printed).
 The ontology pipeline runs with and without SHACL validation; a stage breakdown of
@@ -15,6 +17,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import os
 import statistics
 import sys
 import time
@@ -30,10 +33,13 @@ from affordnav.bench.profiles import get_profile
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_paper import machine  # noqa: E402
 
+_CPU: dict[int, float] = {}  #: CPU seconds of the last timed call, by the id of its result
+
 
 def _timed(fn: Callable[[], list[SeedResult]]) -> tuple[float, list[SeedResult]]:
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     out = fn()
+    _CPU[id(out)] = time.process_time() - cpu
     return time.perf_counter() - start, out
 
 
@@ -52,14 +58,18 @@ def main() -> None:
         return [run_seed(s, exps, prof, method, pipeline=pipeline, shacl=shacl) for s in seeds]
 
     explain_env(make_environment(0, get_profile(prof)), get_profile(prof))  # warm caches
-    fast_t, brute_t = [], []
+    fast_t, brute_t, fast_c, brute_c = [], [], [], []
     for _ in range(args.repeats):  # alternate, so drifting machine load hits both alike
         t, fast = _timed(lambda: variant("fast", "fast"))
         fast_t.append(t)
+        fast_c.append(_CPU[id(fast)])
         t, brute = _timed(lambda: variant("brute", "fast"))
         brute_t.append(t)
+        brute_c.append(_CPU[id(brute)])
     onto_t, onto = _timed(lambda: variant("fast", "ontology", True))
+    onto_c = _CPU[id(onto)]
     bare_t, bare = _timed(lambda: variant("fast", "ontology", False))
+    bare_c = _CPU[id(bare)]
     assert fast == brute == onto == bare, "the variants disagree"
 
     stages: dict[str, float] = {}
@@ -70,6 +80,7 @@ def main() -> None:
             stages[k] = stages.get(k, 0.0) + v
 
     fast_m, brute_m = statistics.median(fast_t), statistics.median(brute_t)
+    fast_cm, brute_cm = statistics.median(fast_c), statistics.median(brute_c)
     report = {
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "command": " ".join(["python", *sys.argv]),
@@ -82,6 +93,23 @@ def main() -> None:
             "ontology": onto_t,
             "ontology_no_shacl": bare_t,
         },
+        "cpu_seconds": {
+            "fast": fast_cm,
+            "brute": brute_cm,
+            "ontology": onto_c,
+            "ontology_no_shacl": bare_c,
+        },
+        "cpu_ratios": {
+            "brute/fast": brute_cm / fast_cm,
+            "ontology/fast": onto_c / fast_cm,
+            "ontology_no_shacl/fast": bare_c / fast_cm,
+        },
+        "cpu_ms_per_env": {
+            "fast": 1000 * fast_cm / args.seeds,
+            "ontology": 1000 * onto_c / args.seeds,
+            "ontology_no_shacl": 1000 * bare_c / args.seeds,
+        },
+        "load_average": os.getloadavg(),
         "all_fast": fast_t,
         "all_brute": brute_t,
         "ratios": {
