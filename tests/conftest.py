@@ -1,5 +1,5 @@
 """Test-session set-up: the compiled knowledge base is cached in a directory of the session's
-own, so the tests never read or write a user's ``~/.cache/affordnav`` (subprocesses inherit
+(or of the pytest-xdist worker's) own, so the tests never read or write a user's ``~/.cache/affordnav`` (subprocesses inherit
 the setting); and every kind of ``.owl`` affordnav writes, written once per session."""
 
 from __future__ import annotations
@@ -11,7 +11,11 @@ from pathlib import Path
 import pytest
 
 _CACHE = tempfile.mkdtemp(prefix="affordnav-test-cache-")
-os.environ.setdefault("AFFORDNAV_CACHE_DIR", _CACHE)
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # each pytest-xdist worker a cache of its own (the controller's setting is inherited)
+    os.environ["AFFORDNAV_CACHE_DIR"] = _CACHE
+else:
+    os.environ.setdefault("AFFORDNAV_CACHE_DIR", _CACHE)
 
 from written import write_all  # noqa: E402  (after the cache setting: it imports affordnav)
 

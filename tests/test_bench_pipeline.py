@@ -41,12 +41,20 @@ def _same(ontology: BenchResults, fast: BenchResults) -> None:
     assert files_o == files_f
 
 
-def test_every_paper_seed_of_main_clutter_and_noise_matches_the_fast_path() -> None:
-    seeds = range(1000)
+#: the 1000 paper seeds in parts, so that the test workers share them (every seed's result
+#: depends on that seed alone, so equal parts mean equal wholes)
+PARTS = 8
+
+
+@pytest.mark.parametrize("part", range(PARTS))
+def test_every_paper_seed_of_main_clutter_and_noise_matches_the_fast_path(part: int) -> None:
+    size = 1000 // PARTS
+    seeds = range(part * size, (part + 1) * size)
     exps = ("main", "clutter", "noise")
-    fast = run(seeds, exps, "paper", jobs=2)
-    onto = run(seeds, exps, "paper", jobs=2, pipeline="ontology", shacl=True)
-    assert len(onto.cases) == 1000 and sorted(onto.noise) == [0.0, 0.1, 0.2, 0.3]
+    fast = run(seeds, exps, "paper", jobs=1)
+    onto = run(seeds, exps, "paper", jobs=1, pipeline="ontology", shacl=True)
+    assert len(onto.cases) == size and sorted(onto.noise) == [0.0, 0.1, 0.2, 0.3]
+    assert [c.seed for c in onto.cases] == list(seeds)
     _same(onto, fast)
 
 

@@ -32,6 +32,10 @@ from affordnav.scene import json_io, owl_io
 from affordnav.scene.model import Scene
 from affordnav.validation import load
 
+# one process for the whole module: test_the_fuzzer_reaches_every_outcome reads the outcome
+# counts the other tests collected (pytest-xdist keeps a group on one worker, in order)
+pytestmark = pytest.mark.xdist_group("fuzz")
+
 ROOT = Path(__file__).resolve().parent.parent
 JSON_TEXT = (ROOT / "tests" / "data" / "json" / "library.json").read_text(encoding="utf-8")
 JSON_DOC = json.loads(JSON_TEXT)

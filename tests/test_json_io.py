@@ -43,7 +43,14 @@ BASE: dict[str, Any] = {
     ],
 }
 
-DELETE = object()
+class _Delete:
+    """The marker "remove this key" (a stable repr: test ids must not hold an address)."""
+
+    def __repr__(self) -> str:
+        return "DELETE"
+
+
+DELETE = _Delete()
 
 
 def changed(path: tuple, value: Any) -> dict[str, Any]:

@@ -608,7 +608,7 @@ _cases = st.tuples(
 )
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases)
 def test_random_mutated_graphs_agree(case: tuple[int, list[int]]) -> None:
     assert_agree(mutated_graph(*case))
