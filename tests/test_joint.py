@@ -18,6 +18,7 @@ from affordnav.explanation.joint import (
     build_problem,
     explain_joint,
     explain_joint_from,
+    mention_order,
 )
 from affordnav.explanation.result import Status
 from affordnav.knowledge.base import bundled
@@ -203,7 +204,9 @@ def test_scene_problem_matches_cost_map(case: tuple[Scene, int, str, int]) -> No
     result = explain_joint_from(scene, pairs, prof, bundled(), max_changes=k,
                                 connectivity=conn)
     ref = exhaustive(problem, k)
-    assert [(m.object_id, m.affordance) for m in result.members] == names(ref)
+    # the same set, listed in the order the sentence names it (nearest first)
+    assert sorted((m.object_id, m.affordance) for m in result.members) == sorted(names(ref))
+    assert result.members == mention_order(result.members)
     assert result.method == "layered"
     evaluated = brute_from_scene(scene, pairs, k, profile, conn)
     if math.isinf(result.baseline_cost):
@@ -357,7 +360,7 @@ def test_explain_joint_runs_the_sparql_pipeline(reasoner: Any) -> None:
     cart = SceneObject("cart_1", "cart", ((5, 1),), {"movable": False})
     e = explain_joint(corridor(chair(1, 3), cart), reasoner=reasoner)
     assert sorted(e.candidates) == [("cart_1", "movable"), ("chair_1", "movable")]
-    assert [m.object_id for m in e.members] == ["cart_1", "chair_1"]
+    assert [m.object_id for m in e.members] == ["chair_1", "cart_1"]  # as the sentence says
     assert e.sentence.startswith("Please move the chair and the cart in front of me")
 
 
@@ -482,4 +485,4 @@ def test_worked_example_is_what_its_script_builds(tmp_path: Any) -> None:
     assert e.sentence == (
         "Please move the chair and the cart in front of me so I can continue to the bookshelf."
     )
-    assert [m.object_id for m in e.members] == ["cart_1", "chair_1"] and e.resulting_cost == 10.0
+    assert [m.object_id for m in e.members] == ["chair_1", "cart_1"] and e.resulting_cost == 10.0

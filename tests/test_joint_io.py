@@ -49,11 +49,11 @@ def test_cli_joint_text(example: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert main(["explain", str(example), "--joint"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == SENTENCE
-    assert lines[1:3] == [
-        "  movable cart_1 (cart, front), effort 3",
+    assert lines[1:3] == [  # in the order the sentence names them
         "  movable chair_1 (chair, front), effort 3",
+        "  movable cart_1 (cart, front), effort 3",
     ]
-    assert lines[3].startswith("cost inf -> 10, effort 6  (profile affordnav")
+    assert lines[3].startswith("cost no route -> 10, effort 6  (profile affordnav")
 
 
 def test_cli_joint_json(example: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -64,7 +64,7 @@ def test_cli_joint_json(example: Path, capsys: pytest.CaptureFixture[str]) -> No
     assert doc["sentence"] == SENTENCE and doc["status"] == "blocked_explained"
     assert doc["baseline_cost"] is None and doc["resulting_cost"] == 10.0
     assert [(m["object"], m["affordance"]) for m in doc["members"]] == [
-        ("cart_1", "movable"), ("chair_1", "movable")
+        ("chair_1", "movable"), ("cart_1", "movable")
     ]
     assert set(doc["members"][0]) == {"object", "type", "affordance", "relation", "distance",
                                       "effort"}

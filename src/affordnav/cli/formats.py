@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-from affordnav.cli.output import json_number
+from affordnav.cli.output import cost_text, json_number
 from affordnav.explanation import verbalize
 from affordnav.explanation.result import Explanation
 
@@ -45,15 +44,14 @@ def to_json(result: Explanation, scene_label: str) -> dict[str, Any]:
 
 
 def to_text(result: Explanation) -> str:
-    cost = "no route" if math.isinf(result.baseline_cost) else f"{result.baseline_cost:g}"
-    lines = [result.sentence, "", f"baseline cost: {cost}  (profile {result.profile}, "
+    lines = [result.sentence, "", f"baseline cost: {cost_text(result.baseline_cost)}  "
+             f"(profile {result.profile}, "
              f"{result.connectivity}-connected, {len(result.candidates)} candidates)"]
     for f in result.factors:
         c = f.candidate
-        hyp = "no route" if math.isinf(c.hypothetical_cost) else f"{c.hypothetical_cost:g}"
         lines.append(
             f"  {f.rank}. {c.affordance} {c.object_id} ({c.object_type}, "
-            f"{c.relation.direction}): cost {hyp}, utility {c.utility:g}"
+            f"{c.relation.direction}): cost {cost_text(c.hypothetical_cost)}, utility {c.utility:g}"
             + (", restores the route" if c.restores_feasibility else "")
         )
         if f.sentence != result.sentence:

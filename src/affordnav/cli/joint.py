@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from affordnav.cli.output import json_number, report
+from affordnav.cli.output import cost_text, json_number, report
 from affordnav.errors import UsageError
 from affordnav.explanation.joint import JointExplanation
 
@@ -102,7 +102,7 @@ def to_text(result: JointExplanation) -> str:
             f"effort {m.effort:g}"
         )
     lines.append(
-        f"cost {result.baseline_cost:g} -> {result.resulting_cost:g}, "
+        f"cost {cost_text(result.baseline_cost)} -> {cost_text(result.resulting_cost)}, "
         f"effort {result.total_effort:g}  (profile {result.profile}, "
         f"{result.connectivity}-connected, at most {_changes(result.max_changes)}, "
         f"solver {result.method})"

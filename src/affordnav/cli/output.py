@@ -17,6 +17,11 @@ def json_number(x: float) -> float | None:
     return None if math.isinf(x) else x
 
 
+def cost_text(x: float) -> str:
+    """A cost for text output, worded as everywhere in the CLI: ``no route`` stands for ∞."""
+    return "no route" if math.isinf(x) else f"{x:g}"
+
+
 def emit(text: str, output: str | None, inputs: Iterable[str | Path] = ()) -> None:
     """Print ``text``, or write it atomically to ``output`` (refused if it is an input)."""
     if output:

@@ -69,7 +69,10 @@ class JointMember:
 
 @dataclass(frozen=True)
 class JointExplanation:
-    """The set of changes that together restore (or most shorten) the route, and its effect."""
+    """The set of changes that together restore (or most shorten) the route, and its effect.
+
+    ``members`` are listed nearest object first, the order the sentence names them in.
+    """
 
     scene_name: str
     timestep: int
@@ -195,6 +198,13 @@ def _and(words: Sequence[str]) -> str:
     return ", ".join(words[:-1]) + " and " + words[-1]
 
 
+def mention_order(members: Iterable[JointMember]) -> tuple[JointMember, ...]:
+    """Nearest object first (ties by id): the order the request names the members in, and the
+    order :class:`JointExplanation` lists them in, so the sentence and the list agree."""
+    return tuple(sorted(members, key=lambda m: (m.relation.distance_cells,
+                                                natural_key(m.object_id))))
+
+
 def joint_request(
     members: Sequence[JointMember],
     goal_label: str,
@@ -211,7 +221,7 @@ def joint_request(
     """
     if not members:
         raise ValueError("a joint request needs at least one member")
-    ordered = sorted(members, key=lambda m: (m.relation.distance_cells, natural_key(m.object_id)))
+    ordered = mention_order(members)
     names = _labels(ordered, vocab)
     verbs: dict[str, list[str]] = {}
     asks: dict[str, list[str]] = {}
@@ -345,7 +355,7 @@ def explain_joint_from(
     after = shortest_path(
         problem.costs_under(result.members), start, goal, connectivity=connectivity
     )
-    members = tuple(
+    members = mention_order(
         JointMember(
             m.object_id,
             scene.object(m.object_id).type,
@@ -388,4 +398,5 @@ __all__ = [
     "explain_joint",
     "explain_joint_from",
     "joint_request",
+    "mention_order",
 ]
