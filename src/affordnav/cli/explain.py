@@ -61,13 +61,14 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--beta", "must be a finite number >= 0")
     if [args.scene, args.series, args.rosbag].count(None) != 2:
         raise UsageError("SCENE", "give one of a scene file, --series DIR or --rosbag BAG")
+    from affordnav.cli import joint
+
+    joint.check_options(args)  # --max-changes or --method without --joint: exit 2
     if args.rosbag is not None:
         from affordnav.cli import rosbag
 
         return rosbag.run(args)
     if args.joint:
-        from affordnav.cli import joint
-
         return joint.run(args)
     if args.series is not None:
         from affordnav.cli import series
@@ -95,6 +96,6 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.outputs.writeback import write_explained
 
     return report(
-        args, result, to_json, to_text,
+        args, result, to_json, lambda r: to_text(r) + joint.hint(r, args.scene),
         lambda out, source: write_explained(scene, result, out, source, kb),
     )

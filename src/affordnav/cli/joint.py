@@ -3,11 +3,20 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+import shlex
+from typing import TYPE_CHECKING, Any
 
 from affordnav.cli.output import cost_text, json_number, report
 from affordnav.errors import UsageError
-from affordnav.explanation.joint import JointExplanation
+from affordnav.planning.joint import DEFAULT_MAX_CHANGES
+
+if TYPE_CHECKING:
+    from affordnav.explanation.joint import JointExplanation
+    from affordnav.explanation.result import Explanation
+
+#: the default of ``--method``; it and ``--max-changes`` default to None, so that one given
+#: without ``--joint`` is a usage error rather than silently ignored
+DEFAULT_METHOD = "auto"
 
 
 def max_changes(text: str) -> int:
@@ -26,10 +35,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--joint", action="store_true",
                    help="report the smallest set of changes that together restore (or most "
                    "shorten) the route (docs/joint.md)")
-    p.add_argument("--max-changes", type=max_changes, default=3, metavar="K",
-                   help="--joint: at most K changes in the set (3)")
-    p.add_argument("--method", choices=("auto", "layered", "exhaustive"), default="auto",
+    p.add_argument("--max-changes", type=max_changes, default=None, metavar="K",
+                   help=f"--joint: at most K changes in the set ({DEFAULT_MAX_CHANGES})")
+    p.add_argument("--method", choices=("auto", "layered", "exhaustive"), default=None,
                    help="--joint: solver (auto: the layered search whenever it is exact)")
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """``--max-changes`` or ``--method`` without ``--joint`` is a usage error (exit 2)."""
+    if args.joint:
+        return
+    for option, value in (("--max-changes", args.max_changes), ("--method", args.method)):
+        if value is not None:
+            raise UsageError(option, "applies to a joint explanation only; add --joint")
+
+
+def hint(result: Explanation, scene: str) -> str:
+    """The text report's last line when no single change restores the route: --joint may."""
+    from affordnav.explanation.result import Status
+
+    if result.status is not Status.BLOCKED_UNEXPLAINED:
+        return ""
+    return (f"\nhint: a set of changes may give the route back: affordnav explain "
+            f"{shlex.quote(scene)} --joint (docs/joint.md)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,11 +75,11 @@ def run(args: argparse.Namespace) -> int:
     result = explain_joint(
         loaded,
         kb=kb,
-        max_changes=args.max_changes,
+        max_changes=args.max_changes or DEFAULT_MAX_CHANGES,
         profile=args.profile,
         connectivity=args.connectivity,
         reasoner=args.reasoner,
-        method=args.method,
+        method=args.method or DEFAULT_METHOD,
     )
     from affordnav.outputs.writeback import write_explained_joint
 
