@@ -30,6 +30,11 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cell_text(cell: tuple[int, int]) -> str:
+    """A cell as every text output writes it, ``(x, y)`` (JSON writes ``[x, y]``)."""
+    return f"({cell[0]}, {cell[1]})"
+
+
 def describe(scene: Scene, kb: KnowledgeBase | None = None) -> str:
     """The scene as text: a header and one table row per (object, affordance)."""
     vocab = (kb or bundled()).vocabulary
@@ -38,24 +43,23 @@ def describe(scene: Scene, kb: KnowledgeBase | None = None) -> str:
         f"scene {scene.name}, timestep {scene.timestep}",
         f"map {m.width}x{m.height}, {int(m.walls.sum())} wall cells"
         + (f" (ROS map {m.ros_map})" if m.ros_map else ""),
-        f"robot at {list(r.cell)} heading {r.heading.value}",
-        f"task {list(t.start)} -> {list(t.goal)} ({t.goal_label})",
+        f"robot at {cell_text(r.cell)} heading {r.heading.value}",
+        f"task {cell_text(t.start)} -> {cell_text(t.goal)} ({t.goal_label})",
         "",
     ]
     header = ("object", "type", "cells", "affordance", "state", "direction", "distance")
     rows: list[tuple[str, ...]] = []
     for obj in scene.objects:
         rel = relation_in(scene, obj.id)
-        cells = " ".join(f"({x},{y})" for x, y in obj.cells)
+        cells = " ".join(cell_text(c) for c in obj.cells)
         label = vocab.types[obj.type].label if obj.type in vocab.types else obj.type
         for name, state in obj.affordances.items():
             info = vocab.affordances.get(name)
-            if info is None:
-                shown = "fulfilled" if state else "unfulfilled"
-            else:
-                shown = info.fulfilled_label if state else info.unfulfilled_label
-            if name in obj.probabilities:
-                shown += f" (p={obj.probabilities[name]:.2f})"
+            fulfilled = "fulfilled" if info is None else info.fulfilled_label
+            unfulfilled = "unfulfilled" if info is None else info.unfulfilled_label
+            shown = fulfilled if state else unfulfilled
+            if name in obj.probabilities:  # P(fulfilled), named by the fulfilled state
+                shown += f", P({fulfilled}) = {obj.probabilities[name]:.2f}"
             rows.append(
                 (obj.id, label, cells, name, shown, rel.direction, f"{rel.distance} "
                  f"({rel.distance_cells:.1f})")

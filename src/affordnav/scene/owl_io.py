@@ -45,7 +45,11 @@ MAX_ELEMENTS = 750_000
 
 _RESERVED = {"scene", "map", "robot", "task", "goal_landmark"}
 _CELL_NAME = re.compile(r"cell_-?\d+_-?\d+")
-_SCENE_IRI = re.compile(re.escape(vocab.SCENE_BASE) + r"(?P<name>[^/#]+)/t(?P<t>-?\d+)$")
+#: a scene's ontology IRI, ``<base><name>/t<NNN>``, or that of a document derived from it
+#: (``…/t000/explained``: an explanation written back beside the scene keeps its name)
+_SCENE_IRI = re.compile(
+    re.escape(vocab.SCENE_BASE) + r"(?P<name>[^/#]+)/t(?P<t>-?\d+)(?:/[A-Za-z][\w-]*)?$"
+)
 _NOT_XML_CHAR = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 _NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*$")
 _PREFIXES = {
