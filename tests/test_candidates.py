@@ -13,6 +13,7 @@ from affordnav.reasoning.rules import infer
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from affordnav.validation import load
+from tracked import tracked
 
 LIBRARY = Path(__file__).resolve().parent.parent / "examples" / "library"
 
@@ -51,7 +52,7 @@ def test_engines_agree_and_match_the_unfulfilled_affordances(seed: int) -> None:
     assert oxi == _expected(scene)
 
 
-@pytest.mark.parametrize("path", sorted(LIBRARY.glob("scene_t*.owl")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", tracked(LIBRARY, "scene_t*.owl"), ids=lambda p: p.name)
 def test_library_candidates(path: Path) -> None:
     scene = load.load(path)
     assert _pairs(scene, "oxigraph") == _pairs(scene, "rdflib") == _expected(scene)

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from affordnav.cli import main
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 LIBRARY = ROOT / "examples" / "library"
@@ -22,7 +23,7 @@ def _digest(path: Path) -> str:
 
 
 def test_validate_examples_exit_0(capsys: pytest.CaptureFixture[str]) -> None:
-    files = sorted(str(p) for p in LIBRARY.glob("scene_t*.*"))
+    files = sorted(str(p) for p in tracked(LIBRARY, "scene_t*.*"))
     assert main(["validate", *files]) == 0
     assert capsys.readouterr().out.count(": valid") == len(files)
 

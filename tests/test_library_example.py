@@ -18,6 +18,7 @@ from rdflib.compare import isomorphic
 from affordnav.explanation.explainer import explain
 from affordnav.explanation.result import Status
 from affordnav.validation import load
+from tracked import tracked
 
 LIBRARY = Path(__file__).resolve().parent.parent / "examples" / "library"
 
@@ -41,7 +42,7 @@ def _catalog(path: Path) -> dict[str, Path]:
 def test_committed_files_are_the_builder_output(tmp_path: Path) -> None:
     _builder().main(tmp_path)
     produced = sorted(p.name for p in tmp_path.iterdir())
-    committed = sorted([*(p.name for p in LIBRARY.glob("scene_t*.*")), "catalog-v001.xml"])
+    committed = sorted([*(p.name for p in tracked(LIBRARY, "scene_t*.*")), "catalog-v001.xml"])
     assert produced == committed
     for name in produced:
         if name == "catalog-v001.xml":  # both map the TBox IRIs to the same file
@@ -109,5 +110,5 @@ def test_t4_route_clear() -> None:
 
 
 def test_every_timestep_valid_and_owl_equals_json() -> None:
-    for owl in sorted(LIBRARY.glob("scene_t*.owl")):
+    for owl in tracked(LIBRARY, "scene_t*.owl"):
         assert load.load(owl) == load.load(owl.with_suffix(".json"))

@@ -32,11 +32,12 @@ from affordnav.planning.grid import SQRT2
 from affordnav.reasoning.costs import cells_after_change
 from affordnav.reasoning.semantics import object_semantics
 from affordnav.scene import io
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = sorted(
-    [*(ROOT / "examples" / "library").glob("scene_t*.json"),
-     *(ROOT / "examples" / "effort").glob("*.json"),
+    [*tracked(ROOT / "examples" / "library", "scene_t*.json"),
+     *tracked(ROOT / "examples" / "effort", "*.json"),
      ROOT / "examples" / "joint" / "scene.json"]
 )
 DEFAULT = engines.default()

@@ -14,6 +14,7 @@ from affordnav.explanation.timeline import explain_rosbag
 from affordnav.rosbag.bag import Bag
 from affordnav.rosbag.scenes import ReadOptions
 from affordnav.rosbag.topics import read_topics
+from tracked import tracked
 
 HERE = Path(__file__).resolve().parent.parent / "examples" / "rosbag"
 
@@ -42,7 +43,7 @@ def test_the_committed_bag_is_what_the_script_builds(build, tmp_path: Path):
             assert a[2].frame == b[2].frame and (a[2].values == b[2].values).all()
         else:
             assert a[2] == b[2]
-    size = sum(f.stat().st_size for f in (HERE / "library_run").rglob("*") if f.is_file())
+    size = sum(f.stat().st_size for f in tracked(HERE / "library_run", recursive=True))
     assert size < 200_000, "keep the example bag small"
 
 

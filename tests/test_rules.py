@@ -25,6 +25,7 @@ from affordnav.knowledge.swrl import (
 )
 from affordnav.reasoning.rules import infer
 from affordnav.reasoning.rules.native import canonical
+from tracked import tracked
 
 DATA = Path(__file__).parent / "data" / "rules"
 EX = Namespace("http://example.org/fixture#")
@@ -465,7 +466,7 @@ def test_documented_gap_reasoning_by_cases() -> None:
     assert fact in values(infer(g))
 
 
-EXAMPLES = sorted((REPO / "examples" / "library").glob("*.owl"))
+EXAMPLES = tracked(REPO / "examples" / "library", "*.owl")
 
 
 @pytest.mark.java

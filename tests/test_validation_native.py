@@ -26,10 +26,12 @@ from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.validation.native import NativeUnsupported, _index, _memory_spo, shapes
 from affordnav.validation.shacl import ValidationResult, validate
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = ROOT / "tests" / "data" / "bad_scenes"
-EXAMPLES = sorted((ROOT / "examples").rglob("*.owl")) + sorted((ROOT / "examples").rglob("*.json"))
+EXAMPLES = (tracked(ROOT / "examples", "*.owl", recursive=True)
+            + tracked(ROOT / "examples", "*.json", recursive=True))
 AN = vocab.AN
 
 

@@ -18,6 +18,7 @@ from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_in
 from owl_world import hermit, owlready_world
+from tracked import tracked
 
 AN = vocab.AN
 
@@ -280,7 +281,7 @@ def test_series_write_back_from_the_command_line(
     assert "not a directory" in capsys.readouterr().err
     assert main(["explain", "--series", str(series), "--format", "owl", "-o", str(tmp_path)]) == 0
     written = sorted(tmp_path.glob("scene_t*.explained.owl"))
-    assert len(written) == len(list(series.glob("scene_t*.owl"))) == 13
+    assert len(written) == len(tracked(series, "scene_t*.owl")) == 13
     assert (tmp_path / "catalog-v001.xml").is_file()
     statuses = [query.run_query(p, "explanation-timeline").values()[0][3] for p in written]
     assert statuses[0] == "blocked_explained" and statuses[4] == "route_clear"

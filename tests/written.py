@@ -8,10 +8,10 @@ Every kind is produced through the command line a user types (``affordnav conver
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 from affordnav.cli import main
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -21,15 +21,7 @@ EXPLAINED_KINDS = ("explain", "joint", "series", "uncertain")
 
 def tracked_example_scenes() -> list[Path]:
     """``examples/**/*.owl`` under version control (a user's own outputs there never count)."""
-    try:
-        out = subprocess.run(
-            ["git", "ls-files", "-z", "--", "examples"], cwd=ROOT, capture_output=True,
-            check=True, timeout=60,
-        ).stdout.decode()
-        names = [n for n in out.split("\0") if n.endswith(".owl")]
-    except (OSError, subprocess.SubprocessError):  # not a checkout (an sdist): all but outputs
-        return sorted(p for p in EXAMPLES.rglob("*.owl") if ".explained." not in p.name)
-    return sorted(ROOT / n for n in names)
+    return tracked(EXAMPLES, "*.owl", recursive=True)
 
 
 def write_kind(kind: str, folder: Path) -> list[Path]:
