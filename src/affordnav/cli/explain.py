@@ -8,6 +8,7 @@ import math
 from affordnav.cli import COMMANDS, knowledge
 from affordnav.cli.formats import to_json, to_text
 from affordnav.cli.output import report
+from affordnav.cli.profiles import add_profile_option
 from affordnav.errors import UsageError
 from affordnav.explanation.explainer import explain
 from affordnav.validation import load
@@ -28,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=("text", "json", "owl"), default="text")
     p.add_argument("--reasoner", choices=("native", "pellet"), default="native")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
-    p.add_argument("--profile", default=None, help="cost profile of the TBox (default profile)")
+    add_profile_option(p)
     p.add_argument("--lambda", dest="lam", type=float, default=1000.0,
                    help="utility of restoring a route (Λ, 1000)")
     p.add_argument("--ranking", choices=("utility", "effort", "lexicographic"),

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from affordnav.cli import COMMANDS
+from affordnav.cli.profiles import add_profile_option
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -17,8 +18,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("-o", "--output", default=None, metavar="OUT.png",
                    help="where to write the picture (default: <scene stem>.png beside SCENE)")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
-    p.add_argument("--profile", default=None, metavar="NAME",
-                   help="cost profile of the TBox (default: the TBox's default profile)")
+    add_profile_option(p)
     p.add_argument("--top", type=int, default=2, metavar="K",
                    help="number of factors to report (the top one is drawn)")
     p.set_defaults(func=run)
