@@ -22,9 +22,9 @@ import shutil
 from pathlib import Path
 
 import pytest
-from tracked import ROOT, tracked
 
 from affordnav.cli import main
+from tracked import ROOT, tracked
 
 DOCS = sorted((ROOT / "docs").glob("*.md"))
 
