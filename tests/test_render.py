@@ -66,3 +66,20 @@ def test_unwritable_target(tmp_path: Path) -> None:
         render.render(scene, exp, tmp_path / "missing" / "x.png")
     with pytest.raises(OutputError):
         render.render(scene, exp, tmp_path)
+
+
+def test_every_legend_marker_is_drawn() -> None:
+    """The legend's "no route now" cross marks the goal on the map; without it, neither."""
+    scene, exp = demo()
+    for explanation, blocked in ((exp, True), (replace(
+            exp, status=Status.ROUTE_CLEAR, factors=(), baseline_cost=9.0,
+            baseline_path=((1, 4), (1, 3), (1, 2), (1, 1))), False)):
+        ax = render.figure(scene, explanation).axes[0]
+        legend = {t.get_text() for t in ax.get_legend().get_texts()}
+        crosses = [tuple(line.get_xydata()[0]) for line in ax.lines if line.get_marker() == "x"]
+        assert ("no route now (goal out of reach)" in legend) is blocked
+        assert crosses == ([tuple(map(float, scene.task.goal))] if blocked else [])
+        drawn = {line.get_marker() for line in ax.lines}
+        for handle in ax.get_legend().legend_handles:
+            marker = getattr(handle, "get_marker", lambda: "None")()
+            assert marker in ("None", "", None) or marker in drawn, marker

@@ -38,6 +38,7 @@ _TYPE_STYLE: dict[str, tuple[str, str]] = {
 _SPARE = [("#bcbd22", "v"), ("#e377c2", "X"), ("#7f7f7f", "h"), ("#ff7f0e", "p")]
 BASELINE_COLOUR = "#1f77b4"
 HYPOTHETICAL_COLOUR = "#ff7f0e"
+NO_ROUTE_COLOUR = "#b00000"
 
 
 def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
@@ -176,12 +177,16 @@ def _draw_paths(
         cost = explanation.baseline_cost
         label = "route now" + ("" if math.isinf(cost) else f" (cost {cost:g})")
         handles.append(Line2D([], [], color=BASELINE_COLOUR, linewidth=2.5, label=label))
-    else:
+    else:  # the goal crossed out, as the legend shows it, and said in words
+        gx, gy = scene.task.goal
+        ax.plot(gx, gy, linestyle="none", marker="x", markersize=16, markeredgewidth=3,
+                color=NO_ROUTE_COLOUR, zorder=5.5)
         ax.text(0.5, 0.02, "no route", transform=ax.transAxes, ha="center", va="bottom",
-                fontsize=11, fontweight="bold", color="#b00000", zorder=7,
-                bbox={"fc": "white", "ec": "#b00000", "alpha": 0.9})
-        handles.append(Line2D([], [], color="#b00000", linestyle="none", marker="$\\times$",
-                              label="no route now"))
+                fontsize=11, fontweight="bold", color=NO_ROUTE_COLOUR, zorder=7,
+                bbox={"fc": "white", "ec": NO_ROUTE_COLOUR, "alpha": 0.9})
+        handles.append(Line2D([], [], color=NO_ROUTE_COLOUR, linestyle="none", marker="x",
+                              markersize=9, markeredgewidth=2,
+                              label="no route now (goal out of reach)"))
     if explanation.factors:
         top = min(explanation.factors, key=lambda f: f.rank)
         if top.hypothetical_path:
