@@ -83,3 +83,30 @@ def test_every_legend_marker_is_drawn() -> None:
         for handle in ax.get_legend().legend_handles:
             marker = getattr(handle, "get_marker", lambda: "None")()
             assert marker in ("None", "", None) or marker in drawn, marker
+
+
+def test_render_joint_draws_the_route_after_the_whole_set(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from affordnav.cli import main
+    from affordnav.explanation.joint import explain_joint
+    from affordnav.scene import io
+
+    joint_scene = Path(__file__).resolve().parent.parent / "examples" / "joint" / "scene.owl"
+    scene = io.read(joint_scene)
+    joint = explain_joint(scene)
+    ax = render.figure(scene, joint).axes[0]
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "route if chair_1 moved and cart_1 moved (cost 10)" in legend
+    drawn = [line for line in ax.lines if line.get_color() == render.HYPOTHETICAL_COLOUR]
+    assert len(drawn) == 1 and len(drawn[0].get_xdata()) == len(joint.resulting_path)
+
+    out = tmp_path / "joint.png"
+    assert main(["render", str(joint_scene), "--joint", "-o", str(out)]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == joint.sentence
+    assert _has_colour(imread(out), render.HYPOTHETICAL_COLOUR)
+    single = tmp_path / "single.png"  # no single change helps: nothing dashed
+    assert main(["render", str(joint_scene), "-o", str(single)]) == 0
+    assert not _has_colour(imread(single), render.HYPOTHETICAL_COLOUR)
+    assert main(["render", str(joint_scene), "--max-changes", "2", "-o", str(single)]) == 2
+    assert "add --joint" in capsys.readouterr().err

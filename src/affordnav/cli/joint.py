@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 from affordnav.cli.output import cost_text, json_number, report
 from affordnav.errors import UsageError
-from affordnav.planning.joint import DEFAULT_MAX_CHANGES
+from affordnav.planning.joint import DEFAULT_MAX_CHANGES, Method
 
 if TYPE_CHECKING:
     from affordnav.explanation.joint import JointExplanation
@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 #: the default of ``--method``; it and ``--max-changes`` default to None, so that one given
 #: without ``--joint`` is a usage error rather than silently ignored
-DEFAULT_METHOD = "auto"
+DEFAULT_METHOD: Method = "auto"
 
 
 def max_changes(text: str) -> int:
@@ -39,6 +39,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"--joint: at most K changes in the set ({DEFAULT_MAX_CHANGES})")
     p.add_argument("--method", choices=("auto", "layered", "exhaustive"), default=None,
                    help="--joint: solver (auto: the layered search whenever it is exact)")
+
+
+def method(args: argparse.Namespace) -> Method:
+    """``--method`` as given, else the default (argparse has checked the choice)."""
+    chosen: Method = args.method or DEFAULT_METHOD
+    return chosen
 
 
 def check_options(args: argparse.Namespace) -> None:
@@ -79,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         profile=args.profile,
         connectivity=args.connectivity,
         reasoner=args.reasoner,
-        method=args.method or DEFAULT_METHOD,
+        method=method(args),
     )
     from affordnav.outputs.writeback import write_explained_joint
 

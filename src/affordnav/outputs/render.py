@@ -4,7 +4,8 @@ Drawn with matplotlib's object API on an Agg canvas (no display, no pyplot state
 as PNG atomically. Cells are unit squares centred on ``(x, y)`` with y growing downwards, as
 in the scene model. Each object type has its own colour and marker; an unfulfilled
 affordance is hatched, a fulfilled one plain, and every object is labelled with its id and
-state. The baseline path is solid, the top factor's hypothetical path dashed.
+state. The baseline path is solid, the top factor's hypothetical path (or, for a joint
+explanation, the route after the whole set of changes) dashed.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
+from affordnav.explanation.joint import JointExplanation
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import AffordanceInfo
@@ -50,7 +52,7 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
 
 
 def render(
-    scene: Scene, explanation: Explanation, out_path: str | Path,
+    scene: Scene, explanation: Explanation | JointExplanation, out_path: str | Path,
     kb: KnowledgeBase | None = None,
 ) -> Path:
     """Draw ``explanation`` over ``scene`` and write a PNG atomically; return the path. The
@@ -62,7 +64,8 @@ def render(
 
 
 def render_png(
-    scene: Scene, explanation: Explanation, dpi: int = 100, kb: KnowledgeBase | None = None
+    scene: Scene, explanation: Explanation | JointExplanation, dpi: int = 100,
+    kb: KnowledgeBase | None = None,
 ) -> bytes:
     """The picture as PNG bytes."""
     fig = figure(scene, explanation, kb)
@@ -72,8 +75,11 @@ def render_png(
     return buffer.getvalue()
 
 
-def figure(scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None) -> Figure:
-    """The matplotlib figure (for callers that want to embed or restyle it)."""
+def figure(
+    scene: Scene, explanation: Explanation | JointExplanation, kb: KnowledgeBase | None = None
+) -> Figure:
+    """The matplotlib figure (for callers that want to embed or restyle it) of a single-change
+    or a joint explanation."""
     labels = (kb or bundled()).vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = max(0.3, min(0.6, 8.0 / max(w, h)))
@@ -168,7 +174,8 @@ def _line(ax: Axes, path: tuple[Cell, ...], shift: float = 0.0, **style: object)
 
 
 def _draw_paths(
-    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation,
+    labels: Mapping[str, AffordanceInfo],
 ) -> list[Patch | Line2D]:
     handles: list[Patch | Line2D] = []
     if explanation.baseline_path:
@@ -187,19 +194,37 @@ def _draw_paths(
         handles.append(Line2D([], [], color=NO_ROUTE_COLOUR, linestyle="none", marker="x",
                               markersize=9, markeredgewidth=2,
                               label="no route now (goal out of reach)"))
-    if explanation.factors:
-        top = min(explanation.factors, key=lambda f: f.rank)
-        if top.hypothetical_path:
-            # shifted a little so it stays visible where it runs along the baseline
-            _line(ax, top.hypothetical_path, 0.12, color=HYPOTHETICAL_COLOUR, linewidth=2.0,
-                  linestyle=(0, (4, 2)), zorder=3.5)
-            c = top.candidate
-            handles.append(Line2D(
-                [], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0, linestyle=(0, (4, 2)),
-                label=f"route if {c.object_id} {_done(c.affordance, labels)} "
-                f"(cost {c.hypothetical_cost:g})",
-            ))
+    after = changed_route(explanation, labels)
+    if after is not None:
+        path, label = after
+        # shifted a little so it stays visible where it runs along the baseline
+        _line(ax, path, 0.12, color=HYPOTHETICAL_COLOUR, linewidth=2.0,
+              linestyle=(0, (4, 2)), zorder=3.5)
+        handles.append(Line2D([], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0,
+                              linestyle=(0, (4, 2)), label=label))
     return handles
+
+
+def changed_route(
+    explanation: Explanation | JointExplanation, labels: Mapping[str, AffordanceInfo]
+) -> tuple[tuple[Cell, ...], str] | None:
+    """The route after the reported change (the top factor's, or the joint set's) and its
+    legend label, or None when there is none to draw."""
+    if isinstance(explanation, JointExplanation):
+        if not explanation.members or not explanation.resulting_path:
+            return None
+        changes = " and ".join(f"{m.object_id} {_done(m.affordance, labels)}"
+                               for m in explanation.members)
+        return explanation.resulting_path, (
+            f"route if {changes} (cost {explanation.resulting_cost:g})")
+    if not explanation.factors:
+        return None
+    top = min(explanation.factors, key=lambda f: f.rank)
+    if not top.hypothetical_path:
+        return None
+    c = top.candidate
+    return top.hypothetical_path, (
+        f"route if {c.object_id} {_done(c.affordance, labels)} (cost {c.hypothetical_cost:g})")
 
 
 def _done(affordance: str, labels: Mapping[str, AffordanceInfo]) -> str:
