@@ -30,6 +30,8 @@ README = ROOT / "README.md"
 #: where the README says every output of the tour goes
 OUTPUT_FOLDER = "out/"
 BIN = Path(sys.executable).parent
+#: a scene a user made beside the examples, named as a glob of them would match it
+USER_SCENE = "scene_t999"
 
 
 def tour_section(text: str) -> str:
@@ -166,15 +168,19 @@ def test_readme_tour_in_a_fresh_copy(tmp_path: Path) -> None:
     assert (repo / OUTPUT_FOLDER / "scene_t000.explained.owl").is_file()
 
     # a user's files beside the examples (the default places) never reach a test
+    # (the default place of --format owl, and scenes of their own named like the examples)
     beside = ("from affordnav.cli import main\n"
               "for scene in ('library/scene_t000.owl', 'joint/scene.owl'):\n"
               "    joint = ['--joint'] if 'joint' in scene else []\n"
-              "    assert main(['explain', 'examples/' + scene, *joint, '--format', 'owl']) == 0\n")
+              "    assert main(['explain', 'examples/' + scene, *joint, '--format', 'owl']) == 0\n"
+              "for suffix in ('.owl', '.json'):\n"
+              "    assert main(['convert', 'examples/library/scene_t000.json',\n"
+              f"                 'examples/library/{USER_SCENE}' + suffix]) == 0\n")
     subprocess.run([sys.executable, "-c", beside], cwd=repo, env=_env(), check=True,
                    capture_output=True, timeout=300)
     untracked = {Path(line[3:]).name for line in _status(repo)
                  if not line[3:].startswith(OUTPUT_FOLDER)}
-    assert "scene_t000.explained.owl" in untracked
+    assert {"scene_t000.explained.owl", f"{USER_SCENE}.owl"} <= untracked
     collect = subprocess.run(
         [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],
         cwd=repo, env=_env(), capture_output=True, text=True, timeout=300,
@@ -182,5 +188,22 @@ def test_readme_tour_in_a_fresh_copy(tmp_path: Path) -> None:
     assert collect.returncode == 0, collect.stdout[-3000:] + collect.stderr[-2000:]
     ids = [line for line in collect.stdout.splitlines() if "::" in line]
     assert len(ids) > 500, collect.stdout[-2000:]
-    picked = [i for i in ids if any(name in i for name in untracked)]
+    picked = [i for i in ids if USER_SCENE in i]  # a glob over examples/ would list it
     assert picked == [], f"tests that read a user's untracked files: {picked[:5]}"
+
+
+def test_no_test_lists_the_examples_folder_itself() -> None:
+    """A test that globbed examples/ (or a folder under it) would see a user's files: every
+    listing of it goes through tests/tracked.py."""
+    listing = re.compile(r"\.(r?glob|iterdir|walk)\(|os\.(listdir|scandir|walk)\(|glob\.glob\(")
+    found = []
+    for test in sorted((ROOT / "tests").glob("*.py")):
+        if test.name == "tracked.py":
+            continue
+        source = test.read_text(encoding="utf-8")
+        names = set(re.findall(r"^([A-Z_][A-Z0-9_]*)\s*[:=].*[\"']examples[\"']", source, re.M))
+        pattern = re.compile("|".join([r"[\"']examples[\"']", *map(re.escape, sorted(names))]))
+        for number, line in enumerate(source.splitlines(), 1):
+            if listing.search(line) and pattern.search(line) and "tracked(" not in line:
+                found.append(f"{test.name}:{number}: {line.strip()}")
+    assert found == [], "list tracked files with tests/tracked.py:\n" + "\n".join(found)
