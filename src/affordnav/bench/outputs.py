@@ -10,19 +10,20 @@ the independent oracle: ``oracle_outcomes.csv`` and ``oracle_summary.csv``; the 
 ``varied_cases.csv``. ``summary.json`` gains the keys ``oracle`` and ``varied``.
 
 Numbers are written as pandas ``to_csv`` writes them: floats by ``repr`` (``inf``, ``28.0``,
-``0.3333333333333333``), integers plain. Every file is written to a temporary file in the
-output directory and moved into place with ``os.replace``.
+``0.3333333333333333``), integers plain. All files of a run are written by the package's one
+atomic writer in one commit (``outputs/atomic.write_files``): each to a temporary file beside
+its target, fsynced, then renamed with Ctrl-C held back, so an interrupted run leaves the
+previous files (or the complete new set), never a mixture; modes honour the umask.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -38,6 +39,7 @@ from affordnav.bench.metrics import (
     summarize_oracle,
 )
 from affordnav.errors import OutputError
+from affordnav.outputs.atomic import write_files
 
 CASE_COLUMNS = (
     "seed", "base_cost", "base_feasible", "num_positive_candidates", "top_delta", "gt_size",
@@ -54,6 +56,7 @@ _PREFIX = {ONTOLOGY: "ontology", BASELINE: "baseline"}
 _SUMMARY_METHOD_ORDER = tuple(sorted(METHODS))
 
 Cell = str | int | float | bool | None
+T = TypeVar("T")
 
 
 def _fmt(value: Cell) -> str:
@@ -66,33 +69,42 @@ def _fmt(value: Cell) -> str:
     return str(value)
 
 
+def _quoted(s: str) -> str:
+    if '"' in s or "," in s or "\n" in s:
+        return '"' + s.replace('"', '""') + '"'
+    return s
+
+
+def _field(v: Cell) -> str:
+    return _quoted(_fmt(v))
+
+
+#: the formatter of each exact cell type (``_field`` for anything else): one dict look-up per
+#: cell, since the oracle's file alone has some 400 000 cells
+_FIELD = {float: repr, int: str, bool: lambda v: "1" if v else "0",
+          type(None): lambda v: "", str: _quoted}
+
+
+def _column(values: tuple[Cell, ...]) -> Iterable[str]:
+    """One column's fields: a column of one exact type formats in one pass."""
+    kinds = set(map(type, values))
+    if len(kinds) == 1:
+        (kind,) = kinds
+        if kind is float:
+            return map(repr, values)
+        if kind is int:
+            return map(str, values)
+    get = _FIELD.get
+    return [get(type(v), _field)(v) for v in values]  # type: ignore[operator]
+
+
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
-    """CSV as the reference writes it: commas, ``\\n``, quoting only where a field needs it."""
-    def field(v: Cell) -> str:
-        s = _fmt(v)
-        if any(ch in s for ch in ',"\n'):
-            s = '"' + s.replace('"', '""') + '"'
-        return s
-
+    """CSV as the reference writes it: commas, ``\n``, quoting only where a field needs it."""
+    table = list(rows)
     lines = [",".join(header)]
-    lines.extend(",".join(field(v) for v in row) for row in rows)
+    if table:
+        lines.extend(map(",".join, zip(*map(_column, zip(*table, strict=True)), strict=True)))
     return "\n".join(lines) + "\n"
-
-
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, then ``os.replace`` it into place."""
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(raw)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    except OSError as exc:
-        raise OutputError(str(path), exc.strerror or str(exc)) from exc
 
 
 def prepare_out_dir(out: Path) -> Path:
@@ -151,8 +163,27 @@ def reference_summary(results: BenchResults) -> dict[str, float | int]:
     }
 
 
+_SUMMARIES: dict[tuple[str, int], tuple[BenchResults, list[object]]] = {}
+
+
+def _once(kind: str, results: BenchResults, compute: Callable[[], list[T]]) -> list[T]:
+    """``compute()`` once per results object (the files, summary.json and the CLI's table all
+    read the same summaries)."""
+    key = (kind, id(results))
+    hit = _SUMMARIES.get(key)
+    if hit is None or hit[0] is not results:
+        if len(_SUMMARIES) > 8:
+            _SUMMARIES.clear()
+        hit = _SUMMARIES[key] = (results, list(compute()))
+    return list(hit[1])  # type: ignore[arg-type]
+
+
 def method_summaries(results: BenchResults) -> list[tuple[str, float | None, MethodSummary]]:
     """(experiment, level, summary) for every experiment, level and method that ran."""
+    return _once("method", results, lambda: _method_summaries(results))
+
+
+def _method_summaries(results: BenchResults) -> list[tuple[str, float | None, MethodSummary]]:
     out: list[tuple[str, float | None, MethodSummary]] = []
     if "main" in results.experiments:
         out += [("main", None, summarize(m, [o for o in results.main if o.method == m]))
@@ -180,6 +211,10 @@ def oracle_groups(
 
 def oracle_summaries(results: BenchResults) -> list[tuple[str, float | None, OracleSummary]]:
     """(experiment, level, oracle summary) for every judged experiment, level and method."""
+    return _once("oracle", results, lambda: _oracle_summaries(results))
+
+
+def _oracle_summaries(results: BenchResults) -> list[tuple[str, float | None, OracleSummary]]:
     return [
         (exp, lvl, summarize_oracle(m, [o for o in outs if o.method == m]))
         for exp, lvl, outs in oracle_groups(results)
@@ -353,13 +388,14 @@ def write_all(
 ) -> list[Path]:
     """Write every result file (and ``extra`` binary files, e.g. plots) into ``out``."""
     prepare_out_dir(out)
-    written = []
-    for name, text in render_files(results).items():
-        write_atomic(out / name, text)
-        written.append(out / name)
+    files: list[tuple[Path, bytes]] = [
+        (out / name, text.encode("utf-8")) for name, text in render_files(results).items()
+    ]
     for name, data in (extra or {}).items():
         target = out / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        write_atomic(target, data)
-        written.append(target)
-    return written
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(str(target.parent), exc.strerror or str(exc)) from None
+        files.append((target, data))
+    return write_files(files)

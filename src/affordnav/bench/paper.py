@@ -18,6 +18,7 @@ import math
 import random
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from types import MappingProxyType
 
 import numpy as np
@@ -26,6 +27,8 @@ import numpy.typing as npt
 from affordnav.bench.profiles import BenchProfile
 
 Cell = tuple[int, int]
+#: (type, states) → its pattern number (``BenchObject.pattern``)
+_PATTERNS: dict[tuple[str, tuple[tuple[str, int], ...]], int] = {}
 
 SIZE = 15
 UNRESOLVED_PROBABILITY = 0.35
@@ -46,11 +49,18 @@ class BenchObject:
     role: str  # "shortcut" or "distractor" (varied maps: "blocker", "door", "distractor")
     #: every cell the object covers when it covers more than ``cell`` (varied maps)
     cells: tuple[Cell, ...] = ()
+    #: a number per (type, states in order): what the rules' conclusions about the object
+    #: depend on (equal objects, equal patterns; interned once per process, not an input)
+    pattern: int = field(init=False, compare=False, repr=False, hash=False)
 
     @property
     def footprint(self) -> tuple[Cell, ...]:
         """All cells the object covers (``cell`` first)."""
         return self.cells or (self.cell,)
+
+    def __post_init__(self) -> None:
+        key = (self.type_name, tuple(self.states.items()))
+        object.__setattr__(self, "pattern", _PATTERNS.setdefault(key, len(_PATTERNS)))
 
     def unresolved(self) -> tuple[str, ...]:
         """Affordances whose state is 0, in the object's order."""
@@ -80,6 +90,12 @@ def _rc_to_xy(cell: tuple[int, int]) -> Cell:
 
 def corridors(size: int = SIZE) -> tuple[list[Cell], list[Cell], list[Cell]]:
     """Direct corridor, detour corridor and free cells, as (x, y), in the reference's orders."""
+    return tuple(list(part) for part in _corridors(size))  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=8)
+def _corridors(size: int) -> tuple[tuple[Cell, ...], tuple[Cell, ...], tuple[Cell, ...]]:
+    """``corridors`` once per size (every environment of a size shares these tuples)."""
     mid = size // 2
     direct_rc = [(mid, c) for c in range(size)]
     detour_rc: list[tuple[int, int]] = []
@@ -88,9 +104,9 @@ def corridors(size: int = SIZE) -> tuple[list[Cell], list[Cell], list[Cell]]:
     detour_rc.extend((r, size - 1) for r in range(1, mid + 1))
     free_rc = set(direct_rc) | set(detour_rc)  # this exact construction fixes the order
     return (
-        [_rc_to_xy(c) for c in direct_rc],
-        [_rc_to_xy(c) for c in detour_rc],
-        [_rc_to_xy(c) for c in free_rc],
+        tuple(_rc_to_xy(c) for c in direct_rc),
+        tuple(_rc_to_xy(c) for c in detour_rc),
+        tuple(_rc_to_xy(c) for c in free_rc),
     )
 
 
@@ -102,8 +118,9 @@ def _draw_object(
     role: str,
 ) -> BenchObject:
     """A type, then (distractors only) one ``random()`` per affordance in order."""
-    type_name = rnd.choice(profile.types)
-    affordances = profile.type_affordances[type_name]
+    types, type_affordances = profile.draw_tables
+    type_name = rnd.choice(types)
+    affordances = type_affordances[type_name]
     if role == "shortcut":
         states = {a: 0 for a in affordances}
     else:
@@ -114,7 +131,7 @@ def _draw_object(
 def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> BenchEnv:
     """The base environment of ``seed``: 2–4 shortcut blockers, then 3–6 distractors."""
     rnd = random.Random(seed)
-    direct, _detour, free = corridors(size)
+    direct, _detour, free = _corridors(size)
     start, goal = direct[0], direct[-1]
     shortcut_cells = rnd.sample(direct[2:-2], rnd.randint(2, 4))
     objects = [
@@ -124,7 +141,7 @@ def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> Benc
     pool = [c for c in free if c not in occupied]
     for cell in rnd.sample(pool, rnd.randint(3, 6)):
         objects.append(_draw_object(rnd, profile, len(objects), cell, "distractor"))
-    return BenchEnv(seed, size, start, goal, tuple(direct), tuple(free), tuple(objects))
+    return BenchEnv(seed, size, start, goal, direct, free, tuple(objects))
 
 
 def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile) -> BenchEnv:
@@ -135,7 +152,8 @@ def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile) -> BenchEnv:
     objects = list(env.objects)
     for cell in rnd.sample(pool, min(extra, len(pool))):
         objects.append(_draw_object(rnd, profile, len(objects), cell, "distractor"))
-    return replace(env, objects=tuple(objects))
+    return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
+                    tuple(objects))
 
 
 def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
@@ -154,9 +172,13 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
         ]
         if not kept and obj.affordances:
             kept = [rnd.choice(obj.affordances)]
+        if len(kept) == len(obj.affordances):  # nothing dropped: the object as it is
+            objects.append(obj)
+            continue
         states = MappingProxyType({a: obj.states[a] for a in kept})
         objects.append(replace(obj, affordances=tuple(kept), states=states))
-    return replace(env, objects=tuple(objects))
+    return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
+                    tuple(objects))
 
 
 def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
@@ -168,18 +190,56 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     ``affordnav.reasoning.costs``); walls stay walls.
     """
     free_cost = profile.free_cost
-    costs = np.full((env.size, env.size), math.inf)
-    free = np.zeros((env.size, env.size), dtype=bool)
-    for x, y in env.free_cells:
-        costs[y, x] = free_cost
-        free[y, x] = True
-    occupied = np.zeros_like(free)
+    base, _free = free_map(env, free_cost)
+    free = free_set(env)
+    worst: dict[Cell, float] = {}
     for obj in env.objects:
-        c = profile.object_cost(obj.type_name, obj.states)
-        for x, y in obj.footprint:
-            if free[y, x]:
-                costs[y, x] = max(costs[y, x], c) if occupied[y, x] else c
-                occupied[y, x] = True
-    for x, y in (env.start, env.goal):
-        costs[y, x] = free_cost
+        c = profile.cost_of(obj)
+        for cell in obj.cells or (obj.cell,):
+            if cell in free:
+                worst[cell] = max(worst[cell], c) if cell in worst else c
+    worst[env.start] = worst[env.goal] = free_cost
+    size = env.size
+    costs = base.copy()
+    costs.ravel()[[y * size + x for x, y in worst]] = list(worst.values())
     return costs
+
+
+def free_set(env: BenchEnv) -> frozenset[Cell]:
+    """The free cells of ``env`` as a set (shared like :func:`free_map`)."""
+    key = id(env.free_cells)
+    hit = _FREE_SETS.get(key)
+    if hit is None or hit[0] is not env.free_cells:
+        if len(_FREE_SETS) > 64:
+            _FREE_SETS.clear()
+        hit = _FREE_SETS[key] = (env.free_cells, frozenset(env.free_cells))
+    return hit[1]
+
+
+_FREE_SETS: dict[int, tuple[tuple[Cell, ...], frozenset[Cell]]] = {}
+
+
+_FREE_MAPS: dict[tuple[int, int, float], tuple[tuple[Cell, ...], npt.NDArray[np.float64],
+                                               npt.NDArray[np.bool_]]] = {}
+
+
+def free_map(
+    env: BenchEnv, free_cost: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """The map without objects (free cells at ``free_cost``, walls ∞) and the free mask, both
+    read-only and shared by every environment with the same free-cell tuple (the paper's
+    environments share one; clutter and noise copies share their base's)."""
+    key = (env.size, id(env.free_cells), free_cost)
+    hit = _FREE_MAPS.get(key)
+    if hit is None or hit[0] is not env.free_cells:
+        costs = np.full((env.size, env.size), math.inf)
+        free = np.zeros((env.size, env.size), dtype=bool)
+        for x, y in env.free_cells:
+            costs[y, x] = free_cost
+            free[y, x] = True
+        costs.flags.writeable = False
+        free.flags.writeable = False
+        if len(_FREE_MAPS) > 64:  # varied maps: each has its own free cells
+            _FREE_MAPS.clear()
+        hit = _FREE_MAPS[key] = (env.free_cells, costs, free)
+    return hit[1], hit[2]

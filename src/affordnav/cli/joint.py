@@ -87,11 +87,12 @@ def run(args: argparse.Namespace) -> int:
         reasoner=args.reasoner,
         method=method(args),
     )
-    from affordnav.outputs.writeback import write_explained_joint
+    from affordnav.outputs.writeback import joint_rdfxml, write_explained_joint
 
     return report(
         args, result, to_json, to_text,
         lambda out, source: write_explained_joint(scene, result, out, source, kb),
+        lambda: joint_rdfxml(scene, result, kb),
     )
 
 

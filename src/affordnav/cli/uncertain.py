@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.format == "json":
         text = json.dumps(to_json(result, Path(args.scene).name), indent=2,
-                          ensure_ascii=False) + "\n"
+                          ensure_ascii=False, allow_nan=False) + "\n"
     else:
         text = to_text(result) + "\n"
     emit(text, args.output, inputs=[args.scene])

@@ -177,9 +177,16 @@ def _bind_prefixes(*graphs: Graph) -> None:
 def _parse_tbox(data: bytes, path: Path) -> Graph:
     from rdflib import Graph
 
+    from affordnav.errors import SceneError
+    from affordnav.inputs.rdfxml import BUFFERED_XML, screen
+
+    try:  # DTD tricks and oversized structure refused first, as in a scene
+        screen(data, str(path))
+    except SceneError as exc:
+        raise TBoxError(str(path), "file", exc.reason) from None
     graph = Graph()
     try:
-        graph.parse(data=data, format="xml", publicID=path.resolve().as_uri())
+        graph.parse(data=data, format=BUFFERED_XML, publicID=path.resolve().as_uri())
     except Exception as exc:  # rdflib raises many kinds for a malformed file
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise TBoxError(str(path), "file", f"is not RDF/XML ({reason[:200]})") from None
@@ -200,24 +207,16 @@ def _parse_shapes(data: bytes, path: Path) -> Graph:
 
 
 def _read(path: Path, limit: int, error: type[TBoxError] | type[ShapesError]) -> bytes:
-    """A knowledge file's bytes, its size checked before reading; one-line errors."""
+    """A knowledge file's bytes, read bounded (``affordnav.inputs``: a regular file only, its
+    size checked before reading, entered in the command's input ledger); one-line errors."""
+    from affordnav.errors import SceneError
+    from affordnav.inputs.files import read_input
+
+    what = "TBox" if error is TBoxError else "shapes file"
     try:
-        if not path.exists():
-            raise error(str(path), "file", "no such file")
-        if not path.is_file():
-            raise error(str(path), "file", "not a regular file")
-        size = path.stat().st_size
-        if size > limit:
-            raise error(str(path), "file", f"too large ({size} bytes; at most {limit})")
-        with path.open("rb") as fh:
-            data = fh.read(limit + 1)
-    except PermissionError:
-        raise error(str(path), "file", "permission denied") from None
-    except OSError as exc:
-        raise error(str(path), "file", f"cannot be read ({exc.strerror or exc})") from None
-    if len(data) > limit:
-        raise error(str(path), "file", f"too large (more than {limit} bytes)")
-    return data
+        return read_input(path, limit=limit, what=what, source=str(path))
+    except SceneError as exc:
+        raise error(str(path), "file", exc.reason) from None
 
 
 @cache
