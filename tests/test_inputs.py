@@ -28,9 +28,10 @@ from affordnav.outputs import atomic
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import abox_statements, scene_to_graph
 from affordnav.scene.ros_map import MAX_CELLS
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").rglob("*.owl"))
+EXAMPLES = tracked(ROOT / "examples", "*.owl", recursive=True)
 SETTINGS = dict(deadline=None, database=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow])
 
