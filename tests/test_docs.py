@@ -75,8 +75,8 @@ def _other_blocks() -> list[object]:
 @pytest.fixture(scope="module")
 def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder as the docs describe theirs: the examples both as ``examples/<name>`` and as
-    ``<name>`` (copies of them), ``ontology/``, ``shapes/``, and ``scene_t000.explained.owl`` written
-    beside the library copy and alone in ``alone/``."""
+    ``<name>`` (copies of them), ``ontology/``, ``shapes/``, and ``scene_t000.explained.owl``
+    written beside the library copy and alone in ``alone/``."""
     from affordnav.cli import main
 
     base = tmp_path_factory.mktemp("docs")
