@@ -8,6 +8,7 @@ from affordnav.cli import COMMANDS, knowledge
 from affordnav.cli.formats import to_json, to_text
 from affordnav.cli.options import integer_in, number_in
 from affordnav.cli.output import check_output, report
+from affordnav.cli.profiles import add_profile_option
 from affordnav.errors import UsageError
 from affordnav.explanation.explainer import explain
 from affordnav.validation import load
@@ -31,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    ".owl/.rdf/.xml, else text)")
     p.add_argument("--reasoner", choices=("native", "pellet"), default="native")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
-    p.add_argument("--profile", default=None, help="cost profile of the TBox (default profile)")
+    add_profile_option(p)
     p.add_argument("--lambda", dest="lam", type=float, default=1000.0,
                    help="utility of restoring a route (Λ, 1000; a finite number > 0)")
     p.add_argument("--ranking", choices=("utility", "effort", "lexicographic"),
@@ -84,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
     check_options(args)
     if [args.scene, args.series, args.rosbag].count(None) != 2:
         raise UsageError("SCENE", "give one of a scene file, --series DIR or --rosbag BAG")
+    from affordnav.cli import joint
+
+    joint.check_options(args)  # --max-changes or --method without --joint: exit 2
     if args.rosbag is not None:
         from affordnav.cli import rosbag
 
@@ -91,8 +95,6 @@ def run(args: argparse.Namespace) -> int:
     if not (args.series is not None and args.format == "owl"):
         check_output(args)  # (--series --format owl: -o names a folder, cli/series.py checks it)
     if args.joint:
-        from affordnav.cli import joint
-
         return joint.run(args)
     if args.series is not None:
         from affordnav.cli import series
@@ -120,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.outputs.writeback import explained_rdfxml, write_explained
 
     return report(
-        args, result, to_json, to_text,
+        args, result, to_json, lambda r: to_text(r) + joint.hint(r, args.scene),
         lambda out, source: write_explained(scene, result, out, source, kb),
         lambda: explained_rdfxml(scene, result, kb),
     )

@@ -5,7 +5,8 @@ atomically as PNG, SVG, PDF or JPEG, the format the file name's suffix names. Ce
 squares centred on ``(x, y)`` with y growing downwards, as in the scene model. Each object
 type has its own colour and marker; an unfulfilled affordance is hatched, a fulfilled one
 plain, and objects are labelled with their id and state. The baseline path is solid, the top
-factor's hypothetical path dashed.
+factor's hypothetical path (or, for a joint explanation, the route after the whole set of
+changes) dashed; with no route the goal is crossed out.
 
 The cost of a picture is bounded whatever the map: the map's longer side is at most
 MAX_MAP_INCHES (cells shrink to fit), cell borders and integer ticks are drawn only while
@@ -31,6 +32,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
+from affordnav.explanation.joint import JointExplanation
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import AffordanceInfo
@@ -48,6 +50,7 @@ _TYPE_STYLE: dict[str, tuple[str, str]] = {
 _SPARE = [("#bcbd22", "v"), ("#e377c2", "X"), ("#7f7f7f", "h"), ("#ff7f0e", "p")]
 BASELINE_COLOUR = "#1f77b4"
 HYPOTHETICAL_COLOUR = "#ff7f0e"
+NO_ROUTE_COLOUR = "#b00000"
 
 #: the longer side of the map in the figure, inches (at 100 dpi: 1200 pixels)
 MAX_MAP_INCHES = 12.0
@@ -80,7 +83,7 @@ def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
 
 
 def render(
-    scene: Scene, explanation: Explanation, out_path: str | Path,
+    scene: Scene, explanation: Explanation | JointExplanation, out_path: str | Path,
     kb: KnowledgeBase | None = None,
 ) -> Path:
     """Draw ``explanation`` over ``scene`` and write it atomically in the format of the
@@ -95,13 +98,14 @@ def render(
 
 
 def render_png(
-    scene: Scene, explanation: Explanation, dpi: int = 100, kb: KnowledgeBase | None = None
+    scene: Scene, explanation: Explanation | JointExplanation, dpi: int = 100,
+    kb: KnowledgeBase | None = None,
 ) -> bytes:
     """The picture as PNG bytes."""
     return render_bytes(scene, explanation, "png", dpi, kb)
 
 
-def render_bytes(scene: Scene, explanation: Explanation, fmt: str = "png",
+def render_bytes(scene: Scene, explanation: Explanation | JointExplanation, fmt: str = "png",
                  dpi: int = 100, kb: KnowledgeBase | None = None) -> bytes:
     """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
     metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
@@ -124,8 +128,11 @@ def cell_inches(width: int, height: int) -> float:
     return min(max(0.3, min(0.6, 8.0 / side)), MAX_MAP_INCHES / side)
 
 
-def figure(scene: Scene, explanation: Explanation, kb: KnowledgeBase | None = None) -> Figure:
-    """The matplotlib figure (for callers that want to embed or restyle it)."""
+def figure(
+    scene: Scene, explanation: Explanation | JointExplanation, kb: KnowledgeBase | None = None
+) -> Figure:
+    """The matplotlib figure (for callers that want to embed or restyle it) of a single-change
+    or a joint explanation."""
     labels = (kb or bundled()).vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = cell_inches(w, h)
@@ -179,17 +186,26 @@ def _state_text(obj: SceneObject, labels: Mapping[str, AffordanceInfo]) -> tuple
     return ", ".join(words), not all(obj.affordances.values())
 
 
-def _labelled(scene: Scene, explanation: Explanation) -> set[str]:
+def _reported(explanation: Explanation | JointExplanation) -> list[str]:
+    """The ids of the objects the explanation is about: its factors' by rank, or the joint
+    set's members."""
+    if isinstance(explanation, JointExplanation):
+        return [m.object_id for m in explanation.members]
+    return [f.candidate.object_id for f in sorted(explanation.factors, key=lambda f: f.rank)]
+
+
+def _labelled(scene: Scene, explanation: Explanation | JointExplanation) -> set[str]:
     """The ids of the objects that get a label: all, or the factors' first (MAX_LABELS)."""
     if len(scene.objects) <= MAX_LABELS:
         return {o.id for o in scene.objects}
-    order = [f.candidate.object_id for f in sorted(explanation.factors, key=lambda f: f.rank)]
+    order = _reported(explanation)
     order += [o.id for o in scene.objects]
     return set(list(dict.fromkeys(order))[:MAX_LABELS])
 
 
 def _draw_objects(
-    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation,
+    labels: Mapping[str, AffordanceInfo],
 ) -> list[Patch | Line2D]:
     styles = type_styles({o.type for o in scene.objects})
     detailed = sum(len(o.cells) for o in scene.objects) <= DETAIL_CELLS
@@ -250,7 +266,8 @@ def _line(ax: Axes, path: tuple[Cell, ...], shift: float = 0.0, **style: object)
 
 
 def _draw_paths(
-    ax: Axes, scene: Scene, explanation: Explanation, labels: Mapping[str, AffordanceInfo]
+    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation,
+    labels: Mapping[str, AffordanceInfo],
 ) -> list[Patch | Line2D]:
     handles: list[Patch | Line2D] = []
     if explanation.baseline_path:
@@ -259,25 +276,47 @@ def _draw_paths(
         cost = explanation.baseline_cost
         label = "route now" + ("" if math.isinf(cost) else f" (cost {cost:g})")
         handles.append(Line2D([], [], color=BASELINE_COLOUR, linewidth=2.5, label=label))
-    else:
+    else:  # the goal crossed out, as the legend shows it, and said in words
+        gx, gy = scene.task.goal
+        ax.plot(gx, gy, linestyle="none", marker="x", markersize=16, markeredgewidth=3,
+                color=NO_ROUTE_COLOUR, zorder=5.5)
         ax.text(0.5, 0.02, "no route", transform=ax.transAxes, ha="center", va="bottom",
-                fontsize=11, fontweight="bold", color="#b00000", zorder=7,
-                bbox={"fc": "white", "ec": "#b00000", "alpha": 0.9})
-        handles.append(Line2D([], [], color="#b00000", linestyle="none", marker="$\\times$",
-                              label="no route now"))
-    if explanation.factors:
-        top = min(explanation.factors, key=lambda f: f.rank)
-        if top.hypothetical_path:
-            # shifted a little so it stays visible where it runs along the baseline
-            _line(ax, top.hypothetical_path, 0.12, color=HYPOTHETICAL_COLOUR, linewidth=2.0,
-                  linestyle=(0, (4, 2)), zorder=3.5)
-            c = top.candidate
-            handles.append(Line2D(
-                [], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0, linestyle=(0, (4, 2)),
-                label=f"route if {c.object_id} {_done(c.affordance, labels)} "
-                f"(cost {c.hypothetical_cost:g})",
-            ))
+                fontsize=11, fontweight="bold", color=NO_ROUTE_COLOUR, zorder=7,
+                bbox={"fc": "white", "ec": NO_ROUTE_COLOUR, "alpha": 0.9})
+        handles.append(Line2D([], [], color=NO_ROUTE_COLOUR, linestyle="none", marker="x",
+                              markersize=9, markeredgewidth=2,
+                              label="no route now (goal out of reach)"))
+    after = changed_route(explanation, labels)
+    if after is not None:
+        path, label = after
+        # shifted a little so it stays visible where it runs along the baseline
+        _line(ax, path, 0.12, color=HYPOTHETICAL_COLOUR, linewidth=2.0,
+              linestyle=(0, (4, 2)), zorder=3.5)
+        handles.append(Line2D([], [], color=HYPOTHETICAL_COLOUR, linewidth=2.0,
+                              linestyle=(0, (4, 2)), label=label))
     return handles
+
+
+def changed_route(
+    explanation: Explanation | JointExplanation, labels: Mapping[str, AffordanceInfo]
+) -> tuple[tuple[Cell, ...], str] | None:
+    """The route after the reported change (the top factor's, or the joint set's) and its
+    legend label, or None when there is none to draw."""
+    if isinstance(explanation, JointExplanation):
+        if not explanation.members or not explanation.resulting_path:
+            return None
+        changes = " and ".join(f"{m.object_id} {_done(m.affordance, labels)}"
+                               for m in explanation.members)
+        return explanation.resulting_path, (
+            f"route if {changes} (cost {explanation.resulting_cost:g})")
+    if not explanation.factors:
+        return None
+    top = min(explanation.factors, key=lambda f: f.rank)
+    if not top.hypothetical_path:
+        return None
+    c = top.candidate
+    return top.hypothetical_path, (
+        f"route if {c.object_id} {_done(c.affordance, labels)} (cost {c.hypothetical_cost:g})")
 
 
 def _done(affordance: str, labels: Mapping[str, AffordanceInfo]) -> str:
