@@ -39,6 +39,11 @@ def json_number(x: float) -> float | None:
     return None if math.isinf(x) else x
 
 
+def cost_text(x: float) -> str:
+    """A cost for text output, worded as everywhere in the CLI: ``no route`` stands for ∞."""
+    return "no route" if math.isinf(x) else f"{x:g}"
+
+
 def check_output(args: argparse.Namespace, formats: Sequence[str] = ("text", "json", "owl"),
                  default: str = "text") -> None:
     """Settle ``args.format`` against ``args.output``'s suffix and refuse a bad ``-o`` now,
