@@ -1,6 +1,7 @@
 """Test-session set-up: the compiled knowledge base is cached in a directory of the session's
-(or of the pytest-xdist worker's) own, so the tests never read or write a user's ``~/.cache/affordnav`` (subprocesses inherit
-the setting); and every kind of ``.owl`` affordnav writes, written once per session."""
+(or of the pytest-xdist worker's) own, so the tests never read or write a user's
+``~/.cache/affordnav`` (subprocesses inherit the setting); and every kind of ``.owl``
+affordnav writes, written once per session."""
 
 from __future__ import annotations
 
