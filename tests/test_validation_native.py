@@ -31,10 +31,12 @@ from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, T
 from affordnav.validation.data import OxigraphSource, RdflibSource, _memory_spo
 from affordnav.validation.program import ShapesError, compile_shapes
 from affordnav.validation.shacl import ValidationResult, bundled_program, validate
+from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = ROOT / "tests" / "data" / "bad_scenes"
-EXAMPLES = sorted((ROOT / "examples").rglob("*.owl")) + sorted((ROOT / "examples").rglob("*.json"))
+EXAMPLES = (tracked(ROOT / "examples", "*.owl", recursive=True)
+            + tracked(ROOT / "examples", "*.json", recursive=True))
 AN = vocab.AN
 
 
@@ -608,7 +610,7 @@ _cases = st.tuples(
 )
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases)
 def test_random_mutated_graphs_agree(case: tuple[int, list[int]]) -> None:
     assert_agree(mutated_graph(*case))

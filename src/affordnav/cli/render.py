@@ -1,4 +1,5 @@
-"""``affordnav render SCENE -o out.png``: explain a scene and draw the explanation.
+"""``affordnav render SCENE -o out.png``: explain a scene (or, with ``--joint``, find the set of
+changes) and draw the explanation.
 
 The picture's format follows the output's suffix: ``.png`` (default), ``.svg``, ``.pdf``,
 ``.jpg``/``.jpeg``; ``-o -`` writes PNG to standard output (and the messages to stderr).
@@ -12,6 +13,7 @@ from pathlib import Path
 
 from affordnav.cli import COMMANDS
 from affordnav.cli.options import at_least
+from affordnav.cli.profiles import add_profile_option
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -25,21 +27,26 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("-o", "--output", default=None, metavar="OUT.png",
                    help="where to write the picture (default: <scene stem>.png beside SCENE)")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
-    p.add_argument("--profile", default=None, metavar="NAME",
-                   help="cost profile of the TBox (default: the TBox's default profile)")
+    add_profile_option(p)
     p.add_argument("--top", type=at_least("--top", 1), default=2, metavar="K",
                    help="number of factors to report (the top one is drawn)")
+    from affordnav.cli import joint
+
+    joint.add_arguments(p)  # --joint: draw the route after the smallest set of changes
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from affordnav.cli import knowledge
+    from affordnav.cli import joint, knowledge
     from affordnav.errors import UsageError
     from affordnav.explanation.explainer import explain
+    from affordnav.explanation.joint import JointExplanation, explain_joint
+    from affordnav.explanation.result import Explanation
     from affordnav.outputs.atomic import atomic_write_bytes, check_target, refuse_inputs
     from affordnav.outputs.render import format_for, render_bytes
     from affordnav.validation import load
 
+    joint.check_options(args)  # --max-changes or --method without --joint: exit 2
     source = Path(args.scene)
     to_stdout = args.output == "-"
     target = None if to_stdout else (
@@ -54,8 +61,15 @@ def run(args: argparse.Namespace) -> int:
         check_target(target, inputs=[source])
     kb = knowledge(args)
     loaded = load.load_input(source, kb=kb, engine="native")  # one parse, validated once
-    result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
-                     connectivity=args.connectivity)
+    result: Explanation | JointExplanation
+    if args.joint:
+        result = explain_joint(loaded, kb=kb, profile=args.profile,
+                               connectivity=args.connectivity,
+                               max_changes=args.max_changes or joint.DEFAULT_MAX_CHANGES,
+                               method=joint.method(args))
+    else:
+        result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
+                         connectivity=args.connectivity)
     data = render_bytes(loaded.scene, result, fmt, kb=kb)
     report = sys.stderr if to_stdout else sys.stdout
     print(result.sentence, file=report)
