@@ -66,7 +66,7 @@ class ValidationResult:
 
     The report graph may be given as a function that builds it: it is then built on first
     use (``explain`` validates every scene and never reads it; building it, with rdflib's
-    namespace bindings, cost more than a third of the engine's own Python work).
+    namespace bindings, was ≈ 9 % of a validation of a paper environment under the profiler).
     """
 
     conforms: bool
