@@ -333,18 +333,16 @@ def from_oxigraph(result: Any) -> QueryResult:
 
 
 def _rdflib(term: Any) -> Node | None:
+    """An answer's pyoxigraph term as rdflib's (``validation.data.to_rdflib``); an unbound
+    cell stays None and a term RDF 1.1 lacks (an RDF-star triple) becomes its text."""
     import pyoxigraph
+
+    from affordnav.validation.data import to_rdflib
 
     if term is None:
         return None
-    if isinstance(term, pyoxigraph.NamedNode):
-        return URIRef(term.value)
-    if isinstance(term, pyoxigraph.BlankNode):
-        return BNode(term.value)
-    if isinstance(term, pyoxigraph.Literal):
-        if term.language:
-            return Literal(term.value, lang=term.language)
-        return Literal(term.value, datatype=URIRef(term.datatype.value))
+    if isinstance(term, pyoxigraph.NamedNode | pyoxigraph.BlankNode | pyoxigraph.Literal):
+        return to_rdflib(term)
     return Literal(str(term))
 
 
