@@ -18,7 +18,9 @@ CPU seconds of this process (``time.process_time``: the machine is shared, and o
 load must not look like growth), and prints the ratio t(4n) / t(n) of the total and of every
 stage that takes at least a quarter of the total (and 0.25 s) at 4n; shorter stages follow
 CPU cache sizes more than the algorithm. Linear work gives ≈ 4, n log n a little more; the
-script exits 1 if a ratio exceeds ``--max-ratio`` (6, which allows n log n and noise). The
+script exits 1 if a ratio exceeds ``--max-ratio`` (8 = 4^1.5: growth like n^1.5, halfway on
+a log scale between linear work, 4, and a quadratic stage, 16; n log n and the noise of a
+shared machine stay below it, the quadratic stage this guards against lands far above). The
 cyclic garbage collector is paused while a size runs (``--collector`` keeps it on; see
 :func:`measure`).
 ``tests/test_hostile_scaling.py`` runs it on small n in the test suite; ``--sizes`` prints
@@ -47,7 +49,10 @@ from pathlib import Path
 
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 
-MAX_RATIO = 6.0
+#: t(4n)/t(n) above this counts as growing faster than the input: 4 ** 1.5, the midpoint on
+#: a log scale between linear (4) and quadratic (16). 6 was tried first: memory-bound stages
+#: reached 6.3 when another process shared the caches (the suite runs on every core).
+MAX_RATIO = 4.0 ** 1.5
 #: a stage counts in the verdict if it takes this share of the total at 4n and at least
 #: STAGE_SECONDS (shorter stages are dominated by CPU cache sizes, not by the algorithm)
 STAGE_SHARE = 0.25

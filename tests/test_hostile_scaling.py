@@ -2,9 +2,10 @@
 
 Each case is timed at n and 4n (interleaved, best of three, CPU seconds, the cyclic garbage
 collector paused: see ``bench_hostile.measure``); the total and every stage that takes at
-least a quarter of the 4n total (and 0.25 s) may grow at most MAX_RATIO (6) times. Linear
-work gives ≈ 4, n log n a little more, and a quadratic stage (the per-change occupant scan
-with all objects on one cell, rdflib's literal joining) gives 16.
+least a quarter of the 4n total (and 0.25 s) may grow at most MAX_RATIO (8 = 4^1.5) times.
+Linear work gives ≈ 4, n log n a little more, memory-bound stages up to ≈ 6.3 while another
+worker shares the caches, and a quadratic stage (the per-change occupant scan with all
+objects on one cell, rdflib's literal joining) gives 16.
 Sizes are small so the suite stays quick; docs/performance.md has the curves up to the
 limits.
 """
@@ -50,8 +51,9 @@ def test_the_quadratic_literal_join_would_be_caught() -> None:
         doc = ('<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
                f'xmlns:x="urn:x#"><rdf:Description rdf:about="urn:a"><x:p>{body}</x:p>'
                '</rdf:Description></rdf:RDF>').encode()
-        start = time.perf_counter()
+        start = time.process_time()
         Graph().parse(data=doc, format="xml")
-        return time.perf_counter() - start
+        return time.process_time() - start
 
-    assert min(parse(160_000) for _ in range(2)) / min(parse(40_000) for _ in range(2)) > 8
+    growth = min(parse(160_000) for _ in range(2)) / min(parse(40_000) for _ in range(2))
+    assert growth > bench_hostile.MAX_RATIO
