@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +41,7 @@ from affordnav.planning.joint import (
 
 Key = tuple[str, str]
 MAX_CHANGES = 2
+_NONE: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -51,17 +52,10 @@ class _Costed:
 
 
 def _tables(env: BenchEnv, profile: BenchProfile
-            ) -> list[tuple[BenchObject, tuple[str, ...], dict[frozenset[str], float]]]:
+            ) -> list[tuple[BenchObject, tuple[str, ...], Mapping[frozenset[str], float]]]:
     """Per object: its admissible interventions and its cell cost for each subset fulfilled."""
-    out = []
-    for obj in env.objects:
-        affs = profile.candidates_of(obj)
-        table: dict[frozenset[str], float] = {}
-        for r in range(len(affs) + 1):
-            for subset in itertools.combinations(affs, r):
-                table[frozenset(subset)] = profile.cost_fulfilled(obj, frozenset(subset))
-        out.append((obj, affs, table))
-    return out
+    subset_costs = profile.subset_costs
+    return [(obj, *subset_costs(obj)) for obj in env.objects]
 
 
 def joint_problem(env: BenchEnv, profile: BenchProfile) -> JointProblem:
@@ -97,32 +91,47 @@ class _Sets:
 
     def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
         self.tables = _tables(env, profile)
-        self.singles = [(i, Intervention(obj.object_id, a, profile.effort(obj.type_name, a)))
+        effort = profile.effort
+        self.singles = [(i, Intervention(obj.object_id, a, effort(obj.type_name, a)))
                         for i, (obj, affs, _t) in enumerate(self.tables) for a in affs]
         self.owners: dict[Cell, list[int]] = {}
         for i, (obj, _affs, _table) in enumerate(self.tables):
             for cell in obj.footprint:
                 self.owners.setdefault(cell, []).append(i)
         #: every object one cell of its own: a change is its objects' cells and new costs
-        self.simple = all(len(o) == 1 for o in self.owners.values()) and all(
-            len(obj.footprint) == 1 for obj, _a, _t in self.tables)
-        #: per single intervention: does it leave the cost map as it is?
-        self.noop = [self._noop((s,)) for s in self.singles]
-        #: per single intervention: does it make an impassable cell passable?
-        self.opens = [self._opens((s,)) for s in self.singles]
+        self.simple = len(self.owners) == len(self.tables) and all(
+            not obj.cells for obj, _a, _t in self.tables)
+
+    @property
+    def noop(self) -> list[bool]:
+        """Per single intervention: does it leave the cost map as it is?"""
+        if self.simple:
+            tables = self.tables
+            return [tables[i][2][frozenset((m.affordance,))] == tables[i][2][_NONE]
+                    for i, m in self.singles]
+        return [self._noop((s,)) for s in self.singles]
+
+    @property
+    def opens(self) -> list[bool]:
+        """Per single intervention: does it make an impassable cell passable?"""
+        if self.simple:
+            tables = self.tables
+            return [math.isfinite(tables[i][2][frozenset((m.affordance,))])
+                    and math.isinf(tables[i][2][_NONE]) for i, m in self.singles]
+        return [self._opens((s,)) for s in self.singles]
 
     def _opens(self, chosen: Chosen) -> bool:
         cells, new = self.change(chosen)
         tables, owners = self.tables, self.owners
         return any(
-            math.isfinite(v) and math.isinf(max(tables[j][2][frozenset()] for j in owners[c]))
+            math.isfinite(v) and math.isinf(max(tables[j][2][_NONE] for j in owners[c]))
             for c, v in zip(cells, new, strict=True))
 
     def _noop(self, chosen: Chosen) -> bool:
         cells, new = self.change(chosen)
         tables, owners = self.tables, self.owners
         return all(
-            v == max(tables[j][2][frozenset()] for j in owners[c])
+            v == max(tables[j][2][_NONE] for j in owners[c])
             for c, v in zip(cells, new, strict=True))
 
     def pairs(self, no_route: bool = False) -> list[Chosen]:
@@ -131,9 +140,11 @@ class _Sets:
         never prefers the pair). With ``no_route`` (no route, and no single change gives one),
         a pair on two objects gives a route only if both changes make a cell passable."""
         skip = self.noop if not no_route else [not o for o in self.opens]
+        singles = self.singles
         return [
-            (a, b) for (x, a), (y, b) in itertools.combinations(enumerate(self.singles), 2)
-            if a[0] == b[0] or not (skip[x] or skip[y])
+            (singles[x], singles[y])
+            for x, y in itertools.combinations(range(len(singles)), 2)
+            if singles[x][0] == singles[y][0] or not (skip[x] or skip[y])
         ]
 
     def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
@@ -205,11 +216,10 @@ def joint_proposals(envs: Sequence[BenchEnv], profile: BenchProfile,
     todo: list[list[Chosen]] = []
     known: list[tuple[float, list[Chosen], list[float]] | None] = []
     for k, env_sets in enumerate(sets):
-        pairs = env_sets.pairs()
         if reasonings is None:
             known.append(None)
             singles: list[Chosen] = [(s,) for s in env_sets.singles]
-            todo.append(singles + pairs)  # singles first
+            todo.append(singles + env_sets.pairs())  # singles first
             continue
         r = reasonings[k]
         by_key = r.by_key()

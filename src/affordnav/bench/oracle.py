@@ -38,6 +38,7 @@ from affordnav.planning.grid import route_costs
 Key = tuple[str, str]
 Pair = frozenset[Key]
 REL_TOL = 1e-9
+_NONE: frozenset[str] = frozenset()
 
 
 class World:
@@ -53,33 +54,52 @@ class World:
         objects = env.objects
         self._bench_objects = objects
         self._index = {o.object_id: i for i, o in enumerate(objects)}
-        self._cost_now = np.array([profile.cost_of(o) for o in objects])
+        #: per object: its admissible interventions and its cost under each subset fulfilled
+        #: (what the profile's rules conclude; never the method's fields)
+        self._tables = [profile.subset_costs(o) for o in objects]
+        self._cost_now = np.array([table[_NONE] for _affs, table in self._tables])
         #: per object, the flat indices of its cells that are free
         if all(not o.cells and o.cell in free_cells for o in objects):  # one cell each
             cells = [[y * size + x] for x, y in (o.cell for o in objects)]
         else:
             cells = [[y * size + x for x, y in o.footprint if (x, y) in free_cells]
                      for o in objects]
-        covered: dict[int, list[int]] = {}
-        for i, mine in enumerate(cells):
-            for cell in mine:
-                covered.setdefault(cell, []).append(i)
-        single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
-        owners = [o for _c, o in single]
-        #: cells covered by one object, and which (None: object i covers cell i, in order)
-        self._single_cells = np.array([c for c, _o in single], dtype=np.intp)
-        self._single_owner = (None if owners == list(range(len(objects)))
-                              else np.array(owners, dtype=np.intp))
-        self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
+        flat = [c for mine in cells for c in mine]
+        if len(flat) == len(objects) and len(set(flat)) == len(flat):  # one cell each, apart
+            covered = {c: [i] for i, c in enumerate(flat)}
+            self._single_cells = np.array(flat, dtype=np.intp)
+            self._single_owner = None
+            self._shared = []
+        else:
+            covered = {}
+            for i, mine in enumerate(cells):
+                for cell in mine:
+                    covered.setdefault(cell, []).append(i)
+            single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
+            owners = [o for _c, o in single]
+            #: cells covered by one object, and which (None: object i covers cell i, in order)
+            self._single_cells = np.array([c for c, _o in single], dtype=np.intp)
+            self._single_owner = (None if owners == list(range(len(objects)))
+                                  else np.array(owners, dtype=np.intp))
+            self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
         (sx, sy), (gx, gy) = env.start, env.goal
         free_cost = profile.free_cost
         #: start and goal cost the free-cell cost (forced only where that changes the map)
         self._ends = [c for c in (sy * size + sx, gy * size + gx)
                       if c in covered or self._empty[c] != free_cost]
 
+    def keys(self) -> list[Key]:
+        """Every single change h(x, a) of the world, in object then affordance order."""
+        return [(o.object_id, a) for o, (affs, _t) in zip(self._bench_objects, self._tables,
+                                                           strict=True) for a in affs]
+
     def _cost_with(self, i: int, done: set[str]) -> float:
         """Object ``i``'s cost with the affordances ``done`` fulfilled (the cost rule)."""
-        return self.profile.cost_fulfilled(self._bench_objects[i], frozenset(done))
+        table = self._tables[i][1]
+        key = frozenset(done)
+        hit = table.get(key)
+        return hit if hit is not None else self.profile.cost_fulfilled(
+            self._bench_objects[i], key)
 
     def costs_many(self, fulfilled: Sequence[Iterable[Key]]) -> npt.NDArray[np.float64]:
         """One cost map per set of fulfilled affordances, rebuilt from the objects: row ``i``
@@ -158,11 +178,11 @@ class World:
 
     def _alone(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
         """Per key: the index of its object, and the object's cost with only it fulfilled."""
-        index = self._index
+        index, tables = self._index, self._tables
         owner = [index[oid] for oid, _a in keys]
         return (np.array(owner, dtype=np.intp),
-                np.array([self._cost_with(i, {a}) for i, (_o, a) in zip(owner, keys,
-                                                                       strict=True)]))
+                np.array([tables[i][1][frozenset((a,))] for i, (_o, a) in zip(owner, keys,
+                                                                              strict=True)]))
 
     def _maps(self, per_object: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Flat maps, one row per row of object costs (see ``costs_many``)."""
@@ -307,8 +327,7 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     """:func:`oracle` for many environments: the single changes of all of them replanned in
     one engine call, then the pairs of those that need them in one more."""
     worlds = [World(env, profile) for env in envs]
-    keys = [[(o.object_id, a) for o in env.objects for a in profile.candidates_of(o)]
-            for env in envs]
+    keys = [w.keys() for w in worlds]
     built = [w.single_maps(ks) for w, ks in zip(worlds, keys, strict=True)]
     searched = _route_costs([(w, maps) for w, (maps, _rows) in zip(worlds, built, strict=True)])
     singles = [[found[0], *(found[r] for r in rows)]

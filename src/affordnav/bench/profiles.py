@@ -19,6 +19,7 @@ own (``docs/benchmark.md``).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -94,6 +95,8 @@ class BenchProfile:
     _fulfilled: dict[tuple[object, frozenset[str]], float] = field(
         default_factory=dict, init=False, compare=False, repr=False)
     _efforts: dict[tuple[str, str], float] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
+    _subsets: dict[int, tuple[tuple[str, ...], Mapping[frozenset[str], float]]] = field(
         default_factory=dict, init=False, compare=False, repr=False)
     _draw: list[tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = field(
         default_factory=list, init=False, compare=False, repr=False)
@@ -203,6 +206,20 @@ class BenchProfile:
         if hit is None:
             states = {a: 1 if a in affordances else v for a, v in obj.states.items()}
             hit = self._fulfilled[key] = self.object_cost(obj.type_name, states)
+        return hit
+
+    def subset_costs(
+        self, obj: BenchObject
+    ) -> tuple[tuple[str, ...], Mapping[frozenset[str], float]]:
+        """``obj``'s admissible interventions, and its cost (:meth:`cost_fulfilled`) for every
+        subset of them fulfilled (asked once per object pattern and run)."""
+        hit = self._subsets.get(obj.pattern)
+        if hit is None:
+            affs = self.candidates_of(obj)
+            table = {frozenset(subset): self.cost_fulfilled(obj, frozenset(subset))
+                     for r in range(len(affs) + 1)
+                     for subset in itertools.combinations(affs, r)}
+            hit = self._subsets[obj.pattern] = (affs, table)
         return hit
 
     def object_cost(self, type_name: str, states: Mapping[str, int]) -> float:
