@@ -124,6 +124,11 @@ class _Seed:
         #: the fast pipeline's cost map of every environment it reasoned about
         self._costs: dict[int, npt.NDArray[np.float64]] = {}
         self.predicted: dict[int, tuple[BenchEnv, tuple[tuple[tuple[str, str], ...], ...]]] = {}
+        #: (prediction env, judged env) → outcomes: main, clutter level 0 and miss rate 0
+        #: judge the same predictions on the same environment
+        self._scored: dict[tuple[int, int], tuple[BenchEnv, BenchEnv, tuple[Outcome, ...]]] = {}
+        self._judged: dict[tuple[int, int], tuple[BenchEnv, BenchEnv,
+                                                  tuple[OracleOutcome, ...]]] = {}
 
     def prepare(self, envs: Iterable[BenchEnv]) -> None:
         todo = list({id(e): e for e in envs if id(e) not in self._reasoning}.values())
@@ -185,12 +190,36 @@ class _Seed:
             hit = self._joint[id(env)]
         return hit[1]
 
+    def score(self, seed: int, env: BenchEnv, judge_env: BenchEnv) -> tuple[Outcome, ...]:
+        """(baseline, ontology) outcomes of the predictions made on ``env``, scored by the
+        role-based ground truth and the route effects of ``judge_env`` (once per pair)."""
+        key = (id(env), id(judge_env))
+        hit = self._scored.get(key)
+        if hit is None or hit[0] is not env or hit[1] is not judge_env:
+            pred = _predictions(self, env)
+            r = self.reason(judge_env)
+            truth = ground_truth(r)
+            outs = tuple(outcome(seed, name, list(p), truth, r)
+                         for name, p in zip(METHODS, pred, strict=True))
+            hit = self._scored[key] = (env, judge_env, outs)
+        return hit[2]
+
     def judge(self, seed: int, predicted: Sequence[tuple[tuple[str, str], ...]],
               env: BenchEnv, judge_env: BenchEnv, force: bool = False
               ) -> tuple[OracleOutcome, ...]:
-        """Oracle outcomes of (baseline, ontology) predictions made on ``env``."""
+        """Oracle outcomes of (baseline, ontology) predictions made on ``env`` (once per
+        pair of environments)."""
         if not (self.use_oracle or force):
             return ()
+        key = (id(env), id(judge_env))
+        hit = self._judged.get(key)
+        if hit is None or hit[0] is not env or hit[1] is not judge_env:
+            hit = self._judged[key] = (env, judge_env,
+                                       self._judge(seed, predicted, env, judge_env))
+        return hit[2]
+
+    def _judge(self, seed: int, predicted: Sequence[tuple[tuple[str, str], ...]],
+               env: BenchEnv, judge_env: BenchEnv) -> tuple[OracleOutcome, ...]:
         truth = self.truth(judge_env)
         outs = []
         for name, pred in zip(METHODS, predicted, strict=True):
@@ -233,11 +262,7 @@ def _main(seed: int, run: _Seed, env: BenchEnv
         top_hypothetical_cost=top[0].hypothetical_cost if top else math.inf,
     )
     pred = _predictions(run, env)
-    outcomes = (
-        outcome(seed, BASELINE, list(pred[0]), truth, r),
-        outcome(seed, ONTOLOGY, list(pred[1]), truth, r),
-    )
-    return case, outcomes, run.judge(seed, pred, env, env)
+    return case, run.score(seed, env, env), run.judge(seed, pred, env, env)
 
 
 def clutter_envs(base: BenchEnv, profile: BenchProfile) -> list[BenchEnv]:
@@ -256,30 +281,20 @@ def noise_envs(clean: BenchEnv) -> list[BenchEnv]:
 def _clutter(seed: int, run: _Seed, envs: Sequence[BenchEnv]) -> tuple[Level, ...]:
     levels = []
     for extra, env in zip(CLUTTER_LEVELS, envs, strict=True):
-        r = run.reason(env)
-        truth = ground_truth(r)
         pred = _predictions(run, env)
-        outs = (
-            outcome(seed, BASELINE, list(pred[0]), truth, r),
-            outcome(seed, ONTOLOGY, list(pred[1]), truth, r),
-        )
-        levels.append(Level(float(extra), outs, run.judge(seed, pred, env, env)))
+        levels.append(Level(float(extra), run.score(seed, env, env),
+                            run.judge(seed, pred, env, env)))
     return tuple(levels)
 
 
 def _noise(seed: int, run: _Seed, clean: BenchEnv, envs: Sequence[BenchEnv]
            ) -> tuple[Level, ...]:
     """Predict on a corrupted copy; ground truth and route effects come from the clean one."""
-    clean_r = run.reason(clean)
-    truth = ground_truth(clean_r)
     levels = []
     for rate, noisy in zip(MISS_RATES, envs, strict=True):
         pred = _predictions(run, noisy)
-        outs = (
-            outcome(seed, BASELINE, list(pred[0]), truth, clean_r),
-            outcome(seed, ONTOLOGY, list(pred[1]), truth, clean_r),
-        )
-        levels.append(Level(rate, outs, run.judge(seed, pred, noisy, clean)))
+        levels.append(Level(rate, run.score(seed, noisy, clean),
+                            run.judge(seed, pred, noisy, clean)))
     return tuple(levels)
 
 

@@ -69,14 +69,17 @@ def intervention_specs(
 ) -> tuple[list[tuple[BenchObject, str]], list[tuple[tuple[Cell, ...], tuple[float, ...]]]]:
     """:func:`interventions` with each change as the planning engine takes it,
     ``(cells, new costs)``."""
-    pairs = [(obj, a) for obj in env.objects for a in profile.candidates_of(obj)]
-    specs = []
-    for obj, a in pairs:
-        if obj.cells:
-            change = _change(env, obj, a, profile)
-            specs.append((change.cells, change.new_costs))
-        else:  # one cell, never shared (the paper's objects)
-            specs.append(((obj.cell,), (_fulfilled_cost(obj, a, profile),)))
+    pairs: list[tuple[BenchObject, str]] = []
+    specs: list[tuple[tuple[Cell, ...], tuple[float, ...]]] = []
+    intervention_costs = profile.intervention_costs
+    for obj in env.objects:
+        for a, new in intervention_costs(obj):
+            pairs.append((obj, a))
+            if obj.cells:
+                change = _change(env, obj, a, profile)
+                specs.append((change.cells, change.new_costs))
+            else:  # one cell, never shared (the paper's objects)
+                specs.append(((obj.cell,), (new,)))
     return pairs, specs
 
 
@@ -170,11 +173,14 @@ def planning_engine() -> engines.Engine:
 def _ranked(env: BenchEnv, profile: BenchProfile, base: float,
             pairs: Sequence[tuple[BenchObject, str]], new_costs: Sequence[float]) -> Reasoning:
     lam, relation, start, effort = profile.lam, profile.relation, env.start, profile.effort
-    roles = {obj.object_id: role_of(env, obj, profile) for obj, _a in pairs}
+    #: per object: its role and its direction from the start
+    seen: dict[str, tuple[str, str]] = {}
+    for obj, _a in pairs:
+        if obj.object_id not in seen:
+            seen[obj.object_id] = (role_of(env, obj, profile), relation(start, obj.cell))
     candidates = [
-        Candidate(obj.object_id, obj.type_name, obj.cell, a, roles[obj.object_id],
-                  relation(start, obj.cell), c, utility(base, c, lam),
-                  effort(obj.type_name, a))
+        Candidate(obj.object_id, obj.type_name, obj.cell, a, *seen[obj.object_id],
+                  c, utility(base, c, lam), effort(obj.type_name, a))
         for (obj, a), c in zip(pairs, map(float, new_costs), strict=True)
     ]
     r = Reasoning(base, tuple(sorted(candidates, key=profile.ranking_key)))
@@ -189,8 +195,11 @@ def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[
     about routes). On the paper's map the line is the start's row: −|row − start row|.
     """
     candidates_of = profile.candidates_of
+    sy = env.start[1]
+    level = sy == env.goal[1]
     scored = [
-        (-min(line_distance(env, c) for c in obj.footprint), obj.object_id, affs[0])
+        (-(float(abs(obj.cell[1] - sy)) if level and not obj.cells  # one cell, level line
+           else min(line_distance(env, c) for c in obj.footprint)), obj.object_id, affs[0])
         for obj, affs in ((o, candidates_of(o)) for o in env.objects)
         if affs
     ]

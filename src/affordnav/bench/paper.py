@@ -190,7 +190,19 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     ``affordnav.reasoning.costs``); walls stay walls.
     """
     free_cost = profile.free_cost
-    base, _free = free_map(env, free_cost)
+    base, free_mask = free_map(env, free_cost)
+    size = env.size
+    objects = env.objects
+    if all(not o.cells for o in objects):  # one cell each (the paper's objects)
+        at = [y * size + x for x, y in (o.cell for o in objects)]
+        if len(set(at)) == len(at) and free_mask.ravel()[at].all():  # apart, on free cells
+            costs = base.copy()
+            flat = costs.ravel()
+            cost_of = profile.cost_of
+            flat[at] = [cost_of(o) for o in objects]
+            (sx, sy), (gx, gy) = env.start, env.goal
+            flat[[sy * size + sx, gy * size + gx]] = free_cost
+            return costs
     free = free_set(env)
     worst: dict[Cell, float] = {}
     for obj in env.objects:
@@ -199,7 +211,6 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
             if cell in free:
                 worst[cell] = max(worst[cell], c) if cell in worst else c
     worst[env.start] = worst[env.goal] = free_cost
-    size = env.size
     costs = base.copy()
     costs.ravel()[[y * size + x for x, y in worst]] = list(worst.values())
     return costs

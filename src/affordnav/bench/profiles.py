@@ -98,6 +98,8 @@ class BenchProfile:
         default_factory=dict, init=False, compare=False, repr=False)
     _subsets: dict[int, tuple[tuple[str, ...], Mapping[frozenset[str], float]]] = field(
         default_factory=dict, init=False, compare=False, repr=False)
+    _alone: dict[int, tuple[tuple[str, float], ...]] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
     _draw: list[tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = field(
         default_factory=list, init=False, compare=False, repr=False)
     _free: list[float] = field(default_factory=list, init=False, compare=False, repr=False)
@@ -220,6 +222,15 @@ class BenchProfile:
                      for r in range(len(affs) + 1)
                      for subset in itertools.combinations(affs, r)}
             hit = self._subsets[obj.pattern] = (affs, table)
+        return hit
+
+    def intervention_costs(self, obj: BenchObject) -> tuple[tuple[str, float], ...]:
+        """Per admissible intervention of ``obj``, in order: (affordance, ``obj``'s cost with
+        it alone fulfilled) (once per object pattern and run)."""
+        hit = self._alone.get(obj.pattern)
+        if hit is None:
+            affs, table = self.subset_costs(obj)
+            hit = self._alone[obj.pattern] = tuple((a, table[frozenset((a,))]) for a in affs)
         return hit
 
     def object_cost(self, type_name: str, states: Mapping[str, int]) -> float:
