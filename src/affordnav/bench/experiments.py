@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from affordnav.bench import joint_method, oracle
+from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.methods import (
     BASELINE,
     ONTOLOGY,
@@ -44,6 +45,7 @@ MISS_RATES: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3)
 METHODS = (BASELINE, ONTOLOGY)
 
 
+@fast_init
 @dataclass(frozen=True)
 class Case:
     """One row of ``benchmark_cases.csv`` plus what the top factor was (our extra columns)."""
@@ -60,6 +62,7 @@ class Case:
     top_hypothetical_cost: float
 
 
+@fast_init
 @dataclass(frozen=True)
 class Level:
     """The outcomes of one seed at one clutter level or miss rate, in ``METHODS`` order."""
@@ -88,6 +91,7 @@ class VariedCase:
     example_explanation: str
 
 
+@fast_init
 @dataclass(frozen=True)
 class SeedResult:
     """Everything one seed contributes; ``None`` for experiments not run."""

@@ -12,11 +12,13 @@ import math
 from collections.abc import Iterable, Sequence, Set
 from dataclasses import dataclass
 
+from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.oracle import OracleTruth
 from affordnav.bench.records import Reasoning
 from affordnav.explanation.ranking import utility
 
 
+@fast_init
 @dataclass(frozen=True)
 class Outcome:
     """How one method did on one environment (at one clutter level or miss rate).
@@ -124,6 +126,7 @@ def summarize(method: str, outcomes: Sequence[Outcome]) -> MethodSummary:
 # -- against the independent oracle (``bench.oracle``) ----------------------------------------
 
 
+@fast_init
 @dataclass(frozen=True)
 class OracleOutcome:
     """How one method did on one environment, judged by the oracle's replanning.

@@ -31,6 +31,7 @@ from typing import TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.paper import BenchEnv, free_map, free_set
 from affordnav.bench.profiles import BenchProfile
 from affordnav.planning.grid import route_costs
@@ -253,6 +254,7 @@ def improves(cost: float, base: float) -> bool:
     return math.isinf(base) or cost < base - REL_TOL * max(1.0, abs(base))
 
 
+@fast_init
 @dataclass(frozen=True)
 class OracleTruth:
     """The oracle's verdict on one environment (see the module docstring)."""

@@ -24,6 +24,7 @@ from types import MappingProxyType
 import numpy as np
 import numpy.typing as npt
 
+from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.profiles import BenchProfile
 
 Cell = tuple[int, int]
@@ -37,6 +38,7 @@ CLUTTER_SEED_STRIDE = 17
 NOISE_SEED_OFFSET = 10000
 
 
+@fast_init
 @dataclass(frozen=True)
 class BenchObject:
     """One object: its cell, its affordances in order and their states (0 unmet, 1 met)."""
@@ -67,6 +69,7 @@ class BenchObject:
         return tuple(a for a in self.affordances if self.states[a] == 0)
 
 
+@fast_init
 @dataclass(frozen=True)
 class BenchEnv:
     """One generated environment; ``free_cells`` keeps the reference's set iteration order.
@@ -190,20 +193,21 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     ``affordnav.reasoning.costs``); walls stay walls.
     """
     free_cost = profile.free_cost
-    base, free_mask = free_map(env, free_cost)
+    base, _free = free_map(env, free_cost)
     size = env.size
     objects = env.objects
-    if all(not o.cells for o in objects):  # one cell each (the paper's objects)
+    free = free_set(env)
+    if all(not o.cells and o.cell in free for o in objects):  # one free cell each (paper)
         at = [y * size + x for x, y in (o.cell for o in objects)]
-        if len(set(at)) == len(at) and free_mask.ravel()[at].all():  # apart, on free cells
+        if len(set(at)) == len(at):  # apart: each cell costs its object's cost
             costs = base.copy()
             flat = costs.ravel()
             cost_of = profile.cost_of
-            flat[at] = [cost_of(o) for o in objects]
+            for i, obj in zip(at, objects, strict=True):  # item by item: faster than fancy
+                flat[i] = cost_of(obj)                     # indexing on a dozen cells
             (sx, sy), (gx, gy) = env.start, env.goal
-            flat[[sy * size + sx, gy * size + gx]] = free_cost
+            flat[sy * size + sx] = flat[gy * size + gx] = free_cost
             return costs
-    free = free_set(env)
     worst: dict[Cell, float] = {}
     for obj in env.objects:
         c = profile.cost_of(obj)

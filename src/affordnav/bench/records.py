@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from affordnav.bench.frozen_init import fast_init
 from affordnav.scene.model import Cell
 
 #: the reference reports the first two ranked candidates (then keeps those with U > 0)
 TOP_K = 2
 
 
+@fast_init
 @dataclass(frozen=True)
 class Candidate:
     """One evaluated intervention h(x, a) (or one baseline pick, with ``utility`` unknown = 0)."""
@@ -30,6 +32,7 @@ class Candidate:
         return (self.object_id, self.affordance)
 
 
+@fast_init
 @dataclass(frozen=True)
 class Reasoning:
     """Baseline cost C0 and every candidate in report order."""
