@@ -22,6 +22,7 @@ import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict
+from operator import attrgetter
 from pathlib import Path
 from typing import TypeVar
 
@@ -39,6 +40,7 @@ from affordnav.bench.metrics import (
     summarize_oracle,
 )
 from affordnav.errors import OutputError
+from affordnav.gc_pause import paused_gc
 from affordnav.outputs.atomic import write_files
 
 CASE_COLUMNS = (
@@ -85,15 +87,29 @@ _FIELD = {float: repr, int: str, bool: lambda v: "1" if v else "0",
           type(None): lambda v: "", str: _quoted}
 
 
-def _column(values: tuple[Cell, ...]) -> Iterable[str]:
-    """One column's fields: a column of one exact type formats in one pass."""
+_BOOL_OR_NONE = {True: "1", False: "0", None: ""}
+_SPECIAL = ('"', ",", "\n")
+
+
+def _column(values: Sequence[Cell]) -> Iterable[str]:
+    """One column's fields: a column of one exact type (or one type and ``None``) formats in
+    one pass; anything else cell by cell."""
     kinds = set(map(type, values))
-    if len(kinds) == 1:
-        (kind,) = kinds
-        if kind is float:
-            return map(repr, values)
-        if kind is int:
-            return map(str, values)
+    none = type(None)
+    if kinds <= {float, none}:
+        return map(repr, values) if none not in kinds else [
+            "" if v is None else repr(v) for v in values]
+    if kinds <= {int, none}:
+        return map(str, values) if none not in kinds else [
+            "" if v is None else str(v) for v in values]
+    if kinds <= {bool, none}:  # only bools and None: True/False cannot meet 1/0 here
+        return map(_BOOL_OR_NONE.__getitem__, values)
+    if kinds == {str}:
+        texts: Sequence[str] = values  # type: ignore[assignment]
+        joined = "".join(texts)
+        if not any(c in joined for c in _SPECIAL):
+            return texts
+        return map(_quoted, texts)
     get = _FIELD.get
     return [get(type(v), _field)(v) for v in values]  # type: ignore[operator]
 
@@ -101,9 +117,16 @@ def _column(values: tuple[Cell, ...]) -> Iterable[str]:
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Cell]]) -> str:
     """CSV as the reference writes it: commas, ``\n``, quoting only where a field needs it."""
     table = list(rows)
+    if not table:
+        return ",".join(header) + "\n"
+    return csv_columns(header, list(zip(*table, strict=True)))
+
+
+def csv_columns(header: Sequence[str], columns: Sequence[Sequence[Cell]]) -> str:
+    """:func:`csv_text` of a table given column by column (all of one length)."""
     lines = [",".join(header)]
-    if table:
-        lines.extend(map(",".join, zip(*map(_column, zip(*table, strict=True)), strict=True)))
+    if columns and columns[0]:
+        lines.extend(map(",".join, zip(*map(_column, columns), strict=True)))
     return "\n".join(lines) + "\n"
 
 
@@ -292,11 +315,8 @@ def _oracle_files(results: BenchResults) -> dict[str, str]:
     files: dict[str, str] = {}
     groups = oracle_groups(results)
     if groups:
-        files["oracle_outcomes.csv"] = csv_text(
-            ("experiment", "level", *ORACLE_COLUMNS),
-            ((e, lvl, *(getattr(o, k) for k in ORACLE_COLUMNS))
-             for e, lvl, outs in groups for o in outs),
-        )
+        files["oracle_outcomes.csv"] = csv_columns(
+            ("experiment", "level", *ORACLE_COLUMNS), _grouped_columns(groups, ORACLE_COLUMNS))
         fields = tuple(OracleSummary.__dataclass_fields__)
         files["oracle_summary.csv"] = csv_text(
             ("experiment", "level", *fields),
@@ -312,7 +332,14 @@ def _oracle_files(results: BenchResults) -> dict[str, str]:
 
 
 def render_files(results: BenchResults) -> dict[str, str]:
-    """File name → text of every CSV/JSON this run produces."""
+    """File name → text of every CSV/JSON this run produces (the cyclic collector paused:
+    the tables hold no cycles, and a full collection would walk every result of the run,
+    gc_pause.py)."""
+    with paused_gc():
+        return _render_files(results)
+
+
+def _render_files(results: BenchResults) -> dict[str, str]:
     files: dict[str, str] = {}
     if "main" in results.experiments:
         files["benchmark_cases.csv"] = csv_text(
@@ -354,10 +381,10 @@ def render_files(results: BenchResults) -> dict[str, str]:
         )
     files["summary.json"] = json.dumps(full_summary(results), indent=2)
     files.update(_oracle_files(results))
-    files["method_outcomes.csv"] = csv_text(
+    files["method_outcomes.csv"] = csv_columns(
         ("experiment", "level", "seed", "method", "gt_size", "precision_at_2", "recall_at_2",
          "base_feasible", "num_predicted", "top_utility", "restores_top1", "restores_top2"),
-        _outcome_rows(results),
+        _grouped_columns(_outcome_groups(results), OUTCOME_COLUMNS),
     )
     files["metrics_summary.csv"] = csv_text(
         ("experiment", "level", "method", "num_envs", "num_with_gt", "precision_at_2",
@@ -370,17 +397,33 @@ def render_files(results: BenchResults) -> dict[str, str]:
     return files
 
 
-def _outcome_rows(results: BenchResults) -> Iterable[Sequence[Cell]]:
+def _grouped_columns(groups: Sequence[tuple[str, float | None, Sequence[object]]],
+                     names: Sequence[str]) -> list[Sequence[Cell]]:
+    """The columns experiment, level and ``names`` (attributes) of every record of every
+    (experiment, level, records) group, in order."""
+    records = [o for _e, _l, outs in groups for o in outs]
+    experiments = [e for e, _l, outs in groups for _ in range(len(outs))]
+    levels = [lvl for _e, lvl, outs in groups for _ in range(len(outs))]
+    if not records:
+        return [experiments, levels, *([] for _ in names)]
+    if len(names) == 1:
+        return [experiments, levels, [getattr(o, names[0]) for o in records]]
+    values = list(zip(*map(attrgetter(*names), records), strict=True))
+    return [experiments, levels, *values]
+
+
+#: the attributes of ``Outcome`` that ``method_outcomes.csv`` writes, in its column order
+OUTCOME_COLUMNS = ("seed", "method", "gt_size", "precision", "recall", "base_feasible",
+                   "num_predicted", "top_utility", "restores_top1", "restores_top2")
+
+
+def _outcome_groups(results: BenchResults) -> list[tuple[str, float | None, Sequence[Outcome]]]:
     groups: list[tuple[str, float | None, Sequence[Outcome]]] = []
     if "main" in results.experiments:
         groups.append(("main", None, results.main))
     groups += [("clutter", lv, outs) for lv, outs in sorted(results.clutter.items())]
     groups += [("noise", lv, outs) for lv, outs in sorted(results.noise.items())]
-    for exp, lvl, outs in groups:
-        for o in outs:
-            yield (exp, lvl, o.seed, o.method, o.gt_size, o.precision, o.recall,
-                   o.base_feasible, o.num_predicted, o.top_utility, o.restores_top1,
-                   o.restores_top2)
+    return groups
 
 
 def write_all(

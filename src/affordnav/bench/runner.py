@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass
 from functools import partial
 
@@ -16,6 +17,7 @@ from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, coll
 from affordnav.bench.methods import EvalMethod
 from affordnav.bench.pool import worker_pool
 from affordnav.bench.varied import MAX_SIZE
+from affordnav.gc_pause import paused_gc
 from affordnav.knowledge.base import KnowledgeBase
 
 Progress = Callable[[int, int], None]
@@ -37,13 +39,17 @@ class Options:
 
 
 def run_chunk(seeds: Sequence[int], options: Options) -> list[SeedResult]:
-    """Run ``seeds`` one after another with ``options`` (the unit of work of every executor)."""
-    return [
-        run_seed(s, options.experiments, options.profile, options.method,
-                 pipeline=options.pipeline, shacl=options.shacl, use_oracle=options.oracle,
-                 max_size=options.max_size, kb=options.kb)
-        for s in seeds
-    ]
+    """Run ``seeds`` one after another with ``options`` (the unit of work of every executor).
+
+    With the fast pipeline the cyclic collector is paused meanwhile (gc_pause.py): a seed's
+    records hold no cycles, and every full collection would walk all results kept so far."""
+    with paused_gc() if options.pipeline == "fast" else nullcontext():
+        return [
+            run_seed(s, options.experiments, options.profile, options.method,
+                     pipeline=options.pipeline, shacl=options.shacl, use_oracle=options.oracle,
+                     max_size=options.max_size, kb=options.kb)
+            for s in seeds
+        ]
 
 
 def chunks(seeds: Sequence[int], jobs: int) -> list[list[int]]:
