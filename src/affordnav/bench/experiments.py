@@ -278,8 +278,14 @@ def clutter_envs(base: BenchEnv, profile: BenchProfile) -> list[BenchEnv]:
 
 def noise_envs(clean: BenchEnv) -> list[BenchEnv]:
     """The noise experiment's corrupted copies, one per miss rate (rate 0 is ``clean``
-    itself: ``corrupt(clean, 0.0) == clean``)."""
-    return [clean if rate == 0.0 else corrupt(clean, rate) for rate in MISS_RATES]
+    itself: ``corrupt(clean, 0.0) == clean``). A copy equal to the previous rate's is that
+    copy (every rate draws the same numbers, so a low rate often drops what a higher one
+    does, or nothing), so that it is reasoned about and judged once."""
+    envs: list[BenchEnv] = []
+    for rate in MISS_RATES:
+        env = clean if rate == 0.0 else corrupt(clean, rate)
+        envs.append(envs[-1] if envs and env == envs[-1] else env)
+    return envs
 
 
 def _clutter(seed: int, run: _Seed, envs: Sequence[BenchEnv]) -> tuple[Level, ...]:

@@ -58,7 +58,8 @@ class World:
         #: per object: its admissible interventions and its cost under each subset fulfilled
         #: (what the profile's rules conclude; never the method's fields)
         self._tables = [profile.subset_costs(o) for o in objects]
-        self._cost_now = np.array([table[_NONE] for _affs, table in self._tables])
+        self._now = [table[_NONE] for _affs, table in self._tables]
+        self._cost_now = np.array(self._now)
         #: per object, the flat indices of its cells that are free
         if all(not o.cells and o.cell in free_cells for o in objects):  # one cell each
             cells = [[y * size + x] for x, y in (o.cell for o in objects)]
@@ -123,13 +124,20 @@ class World:
         """The distinct maps among ``costs_many([(), (k₀,), (k₁,), …])``, built column-wise:
         row 0 is the world as it is, then one row per key that changes its object's cost; and
         per key the row of its map (0 where fulfilling it leaves the map as it is)."""
-        owner, alone = self._alone(keys)
-        changed = np.flatnonzero(alone != self._cost_now[owner])
+        index, tables, now = self._index, self._tables, self._now
         rows = [0] * len(keys)
-        for r, k in enumerate(changed.tolist(), start=1):
-            rows[k] = r
-        per_object = self._per_object(1 + len(changed))
-        per_object[np.arange(1, 1 + len(changed)), owner[changed]] = alone[changed]
+        owners: list[int] = []
+        costs: list[float] = []
+        for k, (oid, a) in enumerate(keys):
+            i = index[oid]
+            c = tables[i][1][frozenset((a,))]
+            if c != now[i]:  # the map changes: a row of its own
+                owners.append(i)
+                costs.append(c)
+                rows[k] = len(owners)
+        per_object = self._per_object(1 + len(owners))
+        if owners:
+            per_object[range(1, 1 + len(owners)), owners] = costs
         return self._maps(per_object), rows
 
     def pair_maps(self, keys: Sequence[Key], single_rows: Sequence[int], no_route: bool = False

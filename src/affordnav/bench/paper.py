@@ -165,7 +165,8 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
     Draws from ``Random(10000 + s)``; a ``random()`` is drawn only for state-0 affordances. An
     object left with no affordance keeps ``choice`` of its original ones. As in the reference,
     a dropped affordance takes its state with it, so the cost rule sees fewer states: a cabinet
-    that was moved but not opened loses "openable" and becomes passable.
+    that was moved but not opened loses "openable" and becomes passable. Where nothing is
+    dropped the result is ``env`` itself.
     """
     rnd = random.Random(NOISE_SEED_OFFSET + env.seed)
     objects = []
@@ -180,6 +181,8 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
             continue
         states = MappingProxyType({a: obj.states[a] for a in kept})
         objects.append(replace(obj, affordances=tuple(kept), states=states))
+    if all(o is c for o, c in zip(objects, env.objects, strict=True)):
+        return env  # nothing dropped: the clean environment itself (its results are known)
     return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
                     tuple(objects))
 
