@@ -9,6 +9,7 @@ import json
 import math
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import pytest
@@ -194,19 +195,28 @@ def test_oracle_replans_from_scratch_without_the_method(monkeypatch: pytest.Monk
                  "cost_array", "planning_engine"):
         monkeypatch.setattr(methods, name, refuse)
     maps: list[int] = []
-    real = oracle_mod.route_costs
+    real = oracle_mod._engine()
 
-    def counting(problems: list[tuple[object, ...]], *a: object, **k: object) -> object:
-        maps.append(len(problems))
-        return real(problems, *a, **k)  # type: ignore[arg-type]
+    class Counting:
+        """The engine, counting every map it searches."""
 
-    monkeypatch.setattr(oracle_mod, "route_costs", counting)
+        def route_costs(self, problems: list[Any], conn: int) -> object:
+            maps.append(len(problems))
+            return real.route_costs(problems, conn)
+
+        def replan_many(self, problems: list[Any], conn: int) -> object:
+            maps.append(sum(1 + len(p[3]) for p in problems))
+            return real.replan_many(problems, conn)
+
+    monkeypatch.setattr(oracle_mod, "_engine", Counting)
     seed = next(s for s in range(100) if oracle(make_environment(s, PAPER), PAPER).pairs)
     maps.clear()
     t = oracle(make_environment(seed, PAPER), PAPER)
     assert sum(maps) == t.replans  # every map searched is counted
     n = len(t.single_costs)
-    assert t.pairs_checked == n * (n - 1) // 2 and t.replans <= 1 + n + t.pairs_checked
+    # the world's own map, each single change, each pair (the world's map once more before
+    # the pairs where they are replanned as changes of it)
+    assert t.pairs_checked == n * (n - 1) // 2 and t.replans <= 2 + n + t.pairs_checked
     # a map is searched once: changes that leave their object as it is share a map
     # every replan is a plain search on a map rebuilt from the world's objects
     keys = list(t.single_costs)

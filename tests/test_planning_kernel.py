@@ -343,6 +343,46 @@ def test_route_costs_equal_shortest_path(eng: Engine, maps: list[Grid]) -> None:
             assert cost == float(all_pairs(costs, conn)[s, g])
 
 
+@pytest.mark.parametrize("eng", ENGINES, ids=[e.name for e in ENGINES])
+@settings(max_examples=150, deadline=None)
+@given(grid=grids(), data=st.data())
+def test_replan_many_equals_a_fresh_search_per_rebuilt_map(
+    eng: Engine, grid: Grid, data: st.DataObject
+) -> None:
+    """replan_many: C0 on the map as given, then each change on its own rebuilt map (costs
+    raised as well as lowered, cells repeated), each equal to scipy on that map."""
+    costs, s, g, conn = grid
+    h, w = costs.shape
+    new_cost = st.one_of(st.just(INF), st.sampled_from([0.5, 1.0, 4.0]),
+                         st.floats(0.01, 100.0, allow_nan=False))
+    changes = data.draw(st.lists(st.lists(
+        st.tuples(st.integers(0, h * w - 1), new_cost), min_size=0, max_size=3), max_size=4))
+    specs = [(tuple(cell(v, w) for v, _c in ch), tuple(c for _v, c in ch)) for ch in changes]
+    ((c0, got),) = eng.replan_many([(costs, cell(s, w), cell(g, w), specs)], conn)
+    assert c0 == float(all_pairs(costs, conn)[s, g])
+    assert len(got) == len(specs)
+    for ch, cost in zip(changes, got, strict=True):
+        rebuilt = costs.copy().ravel()
+        for v, c in ch:
+            rebuilt[v] = c
+        assert cost == float(all_pairs(rebuilt.reshape(h, w), conn)[s, g])
+
+
+def test_replan_many_rejects_bad_changes() -> None:
+    ok = np.ones((2, 3))
+    for eng in ENGINES:
+        with pytest.raises(ValueError, match="outside"):
+            eng.replan_many([(ok, (0, 0), (2, 1), [(((3, 0),), (1.0,))])], 4)
+        with pytest.raises(ValueError, match="NaN"):
+            eng.replan_many([(ok, (0, 0), (2, 1), [(((1, 0),), (math.nan,))])], 4)
+        with pytest.raises(ValueError, match="> 0"):
+            eng.replan_many([(ok, (0, 0), (2, 1), [(((1, 0),), (0.0,))])], 4)
+        with pytest.raises(ValueError, match="one new cost per cell"):
+            eng.replan_many([(ok, (0, 0), (2, 1), [(((1, 0),), (1.0, 2.0))])], 4)
+        assert eng.replan_many([], 4) == []
+        assert eng.replan_many([(ok, (0, 0), (2, 1), [])], 4) == [(3.0, ())]
+
+
 def test_route_costs_reject_bad_maps() -> None:
     for eng in ENGINES:
         with pytest.raises(ValueError, match="outside"):

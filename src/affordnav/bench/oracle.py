@@ -16,8 +16,8 @@ Ground truth (``docs/benchmark.md``):
 Every replan is a plain Dijkstra from the start that stops at the goal (or when the start's
 component is exhausted: a pair that does not connect start and goal costs ∞ after searching
 that component only). The maps of one environment are rebuilt together, as rows of one array
-(:meth:`World.costs_many`), and searched in one call of the planning engine
-(``planning.grid.route_costs``), so the oracle costs about one small search per map.
+(:meth:`World.costs_many`), and searched in one ``route_costs`` call of the planning engine,
+so the oracle costs about one small search per map.
 """
 
 from __future__ import annotations
@@ -34,10 +34,13 @@ import numpy.typing as npt
 from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.paper import BenchEnv, free_map, free_set
 from affordnav.bench.profiles import BenchProfile
-from affordnav.planning.grid import route_costs
+from affordnav.planning.engine import Engine
+from affordnav.planning.engine import default as default_engine
 
 Key = tuple[str, str]
 Pair = frozenset[Key]
+Spec = tuple[tuple[tuple[int, int], ...], tuple[float, ...]]
+"""A change of a map as the planning engine takes it: (cells ``(x, y)``, new costs)."""
 REL_TOL = 1e-9
 _NONE: frozenset[str] = frozenset()
 
@@ -89,6 +92,14 @@ class World:
         #: start and goal cost the free-cell cost (forced only where that changes the map)
         self._ends = [c for c in (sy * size + sx, gy * size + gx)
                       if c in covered or self._empty[c] != free_cost]
+        #: each object one free cell of its own, neither start nor goal: a changed map is the
+        #: world's map with the changed objects' cells at their new costs
+        self.simple = (self._single_owner is None and not self._shared
+                       and len(self._single_cells) == len(objects)
+                       and not any(c in covered for c in self._ends))
+        #: per object of a simple world, its one free cell (x, y)
+        self._cell = ([(c % size, c // size) for c in self._single_cells.tolist()]
+                      if self.simple else [])
 
     def keys(self) -> list[Key]:
         """Every single change h(x, a) of the world, in object then affordance order."""
@@ -178,6 +189,54 @@ class World:
                 i = self._index[oid]
                 per_object[r, i] = self._cost_with(i, {a, b})
         return self._maps(per_object), combos, where
+
+    def world_map(self) -> npt.NDArray[np.float64]:
+        """The cost map ``[y, x]`` of the world as it is (``costs()``)."""
+        size = self.env.size
+        return self._maps(self._per_object(1)).reshape(size, size)
+
+    def single_changes(self, keys: Sequence[Key]) -> tuple[list[Spec], list[int]]:
+        """:meth:`single_maps` of a :attr:`simple` world as cell changes of
+        :meth:`world_map`: one change per key that changes its object's cost, and per key
+        the row of its map (0: the world's own map; ``r``: change ``r - 1``)."""
+        index, tables, now, cell = self._index, self._tables, self._now, self._cell
+        rows = [0] * len(keys)
+        changes: list[Spec] = []
+        for k, (oid, a) in enumerate(keys):
+            i = index[oid]
+            c = tables[i][1][frozenset((a,))]
+            if c != now[i]:
+                changes.append(((cell[i],), (c,)))
+                rows[k] = len(changes)
+        return changes, rows
+
+    def pair_changes(self, keys: Sequence[Key], single_rows: Sequence[int],
+                     no_route: bool = False
+                     ) -> tuple[list[Spec], list[tuple[Key, Key]], list[int | None]]:
+        """:meth:`pair_maps` of a :attr:`simple` world as cell changes of :meth:`world_map`
+        (``r ≥ 0``: change ``r`` here; ``-1 - s`` row s of :meth:`single_changes`; ``None``
+        no route), by the same rules."""
+        index, tables, now, cell = self._index, self._tables, self._now, self._cell
+        info = []
+        for oid, a in keys:
+            i = index[oid]
+            info.append((i, a, tables[i][1][frozenset((a,))]))
+        isinf, isfinite = math.isinf, math.isfinite
+        changes: list[Spec] = []
+        where: list[int | None] = []
+        for x, y in itertools.combinations(range(len(keys)), 2):
+            i, a, ca = info[x]
+            j, b, cb = info[y]
+            if i == j:  # both on one object: its cost with both fulfilled
+                where.append(len(changes))
+                changes.append(((cell[i],), (self._cost_with(i, {a, b}),)))
+            elif (isinf(now[i]) and isfinite(ca) and isinf(now[j]) and isfinite(cb)
+                  if no_route else ca != now[i] and cb != now[j]):
+                where.append(len(changes))
+                changes.append(((cell[i], cell[j]), (ca, cb)))
+            else:
+                where.append(None if no_route else -1 - (single_rows[x] or single_rows[y]))
+        return changes, list(itertools.combinations(keys, 2)), where
 
     def _per_object(self, rows: int) -> npt.NDArray[np.float64]:
         """``rows`` rows of every object's current cost."""
@@ -318,17 +377,87 @@ def oracle(env: BenchEnv, profile: BenchProfile, *, pairs: bool = True) -> Oracl
     return oracle_many((env,), profile, pairs=pairs)[0]
 
 
+_ENGINE: list[Engine] = []
+
+
+def _engine() -> Engine:
+    """The planning engine (``planning.engine.default()``), chosen once per process."""
+    if not _ENGINE:
+        _ENGINE.append(default_engine())
+    return _ENGINE[0]
+
+
 def _route_costs(jobs: Sequence[tuple[World, npt.NDArray[np.float64]]]) -> list[list[float]]:
-    """Per (world, flat maps): each map's route cost, every map searched in one engine call."""
-    problems = []
+    """Per (world, flat maps): each map's route cost, every map searched in one engine call
+    (the rows of each world's fresh C-contiguous float64 block, as the engine takes them)."""
+    problems: list[tuple[npt.NDArray[np.float64], tuple[int, int], tuple[int, int]]] = []
     for world, maps in jobs:
         env, size = world.env, world.env.size
-        problems += [(m, env.start, env.goal) for m in maps.reshape(len(maps), size, size)]
-    costs = route_costs(problems) if problems else []
+        start, goal = env.start, env.goal
+        problems += [(m, start, goal) for m in maps.reshape(len(maps), size, size)]
+    costs = _engine().route_costs(problems, 4) if problems else []
     out, at = [], 0
     for _world, maps in jobs:
-        out.append([float(c) for c in costs[at:at + len(maps)]])
+        out.append(costs[at:at + len(maps)])
         at += len(maps)
+    return out
+
+
+def _searched_singles(worlds: Sequence[World], keys: Sequence[Sequence[Key]]
+                      ) -> list[tuple[list[float], list[int]]]:
+    """Per world: the route cost of each distinct map among the world's and its single
+    changes' (the world's first), and per key the index of its map there. Simple worlds
+    are replanned in one ``replan_many`` call (each change a fresh search on the world's map
+    rebuilt with it), the others as rows of rebuilt maps in one ``route_costs`` call."""
+    out: list[tuple[list[float], list[int]]] = [([], [])] * len(worlds)
+    simple = [k for k, w in enumerate(worlds) if w.simple]
+    if simple:
+        problems, rows = [], []
+        for k in simple:
+            w = worlds[k]
+            changes, r = w.single_changes(keys[k])
+            problems.append((w.world_map(), w.env.start, w.env.goal, changes))
+            rows.append(r)
+        for k, (c0, costs), r in zip(simple, _engine().replan_many(problems, 4), rows,
+                                     strict=True):
+            out[k] = ([c0, *costs], r)
+    other = [k for k, w in enumerate(worlds) if not w.simple]
+    if other:
+        built = [worlds[k].single_maps(keys[k]) for k in other]
+        found = _route_costs([(worlds[k], maps) for k, (maps, _r) in zip(other, built,
+                                                                         strict=True)])
+        for k, (_maps, r), f in zip(other, built, found, strict=True):
+            out[k] = (f, r)
+    return out
+
+
+def _searched_pairs(jobs: Sequence[tuple[World, Sequence[Key], Sequence[int]]]
+                    ) -> list[tuple[list[tuple[Key, Key]], list[int | None], list[float], int]]:
+    """Per (world, keys, single rows) with no route and no single change giving one: every
+    pair (``itertools.combinations`` order), where its cost is (``World.pair_maps``), the
+    route cost of each pair map searched, and how many searches were made (simple worlds in
+    one ``replan_many`` call, which also searches the world's own map again; the others in
+    one ``route_costs`` call)."""
+    out: list[tuple[list[tuple[Key, Key]], list[int | None], list[float], int]] = (
+        [([], [], [], 0)] * len(jobs))
+    simple = [k for k, (w, _ks, _r) in enumerate(jobs) if w.simple]
+    if simple:
+        problems, found = [], []
+        for k in simple:
+            w, ks, r = jobs[k]
+            changes, combos, where = w.pair_changes(ks, r, no_route=True)
+            problems.append((w.world_map(), w.env.start, w.env.goal, changes))
+            found.append((combos, where))
+        for k, (_c0, replanned), (combos, where) in zip(
+                simple, _engine().replan_many(problems, 4), found, strict=True):
+            out[k] = (combos, where, list(replanned), 1 + len(replanned))
+    other = [k for k, (w, _ks, _r) in enumerate(jobs) if not w.simple]
+    if other:
+        built = [jobs[k][0].pair_maps(jobs[k][1], jobs[k][2], no_route=True) for k in other]
+        searched = _route_costs([(jobs[k][0], maps) for k, (maps, _c, _w) in zip(
+            other, built, strict=True)])
+        for k, (_maps, combos, where), costs in zip(other, built, searched, strict=True):
+            out[k] = (combos, where, costs, len(costs))
     return out
 
 
@@ -338,23 +467,21 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     one engine call, then the pairs of those that need them in one more."""
     worlds = [World(env, profile) for env in envs]
     keys = [w.keys() for w in worlds]
-    built = [w.single_maps(ks) for w, ks in zip(worlds, keys, strict=True)]
-    searched = _route_costs([(w, maps) for w, (maps, _rows) in zip(worlds, built, strict=True)])
-    singles = [[found[0], *(found[r] for r in rows)]
-               for found, (_maps, rows) in zip(searched, built, strict=True)]
+    built = _searched_singles(worlds, keys)
+    searched = [found for found, _rows in built]
+    singles = [[found[0], *(found[r] for r in rows)] for found, rows in built]
     needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
              for c in singles]
-    pair_jobs = [(w, *w.pair_maps(ks, rows, no_route=True)) for w, ks, (_m, rows), need
-                 in zip(worlds, keys, built, needs, strict=True) if need]
-    pair_found = iter(_route_costs([(w, maps) for w, maps, _c, _where in pair_jobs]))
-    pair_searched = iter([len(maps) for _w, maps, _c, _where in pair_jobs])
+    pair_jobs = _searched_pairs([(w, ks, rows) for w, ks, (_f, rows), need
+                                 in zip(worlds, keys, built, needs, strict=True) if need])
+    pair_searched = iter([searches for _c, _where, _own, searches in pair_jobs])
     pair_values = iter([
         [math.inf if at is None else own[at] if at >= 0 else found[-1 - at] for at in where]
-        for (_w, _maps, _c, where), own, found in zip(
-            pair_jobs, [next(pair_found) for _ in pair_jobs],
-            [s for s, need in zip(searched, needs, strict=True) if need], strict=True)
+        for (_c, where, own, _n), found in zip(
+            pair_jobs, [s for s, need in zip(searched, needs, strict=True) if need],
+            strict=True)
     ])
-    combos = iter([c for _w, _m, c, _where in pair_jobs])
+    combos = iter([c for c, _where, _own, _n in pair_jobs])
     out = []
     for ks, (base, *costs), need, found in zip(keys, singles, needs, searched, strict=True):
         single = dict(zip(ks, costs, strict=True))

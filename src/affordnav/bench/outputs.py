@@ -103,7 +103,7 @@ def _column(values: Sequence[Cell]) -> Iterable[str]:
         return map(str, values) if none not in kinds else [
             "" if v is None else str(v) for v in values]
     if kinds <= {bool, none}:  # only bools and None: True/False cannot meet 1/0 here
-        return map(_BOOL_OR_NONE.__getitem__, values)
+        return map(_BOOL_OR_NONE.__getitem__, values)  # type: ignore[arg-type]
     if kinds == {str}:
         texts: Sequence[str] = values  # type: ignore[assignment]
         joined = "".join(texts)

@@ -14,7 +14,9 @@
  * - search(...) / search_path(...) evaluate hypothetical cost decreases by the bounded
  *   decrease-only re-search of docs/counterfactual.md ("Method search"), proved exact there.
  * - evaluate_many(problems, connectivity) does fields, C0 and search for many small maps in
- *   one call; route_costs(problems, connectivity) one plain start-goal search per map.
+ *   one call; route_costs(problems, connectivity) one plain start-goal search per map;
+ *   replan_many(problems, connectivity) evaluate_many's problems by one plain search per
+ *   rebuilt map (the independent oracle's brute force).
  *
  * No weight is ever formed differently from the Python engine: an orthogonal step weighs
  * cost(v), a diagonal one cost(v) * sqrt(2), and a label is label(u) + weight.
@@ -1277,6 +1279,139 @@ static PyObject *py_route_costs(PyObject *self, PyObject *const *args, Py_ssize_
     return out;
 }
 
+/* One problem of replan_many: returns a new (c0, (cost, ...)) tuple or NULL. */
+static PyObject *replan_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
+    PyObject *items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
+    if (!items) return NULL;
+    PyObject *result = NULL, *changes = NULL, *costs_out = NULL;
+    Py_buffer cb;
+    int have_c = 0;
+    if (PySequence_Fast_GET_SIZE(items) != 4) {
+        PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
+        goto done;
+    }
+    double min_cost;
+    if (read_cost_map(PySequence_Fast_GET_ITEM(items, 0), &cb, conn, &min_cost) < 0) goto done;
+    have_c = 1;
+    const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
+    const double *costs = (const double *)cb.buf;
+    Py_ssize_t start, goal;
+    if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
+        read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0)
+        goto done;
+    changes = PySequence_Fast(PySequence_Fast_GET_ITEM(items, 3), "changes must be a sequence");
+    if (!changes) goto done;
+    const Py_ssize_t count = PySequence_Fast_GET_SIZE(changes);
+    if (2 * n > *cap) {
+        double *grown = (double *)realloc(*scratch, (size_t)(2 * n) * sizeof(double));
+        if (!grown) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        *scratch = grown;
+        *cap = 2 * n;
+    }
+    double *dist = *scratch, *map = *scratch + n;
+    if (run_dijkstra(costs, n, width, start, conn, 0, dist, goal) < 0) goto done;
+    const double c0 = dist[goal];
+    costs_out = PyTuple_New(count);
+    if (!costs_out) goto done;
+    memcpy(map, costs, (size_t)n * sizeof(double));
+    for (Py_ssize_t k = 0; k < count; k++) {
+        PyObject *pair = PySequence_Fast(PySequence_Fast_GET_ITEM(changes, k),
+                                         "a change must be a (cells, new_costs) pair");
+        if (!pair) goto done;
+        PyObject *cs = NULL, *vs = NULL;
+        Py_ssize_t m = -1, i = 0;
+        int ok = PySequence_Fast_GET_SIZE(pair) == 2;
+        if (!ok) PyErr_SetString(PyExc_TypeError, "a change must be a (cells, new_costs) pair");
+        if (ok) cs = PySequence_Fast(PySequence_Fast_GET_ITEM(pair, 0), "cells must be a sequence");
+        if (cs) vs = PySequence_Fast(PySequence_Fast_GET_ITEM(pair, 1),
+                                     "new costs must be a sequence");
+        if (vs) {
+            m = PySequence_Fast_GET_SIZE(cs);
+            if (PySequence_Fast_GET_SIZE(vs) != m) {
+                PyErr_SetString(PyExc_ValueError, "a change needs exactly one new cost per cell");
+                m = -1;
+            }
+        }
+        /* the rebuilt map: the given one with the change's cells at their new costs */
+        for (; m >= 0 && i < m; i++) {
+            Py_ssize_t v;
+            if (read_cell(PySequence_Fast_GET_ITEM(cs, i), width, height, &v) < 0) break;
+            const double c = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(vs, i));
+            if (c == -1.0 && PyErr_Occurred()) break;
+            if (!(c > 0.0)) {
+                PyErr_SetString(PyExc_ValueError, c != c ? "a cost map may not hold NaN"
+                                                         : "costs must be > 0 (inf = impassable)");
+                break;
+            }
+            map[v] = c;
+        }
+        int failed = m < 0 || i < m;
+        double cost = 0.0;
+        if (!failed && run_dijkstra(map, n, width, start, conn, 0, dist, goal) < 0) failed = 1;
+        if (!failed) cost = dist[goal];
+        /* restore the cells written (a failed change may have written some) */
+        for (Py_ssize_t j = 0; j < i; j++) {
+            Py_ssize_t v;
+            if (read_cell(PySequence_Fast_GET_ITEM(cs, j), width, height, &v) == 0) map[v] = costs[v];
+        }
+        Py_XDECREF(vs);
+        Py_XDECREF(cs);
+        Py_DECREF(pair);
+        if (failed) goto done;
+        PyObject *f = PyFloat_FromDouble(cost);
+        if (!f) goto done;
+        PyTuple_SET_ITEM(costs_out, k, f);
+    }
+    result = Py_BuildValue("(dN)", c0, costs_out);
+    costs_out = NULL;
+done:
+    Py_XDECREF(costs_out);
+    Py_XDECREF(changes);
+    if (have_c) PyBuffer_Release(&cb);
+    Py_DECREF(items);
+    return result;
+}
+
+/* replan_many(problems, connectivity) -> [(c0, (cost, ...)), ...]
+ * The problems of evaluate_many, (costs, start, goal, changes), answered by brute force: per
+ * problem a plain forward Dijkstra from start that stops at goal on the map as given (c0),
+ * then, per change, the same search on the map rebuilt with the change's cells at their new
+ * costs (any cost > 0, raised or lowered). No fields, nothing carried from one search to the
+ * next: what an independent oracle replans, without a Python map per change. */
+static PyObject *py_replan_many(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "replan_many(problems, connectivity)");
+        return NULL;
+    }
+    Py_ssize_t conn;
+    if (get_index(args[1], &conn) < 0) return NULL;
+    if (conn != 4 && conn != 8) {
+        PyErr_SetString(PyExc_ValueError, "connectivity must be 4 or 8");
+        return NULL;
+    }
+    PyObject *seq = PySequence_Fast(args[0], "problems must be a sequence");
+    if (!seq) return NULL;
+    const Py_ssize_t count = PySequence_Fast_GET_SIZE(seq);
+    PyObject *out = PyList_New(count);
+    double *scratch = NULL;
+    Py_ssize_t cap = 0;
+    for (Py_ssize_t i = 0; out && i < count; i++) {
+        PyObject *one = replan_one(PySequence_Fast_GET_ITEM(seq, i), (int)conn, &scratch, &cap);
+        if (!one) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, one);
+    }
+    free(scratch);
+    Py_DECREF(seq);
+    return out;
+}
+
 /* ------------------------------------------------------------------ module */
 
 static PyMethodDef METHODS[] = {
@@ -1294,6 +1429,8 @@ static PyMethodDef METHODS[] = {
      "evaluate_many(problems, connectivity) -> [(c0, (cost, ...)), ...]"},
     {"route_costs", (PyCFunction)(void (*)(void))py_route_costs, METH_FASTCALL,
      "route_costs(problems, connectivity) -> [cost, ...]"},
+    {"replan_many", (PyCFunction)(void (*)(void))py_replan_many, METH_FASTCALL,
+     "replan_many(problems, connectivity) -> [(c0, (cost, ...)), ...]"},
     {NULL, NULL, 0, NULL},
 };
 

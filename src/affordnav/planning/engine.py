@@ -17,7 +17,10 @@ checks this against scipy's ``csgraph.dijkstra`` and brute-force replanning):
 - ``evaluate_many(problems, connectivity)``: fields, C0 and every change's cost for many
   small maps in one call;
 - ``route_costs(problems, connectivity)``: one plain start–goal search per map, many maps in
-  one call.
+  one call;
+- ``replan_many(problems, connectivity)``: ``evaluate_many``'s problems by brute force, one
+  plain start–goal search on the map as given and one on the map rebuilt with each change
+  (any new cost, raised or lowered): an independent oracle's replans in one call.
 
 The C kernel (``_kernel.c``) is built by ``pip install``/``pip install -e`` (hatch_build.py).
 Where it is missing or older than its source (a source checkout, an install made before it
@@ -120,6 +123,10 @@ class CEngine:
         connectivity: int,
     ) -> list[float]:
         result: list[float] = self.kernel.route_costs(problems, connectivity)
+        return result
+
+    def replan_many(self, problems: Sequence[Problem], connectivity: int) -> Many:
+        result: Many = self.kernel.replan_many(problems, connectivity)
         return result
 
 

@@ -167,3 +167,20 @@ class PyEngine:
             d = self.distances(grid.ravel(), w, sy * w + sx, connectivity, target=gy * w + gx)
             out.append(float(d[gy * w + gx]))
         return out
+
+    def replan_many(self, problems: Sequence[Problem], connectivity: int) -> Many:
+        out: Many = []
+        for costs, start, goal, changes in problems:
+            grid = as_cost_array(costs)
+            maps = [grid]
+            for cells, new_costs in changes:
+                if len(cells) != len(new_costs):
+                    raise ValueError("a change needs exactly one new cost per cell")
+                rebuilt = grid.copy()
+                for cell, c in zip(cells, new_costs, strict=True):
+                    (x, y) = check_cell(cell, grid.shape)
+                    rebuilt[y, x] = c
+                maps.append(as_cost_array(rebuilt))
+            found = self.route_costs([(m, start, goal) for m in maps], connectivity)
+            out.append((found[0], tuple(found[1:])))
+        return out
