@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -19,14 +19,11 @@ import numpy.typing as npt
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import ROBOT_HEADING, BenchProfile
 from affordnav.bench.records import TOP_K, Candidate, Reasoning
-from affordnav.explanation import verbalize
 from affordnav.explanation.ranking import utility
-from affordnav.explanation.result import Candidate as ExplainedCandidate
 from affordnav.planning import engine as engines
-from affordnav.planning.counterfactual import Change, evaluate
-from affordnav.planning.grid import shortest_path
-from affordnav.scene.model import Robot, SceneObject
-from affordnav.scene.relations import relation_of
+
+if TYPE_CHECKING:
+    from affordnav.planning.counterfactual import Change
 
 ONTOLOGY = "ontology_guided"
 BASELINE = "semantic_only"
@@ -43,6 +40,8 @@ def _fulfilled_cost(obj: BenchObject, affordance: str, profile: BenchProfile) ->
 
 def _change(env: BenchEnv, obj: BenchObject, affordance: str, profile: BenchProfile) -> Change:
     """h(x, a) on x's cells; a cell shared with other objects keeps their highest cost."""
+    from affordnav.planning.counterfactual import Change  # multi-cell objects only
+
     new = _fulfilled_cost(obj, affordance, profile)
     if not obj.cells:  # one cell, never shared (the paper's objects)
         return Change((obj.cell,), (new,))
@@ -60,6 +59,8 @@ def interventions(
 ) -> tuple[list[tuple[BenchObject, str]], list[Change]]:
     """Every admissible h(x, a) (as the rules conclude for x), in object then affordance
     order, and its cell change."""
+    from affordnav.planning.counterfactual import Change
+
     pairs, specs = intervention_specs(env, profile)
     return pairs, [Change(cells, costs) for cells, costs in specs]
 
@@ -96,6 +97,12 @@ def affordnav_sentence(
     env: BenchEnv, obj: BenchObject, candidate: Candidate, base: float, profile: BenchProfile
 ) -> str:
     """affordnav's request for a factor (``verbalize.factor_sentence``), as ``explain`` says it."""
+    # the verbaliser and the scene's relations: only for profiles with affordnav's sentences
+    from affordnav.explanation import verbalize
+    from affordnav.explanation.result import Candidate as ExplainedCandidate
+    from affordnav.scene.model import Robot, SceneObject
+    from affordnav.scene.relations import relation_of
+
     states = {profile.ontology_name(obj.type_name, a): bool(v) for a, v in obj.states.items()}
     scene_obj = SceneObject(obj.object_id, obj.type_name, obj.footprint, states)
     explained = ExplainedCandidate(
@@ -146,6 +153,9 @@ def reason_many(
             [(costs, env.start, env.goal, specs)
              for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)], 4)
     else:
+        from affordnav.planning.counterfactual import Change, evaluate
+        from affordnav.planning.grid import shortest_path
+
         planned = [
             (shortest_path(costs, env.start, env.goal).cost,
              [float(c) for c in evaluate(costs, env.start, env.goal,

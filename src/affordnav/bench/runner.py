@@ -15,7 +15,6 @@ from functools import partial
 
 from affordnav.bench.experiments import BenchResults, Pipeline, SeedResult, collect, run_seed
 from affordnav.bench.methods import EvalMethod
-from affordnav.bench.pool import worker_pool
 from affordnav.bench.varied import MAX_SIZE
 from affordnav.gc_pause import paused_gc
 from affordnav.knowledge.base import KnowledgeBase
@@ -103,6 +102,8 @@ def run(
             if progress:
                 progress(len(results), total)
     else:  # Ctrl-C / SIGTERM / a failed chunk: the workers are terminated at once
+        from affordnav.bench.pool import worker_pool  # multiprocessing: only with workers
+
         with worker_pool(min(jobs, len(parts))) as pool:
             for done in pool.imap_unordered(partial(run_chunk, options=options), parts):
                 results.extend(done)
