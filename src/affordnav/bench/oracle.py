@@ -217,25 +217,33 @@ class World:
         (``r ≥ 0``: change ``r`` here; ``-1 - s`` row s of :meth:`single_changes`; ``None``
         no route), by the same rules."""
         index, tables, now, cell = self._index, self._tables, self._now, self._cell
-        info = []
+        owner: list[int] = []
+        alone: list[float] = []
         for oid, a in keys:
             i = index[oid]
-            info.append((i, a, tables[i][1][frozenset((a,))]))
-        isinf, isfinite = math.isinf, math.isfinite
+            owner.append(i)
+            alone.append(tables[i][1][frozenset((a,))])
+        n = len(keys)
+        if no_route:  # searched: pairs on one object, and pairs of two changes that open
+            opens = [math.isinf(now[i]) and math.isfinite(c)
+                     for i, c in zip(owner, alone, strict=True)]
+            where: list[int | None] = [None] * (n * (n - 1) // 2)
+            own = [(x, y) for x in range(n) for y in range(x + 1, n)
+                   if owner[x] == owner[y] or (opens[x] and opens[y])]
+        else:  # searched: pairs on one object, and pairs of two changes that change the map
+            changed = [c != now[i] for i, c in zip(owner, alone, strict=True)]
+            where = [-1 - (single_rows[x] or single_rows[y])
+                     for x in range(n) for y in range(x + 1, n)]
+            own = [(x, y) for x in range(n) for y in range(x + 1, n)
+                   if owner[x] == owner[y] or (changed[x] and changed[y])]
         changes: list[Spec] = []
-        where: list[int | None] = []
-        for x, y in itertools.combinations(range(len(keys)), 2):
-            i, a, ca = info[x]
-            j, b, cb = info[y]
+        for x, y in own:
+            i, j = owner[x], owner[y]
+            where[x * (2 * n - x - 1) // 2 + y - x - 1] = len(changes)  # combinations order
             if i == j:  # both on one object: its cost with both fulfilled
-                where.append(len(changes))
-                changes.append(((cell[i],), (self._cost_with(i, {a, b}),)))
-            elif (isinf(now[i]) and isfinite(ca) and isinf(now[j]) and isfinite(cb)
-                  if no_route else ca != now[i] and cb != now[j]):
-                where.append(len(changes))
-                changes.append(((cell[i], cell[j]), (ca, cb)))
+                changes.append(((cell[i],), (self._cost_with(i, {keys[x][1], keys[y][1]}),)))
             else:
-                where.append(None if no_route else -1 - (single_rows[x] or single_rows[y]))
+                changes.append(((cell[i], cell[j]), (alone[x], alone[y])))
         return changes, list(itertools.combinations(keys, 2)), where
 
     def _per_object(self, rows: int) -> npt.NDArray[np.float64]:
