@@ -273,8 +273,30 @@ class BufferedRDFXMLParser(RDFXMLParser):
             expat.buffer_size = 1 << 20
 
         reader.reset = buffered_reset  # type: ignore[attr-defined]
+        _memoize_absolutize(reader.getContentHandler())
         self._parser = reader
         reader.parse(source)
+
+
+def _memoize_absolutize(handler: Any) -> None:
+    """Resolve each (base, IRI reference) pair once.
+
+    rdflib's handler calls ``urljoin`` for every ``rdf:about``, ``rdf:resource``,
+    ``rdf:datatype`` and property name, and a scene names the same few hundred classes,
+    properties and cells again and again: ``urljoin`` was ≈ 30 % of the parse. The result
+    is a pure function of the pair, so a dictionary of the pairs seen (no larger than the
+    graph's own terms) gives the same IRIs."""
+    plain = handler.absolutize
+    memo: dict[tuple[str | None, str], Any] = {}
+
+    def absolutize(uri: str) -> Any:
+        key = (handler.current.base, uri)
+        found = memo.get(key)
+        if found is None:
+            found = memo[key] = plain(uri)
+        return found
+
+    handler.absolutize = absolutize
 
 
 #: the rdflib format name of :class:`BufferedRDFXMLParser`
@@ -287,7 +309,7 @@ def parse_rdfxml(data: bytes, source: str, base: str | None = None) -> Graph:
     if not data.strip():
         raise SceneError(source, "the file is empty; an RDF/XML scene was expected")
     screen(data, source)
-    graph = Graph()
+    graph = Graph(store="SimpleMemory")
     try:
         graph.parse(data=data, format=BUFFERED_XML, publicID=base)
     except SAXParseException as exc:

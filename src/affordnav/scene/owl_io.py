@@ -236,7 +236,10 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
         add((node, _LABEL, Literal(f"cell ({c[0]}, {c[1]})")))
         add((node, vocab.column, _integer(c[0])))
         add((node, vocab.row, _integer(c[1])))
-    g.addN((subject, predicate, obj_, g) for subject, predicate, obj_ in triples)
+    # the store's own add: Graph.addN would check each term's type, and these were built here
+    store_add = g.store.add
+    for statement in triples:
+        store_add(statement, g)
     return g, [onto, *order]
 
 
