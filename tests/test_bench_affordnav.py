@@ -191,9 +191,13 @@ def test_oracle_replans_from_scratch_without_the_method(monkeypatch: pytest.Monk
     def refuse(*a: object, **k: object) -> None:
         raise AssertionError("the oracle used the method")
 
-    for name in ("evaluate", "interventions", "intervention_specs", "reason", "reason_many",
+    import affordnav.planning.counterfactual as counterfactual
+
+    for name in ("interventions", "intervention_specs", "reason", "reason_many",
                  "cost_array", "planning_engine"):
         monkeypatch.setattr(methods, name, refuse)
+    for name in ("evaluate", "evaluate_many", "evaluate_on"):  # the method's evaluator
+        monkeypatch.setattr(counterfactual, name, refuse)
     maps: list[int] = []
     real = oracle_mod._engine()
 
