@@ -358,6 +358,25 @@ class OracleTruth:
             object.__setattr__(self, "_pair_costs", table)
         return table
 
+    def pair_cost_of(self, a: Key, b: Key) -> float | None:
+        """The route cost of the pair {a, b} if it was replanned (where ``needs_pair``), else
+        None: :attr:`pair_costs` without building it (the pairs are in
+        ``itertools.combinations`` order of the single changes)."""
+        combos, values = self.pair_table
+        order = self.__dict__.get("_order")
+        if order is None:
+            order = {k: i for i, k in enumerate(self.single_costs)}
+            object.__setattr__(self, "_order", order)
+        i, j = order.get(a), order.get(b)
+        if i is None or j is None or i == j:
+            return None
+        if i > j:
+            i, j = j, i
+        at = i * (2 * len(order) - i - 1) // 2 + j - i - 1
+        if at < len(combos) and set(combos[at]) == {a, b}:
+            return values[at]
+        return self.pair_costs.get(frozenset((a, b)))
+
     @property
     def feasible(self) -> bool:
         return math.isfinite(self.base_cost)
@@ -520,8 +539,8 @@ def pair_cost(env: BenchEnv, profile: BenchProfile, keys: Iterable[Key],
     """Route cost with every change in ``keys`` applied together (a fresh replan, or the
     replan ``truth`` already made of this pair)."""
     chosen = tuple(keys)
-    if truth is not None:
-        hit = truth.pair_costs.get(frozenset(chosen)) if len(set(chosen)) == 2 else None
+    if truth is not None and len(chosen) == 2:
+        hit = truth.pair_cost_of(*chosen)
         if hit is not None:
             return hit
     return World(env, profile).route(chosen)
