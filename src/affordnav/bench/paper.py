@@ -62,7 +62,7 @@ class BenchObject:
 
     def __post_init__(self) -> None:
         key = (self.type_name, tuple(self.states.items()))
-        object.__setattr__(self, "pattern", _PATTERNS.setdefault(key, len(_PATTERNS)))
+        self.__dict__["pattern"] = _PATTERNS.setdefault(key, len(_PATTERNS))  # frozen
 
     def unresolved(self) -> tuple[str, ...]:
         """Affordances whose state is 0, in the object's order."""
@@ -125,10 +125,17 @@ def _draw_object(
     type_name = rnd.choice(types)
     affordances = type_affordances[type_name]
     if role == "shortcut":
-        states = {a: 0 for a in affordances}
+        values = (0,) * len(affordances)
     else:
-        states = {a: 0 if rnd.random() < UNRESOLVED_PROBABILITY else 1 for a in affordances}
-    return BenchObject(f"o{index}", type_name, cell, affordances, MappingProxyType(states), role)
+        values = tuple([0 if rnd.random() < UNRESOLVED_PROBABILITY else 1 for _ in affordances])
+    key = (type_name, affordances, values)
+    states = _STATES.get(key)
+    if states is None:  # one read-only mapping per (type, affordances, states), shared
+        states = _STATES[key] = MappingProxyType(dict(zip(affordances, values, strict=True)))
+    return BenchObject(f"o{index}", type_name, cell, affordances, states, role)
+
+
+_STATES: dict[tuple[str, tuple[str, ...], tuple[int, ...]], Mapping[str, int]] = {}
 
 
 def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> BenchEnv:
