@@ -531,7 +531,7 @@ def main() -> None:
         ref_wall = statistics.median(wall[(name, "reference")])
         our_wall = statistics.median(wall[(name, "affordnav")])
         print(f"{name:<20} {ref_cpu:16.3f} {our_cpu:16.3f} "
-              f"{statistics.median(ratios):11.1f}× {ref_wall:11.2f} {our_wall:12.2f}")
+              f"{statistics.median(ratios):11.2f}× {ref_wall:11.2f} {our_wall:12.2f}")
     print("ratio = median over rounds of reference CPU / affordnav CPU in the same round")
 
 
