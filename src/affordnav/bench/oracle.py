@@ -191,9 +191,21 @@ class World:
         return self._maps(per_object), combos, where
 
     def world_map(self) -> npt.NDArray[np.float64]:
-        """The cost map ``[y, x]`` of the world as it is (``costs()``)."""
-        size = self.env.size
-        return self._maps(self._per_object(1)).reshape(size, size)
+        """The cost map ``[y, x]`` of the world as it is (``costs()``), built once; read-only."""
+        built = self.__dict__.get("_world_map")
+        if built is None:
+            size = self.env.size
+            if self.simple:  # each object's one cell at its cost, start and goal forced
+                flat = self._empty.copy()
+                for c, v in zip(self._single_cells.tolist(), self._now, strict=True):
+                    flat[c] = v
+                for c in self._ends:
+                    flat[c] = self.profile.free_cost
+            else:
+                flat = self._maps(self._per_object(1))[0]
+            built = self._world_map = flat.reshape(size, size)
+            built.flags.writeable = False
+        return built
 
     def single_changes(self, keys: Sequence[Key]) -> tuple[list[Spec], list[int]]:
         """:meth:`single_maps` of a :attr:`simple` world as cell changes of
