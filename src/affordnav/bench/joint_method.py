@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.methods import planning_engine
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import BenchProfile
@@ -44,6 +45,7 @@ MAX_CHANGES = 2
 _NONE: frozenset[str] = frozenset()
 
 
+@fast_init
 @dataclass(frozen=True)
 class _Costed:
     members: tuple[Intervention, ...]
@@ -86,13 +88,28 @@ Chosen = tuple[tuple[int, Intervention], ...]
 """A set of interventions, each with the index of its object."""
 
 
+_INTERVENTIONS: dict[tuple[str, str, float], Intervention] = {}
+
+
+def _intervention(object_id: str, affordance: str, effort: float) -> Intervention:
+    """``Intervention(object_id, affordance, effort)``, one shared instance per value (an
+    immutable value: the clutter levels and noisy copies of a seed repeat the same ones)."""
+    key = (object_id, affordance, effort)
+    hit = _INTERVENTIONS.get(key)
+    if hit is None:
+        if len(_INTERVENTIONS) > 4096:  # varied maps: many ids
+            _INTERVENTIONS.clear()
+        hit = _INTERVENTIONS[key] = Intervention(object_id, affordance, effort)
+    return hit
+
+
 class _Sets:
     """An environment's interventions, and the cost-map change of any set of them."""
 
     def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
         self.tables = _tables(env, profile)
         effort = profile.effort
-        self.singles = [(i, Intervention(obj.object_id, a, effort(obj.type_name, a)))
+        self.singles = [(i, _intervention(obj.object_id, a, effort(obj.type_name, a)))
                         for i, (obj, affs, _t) in enumerate(self.tables) for a in affs]
         self.owners: dict[Cell, list[int]] = {}
         for i, (obj, _affs, _table) in enumerate(self.tables):
