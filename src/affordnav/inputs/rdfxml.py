@@ -1,4 +1,4 @@
-"""RDF/XML parsed defensively: screened by expat before rdflib sees a byte, errors in one line.
+"""RDF/XML parsed defensively: screened by expat before a parser sees a byte, errors in one line.
 
 Nothing is fetched: external entities and DTDs are refused, ``owl:imports`` are not followed.
 The screen (:func:`screen`) gives the whole document to expat in one call (linear in its
@@ -21,6 +21,9 @@ rdflib's RDF/XML handler joins a literal's text with ``data += chunk``, and expa
 over line by line (and at every character reference), so a literal of n lines cost O(n²):
 800 000 lines took 200 s. The parser here is rdflib's with expat's text buffering switched
 on (``buffer_text``, 1 MiB), which hands the handler a few large chunks instead: linear.
+Where pyoxigraph's parser (Rust) can build the very same graph, it does
+(:mod:`affordnav.inputs.oxigraph_rdfxml`, with what the screen saw); rdflib's parser is the
+fallback and the reference.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from __future__ import annotations
 import json
 import re
 import xml.parsers.expat
-from typing import Any
+from typing import Any, Literal
 from xml.sax import SAXParseException
 
 from rdflib import Graph
@@ -37,6 +40,8 @@ from rdflib.parser import InputSource, Parser
 from rdflib.plugins.parsers.rdfxml import RDFXMLParser, create_parser
 
 from affordnav.errors import SceneError
+from affordnav.inputs import oxigraph_rdfxml
+from affordnav.inputs.oxigraph_rdfxml import DocumentFacts
 
 #: an internal DTD entity may abbreviate a namespace (Protégé does so), nothing longer
 MAX_ENTITY_CHARS = 512
@@ -78,8 +83,10 @@ def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
-def screen(data: bytes, source: str) -> None:
-    """Refuse DTD tricks and oversized structure (module docstring) before rdflib parses."""
+def screen(data: bytes, source: str) -> DocumentFacts:
+    """Refuse DTD tricks and oversized structure (module docstring) before anything parses;
+    what the pass saw that pyoxigraph's parser needs (``oxigraph_rdfxml.DocumentFacts``)."""
+    recorder = oxigraph_rdfxml.Recorder()
     parser = xml.parsers.expat.ParserCreate(namespace_separator=" ")
     parser.namespace_prefixes = True  # names are "namespace local prefix"
     parser.SetParamEntityParsing(xml.parsers.expat.XML_PARAM_ENTITY_PARSING_NEVER)
@@ -146,10 +153,12 @@ def screen(data: bytes, source: str) -> None:
         if _DATATYPE in names:
             datatype = attributes[2 * names.index(_DATATYPE) + 1]
             integer_open = datatype in _INTEGER_TYPES
+        recorder.start(_expanded(name), names, attributes[1::2])
 
     def end(_name: str) -> None:
         nonlocal depth, text_chars, integer_open, integer_chars
         depth -= 1
+        recorder.end()
         text_chars = integer_chars = 0
         integer_open = False
 
@@ -159,6 +168,7 @@ def screen(data: bytes, source: str) -> None:
         if text_chars > MAX_LITERAL_CHARS:
             refuse(f"a text node at line {parser.CurrentLineNumber} is longer than "
                    f"{MAX_LITERAL_CHARS} characters (the limit of one literal)")
+        recorder.text(chunk)
         if integer_open:
             integer_chars += len(chunk) - sum(chunk.count(c) for c in " \t\r\n")
             if integer_chars > MAX_INTEGER_CHARS:
@@ -170,6 +180,7 @@ def screen(data: bytes, source: str) -> None:
     parser.StartElementHandler = start
     parser.EndElementHandler = end
     parser.CharacterDataHandler = text
+    parser.StartNamespaceDeclHandler = recorder.namespace
     try:
         parser.Parse(data, True)
     except LookupError as exc:  # <?xml encoding="..."?> names no codec Python knows
@@ -182,7 +193,8 @@ def screen(data: bytes, source: str) -> None:
     except xml.parsers.expat.ExpatError as exc:
         if "amplification" in str(exc):  # expat's own billion-laughs guard
             refuse(f"entity expansion attack ({_one_line(exc)})")
-        return  # not well-formed: the real parse says where and why
+        recorder.unmatched("not well-formed")  # rdflib's parse says where and why
+    return recorder.facts
 
 
 def _expanded(name: str) -> str:
@@ -304,11 +316,20 @@ BUFFERED_XML = "affordnav-rdfxml"
 rdflib_plugin.register(BUFFERED_XML, Parser, __name__, "BufferedRDFXMLParser")
 
 
-def parse_rdfxml(data: bytes, source: str, base: str | None = None) -> Graph:
-    """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError."""
+def parse_rdfxml(data: bytes, source: str, base: str | None = None, *,
+                 parser: Literal["auto", "rdflib"] = "auto") -> Graph:
+    """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError.
+
+    The graph is rdflib's parser's; ``"auto"`` lets pyoxigraph build it where it can promise
+    exactly that graph (:mod:`affordnav.inputs.oxigraph_rdfxml`, ≈ 7× faster), ``"rdflib"``
+    always parses with rdflib (the reference the tests compare with)."""
     if not data.strip():
         raise SceneError(source, "the file is empty; an RDF/XML scene was expected")
-    screen(data, source)
+    facts = screen(data, source)
+    if parser == "auto":
+        fast = oxigraph_rdfxml.parse(data, base, facts)
+        if fast is not None:
+            return fast
     graph = Graph(store="SimpleMemory")
     try:
         graph.parse(data=data, format=BUFFERED_XML, publicID=base)

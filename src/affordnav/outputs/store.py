@@ -333,11 +333,11 @@ def from_oxigraph(result: Any) -> QueryResult:
 
 
 def _rdflib(term: Any) -> Node | None:
-    """An answer's pyoxigraph term as rdflib's (``validation.data.to_rdflib``); an unbound
+    """An answer's pyoxigraph term as rdflib's (``rdf_terms.to_rdflib``); an unbound
     cell stays None and a term RDF 1.1 lacks (an RDF-star triple) becomes its text."""
     import pyoxigraph
 
-    from affordnav.validation.data import to_rdflib
+    from affordnav.rdf_terms import to_rdflib
 
     if term is None:
         return None

@@ -29,6 +29,8 @@ from rdflib.namespace import RDF, RDFS
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from affordnav.rdf_terms import OxTerm, to_rdflib
+
 Index = dict[Node, dict[Node, list[Node]]]
 _RDF_TYPE, _SUBCLASS_OF = RDF.type, RDFS.subClassOf
 Triple = tuple[Node, Node, Node]
@@ -192,22 +194,6 @@ class RdflibSource:
 
 
 # -- pyoxigraph ----------------------------------------------------------------------------
-
-
-OxTerm = ox.NamedNode | ox.BlankNode | ox.Literal
-
-
-def to_rdflib(term: OxTerm | ox.Triple | ox.DefaultGraph) -> Node:
-    """A pyoxigraph term as an rdflib term (``xsd:string`` literals keep their datatype)."""
-    if isinstance(term, ox.NamedNode):
-        return URIRef(term.value)
-    if isinstance(term, ox.BlankNode):
-        return BNode(term.value)
-    if isinstance(term, ox.Literal):
-        if term.language:
-            return Literal(term.value, lang=term.language)
-        return Literal(term.value, datatype=URIRef(term.datatype.value))
-    raise TypeError(f"cannot use {term!r} as an RDF 1.1 term")
 
 
 _IRI_UNSAFE = re.compile(r'[\x00-\x20<>"{}|^`\\]')
