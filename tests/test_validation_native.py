@@ -28,7 +28,7 @@ from affordnav.knowledge.base import bundled
 from affordnav.knowledge.shapes import shapes_graph
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.validation.data import OxigraphSource, RdflibSource, _memory_spo
+from affordnav.validation.data import Converter, OxigraphSource, RdflibSource, _memory_spo
 from affordnav.validation.program import ShapesError, compile_shapes
 from affordnav.validation.shacl import ValidationResult, bundled_program, validate
 from tracked import tracked
@@ -168,6 +168,23 @@ def test_a_graph_sharing_its_store_is_read_through_the_api() -> None:
     g.add((URIRef("urn:y"), RDF.type, AN.Door))
     assert _memory_spo(g) is None
     assert RdflibSource(g).index([RDF.type]) == {RDF.type: {URIRef("urn:y"): [AN.Door]}}
+
+
+def test_an_aggregate_of_graphs_is_read_through_the_api() -> None:
+    """A ``ReadOnlyGraphAggregate`` has an empty store of its own (the stream explainer's
+    views are such aggregates): its statements come from its parts."""
+    from rdflib.graph import ReadOnlyGraphAggregate
+
+    a, b = Graph(store="SimpleMemory"), Graph()
+    a.add((URIRef("urn:y"), RDF.type, AN.Door))
+    b.add((URIRef("urn:x"), RDF.type, AN.Robot))
+    view = ReadOnlyGraphAggregate([a, b])
+    assert _memory_spo(view) is None
+    assert RdflibSource(view).index([RDF.type]) == {
+        RDF.type: {URIRef("urn:y"): [AN.Door], URIRef("urn:x"): [AN.Robot]}}
+    store = ox.Store()
+    RdflibSource(view).load_into(store, Converter(), None)
+    assert len(store) == 2
 
 
 def test_a_store_source_reads_the_default_graph_only() -> None:

@@ -24,12 +24,13 @@ from typing import TYPE_CHECKING
 from typing import Literal as Engine
 
 import pyoxigraph as ox
-from rdflib import BNode, Graph, Literal, URIRef
+from rdflib import Graph, URIRef
 from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.paths import AlternativePath, InvPath, MulPath, SequencePath
 from rdflib.term import Node
 
 from affordnav.store_pool import StorePool
+from affordnav.validation.data import Converter, RdflibSource
 
 if TYPE_CHECKING:
     from rdflib.plugins.sparql.sparql import Query
@@ -104,50 +105,6 @@ def predicates_of(query: Query) -> frozenset[Node] | None:
     return frozenset(found) if walk(query.algebra) else None
 
 
-class _Converter:
-    """rdflib terms → pyoxigraph terms, memoised (scene graphs repeat the same IRIs a lot)."""
-
-    def __init__(self) -> None:
-        self._memo: dict[Node, ox.NamedNode | ox.BlankNode | ox.Literal] = {}
-
-    def __len__(self) -> int:
-        return len(self._memo)
-
-    def term(self, t: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
-        hit = self._memo.get(t)
-        if hit is not None:
-            return hit
-        out: ox.NamedNode | ox.BlankNode | ox.Literal
-        if isinstance(t, URIRef):
-            out = ox.NamedNode(str(t))
-        elif isinstance(t, BNode):
-            out = ox.BlankNode(str(t))
-        elif isinstance(t, Literal):
-            if t.language:
-                out = ox.Literal(str(t), language=t.language)
-            elif t.datatype is not None:
-                out = ox.Literal(str(t), datatype=ox.NamedNode(str(t.datatype)))
-            else:
-                out = ox.Literal(str(t))
-        else:
-            raise TypeError(f"cannot convert RDF term {t!r}")
-        self._memo[t] = out
-        return out
-
-    def quads_of(self, graph: Graph, predicates: frozenset[Node] | None) -> list[ox.Quad]:
-        """The graph's triples with one of ``predicates`` (all of them for None) as quads."""
-        if predicates is None:
-            return self.quads(graph)
-        out: list[ox.Quad] = []
-        for pred in predicates:
-            out.extend(self.quads(graph.triples((None, pred, None))))
-        return out
-
-    def quads(self, graph: Iterable[tuple[Node, Node, Node]]) -> list[ox.Quad]:
-        term = self.term
-        return [ox.Quad(term(s), term(p), term(o)) for s, p, o in graph]  # type: ignore[arg-type]
-
-
 _TBOX_GRAPH = ox.NamedNode("urn:affordnav:tbox")
 _MEMO_LIMIT = 500_000
 
@@ -162,9 +119,9 @@ class _TBoxStore:
     def __init__(self, tbox: Graph) -> None:
         self.tbox = tbox
         self.size = len(tbox)
-        conv = _Converter()
-        quads = [ox.Quad(q.subject, q.predicate, q.object, _TBOX_GRAPH)
-                 for q in conv.quads(tbox)]
+        conv = Converter()
+        quads = [ox.Quad(conv(s), conv(p), conv(o), _TBOX_GRAPH)  # type: ignore[arg-type]
+                 for s, p, o in tbox]
 
         def build() -> ox.Store:
             store = ox.Store()
@@ -175,7 +132,7 @@ class _TBoxStore:
         self.lock = threading.Lock()
         # terms recur from one timestep to the next (object, cell, class IRIs): keep the
         # converted ones, within a bound
-        self.conv = _Converter()
+        self.conv = Converter()
 
     def rows(self, texts: Sequence[str], graphs: Iterable[Graph]) -> list[list[Row]]:
         """Each query's rows, the scene loaded once for all of them."""
@@ -186,10 +143,9 @@ class _TBoxStore:
         with self.lock, self.pool.loan() as store:  # the pool clears the default graph
             conv = self.conv
             if len(conv) > _MEMO_LIMIT:
-                conv = self.conv = _Converter()
-            wanted = frozenset(needed) if needed is not None else None
-            for g in graphs:
-                store.extend(conv.quads_of(g, wanted))  # small: extend beats bulk_extend
+                conv = self.conv = Converter()
+            for g in graphs:  # as N-Triples text, which pyoxigraph reads fastest
+                RdflibSource(g).load_into(store, conv, needed)
             return [self._select(store, text) for text in texts]
 
     @staticmethod

@@ -58,7 +58,10 @@ class DataSource(Protocol):
 
 def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | None:
     """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
-    holds exactly this graph's triples; else None."""
+    holds exactly this graph's triples; else None (a ``ReadOnlyGraphAggregate`` or a
+    ``Dataset`` keeps its triples elsewhere: its own store is empty or holds more)."""
+    if type(graph) is not Graph:
+        return None
     store = graph.store
     if type(store) is SimpleMemory:  # holds one graph's triples by construction
         spo = getattr(store, "_SimpleMemory__spo", None)
@@ -231,6 +234,10 @@ class Converter:
         self._blank = 0
         self._keep = keep_blank_ids
         self._canonical = False
+
+    def __len__(self) -> int:
+        """How many terms it remembers (callers that keep one bound it)."""
+        return len(self._texts) + len(self._iris) + len(self._literals) + len(self._blanks)
 
     def seed(self, other: Converter) -> None:
         """Start from ``other``'s conversions (the ontology's, say)."""
