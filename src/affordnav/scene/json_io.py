@@ -110,15 +110,16 @@ class _Reader:
                     "map",
                     f"{len(rows[0])}x{len(rows)} exceeds the limit of {MAX_CELLS} cells",
                 )
-            for i, r in enumerate(rows):
-                if not isinstance(r, str) or not r:
-                    raise self.fail(f"map.rows[{i}]", "expected a non-empty string")
-                if len(r) != len(rows[0]):
-                    raise self.fail(f"map.rows[{i}]", "rows must all have the same length")
-                bad = set(r) - {"#", "."}
-                if bad:
-                    raise self.fail(f"map.rows[{i}]", f"unknown map character {min(bad)!r}")
-            grid = GridMap.from_rows(rows)
+            width = len(rows[0]) if isinstance(rows[0], str) else 0
+            grid = None
+            if width and all(isinstance(r, str) and len(r) == width for r in rows):
+                try:  # every row's characters checked at once, vectorized
+                    grid = GridMap.from_rows(rows)
+                except InvalidScene:
+                    pass
+            if grid is None:  # the first bad row, named as the row-by-row reading finds it
+                self._check_rows(rows)
+                grid = GridMap.from_rows(rows)
             for key, actual in (("width", grid.width), ("height", grid.height)):
                 if key in value and self.integer(value[key], f"map.{key}") != actual:
                     raise self.fail(f"map.{key}", f"is {value[key]} but the rows give {actual}")
@@ -138,6 +139,18 @@ class _Reader:
                 raise self.fail(f"map.walls[{i}]", f"cell {list(cell)} is outside the map")
             walls.append(cell)
         return GridMap.from_wall_cells(width, height, walls)
+
+    def _check_rows(self, rows: list[Any]) -> None:
+        """Raise for the first row that is no string, is empty, is of another length or
+        holds a character other than ``#`` and ``.``."""
+        for i, r in enumerate(rows):
+            if not isinstance(r, str) or not r:
+                raise self.fail(f"map.rows[{i}]", "expected a non-empty string")
+            if len(r) != len(rows[0]):
+                raise self.fail(f"map.rows[{i}]", "rows must all have the same length")
+            bad = set(r) - {"#", "."}
+            if bad:
+                raise self.fail(f"map.rows[{i}]", f"unknown map character {min(bad)!r}")
 
     def scene_object(self, value: Any, where: str, grid: GridMap) -> SceneObject:
         keys = {"id", "type", "cells", "affordances"}

@@ -23,6 +23,9 @@ from affordnav.errors import InvalidScene
 
 Cell = tuple[int, int]
 
+#: the map-row characters as bytes: ``#`` a wall, ``.`` a free cell (and the row separator)
+_WALL, _FREE, _NEWLINE = np.uint8(ord("#")), np.uint8(ord(".")), np.uint8(ord("\n"))
+
 
 def _invalid(reason: str) -> InvalidScene:
     """Content the model cannot hold (a SceneError and a ValueError)."""
@@ -116,17 +119,29 @@ class GridMap:
 
     def rows(self) -> list[str]:
         """The map as strings, one per row from the top: ``#`` wall, ``.`` free."""
-        return ["".join("#" if w else "." for w in row) for row in self.walls]
+        text, step = self.rows_text(), self.width + 1
+        return [text[start : start + step - 1] for start in range(0, self.height * step, step)]
+
+    def rows_text(self) -> str:
+        """:meth:`rows` joined by newlines (the an:occupancyRows literal), built in one
+        vectorized step rather than a character per cell."""
+        lines = np.full((self.height, self.width + 1), _NEWLINE, dtype=np.uint8)
+        lines[:, : self.width] = np.where(self.walls, _WALL, _FREE)
+        return lines.tobytes()[:-1].decode("ascii")
 
     @classmethod
     def from_rows(cls, rows: Iterable[str], ros_map: str | None = None) -> GridMap:
         rows = list(rows)
         if not rows or any(len(r) != len(rows[0]) for r in rows):
             raise _invalid("map rows must be non-empty strings of equal length")
-        bad = {ch for r in rows for ch in r} - {"#", "."}
-        if bad:
-            raise _invalid(f"map rows may hold only '#' and '.', found {sorted(bad)!r}")
-        return cls(np.array([[ch == "#" for ch in r] for r in rows], dtype=bool), ros_map)
+        text = "".join(rows)
+        if text.isascii():  # one byte per character: the whole map in one array
+            codes = np.frombuffer(text.encode("ascii"), dtype=np.uint8)
+            walls = codes == _WALL
+            if (walls | (codes == _FREE)).all():
+                return cls(walls.reshape(len(rows), len(rows[0])), ros_map)
+        bad = set(text) - {"#", "."}
+        raise _invalid(f"map rows may hold only '#' and '.', found {sorted(bad)!r}")
 
     @classmethod
     def empty(cls, width: int, height: int) -> GridMap:

@@ -190,7 +190,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
     if scene.map.ros_map is not None:
         add((m, vocab.rosMap, text(scene.map.ros_map)))
     else:
-        add((m, vocab.occupancyRows, Literal("\n".join(scene.map.rows()), datatype=_XSD_STRING)))
+        add((m, vocab.occupancyRows, Literal(scene.map.rows_text(), datatype=_XSD_STRING)))
 
     add((r, vocab.atCell, cell(scene.robot.cell)))
     add((r, vocab.heading, Literal(scene.robot.heading.value, datatype=_XSD_STRING)))
