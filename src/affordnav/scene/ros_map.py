@@ -14,7 +14,6 @@ import numpy as np
 
 from affordnav.errors import SceneError
 from affordnav.inputs.files import read_input, read_input_text
-from affordnav.inputs.yaml_safe import load_yaml, short_repr
 from affordnav.scene.model import GridMap
 
 MAX_CELLS = 4_000_000  # 2000 × 2000; larger maps are refused rather than exhausting memory
@@ -27,6 +26,9 @@ MAX_YAML_BYTES = 64 * 1024
 
 def load_ros_map(yaml_path: str | Path, *, as_written: str | None = None) -> GridMap:
     """Read a map_server YAML and its image. ``as_written`` is the reference kept in the scene."""
+    # PyYAML loads only when a ROS map is read (a JSON or OWL scene with map rows needs none)
+    from affordnav.inputs.yaml_safe import load_yaml, short_repr
+
     path = Path(yaml_path)
     name = str(path)
     text = read_input_text(path, limit=MAX_YAML_BYTES, what="ROS map YAML",
@@ -59,6 +61,8 @@ def load_ros_map(yaml_path: str | Path, *, as_written: str | None = None) -> Gri
 
 
 def _threshold(meta: dict[str, object], key: str, default: float, name: str) -> float:
+    from affordnav.inputs.yaml_safe import short_repr
+
     value = meta.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
         # (the comparison also refuses NaN)
