@@ -302,3 +302,21 @@ def test_write_ros_map_round_trip(tmp_path: Path) -> None:
     assert (tmp_path / "out.pgm").exists()
     back = load_ros_map(tmp_path / "out.yaml")
     assert back == GridMap(g.walls, ros_map=str(tmp_path / "out.yaml"))
+
+
+def _raster_outcome(read, raster: bytes) -> tuple[str, object]:
+    try:
+        return "values", read(raster, 255, "map.pgm").tolist()
+    except SceneError as exc:
+        return "error", str(exc)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.binary(max_size=40) | st.lists(
+    st.sampled_from([b"0", b"7", b"25", b"255", b"0255", b"1000", b"00001", b"12345", b" ",
+                     b"\n", b"\t", b"\x0b", b"\x0c", b"\r", b"#", b"a", b"-", b"."]),
+    max_size=20).map(b"".join))
+def test_plain_raster_whole_array_reading_equals_token_by_token(raster: bytes) -> None:
+    # the vectorized P2 body reading gives the same pixels, or the same first error
+    assert _raster_outcome(ros_map._plain_raster, raster) == _raster_outcome(
+        ros_map._plain_raster_tokens, raster)

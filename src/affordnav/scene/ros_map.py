@@ -124,8 +124,33 @@ def _plain_raster(raster: bytes, maxval: int, name: str) -> np.ndarray:
     """The pixel values of a P2 body: decimal numbers separated by white space.
 
     A value is at most three digits (maxval ≤ 255); a longer digit run is refused before any
-    conversion, so a 5 000-digit "pixel" cannot reach Python's int-string limit.
+    conversion, so a 5 000-digit "pixel" cannot reach Python's int-string limit. The body is
+    checked and converted in whole-array steps; a body that fails a check is read again token
+    by token (:func:`_plain_raster_tokens`) so the error is the one for its first bad token.
     """
+    codes = np.frombuffer(raster, dtype=np.uint8)
+    digit = (codes >= ord("0")) & (codes <= ord("9"))
+    space = np.isin(codes, _PGM_SPACE)
+    nonzero = digit & (codes != ord("0"))
+    # a nonzero digit followed by three more digits: a value of four significant digits
+    too_long = nonzero[:-3] & digit[1:-2] & digit[2:-1] & digit[3:]
+    if not (digit | space).all() or too_long.any():
+        return _plain_raster_tokens(raster, maxval, name)
+    count = int(np.count_nonzero(digit[1:] & ~digit[:-1])) + int(digit[:1].sum())
+    if count == 0:
+        return np.zeros(0, dtype=float)
+    values = np.fromstring(raster, dtype=np.int64, sep=" ")
+    if values.size != count:  # (cannot happen for digits and white space; stay exact)
+        return _plain_raster_tokens(raster, maxval, name)
+    return values.astype(float)
+
+
+#: the bytes ``bytes.split()`` splits on (ASCII white space)
+_PGM_SPACE = np.frombuffer(b" \t\n\r\x0b\x0c", dtype=np.uint8)
+
+
+def _plain_raster_tokens(raster: bytes, maxval: int, name: str) -> np.ndarray:
+    """:func:`_plain_raster` one token at a time: the first bad token names the error."""
     tokens = raster.split()
     for t in tokens:
         if not t.isdigit():
