@@ -2,14 +2,22 @@
 
 For each map size (default 1000 and 2000; bench_size.py's ``map-S`` scene, JSON rows: a wall
 every 50 rows with a door-sized gap, 20 doors, every other one closed) and each source tree
-(this one, and ``--before SRC`` if given, e.g. a ``git archive`` of main before the C kernel,
+(this one, and ``--before SRC`` if given, e.g. the ``src/`` of a ``git archive`` of main,
 run with ``PYTHONPATH=SRC``), in fresh subprocesses, interleaved round by round:
 
 - ``explain()``: ``explain(scene, validate=False)`` after loading, its wall and CPU time, the
   planner's stages from ``Explanation.timings`` (baseline, interventions, factors; wall) and
   the process's peak RSS;
-- ``CLI``: the whole ``python -m affordnav explain scene.json`` command (load, pyshacl
-  validation, explain, output), wall time, CPU time and peak RSS (``os.wait4``).
+- ``CLI``: the whole ``python -m affordnav explain scene.json`` command (load, SHACL
+  validation, explain, output), wall time, CPU time and peak RSS (``os.wait4``), run as the
+  environment gives it (with ``PYTHONDONTWRITEBYTECODE`` set, as on the project VM, every
+  affordnav module is compiled from source on every run);
+- ``CLI pyc``: the same command with a bytecode cache (``PYTHONPYCACHEPREFIX``, warmed by one
+  uncounted run), the way an installed package runs (pip byte-compiles a wheel);
+- ``stages``: the command's steps timed inside one process as ``cli/explain.py`` runs them
+  (importing the command, reading + ABox + validation, ``explain()``, the text answer), CPU;
+- ``imports``: the baseline ``python -c "import rdflib, numpy, scipy.sparse.csgraph,
+  pyoxigraph"`` (bench_startup.py's), the floor under any command of this stack.
 
 On a shared machine wall times grow with the load; CPU times much less.
 
@@ -56,11 +64,38 @@ print(json.dumps({"load": load, "explain": seconds, "explain_cpu": cpu,
                   "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
+STAGES = """
+import sys, time
+c0 = time.process_time()
+from affordnav.cli import build_parser, knowledge
+parser = build_parser("explain")
+import affordnav.cli.explain
+from affordnav.cli.formats import to_text
+from affordnav.explanation.explainer import explain
+from affordnav.validation import load
+args = parser.parse_args(["explain", sys.argv[1]])
+c1 = time.process_time()
+kb = knowledge(args)
+loaded = load.load_input(args.scene, kb=kb, engine="native")
+c2 = time.process_time()
+result = explain(loaded, kb=kb, top_k=args.top)
+c3 = time.process_time()
+text = to_text(result)
+c4 = time.process_time()
+print(json.dumps({"imports": c1 - c0, "load_validate": c2 - c1, "explain": c3 - c2,
+                  "answer": c4 - c3}))
+""".replace("import sys, time", "import json, sys, time")
 
-def _env(src: Path | None) -> dict[str, str]:
+IMPORTS = "import rdflib, numpy, scipy.sparse.csgraph, pyoxigraph"
+
+
+def _env(src: Path | None, pycache: Path | None = None) -> dict[str, str]:
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = str(src)
+    if pycache is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(pycache)
     return env
 
 
@@ -71,10 +106,20 @@ def run_explain(scene: Path, src: Path | None) -> dict[str, Any]:
     return result
 
 
-def run_cli(scene: Path, src: Path | None) -> dict[str, Any]:
-    cmd = [sys.executable, "-m", "affordnav", "explain", str(scene)]
+def run_stages(scene: Path, src: Path | None) -> dict[str, float]:
+    done = subprocess.run([sys.executable, "-c", STAGES, str(scene)], env=_env(src),
+                          capture_output=True, text=True, check=True, timeout=1800)
+    result: dict[str, float] = json.loads(done.stdout.strip().splitlines()[-1])
+    return result
+
+
+def run_cli(scene: Path, src: Path | None, pycache: Path | None = None) -> dict[str, Any]:
+    return _timed([sys.executable, "-m", "affordnav", "explain", str(scene)], src, pycache)
+
+
+def _timed(cmd: list[str], src: Path | None, pycache: Path | None = None) -> dict[str, Any]:
     t = time.perf_counter()
-    proc = subprocess.Popen(cmd, env=_env(src), stdout=subprocess.DEVNULL,
+    proc = subprocess.Popen(cmd, env=_env(src, pycache), stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t
@@ -111,11 +156,18 @@ def main() -> None:
             scene = Path(d) / f"map{size}.json"
             io.save(_scene_on_map(size), scene)
             runs: dict[str, dict[str, list[dict[str, Any]]]] = {
-                t: {"explain": [], "cli": []} for t in trees}
+                t: {"explain": [], "cli": [], "cli_pyc": [], "stages": []} for t in trees}
+            pycaches = {name: Path(d) / f"pyc-{name}" for name in trees}
+            for name, src in trees.items():  # warm each tree's bytecode cache, uncounted
+                run_cli(scene, src, pycaches[name])
+            imports: list[dict[str, Any]] = []
             for _ in range(args.rounds):
+                imports.append(_timed([sys.executable, "-c", IMPORTS], None))
                 for name, src in trees.items():
                     runs[name]["explain"].append(run_explain(scene, src))
                     runs[name]["cli"].append(run_cli(scene, src))
+                    runs[name]["cli_pyc"].append(run_cli(scene, src, pycaches[name]))
+                    runs[name]["stages"].append(run_stages(scene, src))
             same = {json.dumps(r["explain"][0]["factors"]) for r in runs.values()}
             summary: dict[str, dict[str, float]] = {}
             for name, r in runs.items():
@@ -130,10 +182,17 @@ def main() -> None:
                     "cli_s": statistics.median(x["wall"] for x in cli),
                     "cli_cpu_s": statistics.median(x["cpu"] for x in cli),
                     "cli_peak_mib": max(x["peak_rss_mib"] for x in cli),
+                    "cli_pyc_s": statistics.median(x["wall"] for x in r["cli_pyc"]),
+                    "cli_pyc_cpu_s": statistics.median(x["cpu"] for x in r["cli_pyc"]),
                 }
+                for k in ("imports", "load_validate", "explain", "answer"):
+                    summary[name]["stage_" + k] = statistics.median(
+                        x[k] for x in r["stages"])
                 for k in stages:
                     summary[name][k + "_s"] = statistics.median(x["stages"][k] for x in ex)
-            out[str(size)] = {"summary": summary, "runs": runs}
+            floor = {"wall": statistics.median(x["wall"] for x in imports),
+                     "cpu": statistics.median(x["cpu"] for x in imports)}
+            out[str(size)] = {"summary": summary, "runs": runs, "imports": floor}
             first = runs["after"]["explain"][0]
             print(f"\n{size}x{size}, 20 doors: {first['candidates']} candidates, "
                   f"C0 = {first['c0']:g}, {first['status']}; same factors in every tree: "
@@ -150,6 +209,21 @@ def main() -> None:
                 b, a = summary["before"], summary["after"]
                 print(f"{'before/after':<13}" + "".join(
                     f"{b[c] / a[c]:>11.2f}" if a[c] else f"{'-':>11}" for c in cols))
+            print(f"\nthe CLI with a bytecode cache, its steps (CPU s) and the import floor "
+                  f"(`python -c \"{IMPORTS}\"`: {floor['wall']:.3f} s wall, "
+                  f"{floor['cpu']:.3f} s CPU)")
+            steps = ("cli_pyc_s", "cli_pyc_cpu_s", "stage_imports", "stage_load_validate",
+                    "stage_explain", "stage_answer")
+            names = ("CLI pyc s", "cpu s", "imports", "load+valid.", "explain()", "answer")
+            print(f"{'tree':<13}" + "".join(f"{c:>12}" for c in names)
+                  + f"{'CLI/floor':>12}")
+            for name, row in summary.items():
+                print(f"{name:<13}" + "".join(f"{row[c]:>12.3f}" for c in steps)
+                      + f"{row['cli_pyc_cpu_s'] / floor['cpu']:>12.2f}")
+            if "before" in summary:
+                b, a = summary["before"], summary["after"]
+                print(f"{'before/after':<13}" + "".join(
+                    f"{b[c] / a[c]:>12.2f}" if a[c] else f"{'-':>12}" for c in steps))
     print(f"\nload average at the end: {os.getloadavg()[0]:.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2))
