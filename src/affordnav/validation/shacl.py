@@ -26,14 +26,12 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from typing import Literal as TypingLiteral
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
-from rdflib.plugins.sparql import prepareQuery
-from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Node
 
 from affordnav.errors import SceneError, ShapesError
@@ -43,6 +41,9 @@ from affordnav.validation.components import Finding
 from affordnav.validation.data import DataSource, OxigraphSource, RdflibSource
 from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
 from affordnav.validation.sparql import SparqlComponent, findings
+
+if TYPE_CHECKING:
+    from rdflib.plugins.sparql.sparql import Query
 
 ANS = Namespace("https://w3id.org/affordnav/shapes#")
 #: the sh:sourceConstraintComponent of results found by the Python geometry check
@@ -309,6 +310,9 @@ def _copy_shapes_node(
 
 @lru_cache(maxsize=256)
 def _prepared(text: str) -> Query:
+    # rdflib's SPARQL engine (and pyparsing) load only for pyshacl: ≈ 0.17 s of every command
+    from rdflib.plugins.sparql import prepareQuery
+
     return prepareQuery(text)
 
 
