@@ -29,6 +29,8 @@ from rdflib.namespace import RDF, RDFS
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from affordnav.rdf_terms import OxTerm, to_rdflib
+
 Index = dict[Node, dict[Node, list[Node]]]
 _RDF_TYPE, _SUBCLASS_OF = RDF.type, RDFS.subClassOf
 Triple = tuple[Node, Node, Node]
@@ -56,7 +58,10 @@ class DataSource(Protocol):
 
 def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | None:
     """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
-    holds exactly this graph's triples; else None."""
+    holds exactly this graph's triples; else None (a ``ReadOnlyGraphAggregate`` or a
+    ``Dataset`` keeps its triples elsewhere: its own store is empty or holds more)."""
+    if type(graph) is not Graph:
+        return None
     store = graph.store
     if type(store) is SimpleMemory:  # holds one graph's triples by construction
         spo = getattr(store, "_SimpleMemory__spo", None)
@@ -194,22 +199,6 @@ class RdflibSource:
 # -- pyoxigraph ----------------------------------------------------------------------------
 
 
-OxTerm = ox.NamedNode | ox.BlankNode | ox.Literal
-
-
-def to_rdflib(term: OxTerm | ox.Triple | ox.DefaultGraph) -> Node:
-    """A pyoxigraph term as an rdflib term (``xsd:string`` literals keep their datatype)."""
-    if isinstance(term, ox.NamedNode):
-        return URIRef(term.value)
-    if isinstance(term, ox.BlankNode):
-        return BNode(term.value)
-    if isinstance(term, ox.Literal):
-        if term.language:
-            return Literal(term.value, lang=term.language)
-        return Literal(term.value, datatype=URIRef(term.datatype.value))
-    raise TypeError(f"cannot use {term!r} as an RDF 1.1 term")
-
-
 _IRI_UNSAFE = re.compile(r'[\x00-\x20<>"{}|^`\\]')
 
 
@@ -245,6 +234,10 @@ class Converter:
         self._blank = 0
         self._keep = keep_blank_ids
         self._canonical = False
+
+    def __len__(self) -> int:
+        """How many terms it remembers (callers that keep one bound it)."""
+        return len(self._texts) + len(self._iris) + len(self._literals) + len(self._blanks)
 
     def seed(self, other: Converter) -> None:
         """Start from ``other``'s conversions (the ontology's, say)."""
