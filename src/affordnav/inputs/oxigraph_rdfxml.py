@@ -34,6 +34,7 @@ import re
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from urllib.parse import uses_netloc, uses_relative
 
 import pyoxigraph as ox
@@ -108,8 +109,8 @@ _SCHEME = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*:")
 def _dot_segments(reference: str) -> bool:
     """Whether the path of an IRI reference has a ``.`` or ``..`` segment (RFC 3986 removes
     them, ``urljoin`` and rdflib's names do not always)."""
-    if "." not in reference:
-        return False
+    if "/." not in reference and ":." not in reference and not reference.startswith("."):
+        return False  # a dot segment follows a "/", the scheme's ":" or starts the path
     path = reference.split("#", 1)[0].split("?", 1)[0]
     scheme = _SCHEME.match(path)
     if scheme:
@@ -117,6 +118,7 @@ def _dot_segments(reference: str) -> bool:
     return any(segment in (".", "..") for segment in path.split("/"))
 
 
+@lru_cache(maxsize=65536)  # the same IRIs recur throughout a scene
 def _unlike_rfc(reference: str) -> bool:
     """Whether ``urljoin`` may resolve ``reference`` unlike RFC 3986: dot segments, or a
     relative reference with an empty segment (``urljoin`` drops those, RFC 3986 keeps them)."""

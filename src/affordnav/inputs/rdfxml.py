@@ -31,6 +31,7 @@ from __future__ import annotations
 import json
 import re
 import xml.parsers.expat
+from functools import lru_cache
 from typing import Any, Literal
 from xml.sax import SAXParseException
 
@@ -135,16 +136,18 @@ def screen(data: bytes, source: str) -> DocumentFacts:
         if depth > MAX_DEPTH:
             refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
                    f"{parser.CurrentLineNumber}); a scene is a flat list of individuals")
-        size = _written_len(name) + sum(
-            _written_len(a) if i % 2 == 0 else len(a) for i, a in enumerate(attributes)
-        )
-        if size > MAX_TAG_CHARS:
-            refuse(f"the start tag <{_qname(name)[:40]}> at line {parser.CurrentLineNumber} "
-                   f"is {size} characters long (at most {MAX_TAG_CHARS})")
+        # an expanded name is never shorter than the written one: the exact length only
+        # when this upper bound could exceed the limit
+        if len(name) + sum(map(len, attributes)) > MAX_TAG_CHARS:
+            size = _written_len(name) + sum(
+                _written_len(a) if i % 2 == 0 else len(a) for i, a in enumerate(attributes)
+            )
+            if size > MAX_TAG_CHARS:
+                refuse(f"the start tag <{_qname(name)[:40]}> at line "
+                       f"{parser.CurrentLineNumber} is {size} characters long (at most "
+                       f"{MAX_TAG_CHARS})")
         names = [_expanded(a) for a in attributes[0::2]]
-        statements += 1 + sum(
-            1 for a in names if a not in _SYNTAX_ATTRIBUTES and not a.startswith(_XML)
-        )
+        statements += 1 + sum(map(_makes_statement, names))
         if statements > MAX_STATEMENTS:
             refuse(f"more than {MAX_STATEMENTS} XML elements and property attributes, each an "
                    "RDF statement (the limit of a scene file)")
@@ -197,6 +200,13 @@ def screen(data: bytes, source: str) -> DocumentFacts:
     return recorder.facts
 
 
+@lru_cache(maxsize=4096)  # a document uses few distinct names, each many times
+def _makes_statement(attribute: str) -> bool:
+    """Whether an (expanded) attribute name is a property attribute: one RDF statement."""
+    return attribute not in _SYNTAX_ATTRIBUTES and not attribute.startswith(_XML)
+
+
+@lru_cache(maxsize=4096)
 def _expanded(name: str) -> str:
     """``"namespace local"`` of an expat name that may end in its prefix."""
     parts = name.split(" ")
