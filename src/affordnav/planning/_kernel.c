@@ -1176,10 +1176,14 @@ done:
  * (x, y) cells and a sequence of (cells, new_costs) changes. Per problem: both distance
  * fields, C0 and every change's exact cost, as evaluate() gives them, with no Python in
  * between (the paper benchmark's thousands of 15 x 15 maps). */
-static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    (void)self;
+typedef PyObject *(*problem_fn)(PyObject *, int, double **, Py_ssize_t *);
+
+/* The shared body of evaluate_many and replan_many: check (problems, connectivity), answer
+ * each problem with ``one``, sharing one scratch buffer across the problems. */
+static PyObject *many_problems(PyObject *const *args, Py_ssize_t nargs, const char *usage,
+                               problem_fn one_problem) {
     if (nargs != 2) {
-        PyErr_SetString(PyExc_TypeError, "evaluate_many(problems, connectivity)");
+        PyErr_SetString(PyExc_TypeError, usage);
         return NULL;
     }
     Py_ssize_t conn;
@@ -1195,7 +1199,7 @@ static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssiz
     double *scratch = NULL;
     Py_ssize_t cap = 0;
     for (Py_ssize_t i = 0; out && i < count; i++) {
-        PyObject *one = evaluate_one(PySequence_Fast_GET_ITEM(seq, i), (int)conn, &scratch, &cap);
+        PyObject *one = one_problem(PySequence_Fast_GET_ITEM(seq, i), (int)conn, &scratch, &cap);
         if (!one) {
             Py_CLEAR(out);
             break;
@@ -1205,6 +1209,11 @@ static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssiz
     free(scratch);
     Py_DECREF(seq);
     return out;
+}
+
+static PyObject *py_evaluate_many(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+    (void)self;
+    return many_problems(args, nargs, "evaluate_many(problems, connectivity)", evaluate_one);
 }
 
 /* route_costs(problems, connectivity) -> [cost, ...]
@@ -1383,33 +1392,7 @@ done:
  * next: what an independent oracle replans, without a Python map per change. */
 static PyObject *py_replan_many(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     (void)self;
-    if (nargs != 2) {
-        PyErr_SetString(PyExc_TypeError, "replan_many(problems, connectivity)");
-        return NULL;
-    }
-    Py_ssize_t conn;
-    if (get_index(args[1], &conn) < 0) return NULL;
-    if (conn != 4 && conn != 8) {
-        PyErr_SetString(PyExc_ValueError, "connectivity must be 4 or 8");
-        return NULL;
-    }
-    PyObject *seq = PySequence_Fast(args[0], "problems must be a sequence");
-    if (!seq) return NULL;
-    const Py_ssize_t count = PySequence_Fast_GET_SIZE(seq);
-    PyObject *out = PyList_New(count);
-    double *scratch = NULL;
-    Py_ssize_t cap = 0;
-    for (Py_ssize_t i = 0; out && i < count; i++) {
-        PyObject *one = replan_one(PySequence_Fast_GET_ITEM(seq, i), (int)conn, &scratch, &cap);
-        if (!one) {
-            Py_CLEAR(out);
-            break;
-        }
-        PyList_SET_ITEM(out, i, one);
-    }
-    free(scratch);
-    Py_DECREF(seq);
-    return out;
+    return many_problems(args, nargs, "replan_many(problems, connectivity)", replan_one);
 }
 
 /* ------------------------------------------------------------------ module */
