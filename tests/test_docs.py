@@ -28,14 +28,19 @@ def _blocks() -> list[tuple[str, str]]:
 
 @pytest.mark.parametrize(("where", "code"), _blocks(), ids=[w for w, _ in _blocks()])
 def test_doc_example_runs(where: str, code: str, capsys: pytest.CaptureFixture[str]) -> None:
+    _run_in(ROOT, where, code)
+    printed = capsys.readouterr().out.splitlines()
+    assert printed == _expected_output(code), where
+
+
+def _run_in(directory: Path, where: str, code: str) -> None:
+    """Run a docs block as a script in ``directory`` (the working directory restored)."""
     cwd = os.getcwd()
-    os.chdir(ROOT)
+    os.chdir(directory)
     try:
         exec(compile(code, where, "exec"), {"__name__": "__doc_example__"})
     finally:
         os.chdir(cwd)
-    printed = capsys.readouterr().out.splitlines()
-    assert printed == _expected_output(code), where
 
 
 def _expected_output(code: str) -> list[str]:
@@ -103,11 +108,6 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.mark.parametrize(("where", "code"), _other_blocks())
 def test_other_doc_examples_run(where: str, code: str, workspace: Path,
                                 capsys: pytest.CaptureFixture[str]) -> None:
-    cwd = os.getcwd()
-    os.chdir(workspace)
-    try:
-        exec(compile(code, where, "exec"), {"__name__": "__doc_example__"})
-    finally:
-        os.chdir(cwd)
+    _run_in(workspace, where, code)
     printed = capsys.readouterr().out.splitlines()
     assert printed == _expected_output(code), where
