@@ -1,9 +1,10 @@
 """RDF/XML parsed by pyoxigraph into exactly the rdflib graph rdflib's own parser builds.
 
-rdflib's RDF/XML parser is pure Python (≈ 70 µs per statement: 14 s for a 10 000-object
-scene); pyoxigraph's is Rust (≈ 4 µs, and ≈ 15 µs more to make the rdflib terms). The two
-read the same documents into the same RDF 1.1 graph, but an rdflib graph keeps two
-distinctions RDF 1.1 does not, and pyoxigraph drops them:
+rdflib's RDF/XML parser is pure Python (≈ 50 µs per statement: 11 s CPU for a 10 000-object
+scene, measured by ``benchmarks/bench_rdfxml.py``); pyoxigraph's is Rust (≈ 4 µs, and ≈ 12 µs
+more to make the rdflib terms). The two read the same documents into the same RDF 1.1
+graph, but an rdflib graph keeps two distinctions RDF 1.1 does not, and pyoxigraph drops
+them:
 
 - a plain literal (``<p>v</p>``) and an ``xsd:string``-typed one (``rdf:datatype=
   "…#string"``) are different rdflib terms; pyoxigraph gives ``xsd:string`` for both;

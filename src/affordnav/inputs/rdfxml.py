@@ -331,7 +331,7 @@ def parse_rdfxml(data: bytes, source: str, base: str | None = None, *,
     """Parse RDF/XML bytes into a Graph; every failure is a one-line SceneError.
 
     The graph is rdflib's parser's; ``"auto"`` lets pyoxigraph build it where it can promise
-    exactly that graph (:mod:`affordnav.inputs.oxigraph_rdfxml`, ≈ 7× faster), ``"rdflib"``
+    exactly that graph (:mod:`affordnav.inputs.oxigraph_rdfxml`, ≈ 3× faster), ``"rdflib"``
     always parses with rdflib (the reference the tests compare with)."""
     if not data.strip():
         raise SceneError(source, "the file is empty; an RDF/XML scene was expected")
