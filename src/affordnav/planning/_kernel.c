@@ -1093,47 +1093,83 @@ static int read_cost_map(PyObject *obj, Py_buffer *view, int conn, double *min_c
 }
 
 /* One problem of evaluate_many: returns a new (c0, [cost, ...]) tuple or NULL. */
-static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
-    PyObject *items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
-    if (!items) return NULL;
-    PyObject *result = NULL, *changes = NULL, *costs_out = NULL;
+/* One problem of evaluate_many / replan_many, read: (costs, start, goal, changes). */
+typedef struct {
+    PyObject *items, *changes;
     Py_buffer cb;
-    int have_c = 0, have_search = 0;
+    int have_c;
+    const double *costs;
+    Py_ssize_t width, height, n, start, goal, count;
+    double min_cost;
+} Problem;
+
+/* Read ``problem`` into ``p`` (0), or set an exception (-1); close_problem releases what
+ * was read either way. */
+static int open_problem(PyObject *problem, int conn, Problem *p) {
+    p->changes = NULL;
+    p->have_c = 0;
+    p->items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
+    if (!p->items) return -1;
+    if (PySequence_Fast_GET_SIZE(p->items) != 4) {
+        PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
+        return -1;
+    }
+    if (read_cost_map(PySequence_Fast_GET_ITEM(p->items, 0), &p->cb, conn, &p->min_cost) < 0)
+        return -1;
+    p->have_c = 1;
+    p->height = p->cb.shape[0];
+    p->width = p->cb.shape[1];
+    p->n = p->height * p->width;
+    p->costs = (const double *)p->cb.buf;
+    if (read_cell(PySequence_Fast_GET_ITEM(p->items, 1), p->width, p->height, &p->start) < 0 ||
+        read_cell(PySequence_Fast_GET_ITEM(p->items, 2), p->width, p->height, &p->goal) < 0)
+        return -1;
+    p->changes = PySequence_Fast(PySequence_Fast_GET_ITEM(p->items, 3),
+                                 "changes must be a sequence");
+    if (!p->changes) return -1;
+    p->count = PySequence_Fast_GET_SIZE(p->changes);
+    return 0;
+}
+
+static void close_problem(Problem *p) {
+    Py_XDECREF(p->changes);
+    if (p->have_c) PyBuffer_Release(&p->cb);
+    Py_XDECREF(p->items);
+}
+
+/* The shared scratch buffer grown to ``size`` doubles (0), or MemoryError (-1). */
+static int grow_scratch(double **scratch, Py_ssize_t *cap, Py_ssize_t size) {
+    if (size <= *cap) return 0;
+    double *grown = (double *)realloc(*scratch, (size_t)size * sizeof(double));
+    if (!grown) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    *scratch = grown;
+    *cap = size;
+    return 0;
+}
+
+static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
+    PyObject *result = NULL, *costs_out = NULL;
+    int have_search = 0;
     int32_t *cells = NULL;
     double *newc = NULL;
     Py_ssize_t ccap = 0;
     Search s;
-    if (PySequence_Fast_GET_SIZE(items) != 4) {
-        PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
-        goto done;
-    }
-    double min_cost;
-    if (read_cost_map(PySequence_Fast_GET_ITEM(items, 0), &cb, conn, &min_cost) < 0) goto done;
-    have_c = 1;
-    const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
-    const double *costs = (const double *)cb.buf;
-    Py_ssize_t start, goal;
-    if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
-        read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0)
-        goto done;
-    changes = PySequence_Fast(PySequence_Fast_GET_ITEM(items, 3), "changes must be a sequence");
-    if (!changes) goto done;
-    const Py_ssize_t count = PySequence_Fast_GET_SIZE(changes);
+    Problem p;
+    if (open_problem(problem, conn, &p) < 0) goto done;
+    const Py_ssize_t height = p.height, width = p.width, n = p.n, start = p.start, goal = p.goal;
+    const Py_ssize_t count = p.count;
+    const double *costs = p.costs, min_cost = p.min_cost;
+    PyObject *changes = p.changes;
     int opens;
     for (Py_ssize_t k = 0; k < count; k++) { /* validate everything first */
         if (read_change(PySequence_Fast_GET_ITEM(changes, k), costs, width, height, &cells,
                         &newc, &ccap, &opens, 1) < 0)
             goto done;
     }
-    if (2 * n > *cap) {
-        double *grown = (double *)realloc(*scratch, (size_t)(2 * n) * sizeof(double));
-        if (!grown) {
-            PyErr_NoMemory();
-            goto done;
-        }
-        *scratch = grown;
-        *cap = 2 * n;
-    }
+    if (grow_scratch(scratch, cap, 2 * n) < 0) goto done;
     double *d_s = *scratch, *d_g = *scratch + n;
     if (run_dijkstra(costs, n, width, start, conn, 0, d_s, -1) < 0 ||
         run_dijkstra(costs, n, width, goal, conn, 1, d_g, -1) < 0)
@@ -1165,9 +1201,7 @@ done:
     if (have_search) search_free(&s);
     free(cells);
     free(newc);
-    Py_XDECREF(changes);
-    if (have_c) PyBuffer_Release(&cb);
-    Py_DECREF(items);
+    close_problem(&p);
     return result;
 }
 
@@ -1290,36 +1324,14 @@ static PyObject *py_route_costs(PyObject *self, PyObject *const *args, Py_ssize_
 
 /* One problem of replan_many: returns a new (c0, (cost, ...)) tuple or NULL. */
 static PyObject *replan_one(PyObject *problem, int conn, double **scratch, Py_ssize_t *cap) {
-    PyObject *items = PySequence_Fast(problem, "a problem is (costs, start, goal, changes)");
-    if (!items) return NULL;
-    PyObject *result = NULL, *changes = NULL, *costs_out = NULL;
-    Py_buffer cb;
-    int have_c = 0;
-    if (PySequence_Fast_GET_SIZE(items) != 4) {
-        PyErr_SetString(PyExc_TypeError, "a problem is (costs, start, goal, changes)");
-        goto done;
-    }
-    double min_cost;
-    if (read_cost_map(PySequence_Fast_GET_ITEM(items, 0), &cb, conn, &min_cost) < 0) goto done;
-    have_c = 1;
-    const Py_ssize_t height = cb.shape[0], width = cb.shape[1], n = height * width;
-    const double *costs = (const double *)cb.buf;
-    Py_ssize_t start, goal;
-    if (read_cell(PySequence_Fast_GET_ITEM(items, 1), width, height, &start) < 0 ||
-        read_cell(PySequence_Fast_GET_ITEM(items, 2), width, height, &goal) < 0)
-        goto done;
-    changes = PySequence_Fast(PySequence_Fast_GET_ITEM(items, 3), "changes must be a sequence");
-    if (!changes) goto done;
-    const Py_ssize_t count = PySequence_Fast_GET_SIZE(changes);
-    if (2 * n > *cap) {
-        double *grown = (double *)realloc(*scratch, (size_t)(2 * n) * sizeof(double));
-        if (!grown) {
-            PyErr_NoMemory();
-            goto done;
-        }
-        *scratch = grown;
-        *cap = 2 * n;
-    }
+    PyObject *result = NULL, *costs_out = NULL;
+    Problem p;
+    if (open_problem(problem, conn, &p) < 0) goto done;
+    const Py_ssize_t height = p.height, width = p.width, n = p.n, start = p.start, goal = p.goal;
+    const Py_ssize_t count = p.count;
+    const double *costs = p.costs;
+    PyObject *changes = p.changes;
+    if (grow_scratch(scratch, cap, 2 * n) < 0) goto done;
     double *dist = *scratch, *map = *scratch + n;
     if (run_dijkstra(costs, n, width, start, conn, 0, dist, goal) < 0) goto done;
     const double c0 = dist[goal];
@@ -1378,9 +1390,7 @@ static PyObject *replan_one(PyObject *problem, int conn, double **scratch, Py_ss
     costs_out = NULL;
 done:
     Py_XDECREF(costs_out);
-    Py_XDECREF(changes);
-    if (have_c) PyBuffer_Release(&cb);
-    Py_DECREF(items);
+    close_problem(&p);
     return result;
 }
 
