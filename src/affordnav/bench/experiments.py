@@ -28,7 +28,13 @@ from affordnav.bench.methods import (
     semantic_only,
 )
 from affordnav.bench.metrics import OracleOutcome, Outcome, oracle_outcome, outcome
-from affordnav.bench.paper import BenchEnv, add_clutter, corrupt, make_environment
+from affordnav.bench.paper import (
+    BenchEnv,
+    add_clutter,
+    clutter_pool,
+    corrupt,
+    make_environment,
+)
 from affordnav.bench.profiles import BenchProfile, get_profile
 from affordnav.bench.records import Reasoning
 from affordnav.bench.varied import MAX_SIZE, make_varied
@@ -272,7 +278,8 @@ def _main(seed: int, run: _Seed, env: BenchEnv
 def clutter_envs(base: BenchEnv, profile: BenchProfile) -> list[BenchEnv]:
     """The clutter experiment's environments, one per level (level 0 is ``base`` itself:
     ``add_clutter(base, 0) == base``)."""
-    return [base if extra == 0 else add_clutter(base, extra, profile)
+    pool = clutter_pool(base)
+    return [base if extra == 0 else add_clutter(base, extra, profile, pool)
             for extra in CLUTTER_LEVELS]
 
 

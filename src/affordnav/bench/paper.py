@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from types import MappingProxyType
@@ -128,14 +128,50 @@ def _draw_object(
         values = (0,) * len(affordances)
     else:
         values = tuple([0 if rnd.random() < UNRESOLVED_PROBABILITY else 1 for _ in affordances])
+    states, pattern = _shared_states(type_name, affordances, values)
+    return _new_object(_object_id(index), type_name, cell, affordances, states, role, pattern)
+
+
+#: (type, affordances, states) → the one read-only states mapping and its pattern number
+_STATES: dict[tuple[str, tuple[str, ...], tuple[int, ...]], tuple[Mapping[str, int], int]] = {}
+_IDS: list[str] = []
+#: pattern → the unmet affordances of an object with it (``BenchObject.unresolved``)
+_UNMET: dict[int, tuple[str, ...]] = {}
+
+
+def _shared_states(type_name: str, affordances: tuple[str, ...], values: tuple[int, ...]
+                   ) -> tuple[Mapping[str, int], int]:
+    """One read-only states mapping per (type, affordances, states), shared by every object
+    so drawn, and the pattern number ``BenchObject.__post_init__`` would give it."""
     key = (type_name, affordances, values)
-    states = _STATES.get(key)
-    if states is None:  # one read-only mapping per (type, affordances, states), shared
-        states = _STATES[key] = MappingProxyType(dict(zip(affordances, values, strict=True)))
-    return BenchObject(f"o{index}", type_name, cell, affordances, states, role)
+    hit = _STATES.get(key)
+    if hit is None:
+        states = MappingProxyType(dict(zip(affordances, values, strict=True)))
+        pattern = _PATTERNS.setdefault((type_name, tuple(states.items())), len(_PATTERNS))
+        hit = _STATES[key] = (states, pattern)
+    return hit
 
 
-_STATES: dict[tuple[str, tuple[str, ...], tuple[int, ...]], Mapping[str, int]] = {}
+def _object_id(index: int) -> str:
+    """``f"o{index}"``, made once per index."""
+    while len(_IDS) <= index:
+        _IDS.append(f"o{len(_IDS)}")
+    return _IDS[index]
+
+
+_object_new = object.__new__
+
+
+def _new_object(object_id: str, type_name: str, cell: Cell, affordances: tuple[str, ...],
+                states: Mapping[str, int], role: str, pattern: int) -> BenchObject:
+    """``BenchObject(object_id, type_name, cell, affordances, states, role)`` of a one-cell
+    object whose pattern is known: the same instance dictionary, in the same order, without
+    the ``__init__`` and ``__post_init__`` calls (≈ 28 000 objects per paper run)."""
+    obj: BenchObject = _object_new(BenchObject)
+    obj.__dict__.update({"object_id": object_id, "type_name": type_name, "cell": cell,
+                         "affordances": affordances, "states": states, "role": role,
+                         "cells": (), "pattern": pattern})
+    return obj
 
 
 def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> BenchEnv:
@@ -154,16 +190,26 @@ def make_environment(seed: int, profile: BenchProfile, size: int = SIZE) -> Benc
     return BenchEnv(seed, size, start, goal, direct, free, tuple(objects))
 
 
-def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile) -> BenchEnv:
-    """``extra`` more distractors on unoccupied free cells; draws from Random(50000+s+17·extra)."""
+def add_clutter(env: BenchEnv, extra: int, profile: BenchProfile,
+                pool: Sequence[Cell] | None = None) -> BenchEnv:
+    """``extra`` more distractors on unoccupied free cells; draws from Random(50000+s+17·extra).
+
+    ``pool`` is :func:`clutter_pool` of ``env`` if already known (every level shares it)."""
     rnd = random.Random(CLUTTER_SEED_OFFSET + env.seed + CLUTTER_SEED_STRIDE * extra)
-    occupied = {env.start, env.goal, *(o.cell for o in env.objects)}
-    pool = [c for c in env.free_cells if c not in occupied]
+    if pool is None:
+        pool = clutter_pool(env)
     objects = list(env.objects)
     for cell in rnd.sample(pool, min(extra, len(pool))):
         objects.append(_draw_object(rnd, profile, len(objects), cell, "distractor"))
     return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,
                     tuple(objects))
+
+
+def clutter_pool(env: BenchEnv) -> list[Cell]:
+    """The free cells no object, start or goal occupies, in ``free_cells`` order (what
+    :func:`add_clutter` samples from)."""
+    occupied = {env.start, env.goal, *(o.cell for o in env.objects)}
+    return [c for c in env.free_cells if c not in occupied]
 
 
 def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
@@ -176,18 +222,26 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
     dropped the result is ``env`` itself.
     """
     rnd = random.Random(NOISE_SEED_OFFSET + env.seed)
+    draw = rnd.random
     objects = []
     for obj in env.objects:
-        kept = [
-            a for a in obj.affordances if not (obj.states[a] == 0 and rnd.random() < miss_rate)
-        ]
-        if not kept and obj.affordances:
-            kept = [rnd.choice(obj.affordances)]
-        if len(kept) == len(obj.affordances):  # nothing dropped: the object as it is
+        unmet = _UNMET.get(obj.pattern)
+        if unmet is None:
+            unmet = _UNMET[obj.pattern] = obj.unresolved()
+        # one random() per unmet affordance, in the object's order
+        dropped = [a for a in unmet if draw() < miss_rate] if unmet else None
+        if not dropped:  # nothing dropped: the object as it is
             objects.append(obj)
             continue
-        states = MappingProxyType({a: obj.states[a] for a in kept})
-        objects.append(replace(obj, affordances=tuple(kept), states=states))
+        kept = [a for a in obj.affordances if a not in dropped]
+        if not kept:
+            kept = [rnd.choice(obj.affordances)]
+        affordances = tuple(kept)
+        states, pattern = _shared_states(obj.type_name, affordances,
+                                         tuple([obj.states[a] for a in kept]))
+        objects.append(_new_object(obj.object_id, obj.type_name, obj.cell, affordances, states,
+                                   obj.role, pattern) if not obj.cells
+                       else replace(obj, affordances=affordances, states=states))
     if all(o is c for o, c in zip(objects, env.objects, strict=True)):
         return env  # nothing dropped: the clean environment itself (its results are known)
     return BenchEnv(env.seed, env.size, env.start, env.goal, env.direct, env.free_cells,

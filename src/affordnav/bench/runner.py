@@ -97,10 +97,13 @@ def run(
     results: list[SeedResult] = []
     parts = chunks(seeds, jobs)
     if jobs == 1 or len(parts) <= 1:
-        for chunk in parts:
-            results.extend(run_chunk(chunk, options))
-            if progress:
-                progress(len(results), total)
+        # one pause for all chunks: between chunks a full collection would walk every
+        # result kept so far (they hold no cycles; run_chunk's own pause nests in this one)
+        with paused_gc() if pipeline == "fast" else nullcontext():
+            for chunk in parts:
+                results.extend(run_chunk(chunk, options))
+                if progress:
+                    progress(len(results), total)
     else:  # Ctrl-C / SIGTERM / a failed chunk: the workers are terminated at once
         from affordnav.bench.pool import worker_pool  # multiprocessing: only with workers
 
