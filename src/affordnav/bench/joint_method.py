@@ -108,16 +108,25 @@ class _Sets:
 
     def __init__(self, env: BenchEnv, profile: BenchProfile) -> None:
         self.tables = _tables(env, profile)
-        effort = profile.effort
-        self.singles = [(i, _intervention(obj.object_id, a, effort(obj.type_name, a)))
-                        for i, (obj, affs, _t) in enumerate(self.tables) for a in affs]
-        self.owners: dict[Cell, list[int]] = {}
-        for i, (obj, _affs, _table) in enumerate(self.tables):
-            for cell in obj.footprint:
-                self.owners.setdefault(cell, []).append(i)
+        interventions_of = profile.interventions_of
+        self.singles = [(i, _intervention(obj.object_id, a, effort))
+                        for i, obj in enumerate(env.objects)
+                        for a, _cost, effort in interventions_of(obj)]
+        cells = {obj.cell for obj in env.objects}
         #: every object one cell of its own: a change is its objects' cells and new costs
-        self.simple = len(self.owners) == len(self.tables) and all(
-            not obj.cells for obj, _a, _t in self.tables)
+        self.simple = len(cells) == len(env.objects) and all(
+            not obj.cells for obj in env.objects)
+        self._owners: dict[Cell, list[int]] | None = None
+
+    @property
+    def owners(self) -> dict[Cell, list[int]]:
+        """Per cell, the objects covering it (made on first use)."""
+        if self._owners is None:
+            self._owners = {}
+            for i, (obj, _affs, _table) in enumerate(self.tables):
+                for cell in obj.footprint:
+                    self._owners.setdefault(cell, []).append(i)
+        return self._owners
 
     @property
     def noop(self) -> list[bool]:
@@ -158,11 +167,14 @@ class _Sets:
         a pair on two objects gives a route only if both changes make a cell passable."""
         skip = self.noop if not no_route else [not o for o in self.opens]
         singles = self.singles
-        return [
-            (singles[x], singles[y])
-            for x, y in itertools.combinations(range(len(singles)), 2)
-            if singles[x][0] == singles[y][0] or not (skip[x] or skip[y])
-        ]
+        kept = [x for x, s in enumerate(skip) if not s]
+        chosen = set(itertools.combinations(kept, 2))
+        first = 0  # an object's interventions are consecutive: its pairs
+        for x in range(1, len(singles) + 1):
+            if x == len(singles) or singles[x][0] != singles[first][0]:
+                chosen.update(itertools.combinations(range(first, x), 2))
+                first = x
+        return [(singles[x], singles[y]) for x, y in sorted(chosen)]  # combinations order
 
     def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
                      ) -> list[Spec]:

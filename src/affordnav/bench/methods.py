@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from operator import itemgetter
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -70,18 +71,29 @@ def intervention_specs(
 ) -> tuple[list[tuple[BenchObject, str]], list[tuple[tuple[Cell, ...], tuple[float, ...]]]]:
     """:func:`interventions` with each change as the planning engine takes it,
     ``(cells, new costs)``."""
+    pairs, specs, _efforts = _intervention_parts(env, profile)
+    return pairs, specs
+
+
+def _intervention_parts(
+    env: BenchEnv, profile: BenchProfile
+) -> tuple[list[tuple[BenchObject, str]], list[tuple[tuple[Cell, ...], tuple[float, ...]]],
+           list[float]]:
+    """:func:`intervention_specs` and each intervention's effort."""
     pairs: list[tuple[BenchObject, str]] = []
     specs: list[tuple[tuple[Cell, ...], tuple[float, ...]]] = []
-    intervention_costs = profile.intervention_costs
+    efforts: list[float] = []
+    interventions_of = profile.interventions_of
     for obj in env.objects:
-        for a, new in intervention_costs(obj):
+        for a, new, effort in interventions_of(obj):
             pairs.append((obj, a))
+            efforts.append(effort)
             if obj.cells:
                 change = _change(env, obj, a, profile)
                 specs.append((change.cells, change.new_costs))
             else:  # one cell, never shared (the paper's objects)
                 specs.append(((obj.cell,), (new,)))
-    return pairs, specs
+    return pairs, specs, efforts
 
 
 def role_of(env: BenchEnv, obj: BenchObject, profile: BenchProfile) -> str:
@@ -122,13 +134,18 @@ def top_sentence(
     env: BenchEnv, reasoning: Reasoning, profile: BenchProfile
 ) -> str:
     """The example sentence of the top factor in the profile's wording ("" without one)."""
-    top = reasoning.top()
+    return _sentence(env, reasoning.top(), reasoning.base_cost, profile)
+
+
+def _sentence(env: BenchEnv, top: Sequence[Candidate], base: float, profile: BenchProfile
+              ) -> str:
+    """:func:`top_sentence` of a reasoning whose prediction is ``top`` and C0 ``base``."""
     if not top:
         return ""
     if not profile.affordnav_sentences:
         return suggestion(top[0])
     obj = next(o for o in env.objects if o.object_id == top[0].object_id)
-    return affordnav_sentence(env, obj, top[0], reasoning.base_cost, profile)
+    return affordnav_sentence(env, obj, top[0], base, profile)
 
 
 def reason(env: BenchEnv, profile: BenchProfile, method: EvalMethod = "fast") -> Reasoning:
@@ -144,14 +161,14 @@ def reason_many(
     of all of them come from one ``evaluate_many`` call of the planning engine (the same
     numbers as ``shortest_path`` + ``evaluate``, docs/planner.md). ``cost_maps`` (a list)
     receives each environment's cost map."""
-    prepared = [(cost_array(env, profile), *intervention_specs(env, profile)) for env in envs]
+    prepared = [(cost_array(env, profile), *_intervention_parts(env, profile)) for env in envs]
     if cost_maps is not None:
-        cost_maps.extend(costs for costs, _pairs, _specs in prepared)
+        cost_maps.extend(costs for costs, _pairs, _specs, _efforts in prepared)
     planned: Sequence[tuple[float, Sequence[float]]]
     if method == "fast":
         planned = planning_engine().evaluate_many(
             [(costs, env.start, env.goal, specs)
-             for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)], 4)
+             for env, (costs, _pairs, specs, _efforts) in zip(envs, prepared, strict=True)], 4)
     else:
         from affordnav.planning.counterfactual import Change, evaluate
         from affordnav.planning.grid import shortest_path
@@ -161,11 +178,11 @@ def reason_many(
              [float(c) for c in evaluate(costs, env.start, env.goal,
                                          [Change(*c) for c in specs], method=method)]
              if specs else [])
-            for env, (costs, _pairs, specs) in zip(envs, prepared, strict=True)
+            for env, (costs, _pairs, specs, _efforts) in zip(envs, prepared, strict=True)
         ]
     return [
-        _ranked(env, profile, float(base), pairs, new_costs)
-        for env, (_costs, pairs, _changes), (base, new_costs) in zip(
+        _ranked(env, profile, float(base), pairs, efforts, new_costs)
+        for env, (_costs, pairs, _changes, efforts), (base, new_costs) in zip(
             envs, prepared, planned, strict=True)
     ]
 
@@ -181,20 +198,22 @@ def planning_engine() -> engines.Engine:
 
 
 def _ranked(env: BenchEnv, profile: BenchProfile, base: float,
-            pairs: Sequence[tuple[BenchObject, str]], new_costs: Sequence[float]) -> Reasoning:
-    lam, relation, start, effort = profile.lam, profile.relation, env.start, profile.effort
-    #: per object: its role and its direction from the start
-    seen: dict[str, tuple[str, str]] = {}
-    for obj, _a in pairs:
-        if obj.object_id not in seen:
-            seen[obj.object_id] = (role_of(env, obj, profile), relation(start, obj.cell))
-    candidates = [
-        Candidate(obj.object_id, obj.type_name, obj.cell, a, *seen[obj.object_id],
-                  c, utility(base, c, lam), effort(obj.type_name, a))
-        for (obj, a), c in zip(pairs, map(float, new_costs), strict=True)
-    ]
-    r = Reasoning(base, tuple(sorted(candidates, key=profile.ranking_key)))
-    return Reasoning(r.base_cost, r.ranked, top_sentence(env, r, profile))
+            pairs: Sequence[tuple[BenchObject, str]], efforts: Sequence[float],
+            new_costs: Sequence[float]) -> Reasoning:
+    lam, relation, start = profile.lam, profile.relation, env.start
+    candidates = []
+    last: BenchObject | None = None
+    role = direction = ""
+    for (obj, a), effort, c in zip(pairs, efforts, new_costs, strict=True):
+        if obj is not last:  # an object's interventions are consecutive
+            last, role, direction = obj, role_of(env, obj, profile), relation(start, obj.cell)
+        c = float(c)
+        candidates.append(Candidate(obj.object_id, obj.type_name, obj.cell, a, role,
+                                    direction, c, utility(base, c, lam), effort))
+    candidates.sort(key=profile.ranking_key)
+    ranked = tuple(candidates)
+    top = [c for c in ranked[:TOP_K] if c.utility > 0]  # Reasoning.top
+    return Reasoning(base, ranked, _sentence(env, top, base, profile))
 
 
 def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[tuple[str, str]]:
@@ -204,17 +223,21 @@ def semantic_only(env: BenchEnv, profile: BenchProfile, k: int = TOP_K) -> list[
     by object id under the profile's id key; no utility filter (the baseline knows nothing
     about routes). On the paper's map the line is the start's row: −|row − start row|.
     """
-    candidates_of = profile.candidates_of
+    candidates_of, id_key = profile.candidates_of, profile.id_key
     sy = env.start[1]
     level = sy == env.goal[1]
-    scored = [
-        (-(float(abs(obj.cell[1] - sy)) if level and not obj.cells  # one cell, level line
-           else min(line_distance(env, c) for c in obj.footprint)), obj.object_id, affs[0])
-        for obj, affs in ((o, candidates_of(o)) for o in env.objects)
-        if affs
-    ]
-    scored.sort(key=lambda t: (-t[0], profile.id_key(t[1])))
-    return [(oid, aff) for _, oid, aff in scored[:k]]
+    scored = []  # (distance, id key, id, first unmet affordance): closest first
+    for obj in env.objects:
+        affs = candidates_of(obj)
+        if affs:
+            distance = (float(abs(obj.cell[1] - sy)) if level and not obj.cells  # level line
+                        else min(line_distance(env, c) for c in obj.footprint))
+            scored.append((distance, id_key(obj.object_id), obj.object_id, affs[0]))
+    scored.sort(key=_BY_DISTANCE_THEN_ID)  # stable: equal keys keep the objects' order
+    return [(oid, aff) for _d, _key, oid, aff in scored[:k]]
+
+
+_BY_DISTANCE_THEN_ID = itemgetter(0, 1)
 
 
 def line_distance(env: BenchEnv, cell: Cell) -> float:

@@ -43,6 +43,7 @@ Spec = tuple[tuple[tuple[int, int], ...], tuple[float, ...]]
 """A change of a map as the planning engine takes it: (cells ``(x, y)``, new costs)."""
 REL_TOL = 1e-9
 _NONE: frozenset[str] = frozenset()
+_NO_KEYS: frozenset[Key] = frozenset()
 
 
 class World:
@@ -54,52 +55,69 @@ class World:
         size = env.size
         empty, self.free = free_map(env, profile.free_cost)  # the walls and the floor
         self._empty = empty.ravel()
-        free_cells = free_set(env)
         objects = env.objects
         self._bench_objects = objects
         self._index = {o.object_id: i for i, o in enumerate(objects)}
         #: per object: its admissible interventions and its cost under each subset fulfilled
         #: (what the profile's rules conclude; never the method's fields)
-        self._tables = [profile.subset_costs(o) for o in objects]
+        subset_costs = profile.subset_costs
+        self._tables = [subset_costs(o) for o in objects]
         self._now = [table[_NONE] for _affs, table in self._tables]
-        self._cost_now = np.array(self._now)
-        #: per object, the flat indices of its cells that are free
-        if all(not o.cells and o.cell in free_cells for o in objects):  # one cell each
-            cells = [[y * size + x] for x, y in (o.cell for o in objects)]
-        else:
-            cells = [[y * size + x for x, y in o.footprint if (x, y) in free_cells]
-                     for o in objects]
-        flat = [c for mine in cells for c in mine]
-        if len(flat) == len(objects) and len(set(flat)) == len(flat):  # one cell each, apart
-            covered = {c: [i] for i, c in enumerate(flat)}
-            self._single_cells = np.array(flat, dtype=np.intp)
-            self._single_owner = None
-            self._shared = []
-        else:
-            covered = {}
-            for i, mine in enumerate(cells):
-                for cell in mine:
-                    covered.setdefault(cell, []).append(i)
-            single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
-            owners = [o for _c, o in single]
-            #: cells covered by one object, and which (None: object i covers cell i, in order)
-            self._single_cells = np.array([c for c, _o in single], dtype=np.intp)
-            self._single_owner = (None if owners == list(range(len(objects)))
-                                  else np.array(owners, dtype=np.intp))
-            self._shared = [(cell, own) for cell, own in covered.items() if len(own) > 1]
         (sx, sy), (gx, gy) = env.start, env.goal
         free_cost = profile.free_cost
-        #: start and goal cost the free-cell cost (forced only where that changes the map)
-        self._ends = [c for c in (sy * size + sx, gy * size + gx)
-                      if c in covered or self._empty[c] != free_cost]
+        ends = (sy * size + sx, gy * size + gx)
+        free_cells = free_set(env)
+        if all(not o.cells for o in objects):  # one cell each (the paper's objects)
+            cells = [o.cell for o in objects]
+            alone = all(c in free_cells for c in cells)
+        else:  # per object, its free cells
+            mine = [[c for c in o.footprint if c in free_cells] for o in objects]
+            alone = all(len(m) == 1 for m in mine)
+            cells = [m[0] for m in mine] if alone else []
         #: each object one free cell of its own, neither start nor goal: a changed map is the
         #: world's map with the changed objects' cells at their new costs
-        self.simple = (self._single_owner is None and not self._shared
-                       and len(self._single_cells) == len(objects)
-                       and not any(c in covered for c in self._ends))
-        #: per object of a simple world, its one free cell (x, y)
-        self._cell = ([(c % size, c // size) for c in self._single_cells.tolist()]
-                      if self.simple else [])
+        self.simple = (alone and len(set(cells)) == len(cells) and env.start not in cells
+                       and env.goal not in cells)
+        #: per object of a simple world, its one free cell (x, y), and its flat index
+        self._cell = cells if self.simple else []
+        self._flat = [y * size + x for x, y in cells] if self.simple else []
+        #: start and goal cost the free-cell cost (forced only where that changes the map)
+        self._ends = [c for c in ends if self._empty[c] != free_cost]
+        self._layout: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp] | None,
+                            list[tuple[int, list[int]]], npt.NDArray[np.float64]] | None = None
+        if not self.simple:
+            self._ends = [c for c in ends if c in self._covered() or self._empty[c] != free_cost]
+        #: what simple_singles found: its keys, and per key its object and cost alone
+        self._singles: tuple[list[Key], list[int], list[float]] | None = None
+
+    def _covered(self) -> dict[int, list[int]]:
+        """Per free flat cell covered by objects, the indices of the objects covering it."""
+        size, free_cells = self.env.size, free_set(self.env)
+        covered: dict[int, list[int]] = {}
+        for i, o in enumerate(self._bench_objects):
+            for x, y in o.footprint:
+                if (x, y) in free_cells:
+                    covered.setdefault(y * size + x, []).append(i)
+        return covered
+
+    def _cells_layout(self) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp] | None,
+                                     list[tuple[int, list[int]]], npt.NDArray[np.float64]]:
+        """(cells covered by one object, which (None: object i covers cell i, in order), the
+        cells several objects cover with their objects, every object's current cost): what
+        the row-wise map builders read (made on first use; a simple world's searches never
+        need it)."""
+        if self._layout is None:
+            covered = self._covered()
+            single = [(cell, own[0]) for cell, own in covered.items() if len(own) == 1]
+            owners = [o for _c, o in single]
+            self._layout = (
+                np.array([c for c, _o in single], dtype=np.intp),
+                None if owners == list(range(len(self._bench_objects)))
+                else np.array(owners, dtype=np.intp),
+                [(cell, own) for cell, own in covered.items() if len(own) > 1],
+                np.array(self._now, dtype=np.float64),
+            )
+        return self._layout
 
     def keys(self) -> list[Key]:
         """Every single change h(x, a) of the world, in object then affordance order."""
@@ -166,7 +184,7 @@ class World:
         owner, alone = self._alone(keys)
         combos = list(itertools.combinations(keys, 2))
         first, second = _pair_indices(len(keys))
-        now = self._cost_now[owner]
+        now = self._cells_layout()[3][owner]
         changed = alone != now
         same = owner[first] == owner[second]
         if no_route:
@@ -197,7 +215,7 @@ class World:
             size = self.env.size
             if self.simple:  # each object's one cell at its cost, start and goal forced
                 flat = self._empty.copy()
-                for c, v in zip(self._single_cells.tolist(), self._now, strict=True):
+                for c, v in zip(self._flat, self._now, strict=True):
                     flat[c] = v
                 for c in self._ends:
                     flat[c] = self.profile.free_cost
@@ -222,6 +240,30 @@ class World:
                 rows[k] = len(changes)
         return changes, rows
 
+    def simple_singles(self) -> tuple[list[Key], list[Spec], list[int]]:
+        """:meth:`keys` and their :meth:`single_changes` of a :attr:`simple` world, in one
+        pass over the objects' admissible interventions."""
+        keys: list[Key] = []
+        changes: list[Spec] = []
+        rows: list[int] = []
+        owner: list[int] = []
+        alone: list[float] = []
+        intervention_costs = self.profile.intervention_costs
+        for i, (obj, now, cell) in enumerate(zip(self._bench_objects, self._now, self._cell,
+                                                 strict=True)):
+            oid = obj.object_id
+            for a, c in intervention_costs(obj):
+                keys.append((oid, a))
+                owner.append(i)
+                alone.append(c)
+                if c != now:
+                    changes.append(((cell,), (c,)))
+                    rows.append(len(changes))
+                else:
+                    rows.append(0)
+        self._singles = (keys, owner, alone)
+        return keys, changes, rows
+
     def pair_changes(self, keys: Sequence[Key], single_rows: Sequence[int],
                      no_route: bool = False
                      ) -> tuple[list[Spec], list[tuple[Key, Key]], list[int | None]]:
@@ -229,19 +271,27 @@ class World:
         (``r ≥ 0``: change ``r`` here; ``-1 - s`` row s of :meth:`single_changes`; ``None``
         no route), by the same rules."""
         index, tables, now, cell = self._index, self._tables, self._now, self._cell
-        owner: list[int] = []
-        alone: list[float] = []
-        for oid, a in keys:
-            i = index[oid]
-            owner.append(i)
-            alone.append(tables[i][1][frozenset((a,))])
+        known = self._singles
+        if known is not None and known[0] is keys:  # simple_singles' keys: owners known
+            owner, alone = known[1], known[2]
+        else:
+            owner, alone = [], []
+            for oid, a in keys:
+                i = index[oid]
+                owner.append(i)
+                alone.append(tables[i][1][frozenset((a,))])
         n = len(keys)
         if no_route:  # searched: pairs on one object, and pairs of two changes that open
-            opens = [math.isinf(now[i]) and math.isfinite(c)
-                     for i, c in zip(owner, alone, strict=True)]
+            opening = [x for x, (i, c) in enumerate(zip(owner, alone, strict=True))
+                       if math.isinf(now[i]) and math.isfinite(c)]
             where: list[int | None] = [None] * (n * (n - 1) // 2)
-            own = [(x, y) for x in range(n) for y in range(x + 1, n)
-                   if owner[x] == owner[y] or (opens[x] and opens[y])]
+            searched = set(itertools.combinations(opening, 2))
+            first = 0  # the keys of one object are consecutive
+            for x in range(1, n + 1):
+                if x == n or owner[x] != owner[first]:
+                    searched.update(itertools.combinations(range(first, x), 2))
+                    first = x
+            own = sorted(searched)  # combinations order
         else:  # searched: pairs on one object, and pairs of two changes that change the map
             changed = [c != now[i] for i, c in zip(owner, alone, strict=True)]
             where = [-1 - (single_rows[x] or single_rows[y])
@@ -260,8 +310,9 @@ class World:
 
     def _per_object(self, rows: int) -> npt.NDArray[np.float64]:
         """``rows`` rows of every object's current cost."""
-        out = np.empty((rows, len(self._cost_now)))
-        out[:] = self._cost_now
+        now = self._cells_layout()[3]
+        out = np.empty((rows, len(now)))
+        out[:] = now
         return out
 
     def _alone(self, keys: Sequence[Key]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
@@ -276,10 +327,10 @@ class World:
         """Flat maps, one row per row of object costs (see ``costs_many``)."""
         maps = np.empty((len(per_object), self._empty.size))
         maps[:] = self._empty
-        cells, owners = self._single_cells, self._single_owner
+        cells, owners, shared, _now = self._cells_layout()
         if cells.size:
             maps[:, cells] = per_object if owners is None else per_object[:, owners]
-        for cell, covering in self._shared:
+        for cell, covering in shared:
             maps[:, cell] = per_object[:, covering].max(axis=1)
         if self._ends:
             maps[:, self._ends] = self.profile.free_cost
@@ -403,8 +454,14 @@ class OracleTruth:
         return self.positive_count
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "positive_count", sum(
-            improves(c, self.base_cost) for c in self.single_costs.values()))
+        base = self.base_cost  # how many single costs ``improves`` C0, in one pass
+        costs = self.single_costs.values()
+        if math.isinf(base):
+            count = sum(1 for c in costs if not math.isinf(c))
+        else:
+            bound = base - REL_TOL * max(1.0, abs(base))
+            count = sum(1 for c in costs if c < bound)
+        self.__dict__["positive_count"] = count  # frozen: set once, as __init__ would
 
     def cost_of(self, key: Key) -> float:
         """Route cost after ``key`` alone (C0 for a change the world does not admit)."""
@@ -442,19 +499,21 @@ def _route_costs(jobs: Sequence[tuple[World, npt.NDArray[np.float64]]]) -> list[
     return out
 
 
-def _searched_singles(worlds: Sequence[World], keys: Sequence[Sequence[Key]]
-                      ) -> list[tuple[list[float], list[int]]]:
-    """Per world: the route cost of each distinct map among the world's and its single
-    changes' (the world's first), and per key the index of its map there. Simple worlds
-    are replanned in one ``replan_many`` call (each change a fresh search on the world's map
-    rebuilt with it), the others as rows of rebuilt maps in one ``route_costs`` call."""
+def _searched_singles(worlds: Sequence[World]
+                      ) -> tuple[list[list[Key]], list[tuple[list[float], list[int]]]]:
+    """Per world: its keys (:meth:`World.keys`), and the route cost of each distinct map among
+    the world's and its single changes' (the world's first) with per key the index of its
+    map there. Simple worlds are replanned in one ``replan_many`` call (each change a fresh
+    search on the world's map rebuilt with it), the others as rows of rebuilt maps in one
+    ``route_costs`` call."""
+    keys: list[list[Key]] = [[]] * len(worlds)
     out: list[tuple[list[float], list[int]]] = [([], [])] * len(worlds)
     simple = [k for k, w in enumerate(worlds) if w.simple]
     if simple:
         problems, rows = [], []
         for k in simple:
             w = worlds[k]
-            changes, r = w.single_changes(keys[k])
+            keys[k], changes, r = w.simple_singles()
             problems.append((w.world_map(), w.env.start, w.env.goal, changes))
             rows.append(r)
         for k, (c0, costs), r in zip(simple, _engine().replan_many(problems, 4), rows,
@@ -462,12 +521,14 @@ def _searched_singles(worlds: Sequence[World], keys: Sequence[Sequence[Key]]
             out[k] = ([c0, *costs], r)
     other = [k for k, w in enumerate(worlds) if not w.simple]
     if other:
+        for k in other:
+            keys[k] = worlds[k].keys()
         built = [worlds[k].single_maps(keys[k]) for k in other]
         found = _route_costs([(worlds[k], maps) for k, (maps, _r) in zip(other, built,
                                                                          strict=True)])
         for k, (_maps, r), f in zip(other, built, found, strict=True):
             out[k] = (f, r)
-    return out
+    return keys, out
 
 
 def _searched_pairs(jobs: Sequence[tuple[World, Sequence[Key], Sequence[int]]]
@@ -505,8 +566,7 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     """:func:`oracle` for many environments: the single changes of all of them replanned in
     one engine call, then the pairs of those that need them in one more."""
     worlds = [World(env, profile) for env in envs]
-    keys = [w.keys() for w in worlds]
-    built = _searched_singles(worlds, keys)
+    keys, built = _searched_singles(worlds)
     searched = [found for found, _rows in built]
     singles = [[found[0], *(found[r] for r in rows)] for found, rows in built]
     needs = [pairs and math.isinf(c[0]) and not any(map(math.isfinite, c[1:]))
@@ -524,8 +584,12 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
     out = []
     for ks, (base, *costs), need, found in zip(keys, singles, needs, searched, strict=True):
         single = dict(zip(ks, costs, strict=True))
-        best = _best(single)
-        gt = _ties(single, best) if improves(best, base) else set()
+        finite = [c for c in costs if c != math.inf]
+        best = min(finite) if finite else math.inf
+        gt: frozenset[Key] = _NO_KEYS
+        if improves(best, base):  # _ties(single, best), over the list
+            tie = best + REL_TOL * max(1.0, abs(best))
+            gt = frozenset([k for k, c in zip(ks, costs, strict=True) if c <= tie])
         cs: list[tuple[Key, Key]] = next(combos) if need else []
         values: list[float] = next(pair_values) if need else []
         best_pair = min((v for v in values if math.isfinite(v)), default=math.inf)
@@ -535,7 +599,7 @@ def oracle_many(envs: Sequence[BenchEnv], profile: BenchProfile, *, pairs: bool 
         out.append(OracleTruth(
             base_cost=float(base),
             single_costs=single,
-            singles=frozenset(gt),
+            singles=gt,
             best_single_cost=float(best),
             pairs=pair_gt,
             best_pair_cost=float(best_pair),

@@ -236,6 +236,9 @@ def corrupt(env: BenchEnv, miss_rate: float) -> BenchEnv:
         kept = [a for a in obj.affordances if a not in dropped]
         if not kept:
             kept = [rnd.choice(obj.affordances)]
+            if len(kept) == len(obj.affordances):  # its one affordance, kept after all
+                objects.append(obj)
+                continue
         affordances = tuple(kept)
         states, pattern = _shared_states(obj.type_name, affordances,
                                          tuple([obj.states[a] for a in kept]))

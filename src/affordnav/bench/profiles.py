@@ -100,6 +100,8 @@ class BenchProfile:
         default_factory=dict, init=False, compare=False, repr=False)
     _alone: dict[int, tuple[tuple[str, float], ...]] = field(
         default_factory=dict, init=False, compare=False, repr=False)
+    _interventions: dict[int, tuple[tuple[str, float, float], ...]] = field(
+        default_factory=dict, init=False, compare=False, repr=False)
     _draw: list[tuple[tuple[str, ...], Mapping[str, tuple[str, ...]]]] = field(
         default_factory=list, init=False, compare=False, repr=False)
     _free: list[float] = field(default_factory=list, init=False, compare=False, repr=False)
@@ -231,6 +233,16 @@ class BenchProfile:
         if hit is None:
             affs, table = self.subset_costs(obj)
             hit = self._alone[obj.pattern] = tuple((a, table[frozenset((a,))]) for a in affs)
+        return hit
+
+    def interventions_of(self, obj: BenchObject) -> tuple[tuple[str, float, float], ...]:
+        """:meth:`intervention_costs` with each intervention's :meth:`effort`: per admissible
+        intervention of ``obj``, in order, (affordance, cost alone fulfilled, effort) (once
+        per object pattern and run)."""
+        hit = self._interventions.get(obj.pattern)
+        if hit is None:
+            hit = self._interventions[obj.pattern] = tuple(
+                (a, c, self.effort(obj.type_name, a)) for a, c in self.intervention_costs(obj))
         return hit
 
     def object_cost(self, type_name: str, states: Mapping[str, int]) -> float:
