@@ -64,21 +64,15 @@ def outcome(
     """
     p, r = precision_recall(predicted, truth) if truth else (None, None)
     feasible = not math.isinf(judge.base_cost)
-    by_key = judge.by_key()
-    utilities = [by_key[k].utility if k in by_key else 0.0 for k in predicted]
-    restores = [math.isfinite(by_key[k].hypothetical_cost) if k in by_key else False
-                for k in predicted]
+    found = [judge.by_key().get(k) for k in predicted]  # None: not a candidate there
+    top = found[0] if found else None
+    restores = None if feasible else [c is not None and math.isfinite(c.hypothetical_cost)
+                                      for c in found]
     return Outcome(
-        seed=seed,
-        method=method,
-        gt_size=len(truth),
-        precision=p,
-        recall=r,
-        base_feasible=feasible,
-        num_predicted=len(predicted),
-        top_utility=utilities[0] if utilities else 0.0,
-        restores_top1=None if feasible else any(restores[:1]),
-        restores_top2=None if feasible else any(restores[:2]),
+        seed, method, len(truth), p, r, feasible, len(predicted),
+        top.utility if top is not None else 0.0,
+        None if restores is None else any(restores[:1]),
+        None if restores is None else any(restores[:2]),
     )
 
 
@@ -173,9 +167,10 @@ def oracle_outcome(
     gt = truth.singles
     p, r = precision_recall(predicted, gt) if gt else (None, None)
     base = truth.base_cost
-    costs = [truth.cost_of(k) for k in predicted]
-    feasible = truth.feasible
-    needs = truth.needs_pair
+    cost_of = truth.single_costs.get  # OracleTruth.cost_of
+    costs = [cost_of(k, base) for k in predicted]
+    feasible = math.isfinite(base)  # OracleTruth.feasible
+    needs = not feasible and math.isinf(truth.best_single_cost)  # OracleTruth.needs_pair
     has_joint = needs and joint is not None
     return OracleOutcome(
         seed, method, len(gt), p, r, feasible, len(predicted),

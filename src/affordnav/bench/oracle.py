@@ -57,12 +57,10 @@ class World:
         self._empty = empty.ravel()
         objects = env.objects
         self._bench_objects = objects
-        self._index = {o.object_id: i for i, o in enumerate(objects)}
-        #: per object: its admissible interventions and its cost under each subset fulfilled
-        #: (what the profile's rules conclude; never the method's fields)
-        subset_costs = profile.subset_costs
-        self._tables = [subset_costs(o) for o in objects]
-        self._now = [table[_NONE] for _affs, table in self._tables]
+        #: per object, its cost as it is (what the profile's rules conclude; never the
+        #: method's fields)
+        cost_of = profile.cost_of
+        self._now = [cost_of(o) for o in objects]
         (sx, sy), (gx, gy) = env.start, env.goal
         free_cost = profile.free_cost
         ends = (sy * size + sx, gy * size + gx)
@@ -89,6 +87,25 @@ class World:
             self._ends = [c for c in ends if c in self._covered() or self._empty[c] != free_cost]
         #: what simple_singles found: its keys, and per key its object and cost alone
         self._singles: tuple[list[Key], list[int], list[float]] | None = None
+
+    @property
+    def _index(self) -> dict[str, int]:
+        """Per object id, the object's index (made on first use)."""
+        built = self.__dict__.get("_index_built")
+        if built is None:
+            built = self._index_built = {o.object_id: i
+                                         for i, o in enumerate(self._bench_objects)}
+        return built
+
+    @property
+    def _tables(self) -> list[tuple[tuple[str, ...], Mapping[frozenset[str], float]]]:
+        """Per object: its admissible interventions and its cost under each subset of them
+        fulfilled (``BenchProfile.subset_costs``; made on first use)."""
+        built = self.__dict__.get("_tables_built")
+        if built is None:
+            subset_costs = self.profile.subset_costs
+            built = self._tables_built = [subset_costs(o) for o in self._bench_objects]
+        return built
 
     def _covered(self) -> dict[int, list[int]]:
         """Per free flat cell covered by objects, the indices of the objects covering it."""
@@ -270,11 +287,12 @@ class World:
         """:meth:`pair_maps` of a :attr:`simple` world as cell changes of :meth:`world_map`
         (``r ≥ 0``: change ``r`` here; ``-1 - s`` row s of :meth:`single_changes`; ``None``
         no route), by the same rules."""
-        index, tables, now, cell = self._index, self._tables, self._now, self._cell
+        now, cell = self._now, self._cell
         known = self._singles
         if known is not None and known[0] is keys:  # simple_singles' keys: owners known
             owner, alone = known[1], known[2]
         else:
+            index, tables = self._index, self._tables
             owner, alone = [], []
             for oid, a in keys:
                 i = index[oid]
