@@ -65,9 +65,9 @@ class World:
         free_cost = profile.free_cost
         ends = (sy * size + sx, gy * size + gx)
         free_cells = free_set(env)
-        if all(not o.cells for o in objects):  # one cell each (the paper's objects)
+        if not any(o.cells for o in objects):  # one cell each (the paper's objects)
             cells = [o.cell for o in objects]
-            alone = all(c in free_cells for c in cells)
+            alone = free_cells.issuperset(cells)
         else:  # per object, its free cells
             mine = [[c for c in o.footprint if c in free_cells] for o in objects]
             alone = all(len(m) == 1 for m in mine)

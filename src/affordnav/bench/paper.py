@@ -19,6 +19,7 @@ import random
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from operator import attrgetter
 from types import MappingProxyType
 
 import numpy as np
@@ -264,17 +265,16 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     size = env.size
     objects = env.objects
     free = free_set(env)
-    if all(not o.cells and o.cell in free for o in objects):  # one free cell each (paper)
-        at = [y * size + x for x, y in (o.cell for o in objects)]
-        if len(set(at)) == len(at):  # apart: each cell costs its object's cost
-            costs = base.copy()
-            flat = costs.ravel()
-            cost_of = profile.cost_of
-            for i, obj in zip(at, objects, strict=True):  # item by item: faster than fancy
-                flat[i] = cost_of(obj)                     # indexing on a dozen cells
-            (sx, sy), (gx, gy) = env.start, env.goal
-            flat[sy * size + sx] = flat[gy * size + gx] = free_cost
-            return costs
+    cells = list(map(_CELL, objects))
+    if one_free_cell_each(objects, cells, free):  # the paper's objects
+        costs = base.copy()
+        flat = costs.ravel()
+        cost_of = profile.cost_of
+        for (x, y), obj in zip(cells, objects, strict=True):  # item by item: faster than
+            flat[y * size + x] = cost_of(obj)                  # fancy indexing on a dozen
+        (sx, sy), (gx, gy) = env.start, env.goal
+        flat[sy * size + sx] = flat[gy * size + gx] = free_cost
+        return costs
     worst: dict[Cell, float] = {}
     for obj in env.objects:
         c = profile.cost_of(obj)
@@ -285,6 +285,18 @@ def cost_array(env: BenchEnv, profile: BenchProfile) -> npt.NDArray[np.float64]:
     costs = base.copy()
     costs.ravel()[[y * size + x for x, y in worst]] = list(worst.values())
     return costs
+
+
+_CELL = attrgetter("cell")
+_CELLS = attrgetter("cells")
+
+
+def one_free_cell_each(objects: Sequence[BenchObject], cells: Sequence[Cell],
+                       free: frozenset[Cell]) -> bool:
+    """Whether every object covers one cell (``cells``, the objects' cells in order), free
+    and no other object's."""
+    return (not any(map(_CELLS, objects)) and free.issuperset(cells)
+            and len(set(cells)) == len(cells))
 
 
 def free_set(env: BenchEnv) -> frozenset[Cell]:

@@ -191,11 +191,13 @@ class BenchProfile:
 
     def cost_of(self, obj: BenchObject) -> float:
         """``object_cost`` of a benchmark object as it is."""
-        return self._of(obj)[0]
+        hit = self._by_pattern.get(obj.pattern)
+        return (hit if hit is not None else self._of(obj))[0]
 
     def candidates_of(self, obj: BenchObject) -> tuple[str, ...]:
         """``candidates`` of a benchmark object as it is."""
-        return self._of(obj)[1]
+        hit = self._by_pattern.get(obj.pattern)
+        return (hit if hit is not None else self._of(obj))[1]
 
     def _of(self, obj: BenchObject) -> tuple[float, tuple[str, ...]]:
         hit = self._by_pattern.get(obj.pattern)
