@@ -27,10 +27,15 @@ identical (every reference CSV byte for byte, the reference keys of summary.json
 1000 seeds also identical to the published files in tests/data/paper-results.
 
     python benchmarks/bench_reference.py [--rounds 5] [--seeds 1000] [--plots] [--no-oracle]
+                                         [--before SRC] [--pyc]
 
 ``--plots`` lets both draw their figures (the reference its three, affordnav its own); by
 default affordnav runs with ``--no-plots`` and the reference draws none. Without
 ``--no-oracle`` affordnav runs its default independent oracle (the reference has none).
+``--before SRC`` measures another tree's ``src/`` (``PYTHONPATH``) in the same rounds, for a
+before/after ratio of one session; ``--pyc`` runs each affordnav tree also with a bytecode
+cache of its own, as an installed package runs (the reference's rows stay as they are: a
+script run as ``__main__`` is compiled on every run).
 """
 
 from __future__ import annotations
@@ -437,10 +442,12 @@ def world_spec() -> dict:
             "free_cost": p.free_cost, "lam": p.lam}
 
 
-def measure(cmd: list[str]) -> tuple[float, float]:
-    """(CPU = user + system, wall) seconds of one command in a fresh process."""
+def measure(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float]:
+    """(CPU = user + system, wall) seconds of one command in a fresh process (environment
+    ``env``, default this one's)."""
     start = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env=env)
     assert proc.stderr is not None
     err = proc.stderr.read()
     _pid, status, usage = os.wait4(proc.pid, 0)
@@ -469,6 +476,26 @@ def compare(ours: Path, theirs: Path, experiments: tuple[str, ...]) -> list[str]
     return bad
 
 
+def environments(tmp: Path, before: Path | None, pyc: bool) -> dict[str, dict[str, str]]:
+    """The environment of each affordnav variant: this tree; ``before`` (``PYTHONPATH`` to
+    another tree's ``src/``); with ``pyc`` each also with a bytecode cache of its own
+    (``PYTHONPYCACHEPREFIX``, warmed by round 0), as an installed package runs (pip compiles
+    a wheel's modules at install; under ``PYTHONDONTWRITEBYTECODE=1`` every run compiles
+    every module of the package again)."""
+    base = dict(os.environ)
+    trees = {"affordnav": base}
+    if before is not None:
+        trees["before"] = {**base, "PYTHONPATH": os.pathsep.join(
+            [str(before.resolve()), *filter(None, [base.get("PYTHONPATH")])])}
+    out = dict(trees)
+    if pyc:
+        for name, env in trees.items():
+            cached = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
+            cached["PYTHONPYCACHEPREFIX"] = str(tmp / f"pyc-{name}")
+            out[f"{name}+pyc"] = cached
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5)
@@ -477,23 +504,35 @@ def main() -> None:
     ap.add_argument("--no-oracle", action="store_true", help="affordnav without its oracle")
     ap.add_argument("--only", choices=tuple(SETS), action="append",
                     help="measure only these experiment sets (repeatable)")
+    ap.add_argument("--before", type=Path, default=None,
+                    help="the src/ folder of an earlier tree (e.g. of a git archive of main), "
+                         "measured in the same rounds")
+    ap.add_argument("--pyc", action="store_true",
+                    help="also run each affordnav tree with a bytecode cache")
     args = ap.parse_args()
     sets = {k: v for k, v in SETS.items() if not args.only or k in args.only}
     tmp = Path(tempfile.mkdtemp(prefix="bench-reference-"))
     world = tmp / "world.json"
     world.write_text(json.dumps(world_spec()), encoding="utf-8")
+    envs = environments(tmp, args.before, args.pyc)
 
-    def commands(name: str, exps: tuple[str, ...]) -> dict[str, tuple[list[str], Path]]:
-        ref_out, our_out = tmp / f"ref-{name}", tmp / f"ours-{name}"
+    def commands(name: str, exps: tuple[str, ...]
+                 ) -> dict[str, tuple[list[str], Path, dict[str, str] | None]]:
+        ref_out = tmp / f"ref-{name}"
         ref = [sys.executable, __file__, "--reference", "--world", str(world),
                "--experiments", ",".join(exps), "--seeds", str(args.seeds),
                "--out", str(ref_out)] + (["--plots"] if args.plots else [])
-        ours = [sys.executable, "-m", "affordnav", "bench", "--profile", "paper",
-                "--experiment", ",".join(exps), "--seeds", str(args.seeds), "--jobs", "1",
-                "--out", str(our_out)]
-        ours += ([] if args.plots else ["--no-plots"]) + (["--no-oracle"] if args.no_oracle
-                                                          else [])
-        return {"reference": (ref, ref_out), "affordnav": (ours, our_out)}
+        out: dict[str, tuple[list[str], Path, dict[str, str] | None]] = {
+            "reference": (ref, ref_out, None)}
+        for who, env in envs.items():
+            our_out = tmp / f"{who}-{name}"
+            ours = [sys.executable, "-m", "affordnav", "bench", "--profile", "paper",
+                    "--experiment", ",".join(exps), "--seeds", str(args.seeds), "--jobs", "1",
+                    "--out", str(our_out)]
+            ours += ([] if args.plots else ["--no-plots"]) + (["--no-oracle"] if args.no_oracle
+                                                              else [])
+            out[who] = (ours, our_out, env)
+        return out
 
     loads = [os.getloadavg()[0]]
     cpu: dict[tuple[str, str], list[float]] = {}
@@ -501,38 +540,40 @@ def main() -> None:
     for rnd in range(args.rounds + 1):  # round 0 warms the caches and checks the outputs
         for name, exps in sets.items():
             cmds = commands(name, exps)
-            for who, (cmd, _out) in cmds.items():
-                c, w = measure(cmd)
+            for who, (cmd, _out, env) in cmds.items():
+                c, w = measure(cmd, env)
                 if rnd:
                     cpu.setdefault((name, who), []).append(c)
                     wall.setdefault((name, who), []).append(w)
             if rnd == 0:
-                bad = compare(cmds["affordnav"][1], cmds["reference"][1], exps)
-                if bad:
-                    raise SystemExit(f"{name}: outputs differ: {', '.join(bad)}")
-                if args.seeds == 1000:
-                    bad = compare(cmds["affordnav"][1], PUBLISHED, exps)
+                for who in envs:
+                    bad = compare(cmds[who][1], cmds["reference"][1], exps)
                     if bad:
-                        raise SystemExit(f"{name}: differs from the published: {bad}")
+                        raise SystemExit(f"{name} ({who}): outputs differ: {', '.join(bad)}")
+                    if args.seeds == 1000:
+                        bad = compare(cmds[who][1], PUBLISHED, exps)
+                        if bad:
+                            raise SystemExit(f"{name} ({who}): differs from the published: "
+                                             f"{bad}")
         loads.append(os.getloadavg()[0])
     print(f"{args.seeds} seeds, {args.rounds} interleaved rounds (outputs identical"
           f"{' and equal to the published files' if args.seeds == 1000 else ''}); "
           f"affordnav: --jobs 1{'' if args.plots else ' --no-plots'}"
           f"{' --no-oracle' if args.no_oracle else ', oracle on'}; reference "
           f"{'with' if args.plots else 'without'} plots; load average "
-          f"{min(loads):.1f}–{max(loads):.1f}; Python {sys.version.split()[0]}")
-    print(f"{'experiments':<20} {'reference cpu s':>16} {'affordnav cpu s':>16} "
-          f"{'ratio (cpu)':>12} {'ref wall s':>11} {'ours wall s':>12}")
+          f"{min(loads):.1f}–{max(loads):.1f}; Python {sys.version.split()[0]}"
+          + (f"; before = {args.before}" if args.before is not None else ""))
+    print(f"{'experiments':<20} {'run':<15} {'cpu s':>8} {'wall s':>8} {'ratio (cpu)':>12}")
     for name in sets:
-        ref_cpu = statistics.median(cpu[(name, "reference")])
-        our_cpu = statistics.median(cpu[(name, "affordnav")])
-        ratios = [r / o for r, o in zip(cpu[(name, "reference")], cpu[(name, "affordnav")],
-                                       strict=True)]
-        ref_wall = statistics.median(wall[(name, "reference")])
-        our_wall = statistics.median(wall[(name, "affordnav")])
-        print(f"{name:<20} {ref_cpu:16.3f} {our_cpu:16.3f} "
-              f"{statistics.median(ratios):11.2f}× {ref_wall:11.2f} {our_wall:12.2f}")
-    print("ratio = median over rounds of reference CPU / affordnav CPU in the same round")
+        ref_cpu = cpu[(name, "reference")]
+        print(f"{name:<20} {'reference':<15} {statistics.median(ref_cpu):8.3f} "
+              f"{statistics.median(wall[(name, 'reference')]):8.2f}")
+        for who in envs:
+            ratios = [r / o for r, o in zip(ref_cpu, cpu[(name, who)], strict=True)]
+            print(f"{'':<20} {who:<15} {statistics.median(cpu[(name, who)]):8.3f} "
+                  f"{statistics.median(wall[(name, who)]):8.2f} "
+                  f"{statistics.median(ratios):11.2f}×")
+    print("ratio = median over rounds of reference CPU / that run's CPU in the same round")
 
 
 if __name__ == "__main__":
