@@ -139,6 +139,7 @@ class _Seed:
         self._scored: dict[tuple[int, int], tuple[BenchEnv, BenchEnv, tuple[Outcome, ...]]] = {}
         self._judged: dict[tuple[int, int], tuple[BenchEnv, BenchEnv,
                                                   tuple[OracleOutcome, ...]]] = {}
+        self._role_truth: dict[int, tuple[BenchEnv, set[tuple[str, str]]]] = {}
 
     def prepare(self, envs: Iterable[BenchEnv]) -> None:
         todo = list({id(e): e for e in envs if id(e) not in self._reasoning}.values())
@@ -208,11 +209,18 @@ class _Seed:
         if hit is None or hit[0] is not env or hit[1] is not judge_env:
             pred = _predictions(self, env)
             r = self.reason(judge_env)
-            truth = ground_truth(r)
+            truth = self.role_truth(judge_env)
             outs = tuple(outcome(seed, name, list(p), truth, r)
                          for name, p in zip(METHODS, pred, strict=True))
             hit = self._scored[key] = (env, judge_env, outs)
         return hit[2]
+
+    def role_truth(self, env: BenchEnv) -> set[tuple[str, str]]:
+        """``ground_truth`` of ``env``'s reasoning (once per environment; do not modify)."""
+        hit = self._role_truth.get(id(env))
+        if hit is None or hit[0] is not env:
+            hit = self._role_truth[id(env)] = (env, ground_truth(self.reason(env)))
+        return hit[1]
 
     def judge(self, seed: int, predicted: Sequence[tuple[tuple[str, str], ...]],
               env: BenchEnv, judge_env: BenchEnv, force: bool = False
@@ -258,7 +266,7 @@ def _main(seed: int, run: _Seed, env: BenchEnv
           ) -> tuple[Case, tuple[Outcome, ...], tuple[OracleOutcome, ...]]:
     r = run.reason(env)
     top = r.top()
-    truth = ground_truth(r)
+    truth = run.role_truth(env)
     case = Case(
         seed=seed,
         base_cost=r.base_cost,
