@@ -164,7 +164,23 @@ class RdflibSource:
         wanted = None if predicates is None else {str(p) for p in predicates}
         lines: list[str] = []
         quads: list[ox.Quad] = []
-        text, plain = conv.text, str.__str__
+        plain = str.__str__
+        # one conversion per term object: a graph's terms recur (classes, cells, booleans)
+        # and all stay alive for the loop, so their ids name them; a dictionary keyed by int
+        # skips rdflib's Python-level hashing, and exact type tests skip its ABC isinstance
+        texts: dict[int, str | None] = {}  #: None for a blank node
+        convert = conv.text
+
+        def text(t: Node) -> str | None:
+            kind = type(t)
+            if kind is BNode or (kind is not URIRef and kind is not Literal
+                                 and isinstance(t, BNode)):
+                found = None
+            else:
+                found = convert(t)
+            texts[id(t)] = found
+            return found
+
         if self._spo is not None:
             pairs: Iterable[tuple[Node, Mapping[Node, Iterable[Node]]]] = self._spo.items()
         else:
@@ -172,24 +188,28 @@ class RdflibSource:
             for s, p, o in self.triples(predicates):
                 grouped.setdefault(s, {}).setdefault(p, []).append(o)
             pairs = grouped.items()
+        missing = object()
         for s, by_predicate in pairs:
-            blank_subject = isinstance(s, BNode)
-            subject: str | None = None
+            subject: str | None | object = missing
             for p, objects in by_predicate.items():
                 if wanted is not None and plain(p) not in wanted:
                     continue
-                if blank_subject:
+                if subject is missing:
+                    subject = texts[id(s)] if id(s) in texts else text(s)
+                if subject is None:  # a blank subject
                     quads.extend(ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
                                  for o in objects)
                     continue
-                if subject is None:
-                    subject = text(s)
-                prefix = f"{subject} {text(p)} "
+                predicate = texts[id(p)] if id(p) in texts else text(p)
+                prefix = f"{subject} {predicate} "
                 for o in objects:
-                    if isinstance(o, BNode):
+                    found = texts.get(id(o), missing)
+                    if found is missing:
+                        found = text(o)
+                    if found is None:
                         quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                     else:
-                        lines.append(prefix + text(o) + " .\n")
+                        lines.append(prefix + found + " .\n")  # type: ignore[operator]
         if lines:
             store.load("".join(lines), format=ox.RdfFormat.N_TRIPLES, lenient=True)
         if quads:
