@@ -45,6 +45,10 @@ from affordnav.knowledge.swrl import (
 TYPE = RDF.type
 SAME = OWL.sameAs
 DIFFERENT = OWL.differentFrom
+# a fact's predicate is always an IRI, so comparing it as a string is rdflib's equality done
+# in C (``URIRef.__eq__`` is Python: ≈ 1.2 million calls for a 10 000-object scene)
+_is = str.__eq__
+_TYPE, _SAME, _DIFFERENT = str(TYPE), str(SAME), str(DIFFERENT)
 
 Fact = tuple[Node, URIRef, Node]
 Binding = dict[Var, Node]
@@ -82,6 +86,8 @@ class FactStore:
         self.subjects: dict[URIRef, dict[Node, set[Node]]] = defaultdict(lambda: defaultdict(set))
         self.log: list[Fact] | None = None
         self.stated: set[Fact] = set()
+        #: one object per IRI read (the vocabulary's own terms first): see ``_facts``
+        self._names: dict[str, URIRef] = {str(t): t for t in (*vocab.classes, *vocab.properties)}
         self._by_conjunct: dict[URIRef, list[tuple[URIRef, frozenset[URIRef]]]] = defaultdict(list)
         for c, conj in schema.intersections:
             if c in vocab.classes:
@@ -119,12 +125,29 @@ class FactStore:
         self.saturate(pending)
 
     def _facts(self, g: Graph) -> list[Fact]:
-        """The stated facts of ``g`` over the vocabulary."""
+        """The stated facts of ``g`` over the vocabulary.
+
+        Each IRI comes out as one Python object (interned by its string): a parsed graph
+        holds a new object per occurrence, and every later set or dictionary hit on an equal
+        but distinct rdflib term runs its Python-level ``__eq__`` (≈ 1.5 million calls for a
+        10 000-object scene), where identical objects compare in C."""
         out: list[Fact] = []
+        names = self._names
+        plain = str.__str__
+
+        def intern(t: URIRef) -> URIRef:
+            key = plain(t)
+            hit = names.get(key)
+            if hit is None:
+                hit = names[key] = t
+            return hit
+
         for cls in self.vocab.classes:
-            out.extend((s, TYPE, cls) for s in g.subjects(TYPE, cls) if isinstance(s, URIRef))
+            out.extend((intern(s), TYPE, cls) for s in g.subjects(TYPE, cls)
+                       if isinstance(s, URIRef))
         for prop in self.vocab.properties:
-            out.extend((s, prop, canonical(o)) for s, o in g.subject_objects(prop)
+            out.extend((intern(s), prop, intern(o) if isinstance(o, URIRef) else canonical(o))
+                       for s, o in g.subject_objects(prop)
                        if isinstance(s, URIRef) and isinstance(o, (URIRef, Literal)))
         if DIFFERENT in self.vocab.properties:
             out.extend(self._all_different(g))
@@ -145,7 +168,7 @@ class FactStore:
 
     def has(self, fact: Fact) -> bool:
         s, p, o = fact
-        if p == TYPE:
+        if _is(p, _TYPE):
             inst = self.instances.get(o)  # type: ignore[call-overload]
             return inst is not None and s in inst
         by_s = self.objects.get(p)
@@ -166,14 +189,14 @@ class FactStore:
 
     def _insert(self, fact: Fact) -> bool:
         s, p, o = fact
-        if p == TYPE:
+        if _is(p, _TYPE):
             inst = self.instances[o]  # type: ignore[index]
             if s in inst:
                 return False
             inst.add(s)
             self.types_of[s].add(o)  # type: ignore[arg-type]
             return True
-        if p == SAME and s == o:
+        if _is(p, _SAME) and s == o:
             return False  # reflexive equality is not a fact worth storing
         objs = self.objects[p][s]
         if o in objs:
@@ -193,7 +216,7 @@ class FactStore:
             if self.log is not None:
                 self.log.append(fact)
             s, p, o = fact
-            if p == TYPE:
+            if _is(p, _TYPE):
                 for d in schema.supers(o):  # type: ignore[arg-type]
                     if d in classes:
                         push((s, TYPE, d))
@@ -216,7 +239,7 @@ class FactStore:
                 for q in schema.inverses.get(p, ()):
                     if q in props:
                         push((o, q, s))
-                if p in schema.symmetric or p == SAME or p == DIFFERENT:
+                if p in schema.symmetric or _is(p, _SAME) or _is(p, _DIFFERENT):
                     push((o, p, s))
                 for r in schema.ranges.get(p, ()):
                     if r in classes:
@@ -230,12 +253,12 @@ class FactStore:
             for d in schema.domains.get(p, ()):
                 if d in classes:
                     push((s, TYPE, d))
-            if p in schema.transitive or p == SAME:
+            if p in schema.transitive or _is(p, _SAME):
                 for z in list(self.objects[p].get(o, ())):
                     push((s, p, z))
                 for w in list(self.subjects[p].get(s, ())):
                     push((w, p, o))
-            if p == SAME:
+            if _is(p, _SAME):
                 self._replicate(s, o, push)
             else:
                 for s2 in self.others(s):
@@ -250,7 +273,7 @@ class FactStore:
         for t in list(self.types_of.get(a, ())):
             push((b, TYPE, t))
         for p in list(self.objects):
-            if p == SAME:
+            if _is(p, _SAME):
                 continue
             for o in list(self.objects[p].get(a, ())):
                 push((b, p, o))
@@ -424,7 +447,7 @@ def _head_facts(rule: Rule, b: Binding) -> Iterator[Fact]:
 
 def _key(fact: Fact) -> Node:
     """The class (type facts) or property a fact is about."""
-    return fact[2] if fact[1] == TYPE else fact[1]
+    return fact[2] if _is(fact[1], _TYPE) else fact[1]
 
 
 def _body_inputs(rule: Rule) -> frozenset[Node] | None:
@@ -497,7 +520,7 @@ def evaluate(graphs: Sequence[Graph], rules: Sequence[Rule], schema: Schema,
     out = Graph(store="SimpleMemory", bind_namespaces="none")
     for fact in log:
         s, p, o = fact
-        if ((o in vocab.head_classes) if p == TYPE else (p in vocab.head_properties)) and (
+        if ((o in vocab.head_classes) if _is(p, _TYPE) else (p in vocab.head_properties)) and (
                 fact not in store.stated):
             out.add(fact)
     return out
