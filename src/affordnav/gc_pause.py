@@ -8,6 +8,13 @@ for walking everything else several times over: `scene_to_graph` took 30–50 % 
 the collector on (measured 2026-12-17: 300 paper scenes 3.9 → 2.7 ms each, a 10 000-object
 scene 3.9 → 2.5 s CPU). What is built inside the pause holds no reference cycles, so reference
 counting frees it as before; cycles made elsewhere meanwhile are collected after the pause.
+
+Where it pauses: building an ABox (``scene/owl_io.py``), parsing an RDF/XML file and reading
+the scene off the graph (same module), the native rule engine's fact store
+(``reasoning/rules/native.py``), and a validation's indexes (``validation/program.py``).
+Measured with ``gc.callbacks`` on ``affordnav explain`` of a 10 000-object RDF/XML scene
+(2026-12-17, load ≈ 3): 10 full collections and 2.65 s in the collector before the parse,
+the reader and the rules paused, 1–2 full collections and 1.3 s after (18.2 → 16.8 s CPU).
 """
 
 from __future__ import annotations

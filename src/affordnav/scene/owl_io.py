@@ -438,7 +438,8 @@ def parse_owl_bytes(data: bytes, source: str, base: str | None = None) -> Graph:
     Nothing is fetched: owl:imports are not followed and external entities are refused; the
     document is screened before rdflib parses it (:mod:`affordnav.inputs.rdfxml`).
     """
-    return parse_rdfxml(data, source, base)
+    with paused_gc():  # a parsed graph holds no cycles; ≈ 1 s of collections at 10 000 objects
+        return parse_rdfxml(data, source, base)
 
 
 def read_scene_graph(path: str | Path) -> Graph:
@@ -555,6 +556,13 @@ def graph_to_scene(
     ``source`` names the file in errors; an ``an:rosMap`` path is resolved against
     ``base_dir`` (default: the directory of ``source``).
     """
+    with paused_gc():  # the model and the reader's tables hold no cycles: gc_pause.py
+        return _graph_to_scene(graph, source, base_dir, kb)
+
+
+def _graph_to_scene(
+    graph: Graph, source: str, base_dir: str | Path | None, kb: KnowledgeBase | None,
+) -> Scene:
     voc = (kb or bundled()).vocabulary
     rd = _Reader(graph, source)
     scene_node = check_scene_document(graph, source)

@@ -26,6 +26,7 @@ from rdflib.collection import Collection
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
+from affordnav.gc_pause import paused_gc
 from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
 from affordnav.knowledge.rules import rule_vocabulary as vocabulary
 from affordnav.knowledge.schema import Schema
@@ -515,12 +516,13 @@ def evaluate(graphs: Sequence[Graph], rules: Sequence[Rule], schema: Schema,
     store = FactStore(schema, vocab)
     log: list[Fact] = []
     store.log = log
-    store.load(graphs, fixed)
-    run_rules(store, rules)
-    out = Graph(store="SimpleMemory", bind_namespaces="none")
-    for fact in log:
-        s, p, o = fact
-        if ((o in vocab.head_classes) if _is(p, _TYPE) else (p in vocab.head_properties)) and (
-                fact not in store.stated):
-            out.add(fact)
+    with paused_gc():  # the fact indexes and the result hold no cycles: gc_pause.py
+        store.load(graphs, fixed)
+        run_rules(store, rules)
+        out = Graph(store="SimpleMemory", bind_namespaces="none")
+        for fact in log:
+            s, p, o = fact
+            if ((o in vocab.head_classes) if _is(p, _TYPE) else (p in vocab.head_properties)
+                    ) and fact not in store.stated:
+                out.add(fact)
     return out
