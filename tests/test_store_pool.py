@@ -2,7 +2,8 @@
 (``affordnav.reasoning.sparql``): a borrower sees the fixed statements and nothing another
 borrower left behind, a store is rebuilt after its loans (and after an error), and a changed
 TBox is never answered from the store of the old one; and the collector pause
-(``affordnav.gc_pause``) the ABox build and validation run in."""
+(``affordnav.gc_pause``) the ABox build and validation run in, and the frozen heap of a
+one-scene command."""
 
 from __future__ import annotations
 
@@ -168,3 +169,29 @@ def test_paused_gc_restores_the_collector_and_leaves_a_disabled_one_alone() -> N
         assert not gc.isenabled()
     finally:
         gc.enable()
+
+
+def test_frozen_heap_hands_every_object_back_to_the_collector() -> None:
+    import gc
+
+    from affordnav.gc_pause import frozen_heap
+
+    assert gc.get_freeze_count() == 0
+    with frozen_heap():
+        assert gc.get_freeze_count() > 0
+    assert gc.get_freeze_count() == 0
+    with pytest.raises(KeyError), frozen_heap():
+        raise KeyError("x")
+    assert gc.get_freeze_count() == 0
+
+
+def test_the_cli_explain_leaves_nothing_frozen(capsys: pytest.CaptureFixture[str]) -> None:
+    import gc
+    from pathlib import Path
+
+    from affordnav.cli import main
+
+    scene = Path(__file__).resolve().parent.parent / "examples" / "library" / "scene_t000.owl"
+    assert main(["explain", str(scene)]) == 0
+    assert "open the cabinet" in capsys.readouterr().out
+    assert gc.get_freeze_count() == 0

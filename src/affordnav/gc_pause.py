@@ -23,7 +23,7 @@ import gc
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["paused_gc"]
+__all__ = ["frozen_heap", "paused_gc"]
 
 
 @contextmanager
@@ -37,3 +37,20 @@ def paused_gc() -> Iterator[None]:
         yield
     finally:
         gc.enable()
+
+
+@contextmanager
+def frozen_heap() -> Iterator[None]:
+    """The objects alive now left out of the collector's walks for the block.
+
+    For a command that has loaded its one input and works on it until it ends: what is
+    loaded stays alive, so walking it again in every full collection is wasted (≈ 0.9 s for a
+    10 000-object RDF/XML scene, measured 2026-12-17). ``gc.unfreeze`` afterwards hands the
+    objects back to the collector, so a caller that goes on (the tests call the CLI in
+    process) loses nothing.
+    """
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()

@@ -11,6 +11,7 @@ from affordnav.cli.output import check_output, report
 from affordnav.cli.profiles import add_profile_option
 from affordnav.errors import UsageError
 from affordnav.explanation.explainer import explain
+from affordnav.gc_pause import frozen_heap
 from affordnav.validation import load
 
 
@@ -108,21 +109,22 @@ def run(args: argparse.Namespace) -> int:
     kb = knowledge(args)
     loaded = load.load_input(args.scene, kb=kb, engine="native")  # one parse, validated once
     scene = loaded.scene
-    result = explain(
-        loaded,
-        kb=kb,
-        top_k=args.top,
-        profile=args.profile,
-        connectivity=args.connectivity,
-        reasoner=args.reasoner,
-        lam=args.lam,
-        ranking=args.ranking,
-        beta=args.beta,
-    )
-    from affordnav.outputs.writeback import explained_rdfxml, write_explained
+    with frozen_heap():  # the input is loaded and stays to the end: gc_pause.py
+        result = explain(
+            loaded,
+            kb=kb,
+            top_k=args.top,
+            profile=args.profile,
+            connectivity=args.connectivity,
+            reasoner=args.reasoner,
+            lam=args.lam,
+            ranking=args.ranking,
+            beta=args.beta,
+        )
+        from affordnav.outputs.writeback import explained_rdfxml, write_explained
 
-    return report(
-        args, result, to_json, lambda r: to_text(r) + joint.hint(r, args.scene),
-        lambda out, source: write_explained(scene, result, out, source, kb),
-        lambda: explained_rdfxml(scene, result, kb),
-    )
+        return report(
+            args, result, to_json, lambda r: to_text(r) + joint.hint(r, args.scene),
+            lambda out, source: write_explained(scene, result, out, source, kb),
+            lambda: explained_rdfxml(scene, result, kb),
+        )
