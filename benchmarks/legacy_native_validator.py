@@ -15,9 +15,9 @@ from typing import Any
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
-from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from affordnav.graph_index import subject_index
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 
@@ -64,7 +64,7 @@ def _index(graph: Graph, predicates: Iterable[Node]) -> Index:
     """
     wanted = set(predicates)
     out: Index = {p: {} for p in wanted}
-    spo = _memory_spo(graph)
+    spo = subject_index(graph)
     if spo is not None:
         for s, by_predicate in spo.items():
             for p, objects in by_predicate.items():
@@ -80,24 +80,6 @@ def _index(graph: Graph, predicates: Iterable[Node]) -> Index:
             elif o not in found:
                 found.append(o)
     return out
-
-
-def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | None:
-    """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
-    holds this graph's triples and nothing else; else None."""
-    store = graph.store
-    if type(store) is SimpleMemory:  # holds one graph's triples by construction
-        spo = getattr(store, "_SimpleMemory__spo", None)
-        return spo if isinstance(spo, dict) else None
-    if type(store) is not Memory:
-        return None
-    spo = getattr(store, "_Memory__spo", None)
-    if not isinstance(spo, dict):
-        return None
-    contexts = list(store.contexts())
-    if len(contexts) > 1 or (contexts and contexts[0] is not graph):
-        return None
-    return spo
 
 
 def _merge(into: Index, extra: Index) -> None:

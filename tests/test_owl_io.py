@@ -195,6 +195,30 @@ def test_graph_round_trip(scene: Scene) -> None:
     assert owl_io.scene_from_owl_bytes(data) == scene
 
 
+@given(scenes(), st.sampled_from(["SimpleMemory", "Memory"]))
+@settings(max_examples=40, deadline=None)
+def test_reading_through_the_subject_index_equals_reading_through_rdflib(
+    scene: Scene, store: str
+) -> None:
+    """The scene reader's dictionary reads (graph_index.py) give what rdflib's own
+    ``Graph.objects`` gives, objects in the same order, for either in-memory store."""
+    from rdflib import Graph
+
+    built = owl_io.scene_to_graph(scene)
+    graph = Graph(store=store)
+    for triple in built:
+        graph.add(triple)
+    fast = owl_io._Reader(graph, "scene.owl")
+    slow = owl_io._Reader(graph, "scene.owl")
+    assert fast._spo is not None
+    slow._spo = None
+    for s in set(graph.subjects()):
+        for p in set(graph.predicates(s)):
+            assert fast.objects(s, p) == slow.objects(s, p)
+    assert fast.objects(URIRef("urn:absent"), RDF.type) == []
+    assert owl_io.graph_to_scene(graph, "scene.owl") == scene
+
+
 @given(scenes())
 @settings(
     max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]

@@ -23,12 +23,13 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
+from affordnav.graph_index import subject_index
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import bundled
 from affordnav.knowledge.shapes import shapes_graph
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.validation.data import Converter, OxigraphSource, RdflibSource, _memory_spo
+from affordnav.validation.data import Converter, OxigraphSource, RdflibSource
 from affordnav.validation.program import ShapesError, compile_shapes
 from affordnav.validation.shacl import ValidationResult, bundled_program, validate
 from tracked import tracked
@@ -139,7 +140,7 @@ def test_a_pyoxigraph_store_validates_like_the_rdflib_graph() -> None:
 
 def test_store_index_and_triples_api_agree() -> None:
     graph = owl_io.scene_to_graph(owl_io.load_scene(BAD / "valid.owl"))
-    assert _memory_spo(graph) is not None  # the fast path is taken for a plain Graph
+    assert subject_index(graph) is not None  # the fast path is taken for a plain Graph
     predicates = [RDF.type, AN.occupiesCell, AN.fulfilled, AN.width]
     fast = RdflibSource(graph).index(predicates)
     slow: dict[Node, dict[Node, set[Node]]] = {p: {} for p in predicates}
@@ -166,7 +167,7 @@ def test_a_graph_sharing_its_store_is_read_through_the_api() -> None:
     g = ds.graph(URIRef("urn:g1"))
     ds.graph(URIRef("urn:g2")).add((URIRef("urn:x"), RDF.type, AN.Robot))
     g.add((URIRef("urn:y"), RDF.type, AN.Door))
-    assert _memory_spo(g) is None
+    assert subject_index(g) is None
     assert RdflibSource(g).index([RDF.type]) == {RDF.type: {URIRef("urn:y"): [AN.Door]}}
 
 
@@ -179,7 +180,7 @@ def test_an_aggregate_of_graphs_is_read_through_the_api() -> None:
     a.add((URIRef("urn:y"), RDF.type, AN.Door))
     b.add((URIRef("urn:x"), RDF.type, AN.Robot))
     view = ReadOnlyGraphAggregate([a, b])
-    assert _memory_spo(view) is None
+    assert subject_index(view) is None
     assert RdflibSource(view).index([RDF.type]) == {
         RDF.type: {URIRef("urn:y"): [AN.Door], URIRef("urn:x"): [AN.Robot]}}
     store = ox.Store()

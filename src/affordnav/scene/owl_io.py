@@ -25,6 +25,7 @@ from rdflib.term import Node
 
 from affordnav.errors import InvalidScene, SceneError
 from affordnav.gc_pause import paused_gc
+from affordnav.graph_index import subject_index
 from affordnav.inputs.files import read_input
 from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented under owl_io
     MAX_DEPTH,
@@ -505,6 +506,14 @@ class _Reader:
     def __init__(self, graph: Graph, source: str) -> None:
         self.g = graph
         self.source = source
+        self._spo = subject_index(graph)  # ≈ 200 000 reads at 10 000 objects: graph_index.py
+
+    def objects(self, node: Node, prop: URIRef) -> list[Node]:
+        """``graph.objects(node, prop)``, in the same order."""
+        if self._spo is not None:
+            by_predicate = self._spo.get(node)
+            return list(by_predicate.get(prop, ())) if by_predicate is not None else []
+        return list(self.g.objects(node, prop))
 
     def fail(self, node: Node, reason: str) -> SceneError:
         return SceneError(self.source, f"{self.name(node)}: {reason}")
@@ -514,7 +523,7 @@ class _Reader:
         return f"{label} <{node}>" if label is not None else f"<{node}>"
 
     def one(self, node: Node, prop: URIRef) -> Node:
-        values = list(self.g.objects(node, prop))
+        values = self.objects(node, prop)
         if len(values) != 1:
             raise self.fail(node, f"needs exactly one {_curie(prop)}, found {len(values)}")
         return values[0]
@@ -592,21 +601,21 @@ def _graph_to_scene(
     leaves = {info.iri: info.name for info in voc.types.values() if info.leaf}
     affordance_names = {info.iri: info.name for info in voc.affordances.values()}
     objects = []
-    for node in _ordered_unique(graph.objects(scene_node, vocab.hasObject)):
-        types = [leaves[str(t)] for t in graph.objects(node, RDF.type) if str(t) in leaves]
+    for node in _ordered_unique(rd.objects(scene_node, vocab.hasObject)):
+        types = [leaves[str(t)] for t in rd.objects(node, RDF.type) if str(t) in leaves]
         if len(types) != 1:
             raise rd.fail(node, f"needs exactly one object type, found {sorted(types) or 'none'}")
         object_id = rd.string(node, vocab.objectId)
-        cells = tuple(rd.cell(c) for c in _ordered_unique(graph.objects(node, vocab.occupiesCell)))
+        cells = tuple(rd.cell(c) for c in _ordered_unique(rd.objects(node, vocab.occupiesCell)))
         states: dict[str, bool] = {}
         probabilities: dict[str, float] = {}
         owned = _ordered_unique(
-            [*graph.objects(node, vocab.hasAffordance), *graph.subjects(vocab.affordanceOf, node)]
+            [*rd.objects(node, vocab.hasAffordance), *graph.subjects(vocab.affordanceOf, node)]
         )
         for a in owned:
             names = [
                 affordance_names[str(t)]
-                for t in graph.objects(a, RDF.type)
+                for t in rd.objects(a, RDF.type)
                 if str(t) in affordance_names
             ]
             if len(names) != 1:
@@ -615,7 +624,7 @@ def _graph_to_scene(
             if not isinstance(state, bool):
                 raise rd.fail(a, "an:fulfilled must be an xsd:boolean (true or false)")
             states[names[0]] = state
-            probability = list(graph.objects(a, vocab.stateProbability))
+            probability = list(rd.objects(a, vocab.stateProbability))
             if probability:
                 value = rd.literal(a, vocab.stateProbability).toPython()
                 if isinstance(value, bool) or not isinstance(value, int | float):
@@ -641,8 +650,8 @@ def _ordered_unique(nodes: Iterable[Node]) -> list[Node]:
 def _read_map(rd: _Reader, node: Node, directory: Path) -> GridMap:
     width = rd.integer(node, vocab.width)
     height = rd.integer(node, vocab.height)
-    rows = list(rd.g.objects(node, vocab.occupancyRows))
-    ros = list(rd.g.objects(node, vocab.rosMap))
+    rows = list(rd.objects(node, vocab.occupancyRows))
+    ros = list(rd.objects(node, vocab.rosMap))
     if len(rows) + len(ros) != 1:
         raise rd.fail(node, "needs exactly one of an:occupancyRows and an:rosMap")
     if ros:

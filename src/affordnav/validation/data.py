@@ -26,9 +26,9 @@ from urllib.parse import quote
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS
-from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from affordnav.graph_index import subject_index
 from affordnav.rdf_terms import OxTerm, to_rdflib
 
 Index = dict[Node, dict[Node, list[Node]]]
@@ -56,27 +56,6 @@ class DataSource(Protocol):
 # -- rdflib --------------------------------------------------------------------------------
 
 
-def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | None:
-    """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
-    holds exactly this graph's triples; else None (a ``ReadOnlyGraphAggregate`` or a
-    ``Dataset`` keeps its triples elsewhere: its own store is empty or holds more)."""
-    if type(graph) is not Graph:
-        return None
-    store = graph.store
-    if type(store) is SimpleMemory:  # holds one graph's triples by construction
-        spo = getattr(store, "_SimpleMemory__spo", None)
-        return spo if isinstance(spo, dict) else None
-    if type(store) is not Memory:
-        return None
-    spo = getattr(store, "_Memory__spo", None)
-    if not isinstance(spo, dict):
-        return None
-    contexts = list(store.contexts())
-    if len(contexts) > 1 or (contexts and contexts[0] is not graph):
-        return None
-    return spo
-
-
 class RdflibSource:
     """An rdflib ``Graph`` as a ``DataSource``.
 
@@ -87,7 +66,7 @@ class RdflibSource:
 
     def __init__(self, graph: Graph) -> None:
         self.graph = graph
-        self._spo = _memory_spo(graph)
+        self._spo = subject_index(graph)
 
     def index(self, predicates: Collection[Node]) -> Index:
         """Each IRI and blank node comes out as one Python object (interned by its string),
