@@ -8,6 +8,13 @@ for walking everything else several times over: `scene_to_graph` took 30–50 % 
 the collector on (measured 2026-12-17: 300 paper scenes 3.9 → 2.7 ms each, a 10 000-object
 scene 3.9 → 2.5 s CPU). What is built inside the pause holds no reference cycles, so reference
 counting frees it as before; cycles made elsewhere meanwhile are collected after the pause.
+
+Where it pauses: building an ABox (``scene/owl_io.py``), parsing an RDF/XML file and reading
+the scene off the graph (same module), the native rule engine's fact store
+(``reasoning/rules/native.py``), and a validation's indexes (``validation/program.py``).
+Measured with ``gc.callbacks`` on ``affordnav explain`` of a 10 000-object RDF/XML scene
+(2026-12-17, load ≈ 3): 10 full collections and 2.65 s in the collector before the parse,
+the reader and the rules paused, 1–2 full collections and 1.3 s after (18.2 → 16.8 s CPU).
 """
 
 from __future__ import annotations
@@ -16,7 +23,7 @@ import gc
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["paused_gc"]
+__all__ = ["frozen_heap", "paused_gc"]
 
 
 @contextmanager
@@ -30,3 +37,20 @@ def paused_gc() -> Iterator[None]:
         yield
     finally:
         gc.enable()
+
+
+@contextmanager
+def frozen_heap() -> Iterator[None]:
+    """The objects alive now left out of the collector's walks for the block.
+
+    For a command that has loaded its one input and works on it until it ends: what is
+    loaded stays alive, so walking it again in every full collection is wasted (≈ 0.9 s for a
+    10 000-object RDF/XML scene, measured 2026-12-17). ``gc.unfreeze`` afterwards hands the
+    objects back to the collector, so a caller that goes on (the tests call the CLI in
+    process) loses nothing.
+    """
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()

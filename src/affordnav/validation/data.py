@@ -26,9 +26,9 @@ from urllib.parse import quote
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS
-from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from affordnav.graph_index import subject_index
 from affordnav.rdf_terms import OxTerm, to_rdflib
 
 Index = dict[Node, dict[Node, list[Node]]]
@@ -56,27 +56,6 @@ class DataSource(Protocol):
 # -- rdflib --------------------------------------------------------------------------------
 
 
-def _memory_spo(graph: Graph) -> Mapping[Node, Mapping[Node, Iterable[Node]]] | None:
-    """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
-    holds exactly this graph's triples; else None (a ``ReadOnlyGraphAggregate`` or a
-    ``Dataset`` keeps its triples elsewhere: its own store is empty or holds more)."""
-    if type(graph) is not Graph:
-        return None
-    store = graph.store
-    if type(store) is SimpleMemory:  # holds one graph's triples by construction
-        spo = getattr(store, "_SimpleMemory__spo", None)
-        return spo if isinstance(spo, dict) else None
-    if type(store) is not Memory:
-        return None
-    spo = getattr(store, "_Memory__spo", None)
-    if not isinstance(spo, dict):
-        return None
-    contexts = list(store.contexts())
-    if len(contexts) > 1 or (contexts and contexts[0] is not graph):
-        return None
-    return spo
-
-
 class RdflibSource:
     """An rdflib ``Graph`` as a ``DataSource``.
 
@@ -87,7 +66,7 @@ class RdflibSource:
 
     def __init__(self, graph: Graph) -> None:
         self.graph = graph
-        self._spo = _memory_spo(graph)
+        self._spo = subject_index(graph)
 
     def index(self, predicates: Collection[Node]) -> Index:
         """Each IRI and blank node comes out as one Python object (interned by its string),
@@ -164,7 +143,23 @@ class RdflibSource:
         wanted = None if predicates is None else {str(p) for p in predicates}
         lines: list[str] = []
         quads: list[ox.Quad] = []
-        text, plain = conv.text, str.__str__
+        plain = str.__str__
+        # one conversion per term object: a graph's terms recur (classes, cells, booleans)
+        # and all stay alive for the loop, so their ids name them; a dictionary keyed by int
+        # skips rdflib's Python-level hashing, and exact type tests skip its ABC isinstance
+        texts: dict[int, str | None] = {}  #: None for a blank node
+        convert = conv.text
+
+        def text(t: Node) -> str | None:
+            kind = type(t)
+            if kind is BNode or (kind is not URIRef and kind is not Literal
+                                 and isinstance(t, BNode)):
+                found = None
+            else:
+                found = convert(t)
+            texts[id(t)] = found
+            return found
+
         if self._spo is not None:
             pairs: Iterable[tuple[Node, Mapping[Node, Iterable[Node]]]] = self._spo.items()
         else:
@@ -172,24 +167,28 @@ class RdflibSource:
             for s, p, o in self.triples(predicates):
                 grouped.setdefault(s, {}).setdefault(p, []).append(o)
             pairs = grouped.items()
+        missing = object()
         for s, by_predicate in pairs:
-            blank_subject = isinstance(s, BNode)
-            subject: str | None = None
+            subject: str | None | object = missing
             for p, objects in by_predicate.items():
                 if wanted is not None and plain(p) not in wanted:
                     continue
-                if blank_subject:
+                if subject is missing:
+                    subject = texts[id(s)] if id(s) in texts else text(s)
+                if subject is None:  # a blank subject
                     quads.extend(ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
                                  for o in objects)
                     continue
-                if subject is None:
-                    subject = text(s)
-                prefix = f"{subject} {text(p)} "
+                predicate = texts[id(p)] if id(p) in texts else text(p)
+                prefix = f"{subject} {predicate} "
                 for o in objects:
-                    if isinstance(o, BNode):
+                    found = texts.get(id(o), missing)
+                    if found is missing:
+                        found = text(o)
+                    if found is None:
                         quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                     else:
-                        lines.append(prefix + text(o) + " .\n")
+                        lines.append(prefix + found + " .\n")  # type: ignore[operator]
         if lines:
             store.load("".join(lines), format=ox.RdfFormat.N_TRIPLES, lenient=True)
         if quads:
