@@ -201,12 +201,14 @@ def _ranked(env: BenchEnv, profile: BenchProfile, base: float,
             pairs: Sequence[tuple[BenchObject, str]], efforts: Sequence[float],
             new_costs: Sequence[float]) -> Reasoning:
     lam, relation, start = profile.lam, profile.relation, env.start
+    by_corridor = profile.corridor_blockers  # else role_of is the object's own role
     candidates = []
     last: BenchObject | None = None
     role = direction = ""
     for (obj, a), effort, c in zip(pairs, efforts, new_costs, strict=True):
         if obj is not last:  # an object's interventions are consecutive
-            last, role, direction = obj, role_of(env, obj, profile), relation(start, obj.cell)
+            role = role_of(env, obj, profile) if by_corridor else obj.role
+            last, direction = obj, relation(start, obj.cell)
         c = float(c)
         candidates.append(Candidate(obj.object_id, obj.type_name, obj.cell, a, role,
                                     direction, c, utility(base, c, lam), effort))
