@@ -79,8 +79,10 @@ class World:
         #: per object of a simple world, its one free cell (x, y), and its flat index
         self._cell = cells if self.simple else []
         self._flat = [y * size + x for x, y in cells] if self.simple else []
-        #: start and goal cost the free-cell cost (forced only where that changes the map)
-        self._ends = [c for c in ends if self._empty[c] != free_cost]
+        #: start and goal cost the free-cell cost (forced only where that changes the map:
+        #: on the map without objects a cell costs the free-cell cost iff it is free)
+        self._ends = [c for c, cell in zip(ends, (env.start, env.goal), strict=True)
+                      if cell not in free_cells]
         self._layout: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp] | None,
                             list[tuple[int, list[int]]], npt.NDArray[np.float64]] | None = None
         if not self.simple:
