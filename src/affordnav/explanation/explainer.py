@@ -373,8 +373,14 @@ def reason_input(
     loaded = load_input(scene, clock, kb)
     return reason(loaded.scene, profile, kb=kb, reasoner=reasoner,
                   validate=validate and not loaded.validated, source=loaded.source,
-                  clock=clock, abox=loaded.abox if len(loaded.abox) else None,
+                  clock=clock, abox=None if _empty(loaded.abox) else loaded.abox,
                   abox_from_scene=loaded.built)
+
+
+def _empty(graph: Graph) -> bool:
+    """Whether ``graph`` holds no statement (``len`` of a SimpleMemory graph counts them all:
+    0.3 s for a 10 000-object scene)."""
+    return next(iter(graph.triples((None, None, None))), None) is None
 
 
 def status_of(c0: float, factors: Sequence[object]) -> Status:
