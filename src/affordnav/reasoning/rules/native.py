@@ -87,6 +87,8 @@ class FactStore:
         self.subjects: dict[URIRef, dict[Node, set[Node]]] = defaultdict(lambda: defaultdict(set))
         self.log: list[Fact] | None = None
         self.stated: set[Fact] = set()
+        #: each class's superclasses in the vocabulary, itself left out (``saturate``)
+        self._supers_of: dict[Node, tuple[URIRef, ...]] = {}
         #: one object per IRI read (the vocabulary's own terms first): see ``_facts``
         self._names: dict[str, URIRef] = {str(t): t for t in (*vocab.classes, *vocab.properties)}
         self._by_conjunct: dict[URIRef, list[tuple[URIRef, frozenset[URIRef]]]] = defaultdict(list)
@@ -210,6 +212,7 @@ class FactStore:
         """Add ``pending`` and everything the schema entails from it (within the vocabulary)."""
         schema, classes, props = self.schema, self.vocab.classes, self.vocab.properties
         push = pending.append
+        supers_of, instances = self._supers_of, self.instances
         while pending:
             fact = pending.pop()
             if not self._insert(fact):
@@ -218,8 +221,14 @@ class FactStore:
                 self.log.append(fact)
             s, p, o = fact
             if _is(p, _TYPE):
-                for d in schema.supers(o):  # type: ignore[arg-type]
-                    if d in classes:
+                uppers = supers_of.get(o)
+                if uppers is None:
+                    uppers = supers_of[o] = tuple(
+                        d for d in schema.supers(o) if d in classes and d != o)  # type: ignore[arg-type]
+                for d in uppers:
+                    # a type already held needs no push: two thirds of the pushes were
+                    # (s, TYPE, D) again, from the closures of D's own subclasses
+                    if s not in instances[d]:
                         push((s, TYPE, d))
                 for c, conj in self._by_conjunct.get(o, ()):  # type: ignore[call-overload]
                     if all(s in self.instances.get(d, ()) for d in conj):
@@ -233,17 +242,18 @@ class FactStore:
                 for s2 in self.others(s):
                     push((s2, TYPE, o))
                 continue
+            objects = self.objects
             for q in schema.superprops(p):
-                if q in props:
+                if q in props and q != p and o not in objects[q].get(s, ()):
                     push((s, q, o))
             if not isinstance(o, Literal):
                 for q in schema.inverses.get(p, ()):
-                    if q in props:
+                    if q in props and s not in objects[q].get(o, ()):  # often stated too
                         push((o, q, s))
                 if p in schema.symmetric or _is(p, _SAME) or _is(p, _DIFFERENT):
                     push((o, p, s))
                 for r in schema.ranges.get(p, ()):
-                    if r in classes:
+                    if r in classes and o not in instances[r]:
                         push((o, TYPE, r))
                 for k, d in self._some_by_prop.get(p, ()):
                     if o in self.instances.get(d, ()):
@@ -252,7 +262,7 @@ class FactStore:
                     if s in self.instances.get(k, ()):
                         push((o, TYPE, d))
             for d in schema.domains.get(p, ()):
-                if d in classes:
+                if d in classes and s not in instances[d]:
                     push((s, TYPE, d))
             if p in schema.transitive or _is(p, _SAME):
                 for z in list(self.objects[p].get(o, ())):
