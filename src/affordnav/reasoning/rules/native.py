@@ -130,10 +130,10 @@ class FactStore:
     def _facts(self, g: Graph) -> list[Fact]:
         """The stated facts of ``g`` over the vocabulary.
 
-        Each IRI comes out as one Python object (interned by its string): a parsed graph
-        holds a new object per occurrence, and every later set or dictionary hit on an equal
-        but distinct rdflib term runs its Python-level ``__eq__`` (≈ 1.5 million calls for a
-        10 000-object scene), where identical objects compare in C."""
+        Each IRI comes out as one Python object (interned by its string): rdflib's own
+        parser makes a new object per occurrence, and every later set or dictionary hit on
+        an equal but distinct rdflib term runs its Python-level ``__eq__``, where identical
+        objects compare in C."""
         out: list[Fact] = []
         names = self._names
         plain = str.__str__
