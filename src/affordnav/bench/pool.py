@@ -31,10 +31,20 @@ WATCHDOG_SECONDS = 1.0
 
 @contextmanager
 def worker_pool(jobs: int) -> Iterator[Pool]:
-    """A pool of ``jobs`` worker processes, terminated at once if the block fails."""
-    pool = _context().Pool(
-        processes=jobs, initializer=_init_worker, initargs=(os.getpid(),)
-    )
+    """A pool of ``jobs`` worker processes, terminated at once if the block fails.
+
+    SIGINT and SIGTERM are held back while the workers are forked: a signal arriving inside
+    the fork's handlers was swallowed there (the run went on to the end), and a worker not yet
+    in :func:`_init_worker` ran this process's handler and printed a traceback. Held, the
+    signal is delivered here once the pool exists, and to each worker once it has set its
+    own handlers."""
+    held = _hold_signals()
+    try:
+        pool = _context().Pool(
+            processes=jobs, initializer=_init_worker, initargs=(os.getpid(), held)
+        )
+    finally:
+        _release_signals(held)
     try:
         yield pool
     except BaseException:
@@ -53,9 +63,28 @@ def _context() -> multiprocessing.context.BaseContext:
     return multiprocessing.get_context()
 
 
-def _init_worker(parent: int) -> None:
+_HELD = (signal.SIGINT, signal.SIGTERM)
+
+
+def _hold_signals() -> bool:
+    """Block SIGINT and SIGTERM in this thread (threads and processes started meanwhile
+    inherit the mask); False where the platform cannot."""
+    if not hasattr(signal, "pthread_sigmask"):
+        return False
+    signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    return True
+
+
+def _release_signals(held: bool) -> None:
+    """Unblock what :func:`_hold_signals` blocked (a pending signal is delivered now)."""
+    if held:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
+
+
+def _init_worker(parent: int, held: bool = False) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _release_signals(held)  # forked with them blocked: a pending SIGTERM ends us quietly now
     die_with_parent()
     threading.Thread(target=_watch, args=(parent,), daemon=True, name="parent-watch").start()
 
