@@ -28,7 +28,13 @@ from affordnav.bench.methods import (
     semantic_only,
 )
 from affordnav.bench.metrics import OracleOutcome, Outcome, oracle_outcome, outcome
-from affordnav.bench.paper import BenchEnv, add_clutter, corrupt, make_environment
+from affordnav.bench.paper import (
+    BenchEnv,
+    add_clutter,
+    clutter_pool,
+    corrupt,
+    make_environment,
+)
 from affordnav.bench.profiles import BenchProfile, get_profile
 from affordnav.bench.records import Reasoning
 from affordnav.bench.varied import MAX_SIZE, make_varied
@@ -133,6 +139,7 @@ class _Seed:
         self._scored: dict[tuple[int, int], tuple[BenchEnv, BenchEnv, tuple[Outcome, ...]]] = {}
         self._judged: dict[tuple[int, int], tuple[BenchEnv, BenchEnv,
                                                   tuple[OracleOutcome, ...]]] = {}
+        self._role_truth: dict[int, tuple[BenchEnv, set[tuple[str, str]]]] = {}
 
     def prepare(self, envs: Iterable[BenchEnv]) -> None:
         todo = list({id(e): e for e in envs if id(e) not in self._reasoning}.values())
@@ -202,11 +209,18 @@ class _Seed:
         if hit is None or hit[0] is not env or hit[1] is not judge_env:
             pred = _predictions(self, env)
             r = self.reason(judge_env)
-            truth = ground_truth(r)
+            truth = self.role_truth(judge_env)
             outs = tuple(outcome(seed, name, list(p), truth, r)
                          for name, p in zip(METHODS, pred, strict=True))
             hit = self._scored[key] = (env, judge_env, outs)
         return hit[2]
+
+    def role_truth(self, env: BenchEnv) -> set[tuple[str, str]]:
+        """``ground_truth`` of ``env``'s reasoning (once per environment; do not modify)."""
+        hit = self._role_truth.get(id(env))
+        if hit is None or hit[0] is not env:
+            hit = self._role_truth[id(env)] = (env, ground_truth(self.reason(env)))
+        return hit[1]
 
     def judge(self, seed: int, predicted: Sequence[tuple[tuple[str, str], ...]],
               env: BenchEnv, judge_env: BenchEnv, force: bool = False
@@ -252,7 +266,7 @@ def _main(seed: int, run: _Seed, env: BenchEnv
           ) -> tuple[Case, tuple[Outcome, ...], tuple[OracleOutcome, ...]]:
     r = run.reason(env)
     top = r.top()
-    truth = ground_truth(r)
+    truth = run.role_truth(env)
     case = Case(
         seed=seed,
         base_cost=r.base_cost,
@@ -272,7 +286,8 @@ def _main(seed: int, run: _Seed, env: BenchEnv
 def clutter_envs(base: BenchEnv, profile: BenchProfile) -> list[BenchEnv]:
     """The clutter experiment's environments, one per level (level 0 is ``base`` itself:
     ``add_clutter(base, 0) == base``)."""
-    return [base if extra == 0 else add_clutter(base, extra, profile)
+    pool = clutter_pool(base)
+    return [base if extra == 0 else add_clutter(base, extra, profile, pool)
             for extra in CLUTTER_LEVELS]
 
 
