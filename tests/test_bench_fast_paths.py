@@ -171,3 +171,15 @@ def test_semantic_only_equals_the_plain_sort(seed: int) -> None:
             for o in env.objects for affs in [profile.candidates_of(o)] if affs]
         scored.sort(key=lambda t: (-t[0], profile.id_key(t[1])))
         assert semantic_only(env, profile) == [(oid, a) for _, oid, a in scored[:2]]
+
+
+@given(st.lists(st.integers(0, 4), max_size=12).map(sorted), st.data())
+@settings(max_examples=200, deadline=None)
+def test_own_or_both_is_the_filtered_combinations(owners: list[int], data: st.DataObject) -> None:
+    from affordnav.bench.pairs import own_or_both
+
+    chosen = data.draw(st.sets(st.integers(0, max(0, len(owners) - 1))).map(
+        lambda s: {x for x in s if x < len(owners)}))
+    expected = [(x, y) for x, y in itertools.combinations(range(len(owners)), 2)
+                if owners[x] == owners[y] or (x in chosen and y in chosen)]
+    assert own_or_both(owners, chosen) == expected

@@ -17,7 +17,6 @@ asks ``planning.joint.solve`` instead; the two agree (tests/test_bench_affordnav
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ import numpy.typing as npt
 
 from affordnav.bench.frozen_init import fast_init
 from affordnav.bench.methods import planning_engine
+from affordnav.bench.pairs import own_or_both
 from affordnav.bench.paper import BenchEnv, BenchObject, Cell, cost_array
 from affordnav.bench.profiles import BenchProfile
 from affordnav.bench.records import Reasoning
@@ -168,13 +168,9 @@ class _Sets:
         skip = self.noop if not no_route else [not o for o in self.opens]
         singles = self.singles
         kept = [x for x, s in enumerate(skip) if not s]
-        chosen = set(itertools.combinations(kept, 2))
-        first = 0  # an object's interventions are consecutive: its pairs
-        for x in range(1, len(singles) + 1):
-            if x == len(singles) or singles[x][0] != singles[first][0]:
-                chosen.update(itertools.combinations(range(first, x), 2))
-                first = x
-        return [(singles[x], singles[y]) for x, y in sorted(chosen)]  # combinations order
+        # an object's interventions are consecutive in ``singles``
+        return [(singles[x], singles[y])
+                for x, y in own_or_both([i for i, _s in singles], kept)]
 
     def pair_changes(self, pairs: Sequence[tuple[tuple[int, Intervention], ...]]
                      ) -> list[Spec]:

@@ -32,6 +32,7 @@ import numpy as np
 import numpy.typing as npt
 
 from affordnav.bench.frozen_init import fast_init
+from affordnav.bench.pairs import own_or_both
 from affordnav.bench.paper import BenchEnv, free_map, free_set
 from affordnav.bench.profiles import BenchProfile
 from affordnav.planning.engine import Engine
@@ -305,13 +306,7 @@ class World:
             opening = [x for x, (i, c) in enumerate(zip(owner, alone, strict=True))
                        if math.isinf(now[i]) and math.isfinite(c)]
             where: list[int | None] = [None] * (n * (n - 1) // 2)
-            searched = set(itertools.combinations(opening, 2))
-            first = 0  # the keys of one object are consecutive
-            for x in range(1, n + 1):
-                if x == n or owner[x] != owner[first]:
-                    searched.update(itertools.combinations(range(first, x), 2))
-                    first = x
-            own = sorted(searched)  # combinations order
+            own = own_or_both(owner, opening)  # the keys of one object are consecutive
         else:  # searched: pairs on one object, and pairs of two changes that change the map
             changed = [c != now[i] for i, c in zip(owner, alone, strict=True)]
             where = [-1 - (single_rows[x] or single_rows[y])
