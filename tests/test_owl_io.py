@@ -413,3 +413,16 @@ def test_output_may_not_be_an_input(tmp_path: Path) -> None:
 def test_save_into_a_missing_directory_is_an_output_error(tmp_path: Path) -> None:
     with pytest.raises(OutputError, match="does not exist"):
         owl_io.save_scene(_scene(), tmp_path / "missing" / "scene.owl")
+
+
+def test_not_xml_char_is_the_complement_of_the_xml_char_production() -> None:
+    """Every code point: the regex flags exactly what XML 1.0's Char production excludes
+    (#x9 | #xA | #xD | [#x20-#xD7FF] | [#xE000-#xFFFD] | [#x10000-#x10FFFF])."""
+
+    def is_xml_char(cp: int) -> bool:
+        return (cp in (0x9, 0xA, 0xD) or 0x20 <= cp <= 0xD7FF or 0xE000 <= cp <= 0xFFFD
+                or 0x10000 <= cp <= 0x10FFFF)
+
+    every = "".join(map(chr, range(0x110000)))
+    flagged = {m.start() for m in owl_io._NOT_XML_CHAR.finditer(every)}
+    assert flagged == {cp for cp in range(0x110000) if not is_xml_char(cp)}

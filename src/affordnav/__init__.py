@@ -8,13 +8,7 @@ it, read the factors. Everything but the errors loads on first use, so that
 from __future__ import annotations
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
-
-try:
-    __version__ = version("affordnav")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0.0.0+unknown"
 
 from affordnav.errors import (
     AffordnavError,
@@ -26,6 +20,7 @@ from affordnav.errors import (
 )
 
 if TYPE_CHECKING:
+    __version__: str
     from affordnav.explanation.explainer import explain
     from affordnav.explanation.result import Candidate, Explanation, Factor, Status
     from affordnav.knowledge.base import KnowledgeBase
@@ -52,7 +47,21 @@ _LAZY = {
 }
 
 
+def _installed_version() -> str:
+    """The version in the installed package's metadata (read on first use:
+    ``importlib.metadata`` and the search of ``sys.path`` cost ~25 ms of every start)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("affordnav")
+    except PackageNotFoundError:  # running from a source tree that was never installed
+        return "0.0.0+unknown"
+
+
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        value = globals()["__version__"] = _installed_version()
+        return value
     if name in _LAZY:
         module, attr = _LAZY[name]
         value = getattr(import_module(module), attr)

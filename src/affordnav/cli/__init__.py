@@ -22,7 +22,6 @@ import warnings
 from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING
 
-from affordnav import __version__
 from affordnav.errors import AffordnavError
 from affordnav.inputs.ledger import command_ledger
 
@@ -51,7 +50,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         prog="affordnav",
         description="Explain why a robot cannot follow its route, and which change would help.",
     )
-    parser.add_argument("--version", action="version", version=f"affordnav {__version__}")
+    parser.add_argument("--version", action=_Version)
     add_knowledge_options(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -61,6 +60,23 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         else:
             sub.add_parser(name, help=text)
     return parser
+
+
+class _Version(argparse.Action):
+    """``--version``: argparse's own action, but the version is read only when asked for
+    (``affordnav.__version__`` loads the package metadata on first use)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS,
+                 default: str = argparse.SUPPRESS,
+                 help: str = "show program's version number and exit") -> None:
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        import affordnav
+
+        print(f"affordnav {affordnav.__version__}")
+        parser.exit()
 
 
 def add_knowledge_options(parser: argparse.ArgumentParser) -> None:

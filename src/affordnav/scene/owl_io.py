@@ -50,7 +50,9 @@ _CELL_NAME = re.compile(r"cell_-?\d+_-?\d+")
 _SCENE_IRI = re.compile(
     re.escape(vocab.SCENE_BASE) + r"(?P<name>[^/#]+)/t(?P<t>-?\d+)(?:/[A-Za-z][\w-]*)?$"
 )
-_NOT_XML_CHAR = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+#: a character XML 1.0 cannot carry (the complement of its Char production, written as the
+#: excluded ranges: a negated class over the whole of Unicode costs ~6 ms to compile)
+_NOT_XML_CHAR = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 _NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*$")
 _PREFIXES = {
     "rdf": str(RDF),

@@ -30,6 +30,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import cache
 
 THIS = "this"
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
@@ -63,23 +64,30 @@ _STRINGS = (
     r"'(?:[^'\\\n\r]|\\.)*'",
 )
 _NUMBER = r"\d+\.\d*[eE][+-]?\d+|\.\d+(?:[eE][+-]?\d+)?|\d+(?:\.\d+)?(?:[eE][+-]?\d+)?"
-_TOKEN = re.compile(
-    "|".join(
-        rf"(?P<{name}>{pattern})"
-        for name, pattern in (
-            ("ws", r"[ \t\r\n]+|#[^\n]*"),
-            ("iri", r"<[^<>\"{}|^`\\\x00-\x20]*>"),
-            ("string", "|".join(_STRINGS)),
-            ("var", rf"[?$][{_INNER}]+"),
-            ("bnode", rf"_:[{_INNER}](?:[{_INNER}.]*[{_INNER}])?"),
-            ("pname", rf"{_PREFIX}?:{_LOCAL}?"),
-            ("lang", r"@[A-Za-z]+(?:-[A-Za-z0-9]+)*"),
-            ("number", _NUMBER),
-            ("name", r"[A-Za-z_][A-Za-z0-9_]*"),
-            ("punct", r"\^\^|&&|\|\||!=|<=|>=|[{}()\[\].;,*/|^+?!=<>\-]"),
+
+
+@cache
+def _token_pattern() -> re.Pattern[str]:
+    """The tokenizer's regex, compiled on first use: its character classes span the Basic
+    Multilingual Plane, which takes ``re`` ~40 ms to compile, and a command that validates
+    with the cached shapes program never tokenizes."""
+    return re.compile(
+        "|".join(
+            rf"(?P<{name}>{pattern})"
+            for name, pattern in (
+                ("ws", r"[ \t\r\n]+|#[^\n]*"),
+                ("iri", r"<[^<>\"{}|^`\\\x00-\x20]*>"),
+                ("string", "|".join(_STRINGS)),
+                ("var", rf"[?$][{_INNER}]+"),
+                ("bnode", rf"_:[{_INNER}](?:[{_INNER}.]*[{_INNER}])?"),
+                ("pname", rf"{_PREFIX}?:{_LOCAL}?"),
+                ("lang", r"@[A-Za-z]+(?:-[A-Za-z0-9]+)*"),
+                ("number", _NUMBER),
+                ("name", r"[A-Za-z_][A-Za-z0-9_]*"),
+                ("punct", r"\^\^|&&|\|\||!=|<=|>=|[{}()\[\].;,*/|^+?!=<>\-]"),
+            )
         )
     )
-)
 
 
 @dataclass(frozen=True)
@@ -102,9 +110,10 @@ class Token:
 
 def tokenize(text: str) -> list[Token]:
     tokens: list[Token] = []
+    match = _token_pattern().match
     pos = 0
     while pos < len(text):
-        m = _TOKEN.match(text, pos)
+        m = match(text, pos)
         if m is None:
             raise SparqlSyntaxError(f"unexpected character {text[pos]!r} at offset {pos}")
         kind = m.lastgroup
