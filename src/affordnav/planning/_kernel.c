@@ -1137,6 +1137,21 @@ static void close_problem(Problem *p) {
     Py_XDECREF(p->items);
 }
 
+/* tuple[k] = float(v) (0), or -1 with the exception set. */
+static int set_float_item(PyObject *tuple, Py_ssize_t k, double v) {
+    PyObject *f = PyFloat_FromDouble(v);
+    if (!f) return -1;
+    PyTuple_SET_ITEM(tuple, k, f);
+    return 0;
+}
+
+/* A problem's answer, (c0, costs): takes the reference to *costs (NULL after), NULL on error. */
+static PyObject *c0_and_costs(double c0, PyObject **costs) {
+    PyObject *result = Py_BuildValue("(dN)", c0, *costs);
+    *costs = NULL;  /* "N" stole it, also on failure */
+    return result;
+}
+
 /* The shared scratch buffer grown to ``size`` doubles (0), or MemoryError (-1). */
 static int grow_scratch(double **scratch, Py_ssize_t *cap, Py_ssize_t size) {
     if (size <= *cap) return 0;
@@ -1190,12 +1205,9 @@ static PyObject *evaluate_one(PyObject *problem, int conn, double **scratch, Py_
             }
             if (search_one(&s, cells, newc, m, &best) < 0) goto done;
         }
-        PyObject *f = PyFloat_FromDouble(best);
-        if (!f) goto done;
-        PyTuple_SET_ITEM(costs_out, k, f);
+        if (set_float_item(costs_out, k, best) < 0) goto done;
     }
-    result = Py_BuildValue("(dN)", c0, costs_out);
-    costs_out = NULL;
+    result = c0_and_costs(c0, &costs_out);
 done:
     Py_XDECREF(costs_out);
     if (have_search) search_free(&s);
@@ -1382,12 +1394,9 @@ static PyObject *replan_one(PyObject *problem, int conn, double **scratch, Py_ss
         Py_XDECREF(cs);
         Py_DECREF(pair);
         if (failed) goto done;
-        PyObject *f = PyFloat_FromDouble(cost);
-        if (!f) goto done;
-        PyTuple_SET_ITEM(costs_out, k, f);
+        if (set_float_item(costs_out, k, cost) < 0) goto done;
     }
-    result = Py_BuildValue("(dN)", c0, costs_out);
-    costs_out = NULL;
+    result = c0_and_costs(c0, &costs_out);
 done:
     Py_XDECREF(costs_out);
     close_problem(&p);
