@@ -28,6 +28,7 @@ from affordnav.explanation.stream import (
     explain_series,
 )
 from affordnav.knowledge.base import bundled
+from affordnav.reasoning.rules import infer
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from affordnav.validation import load
@@ -148,6 +149,8 @@ def test_random_changes_equal_from_scratch(seed: int, connectivity: int) -> None
         ex.update(_random_change(rng, ex.scene, free, step))
         assert ex.explanation == explain(ex.scene, validate=False, connectivity=connectivity)
         assert set(ex.abox()) == set(scene_to_graph(ex.scene))
+        # the rules' conclusions, patched per changed object, are those of a full run
+        assert set(ex.inferred()) == set(infer(scene_to_graph(ex.scene)))
     _check_equal(ex, ex.scene, connectivity=connectivity)
 
 

@@ -26,6 +26,7 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 
 from rdflib import Graph, Literal, URIRef
@@ -50,7 +51,7 @@ from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
 from affordnav.reasoning.costs import CostMap, cells_after_change, free_costs, occupied_cell_cost
-from affordnav.reasoning.semantics import object_semantics
+from affordnav.reasoning.semantics import object_facts, object_semantics, placed_facts
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
@@ -330,6 +331,7 @@ class Explainer:
         self._chunks = chunks
         self._cell_users = Counter(self._cells_used(scene))
         # rules: per object, checked against the full inference once
+        self._templates = object_facts(self.kb)
         self._inf_context = frozenset(self._infer(self._ctx))
         self._inferred = {o.id: frozenset(self._infer_chunk(o.id, self._chunk_part(o.id)))
                           for o in scene.objects}
@@ -395,9 +397,11 @@ class Explainer:
                 self._patch_robot(new)
                 for obj in new.objects:
                     if obj.id not in rebuilt:
-                        self._chunks[obj.id] = replace(
-                            self._chunks[obj.id], relations=self._relations(obj, new.robot)
-                        )
+                        chunk = self._chunks[obj.id]
+                        first = next(iter(chunk.relations), None)  # (object, rel, value)
+                        node = first[0] if first and isinstance(first[0], URIRef) else None
+                        self._chunks[obj.id] = _Chunk(
+                            chunk.triples, self._relations(obj, new.robot, node), chunk.cells)
             if task_changed:
                 self._cell_users.subtract([old.task.start, old.task.goal])
                 self._cell_users.update([new.task.start, new.task.goal])
@@ -527,15 +531,17 @@ class Explainer:
         triples |= {(n, vocab.fulfilled, Literal(bool(s))) for n, s in nodes.items()}
         return replace(chunk, triples=frozenset(triples))
 
-    def _relations(self, obj: SceneObject, robot: Robot) -> frozenset[Triple]:
-        node = URIRef(self._ns + object_local_name(obj.id))
+    def _relations(self, obj: SceneObject, robot: Robot,
+                   node: URIRef | None = None) -> frozenset[Triple]:
+        """The object's relation triples to ``robot`` (``node``: the object's IRI, if known).
+        Every object's are rebuilt when the robot moves, so the terms come from caches."""
+        if node is None:
+            node = URIRef(self._ns + object_local_name(obj.id))
         rel = relation_of(obj, robot)
         return frozenset({
-            (node, vocab.hasDirection, vocab.AN[rel.direction]),
-            (node, vocab.hasDistance, vocab.AN[rel.distance]),
-            # finite and >= 0: repr is the lexical form owl_io writes for such a double
-            (node, vocab.distanceToRobot, Literal(repr(float(rel.distance_cells)),
-                                                  datatype=XSD.double)),
+            (node, vocab.hasDirection, _an(rel.direction)),
+            (node, vocab.hasDistance, _an(rel.distance)),
+            (node, vocab.distanceToRobot, _distance(rel.distance_cells)),
         })
 
     def _patch_robot(self, new: Scene) -> None:
@@ -611,6 +617,16 @@ class Explainer:
         return set(infer(graph, self.kb))
 
     def _infer_chunk(self, object_id: str, part: Graph) -> set[Triple]:
+        """What the rules conclude about one object beyond the context. From its pattern's
+        compiled facts (``reasoning/semantics.placed_facts``), as a from-scratch explain
+        infers them, when the rules are tabulated per pattern; else by the engine over the
+        context and the object's chunk."""
+        if self._templates is not None:
+            facts = placed_facts(self._templates, self._scene.object(object_id), self._ns)
+            if facts is not None:
+                ctx = self._ctx
+                return {t for t in facts
+                        if t not in part and t not in ctx} - self._inf_context
         return self._infer(self._view(part)) - self._inf_context
 
     def _reinfer_all(self) -> None:
@@ -688,6 +704,19 @@ class Explainer:
         # the order admissible_candidates returns: object id, then affordance name
         return tuple(sorted((p for ps in self._pairs.values() for p in ps),
                             key=lambda p: (p.object_id, p.affordance)))
+
+
+@lru_cache(maxsize=64)
+def _an(local: str) -> URIRef:
+    """``an:<local>`` (a direction or a distance class), built once."""
+    return vocab.AN[local]
+
+
+@lru_cache(maxsize=8192)
+def _distance(cells: float) -> Literal:
+    """An object's ``an:distanceToRobot``: finite and >= 0, so ``repr`` is the lexical form
+    owl_io writes for it; the distances on a grid recur (square roots of integers)."""
+    return Literal(repr(float(cells)), datatype=XSD.double)
 
 
 def _only_timestep_differs(a: Scene, b: Scene) -> bool:

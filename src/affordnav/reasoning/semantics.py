@@ -38,9 +38,10 @@ from affordnav.knowledge.model import CostProfile
 
 if TYPE_CHECKING:
     from rdflib import Graph
+    from rdflib.term import Node
 
     from affordnav.knowledge.rules import RuleProgram
-    from affordnav.scene.model import Scene
+    from affordnav.scene.model import Scene, SceneObject
 
 #: patterns per type computed ahead of use; a type with more (many affordances) is tabulated
 #: lazily, pattern by pattern, as scenes need them
@@ -328,37 +329,53 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     (``reasoning/semantics.object_facts``): the same triples, without running the engine on
     every scene. Falls back to the engine when the program concludes about more than one
     object at a time, or a pattern is not tabulated."""
-    from rdflib import Graph, URIRef
+    from rdflib import Graph
 
     from affordnav.knowledge.base import bundled
     from affordnav.reasoning.rules import infer
-    from affordnav.scene.owl_io import object_local_name, scene_iri
+    from affordnav.scene.owl_io import scene_iri
 
     kb = kb or bundled()
     templates = object_facts(kb)
     if templates is None:
         return infer(abox, kb)
     ns = scene_iri(scene) + "#"
-    scene_node = URIRef(ns + "scene")
     out = Graph(store="SimpleMemory", bind_namespaces="none")
     for obj in scene.objects:
-        facts = templates.get(Pattern.of(obj.type, obj.affordances))
+        facts = placed_facts(templates, obj, ns)
         if facts is None:
             return infer(abox, kb)
-        local = object_local_name(obj.id)
-        node = URIRef(ns + local)
-
-        def place(slot: object, node: URIRef = node, local: str = local) -> object:
-            if slot == OBJECT:
-                return node
-            if slot == SCENE:
-                return scene_node
-            if isinstance(slot, tuple):
-                return URIRef(f"{ns}{local}__{slot[1]}")
-            return slot
-
-        for s, p, o in facts:
-            triple = (place(s), p, place(o))
-            if triple not in abox:  # type: ignore[operator]
-                out.add(triple)  # type: ignore[arg-type]
+        for triple in facts:
+            if triple not in abox:
+                out.add(triple)
     return out
+
+
+def placed_facts(
+    templates: Mapping[Pattern, tuple[tuple[Slot, object, Slot], ...]], obj: SceneObject,
+    ns: str,
+) -> list[tuple[Node, Node, Node]] | None:
+    """The facts the rules conclude about ``obj`` (its templates with the object, its
+    affordances and the scene put in, IRIs in the namespace ``ns``), asserted ones included;
+    None if its pattern is not tabulated."""
+    from rdflib import URIRef
+
+    from affordnav.scene.owl_io import object_local_name
+
+    facts = templates.get(Pattern.of(obj.type, obj.affordances))
+    if facts is None:
+        return None
+    local = object_local_name(obj.id)
+    node = URIRef(ns + local)
+    scene_node = URIRef(ns + "scene")
+
+    def place(slot: object) -> Node:
+        if slot == OBJECT:
+            return node
+        if slot == SCENE:
+            return scene_node
+        if isinstance(slot, tuple):
+            return URIRef(f"{ns}{local}__{slot[1]}")
+        return slot  # type: ignore[return-value]
+
+    return [(place(s), p, place(o)) for s, p, o in facts]  # type: ignore[misc]
