@@ -131,6 +131,41 @@ def test_scenes_asked_one_after_another_get_independent_answers(
     assert _pairs(scenes[2], "oxigraph") == []
 
 
+def test_focused_validations_share_a_pooled_store_and_see_only_their_own_data(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A focused validation borrows a store holding the ontology; the next one sees none of
+    the data or focus nodes the previous one loaded, and an error drops the store."""
+    from affordnav.validation.program import Evaluation
+    from affordnav.validation.shacl import bundled_program, validate
+
+    pool = bundled_program()._ontology_pool()[0]
+    pool.clear()
+    builds = pool.builds
+    a = SceneObject("door_a", "door", ((2, 1),), {"openable": False})
+    b = SceneObject("door_b", "door", ((3, 1),), {"openable": False})
+    twins = scene_to_graph(_scene("twins", (a, b)))
+    ns = str(next(twins.subjects(vocab.objectId, None))).rsplit("#", 1)[0] + "#"
+    twins.set((URIRef(ns + "door_b"), vocab.objectId, next(twins.objects(URIRef(ns + "door_a"),
+                                                                          vocab.objectId))))
+    focus = [URIRef(ns + "door_a")]
+    found = validate(twins, source="twins", focus_nodes=focus)
+    assert not found.conforms and any("another object has too" in m for m in found.messages)
+    alone = scene_to_graph(_scene("twins", (a,)))  # the same IRIs, no twin
+    assert validate(alone, source="alone", focus_nodes=focus).conforms
+    assert validate(twins, source="twins", focus_nodes=focus).messages == found.messages
+    assert pool.builds == builds + 1  # one store served all three
+    with monkeypatch.context() as m:
+        def broken(self: Evaluation, text: str) -> list[object]:
+            raise RuntimeError("a query failed")
+
+        m.setattr(Evaluation, "_query", broken)
+        with pytest.raises(RuntimeError):
+            validate(alone, source="alone", focus_nodes=focus)
+    assert validate(alone, source="alone", focus_nodes=focus).conforms
+    assert pool.builds == builds + 2  # the store of the failed validation was not lent again
+
+
 def test_an_edited_tbox_is_not_answered_from_the_old_store() -> None:
     """A TBox in which the door no longer admits its affordance: the candidate query, asked
     with it, no longer finds the door (with the bundled TBox it does)."""

@@ -597,14 +597,9 @@ class Explainer:
 
     def _chunk_part(self, object_id: str) -> Graph:
         """One object's triples with its cells (without the context)."""
-        g = Graph()
         chunk = self._chunks[object_id]
-        for t in chunk.triples | chunk.relations:
-            g.add(t)
-        for c in chunk.cells:
-            for t in self._cell_triples[c]:
-                g.add(t)
-        return g
+        cells = (t for c in chunk.cells for t in self._cell_triples[c])
+        return _graph_of(chunk.triples | chunk.relations | frozenset(cells))
 
     def _view(self, *parts: Graph) -> Graph:
         """The context and ``parts`` as one read-only graph (nothing copied)."""
@@ -643,9 +638,7 @@ class Explainer:
     ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
-        g = Graph()
-        for t in self._view(*parts.values()):
-            g.add(t)
+        g = _graph_of(self._view(*parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
         if task_changed:
             focus += [URIRef(self._ns + "task"), URIRef(self._ns + "goal_landmark")]
@@ -704,6 +697,16 @@ class Explainer:
         # the order admissible_candidates returns: object id, then affordance name
         return tuple(sorted((p for ps in self._pairs.values() for p in ps),
                             key=lambda p: (p.object_id, p.affordance)))
+
+
+def _graph_of(triples: Iterable[Triple]) -> Graph:
+    """A graph of ``triples`` in rdflib's plain in-memory store: the stages only read it (no
+    quad contexts, no default prefixes: several times faster to fill than ``Graph()``)."""
+    g = Graph(store="SimpleMemory", bind_namespaces="none")
+    add = g.store.add
+    for t in triples:
+        add(t, g)
+    return g
 
 
 @lru_cache(maxsize=64)

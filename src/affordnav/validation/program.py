@@ -26,6 +26,7 @@ import hashlib
 import re
 import threading
 from collections.abc import Collection, Iterable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +38,7 @@ from rdflib.term import Node
 from affordnav.errors import ShapesError
 from affordnav.gc_pause import paused_gc
 from affordnav.knowledge.frozen import FrozenDict
+from affordnav.store_pool import StorePool
 from affordnav.validation import components as cc
 from affordnav.validation import paths, terms
 from affordnav.validation import sparql_syntax as syntax
@@ -162,6 +164,26 @@ class ShapesProgram:
         return found
 
 
+    def _ontology_pool(self) -> tuple[StorePool, Converter]:
+        """Stores holding the ontology in the named graph ``ontology_graph``, lent to one
+        focused validation at a time (the data and focus graphs cleared on return)."""
+        found = self._cache.get("pool")
+        if found is None:
+            quads, conv = self._ontology_quads(ox.NamedNode(self.ontology_graph))  # takes _LOCK
+            with _LOCK:
+                found = self._cache.get("pool")
+                if found is None:
+
+                    def build() -> ox.Store:
+                        store = ox.Store()
+                        store.extend(quads)
+                        return store
+
+                    pool = StorePool(build, (ox.DefaultGraph(), _FOCUS_GRAPH))
+                    found = self._cache["pool"] = (pool, conv)
+        return found
+
+
 _LOCK = threading.Lock()
 
 
@@ -184,21 +206,23 @@ class Evaluation:
         self._store: ox.Store | None = None
         self._conv: Converter | None = None
         self._default_graph: list[Any] | None = None
+        self._loans = ExitStack()
         self._data_renderer: terms.Renderer | None = None
         self._shapes_renderer: terms.Renderer | None = None
 
     def run(self) -> list[Finding]:
         out: list[Finding] = []
-        try:
-            for node in self.program.top:
-                shape = self.program.shapes[node]
-                focus = self.targets(shape)
-                if self.wanted is not None:
-                    focus = [f for f in focus if f in self.wanted]
-                if focus:
-                    out.extend(self.validate(shape, focus)[1])
-        finally:
-            self._close_store()
+        with self._loans:  # a pooled store goes back (or, after an error, is dropped)
+            try:
+                for node in self.program.top:
+                    shape = self.program.shapes[node]
+                    focus = self.targets(shape)
+                    if self.wanted is not None:
+                        focus = [f for f in focus if f in self.wanted]
+                    if focus:
+                        out.extend(self.validate(shape, focus)[1])
+            finally:
+                self._close_store()
         return out
 
     def targets(self, shape: Shape) -> list[Node]:
@@ -361,9 +385,18 @@ class Evaluation:
             conv = Converter(keep_blank_ids=True)
             self._default_graph = [ox.DefaultGraph(), graph]
         else:
-            store = ox.Store()
-            quads, ontology_conv = program._ontology_quads(ox.DefaultGraph())
-            store.bulk_extend(quads)
+            if self.wanted is not None:
+                # a focused validation (a stream's changed objects): its queries join from a
+                # few focus nodes, so a pooled store holding the ontology in its own graph
+                # beats loading the ontology afresh; a full one scans the data, where the
+                # two-graph default graph costs more than the load (docs/performance.md)
+                pool, ontology_conv = program._ontology_pool()
+                store = self._loans.enter_context(pool.loan())
+                self._default_graph = [ox.DefaultGraph(), ox.NamedNode(program.ontology_graph)]
+            else:
+                store = ox.Store()
+                quads, ontology_conv = program._ontology_quads(ox.DefaultGraph())
+                store.bulk_extend(quads)
             conv = Converter()
             conv.seed(ontology_conv)
             wanted = program.sparql_predicates
