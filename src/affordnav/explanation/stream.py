@@ -26,7 +26,6 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from pathlib import Path
 
 from rdflib import Graph, Literal, URIRef
@@ -54,7 +53,12 @@ from affordnav.reasoning.costs import CostMap, cells_after_change, free_costs, o
 from affordnav.reasoning.semantics import object_facts, object_semantics, placed_facts
 from affordnav.scene import io
 from affordnav.scene.model import Cell, GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.scene.owl_io import object_local_name, scene_iri, scene_to_graph
+from affordnav.scene.owl_io import (
+    object_local_name,
+    relation_triples,
+    scene_iri,
+    scene_to_graph,
+)
 from affordnav.scene.relations import relation_in, relation_of
 
 Triple = tuple[Node, Node, Node]
@@ -533,16 +537,10 @@ class Explainer:
 
     def _relations(self, obj: SceneObject, robot: Robot,
                    node: URIRef | None = None) -> frozenset[Triple]:
-        """The object's relation triples to ``robot`` (``node``: the object's IRI, if known).
-        Every object's are rebuilt when the robot moves, so the terms come from caches."""
+        """The object's relation triples to ``robot`` (``node``: the object's IRI, if known)."""
         if node is None:
             node = URIRef(self._ns + object_local_name(obj.id))
-        rel = relation_of(obj, robot)
-        return frozenset({
-            (node, vocab.hasDirection, _an(rel.direction)),
-            (node, vocab.hasDistance, _an(rel.distance)),
-            (node, vocab.distanceToRobot, _distance(rel.distance_cells)),
-        })
+        return frozenset(relation_triples(node, relation_of(obj, robot)))
 
     def _patch_robot(self, new: Scene) -> None:
         r, g = self._robot_node, self._ctx
@@ -707,19 +705,6 @@ def _graph_of(triples: Iterable[Triple]) -> Graph:
     for t in triples:
         add(t, g)
     return g
-
-
-@lru_cache(maxsize=64)
-def _an(local: str) -> URIRef:
-    """``an:<local>`` (a direction or a distance class), built once."""
-    return vocab.AN[local]
-
-
-@lru_cache(maxsize=8192)
-def _distance(cells: float) -> Literal:
-    """An object's ``an:distanceToRobot``: finite and >= 0, so ``repr`` is the lexical form
-    owl_io writes for it; the distances on a grid recur (square roots of integers)."""
-    return Literal(repr(float(cells)), datatype=XSD.double)
 
 
 def _only_timestep_differs(a: Scene, b: Scene) -> bool:

@@ -39,9 +39,10 @@ from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented 
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.scene.relations import relation_of
+from affordnav.scene.relations import Relation, relation_of
 
 MAX_SCENE_BYTES = 256 * 1024 * 1024
+Triple = tuple[Node, Node, Node]
 
 _RESERVED = {"scene", "map", "robot", "task", "goal_landmark"}
 _CELL_NAME = re.compile(r"cell_-?\d+_-?\d+")
@@ -227,10 +228,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
             add((a, vocab.fulfilled, _TRUE if state else _FALSE))
             if name in obj.probabilities:
                 add((a, vocab.stateProbability, _double(obj.probabilities[name])))
-        rel = relation_of(obj, scene.robot)
-        add((o, vocab.hasDirection, _term(rel.direction)))
-        add((o, vocab.hasDistance, _term(rel.distance)))
-        add((o, vocab.distanceToRobot, _double(rel.distance_cells)))
+        triples.extend(relation_triples(o, relation_of(obj, scene.robot)))
 
     for c, node in sorted(cells.items(), key=lambda item: (item[0][1], item[0][0])):
         order.append(node)
@@ -267,6 +265,22 @@ def _class(iri: str) -> URIRef:
 def _term(local: str) -> URIRef:
     """``an:<local>`` (directions and distances)."""
     return vocab.AN[local]
+
+
+def relation_triples(node: URIRef, rel: Relation) -> tuple[Triple, Triple, Triple]:
+    """An object's three statements about its relation to the robot (``an:hasDirection``,
+    ``an:hasDistance``, ``an:distanceToRobot``) as the ABox holds them. A stream rebuilds
+    every object's when the robot moves, so the terms come from caches."""
+    return ((node, vocab.hasDirection, _term(rel.direction)),
+            (node, vocab.hasDistance, _term(rel.distance)),
+            (node, vocab.distanceToRobot, _distance(rel.distance_cells)))
+
+
+@lru_cache(maxsize=8192)
+def _distance(cells: float) -> Literal:
+    """:func:`_double` of a distance in cells (they recur on a grid: square roots of
+    integers)."""
+    return _double(cells)
 
 
 def _double(value: float) -> Literal:
