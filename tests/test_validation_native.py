@@ -865,3 +865,60 @@ def test_validate_takes_a_pyoxigraph_store(name: str) -> None:
     expected = validate(graph, source=name, base_dir=BAD).messages
     assert validate(store, source=name, base_dir=BAD).messages == expected
     assert validate(store, source=name, base_dir=BAD, engine="pyshacl").messages == expected
+
+
+# -- changed_predicates: the shapes whose verdict cannot change are skipped ---------------
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases, st.booleans(), st.data())
+def test_changed_predicates_skip_only_shapes_whose_verdict_cannot_change(
+    case: tuple[int, list[int]], focused: bool, data: st.DataObject
+) -> None:
+    """From a scene that conforms, any mutation: told the predicates of the statements that
+    differ, the engine reports exactly what a validation of every shape reports."""
+    seed, kinds = case
+    before = owl_io.scene_to_graph(random_scene(random.Random(seed)))
+    assert validate(before, source="t.owl").conforms
+    after = mutated_graph(seed, kinds)
+    changed = {str(p) for _s, p, _o in set(before) ^ set(after)}
+    focus = None
+    if focused:
+        nodes = sorted({n for n in after.subjects() if isinstance(n, URIRef)}, key=str)
+        assume(nodes)
+        focus = data.draw(st.lists(st.sampled_from(nodes), min_size=1, max_size=4, unique=True))
+    every = validate(after, source="t.owl", focus_nodes=focus)
+    skipping = validate(after, source="t.owl", focus_nodes=focus, changed_predicates=changed)
+    assert skipping.messages == every.messages
+    assert skipping.conforms == every.conforms
+
+
+def test_changed_predicates_do_skip_and_reads_are_bounded_only_when_they_can_be() -> None:
+    program = bundled_program()
+    state = str(vocab.fulfilled)
+    # of the bundled shapes, only the state shape reads an:fulfilled (and none is unbounded)
+    reading = [str(n).rsplit("#", 1)[-1] for n in program.top
+               if state in (program.reads[n] or {state})]
+    assert reading == ["AffordanceStateShape"]
+    # the caller's promise is taken at its word: a violation in a predicate it did not name
+    # is not looked for (this one, a missing an:objectId, a full validation reports)
+    graph = owl_io.scene_to_graph(random_scene(random.Random(3)))
+    obj = next(graph.subjects(vocab.objectId, None))
+    graph.remove((obj, vocab.objectId, None))
+    assert not validate(graph).conforms
+    assert validate(graph, changed_predicates={state}).conforms
+    assert not validate(graph, changed_predicates={state, str(vocab.objectId)}).conforms
+    # what cannot be bounded is never skipped: sh:closed, a query with a variable predicate
+    base = "@prefix sh: <http://www.w3.org/ns/shacl#> . @prefix ex: <urn:ex#> .\n"
+    shapes = Graph().parse(data=base + (
+        "ex:C a sh:NodeShape ; sh:targetNode ex:a ; sh:closed true .\n"
+        "ex:Q a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select "
+        '"SELECT $this WHERE { $this ?p ?o }" ] .\n'
+        "ex:N a sh:NodeShape ; sh:targetNode ex:a ; sh:node ex:C .\n"
+        "ex:P a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; sh:minCount 1 .\n"
+    ), format="turtle")
+    reads = compile_shapes(shapes, Graph()).reads
+    ex = "urn:ex#"
+    assert reads[URIRef(ex + "C")] is None and reads[URIRef(ex + "Q")] is None
+    assert reads[URIRef(ex + "N")] is None  # it refers to a closed shape
+    assert reads[URIRef(ex + "P")] == {ex + "p", str(RDF.type), str(RDFS.subClassOf)}

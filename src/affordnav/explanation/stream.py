@@ -382,11 +382,14 @@ class Explainer:
                 if i in before:
                     self._cell_users.subtract(before[i].cells)
             rebuilt: set[str] = set()  # chunks built afresh, relations included
+            states_only = touched <= before.keys() & after.keys() and not (
+                robot_moved or task_changed)  # (checked per object below)
             for i in touched & after.keys():
                 if i in previous and _only_states_differ(before[i], after[i]):
                     # a state changed: patch the an:fulfilled literals, nothing else moves
                     self._chunks[i] = self._with_states(previous[i], after[i])
                 else:
+                    states_only = False
                     mini = Scene(GridMap.empty(1, 1), new.robot, new.task, (after[i],),
                                  self._t_ns, new.name)
                     self._chunks[i] = self._chunk_of(scene_to_graph(mini, self.kb), after[i])
@@ -423,8 +426,12 @@ class Explainer:
             parts = {i: self._chunk_part(i) for i in present}
         if self.validate and (present or robot_moved or task_changed):
             with clock.stage("validation"):
+                # after a state change only an:fulfilled statements (and the timestep's) differ
+                # from a scene that conformed: the shapes that read neither keep their verdict
+                changed = ({str(vocab.fulfilled), str(vocab.timestep), str(RDFS.label)}
+                           if states_only else None)
                 try:
-                    self._validate_changed(new, parts, robot_moved, task_changed)
+                    self._validate_changed(new, parts, robot_moved, task_changed, changed)
                 except ValidationFailed:
                     self._setup(old)  # leave the explainer at the last good timestep
                     raise
@@ -632,7 +639,7 @@ class Explainer:
 
     def _validate_changed(
         self, new: Scene, parts: Mapping[str, Graph], robot_moved: bool,
-        task_changed: bool = False,
+        task_changed: bool = False, changed: set[str] | None = None,
     ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
@@ -647,7 +654,7 @@ class Explainer:
                          if isinstance(o, URIRef))
         # the engine reason() uses for a from-scratch timestep
         result = shacl_validate(g, source=new.name, base_dir=self.base_dir, focus_nodes=focus,
-                                engine="native", kb=self.kb)
+                                changed_predicates=changed, engine="native", kb=self.kb)
         if not result.conforms:
             raise ValidationFailed(new.name, result.messages)
 

@@ -22,10 +22,11 @@ when compiling, with a ``ShapesError`` naming the shape: never silently skipped.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import re
 import threading
-from collections.abc import Collection, Iterable, Sequence
+from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from typing import Any
@@ -113,6 +114,10 @@ class ShapesProgram:
     shapes_bindings: tuple[tuple[str, str], ...]
     #: where the ontology goes in a caller's pyoxigraph store (named by its content)
     ontology_graph: str
+    #: per top-level shape, the predicates its evaluation can read (its targets, paths,
+    #: constraints and the shapes it refers to), None when that cannot be bounded (sh:closed,
+    #: a SPARQL query with a variable predicate): ``validate(changed_predicates=…)``
+    reads: FrozenDict[Node, frozenset[str] | None] = field(default_factory=FrozenDict)
     _cache: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __getstate__(self) -> dict[str, Any]:
@@ -124,12 +129,23 @@ class ShapesProgram:
         self.__dict__.update(state)
 
     def validate(
-        self, data: Graph | ox.Store | DataSource, *, focus_nodes: Iterable[Node] | None = None
+        self, data: Graph | ox.Store | DataSource, *, focus_nodes: Iterable[Node] | None = None,
+        changed_predicates: Collection[str] | None = None,
     ) -> list[Finding]:
         """Every validation result of ``data``. ``focus_nodes`` restricts the top-level focus
-        nodes to those (every shape targeting one of them still checks it)."""
+        nodes to those (every shape targeting one of them still checks it).
+
+        ``changed_predicates`` is for a caller that knows the data conformed before and that
+        only statements with these predicates (full IRIs) were added or removed since: a
+        top-level shape that reads none of them (``reads``) cannot change its verdict and
+        is skipped."""
+        skip: frozenset[Node] = frozenset()
+        if changed_predicates is not None:
+            changed = frozenset(changed_predicates)
+            skip = frozenset(n for n in self.top
+                             if (r := self.reads.get(n, None)) is not None and not r & changed)
         with paused_gc():  # indexes of the whole data graph: gc_pause.py
-            return Evaluation(self, source_of(data), focus_nodes).run()
+            return Evaluation(self, source_of(data), focus_nodes, skip).run()
 
     def has_shape(self, node: Node) -> bool:
         shape = self.shapes.get(node)
@@ -194,12 +210,14 @@ class Evaluation:
     """One validation: the data view, memoised nested checks and the SPARQL store."""
 
     def __init__(self, program: ShapesProgram, source: DataSource,
-                 focus_nodes: Iterable[Node] | None) -> None:
+                 focus_nodes: Iterable[Node] | None, skip: frozenset[Node] = frozenset()) -> None:
         self.program = program
+        self.skip = skip  #: top-level shapes whose verdict cannot have changed
         self.source = source
         self.view = View(source, program.predicates, program.ontology_index,
                          program.ontology_about)
-        self.wanted = None if focus_nodes is None else set(focus_nodes)
+        self._focus = None if focus_nodes is None else list(dict.fromkeys(focus_nodes))
+        self.wanted = None if self._focus is None else set(self._focus)
         self._depth = 0
         self._memo: dict[tuple[Node, Node], tuple[bool, tuple[Finding, ...]]] = {}
         self._active: set[tuple[Node, Node]] = set()
@@ -215,10 +233,13 @@ class Evaluation:
         with self._loans:  # a pooled store goes back (or, after an error, is dropped)
             try:
                 for node in self.program.top:
+                    if node in self.skip:
+                        continue
                     shape = self.program.shapes[node]
-                    focus = self.targets(shape)
-                    if self.wanted is not None:
-                        focus = [f for f in focus if f in self.wanted]
+                    if self._focus is None:
+                        focus = self.targets(shape)
+                    else:  # a few focus nodes: ask each, not the target sets of the data
+                        focus = [f for f in self._focus if self.targeted(shape, f)]
                     if focus:
                         out.extend(self.validate(shape, focus)[1])
             finally:
@@ -236,6 +257,15 @@ class Evaluation:
         for p in t.objects_of:
             found.update(dict.fromkeys(o for _s, o in view.subject_objects(p)))
         return list(found)
+
+    def targeted(self, shape: Shape, node: Node) -> bool:
+        """Whether ``node`` is one of ``targets(shape)``."""
+        t = shape.targets
+        view = self.view
+        return (node in t.nodes
+                or any(view.is_instance(node, cls) for cls in t.classes)
+                or any(view.objects(node, p) for p in t.subjects_of)
+                or any(view.subjects(node, p) for p in t.objects_of))
 
     # Context
     def shape(self, node: Node) -> Shape:
@@ -420,6 +450,67 @@ class Evaluation:
 # -- compiling -----------------------------------------------------------------------------
 
 
+#: components that read only the value nodes their shape's path reaches (or the focus node)
+_READS_VALUES = (
+    cc.DatatypeConstraint, cc.NodeKindConstraint, cc.MinCountConstraint, cc.MaxCountConstraint,
+    cc.RangeConstraint, cc.LengthConstraint, cc.PatternConstraint, cc.LanguageInConstraint,
+    cc.UniqueLangConstraint, cc.InConstraint, cc.HasValueConstraint,
+)
+#: components that evaluate other shapes on the value nodes
+_REFERS = (cc.NotConstraint, cc.LogicalConstraint, cc.NodeConstraint, cc.PropertyConstraint,
+           cc.QualifiedValueConstraint)
+
+
+def _direct_reads(shapes: Mapping[Node, Shape], shape: Shape) -> tuple[set[str] | None, set[Node]]:
+    """The predicates ``shape`` itself reads (None: unbounded) and the shapes it refers to."""
+    reads = {str(RDF.type), str(RDFS.subClassOf)}  # targets, sh:class, instance tests
+    refers: set[Node] = set()
+    t = shape.targets
+    reads.update(str(p) for p in (*t.subjects_of, *t.objects_of))
+    if shape.path is not None:
+        reads.update(str(p) for p in paths.predicates(shape.path))
+    for component in shape.components:
+        if isinstance(component, _READS_VALUES + (cc.ClassConstraint,)):
+            continue
+        if isinstance(component, cc.PairConstraint):
+            reads.update(str(p) for p in component.properties)
+        elif isinstance(component, SparqlComponent):
+            for c in component.constraints:
+                if c.analysis.predicates is None:
+                    return None, refers
+                reads.update(c.analysis.predicates)
+        elif isinstance(component, _REFERS):
+            fields = (getattr(component, f.name) for f in dataclasses.fields(component))
+            refers.update(n for n in _nodes_in(fields) if n in shapes)
+        else:  # sh:closed reads every statement of its focus; an unknown component, anything
+            return None, refers
+    return reads, refers
+
+
+def _nodes_in(values: Iterable[object]) -> Iterator[Node]:
+    for v in values:
+        if isinstance(v, tuple | list | frozenset | set):
+            yield from _nodes_in(v)
+        elif isinstance(v, Node):
+            yield v
+
+
+def _reads(shapes: Mapping[Node, Shape], top: Node) -> frozenset[str] | None:
+    """Everything ``top``'s evaluation can read: its own and every shape it reaches."""
+    out: set[str] = set()
+    seen = {top}
+    todo = [top]
+    while todo:
+        reads, refers = _direct_reads(shapes, shapes[todo.pop()])
+        if reads is None:
+            return None
+        out |= reads
+        for n in refers - seen:
+            seen.add(n)
+            todo.append(n)
+    return frozenset(out)
+
+
 def compile_shapes(shapes: Graph, ontology: Graph, *, source: str = "<shapes>") -> ShapesProgram:
     """Compile ``shapes`` (with ``ontology`` as pyshacl's ``ont_graph``) into a program.
 
@@ -554,6 +645,7 @@ class _Compiler:
             data_bindings=tuple(terms.data_bindings(ontology)),
             shapes_bindings=tuple(terms.graph_bindings(g)),
             ontology_graph=f"{_TBOX_GRAPH_PREFIX}{_digest(onto)}",
+            reads=FrozenDict({n: _reads(shapes, n) for n in top}),
         )
 
     def one(self, node: Node, p: Node) -> Node | None:

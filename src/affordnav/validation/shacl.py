@@ -22,7 +22,7 @@ Each message reads ``<file>: <label> <<IRI>> <reason>``; the list is sorted.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
@@ -106,6 +106,7 @@ def validate(
     *,
     base_dir: str | os.PathLike[str] | None = None,
     focus_nodes: Iterable[URIRef] | None = None,
+    changed_predicates: Collection[str] | None = None,
     bulk_sparql: bool = True,
     engine: Engine = "native",
     kb: KnowledgeBase | None = None,
@@ -121,7 +122,10 @@ def validate(
     ``base_dir`` is where an ``an:rosMap`` path is resolved (default: the file's directory,
     else the directory of ``source``). ``focus_nodes`` restricts validation to those
     individuals (e.g. only the objects that changed since the last timestep; an empty list
-    checks nothing). ``engine`` picks the generic engine (``"native"``) or pyshacl
+    checks nothing). ``changed_predicates`` (full IRIs) tells the generic engine that the data
+    conformed before and only statements with these predicates changed since: it skips the
+    shapes that read none of them (``ShapesProgram.reads``; pyshacl checks every shape).
+    ``engine`` picks the generic engine (``"native"``) or pyshacl
     (``"pyshacl"``/``"shacl"``); ``bulk_sparql=False`` leaves every SPARQL shape to pyshacl.
 
     The shapes and the TBox are those of the knowledge base ``kb`` (default: the bundled
@@ -153,7 +157,7 @@ def validate(
     if engine == "native":
         _sg, _og, compiled = _shapes(base, shapes, ontology, program)
         return _validate_native(compiled, store if store is not None else scene_graph,
-                                scene_graph, name, directory, focus)
+                                scene_graph, name, directory, focus, changed_predicates)
     try:
         shapes_graph, ontology_graph, compiled = _shapes(base, shapes, ontology, program)
     except ShapesError:
@@ -234,11 +238,11 @@ class _GraphShapes:
 
 def _validate_native(
     program: ShapesProgram, data: Graph | ox.Store, scene_graph: Graph, name: str,
-    directory: Path, focus: list[URIRef] | None,
+    directory: Path, focus: list[URIRef] | None, changed: Collection[str] | None = None,
 ) -> ValidationResult:
     """``validate`` with the generic engine (``data`` what it reads, ``scene_graph`` what the
     geometry check and the labels read: the same graph, or a part of a store)."""
-    found = program.validate(data, focus_nodes=focus)
+    found = program.validate(data, focus_nodes=focus, changed_predicates=changed)
     found.extend(_geometry_check(program, scene_graph, directory, focus))
     labels = RdflibSource(scene_graph)
     messages = sorted(line(labels, name, f) for f in found)
