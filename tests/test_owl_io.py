@@ -426,3 +426,34 @@ def test_not_xml_char_is_the_complement_of_the_xml_char_production() -> None:
     every = "".join(map(chr, range(0x110000)))
     flagged = {m.start() for m in owl_io._NOT_XML_CHAR.finditer(every)}
     assert flagged == {cp for cp in range(0x110000) if not is_xml_char(cp)}
+
+
+_TERMS = st.sampled_from([URIRef(f"urn:t:{i}") for i in range(6)]
+                         + [Literal(1), Literal("a"), Literal("a", lang="en")])
+
+
+@given(st.lists(st.tuples(_TERMS, _TERMS, _TERMS), max_size=40),
+       st.sampled_from(["SimpleMemory", "Memory"]))
+@settings(max_examples=100, deadline=None)
+def test_filling_a_graph_directly_equals_adding_through_rdflib(
+    triples: list[tuple[URIRef, URIRef, URIRef]], store: str
+) -> None:
+    """graph_index.fill leaves a graph exactly as rdflib's own add does: the same statements
+    and, for SimpleMemory, the same three indexes in the same order."""
+    from rdflib import Graph
+
+    from affordnav.graph_index import fill
+
+    triples = [(s, p, o) for s, p, o in triples if isinstance(p, URIRef) and not
+               isinstance(s, Literal)]
+    ours, theirs = Graph(store=store), Graph(store=store)
+    fill(ours, triples)
+    for t in triples:
+        theirs.add(t)
+    assert list(ours) == list(theirs)
+    if store == "SimpleMemory":
+        for name in ("spo", "pos", "osp"):
+            a = getattr(ours.store, f"_SimpleMemory__{name}")
+            b = getattr(theirs.store, f"_SimpleMemory__{name}")
+            assert [(k, [(k2, list(v2)) for k2, v2 in v.items()]) for k, v in a.items()] == \
+                [(k, [(k2, list(v2)) for k2, v2 in v.items()]) for k, v in b.items()]

@@ -22,6 +22,7 @@ equal to ``explain(scene)`` of the same scene (tests check this step by step). S
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
@@ -44,6 +45,7 @@ from affordnav.explanation.explainer import (
 )
 from affordnav.explanation.result import Explanation
 from affordnav.explanation.verbalize import goal_phrase
+from affordnav.graph_index import fill
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.planning.baseline import Baseline
@@ -325,13 +327,9 @@ class Explainer:
             self._cell_triples[c] = frozenset(reasoned.abox.triples((node, None, None)))
         # the context (scene, map, robot, task, landmark and their cells) as one graph,
         # patched in place; a changed object is reasoned over the context plus its chunk
-        self._ctx = Graph()
-        for t in reasoned.abox:
-            if t not in in_chunks and t[0] not in cell_nodes:
-                self._ctx.add(t)
-        for c in self._context_cells(scene):
-            for t in self._cell_triples[c]:
-                self._ctx.add(t)
+        self._ctx = _graph_of(
+            [t for t in reasoned.abox if t not in in_chunks and t[0] not in cell_nodes]
+            + [t for c in self._context_cells(scene) for t in self._cell_triples[c]])
         self._chunks = chunks
         self._cell_users = Counter(self._cells_used(scene))
         # rules: per object, checked against the full inference once
@@ -643,7 +641,7 @@ class Explainer:
     ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
-        g = _graph_of(self._view(*parts.values()))
+        g = _graph_of(itertools.chain(self._ctx, *parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
         if task_changed:
             focus += [URIRef(self._ns + "task"), URIRef(self._ns + "goal_landmark")]
@@ -705,12 +703,10 @@ class Explainer:
 
 
 def _graph_of(triples: Iterable[Triple]) -> Graph:
-    """A graph of ``triples`` in rdflib's plain in-memory store: the stages only read it (no
-    quad contexts, no default prefixes: several times faster to fill than ``Graph()``)."""
+    """A graph of ``triples`` in rdflib's plain in-memory store (no quad contexts, no default
+    prefixes: several times faster to fill and to read than ``Graph()``)."""
     g = Graph(store="SimpleMemory", bind_namespaces="none")
-    add = g.store.add
-    for t in triples:
-        add(t, g)
+    fill(g, triples)
     return g
 
 

@@ -25,7 +25,7 @@ from rdflib.term import Node
 
 from affordnav.errors import InvalidScene, SceneError
 from affordnav.gc_pause import paused_gc
-from affordnav.graph_index import subject_index
+from affordnav.graph_index import fill, subject_index
 from affordnav.inputs.files import read_input
 from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented under owl_io
     MAX_DEPTH,
@@ -237,10 +237,9 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
         add((node, _LABEL, Literal(f"cell ({c[0]}, {c[1]})")))
         add((node, vocab.column, _integer(c[0])))
         add((node, vocab.row, _integer(c[1])))
-    # the store's own add: Graph.addN would check each term's type, and these were built here
-    store_add = g.store.add
-    for statement in triples:
-        store_add(statement, g)
+    # straight into the store's indexes: Graph.addN would check each term's type, and these
+    # were built here (graph_index.fill)
+    fill(g, triples)
     return g, [onto, *order]
 
 
