@@ -33,14 +33,16 @@ from __future__ import annotations
 
 import re
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from urllib.parse import uses_netloc, uses_relative
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.term import Node
 
+from affordnav.graph_index import fill
 from affordnav.rdf_terms import to_rdflib
 
 __all__ = ["DocumentFacts", "Recorder", "parse"]
@@ -241,8 +243,9 @@ def parse(data: bytes, base: str | None, facts: DocumentFacts) -> Graph | None:
     # literal is keyed with its predicate, which decides whether it was typed
     terms: dict[object, URIRef | BNode | Literal] = {}
     strings: dict[tuple[str, str], Literal] = {}
-    get, add, literal = terms.get, graph.store.add, ox.Literal
-    try:
+    get, literal = terms.get, ox.Literal
+
+    def statements() -> Iterator[tuple[Node, Node, Node]]:
         for quad in ox.parse(data, format=ox.RdfFormat.RDF_XML, base_iri=base):
             s, p, o = quad.subject, quad.predicate, quad.object
             subject = get(s)
@@ -263,7 +266,10 @@ def parse(data: bytes, base: str | None, facts: DocumentFacts) -> Graph | None:
                 obj = get(o)
                 if obj is None:
                     obj = terms[o] = to_rdflib(o)  # type: ignore[assignment]
-            add((subject, predicate, obj), graph)  # type: ignore[arg-type]
+            yield subject, predicate, obj  # type: ignore[misc]
+
+    try:
+        fill(graph, statements())  # straight into the store's indexes (graph_index.py)
     except (SyntaxError, ValueError):
         return None
     if seen != typed:  # a typed (predicate, text) also occurs plain, or is not a statement

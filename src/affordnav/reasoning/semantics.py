@@ -331,6 +331,7 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     object at a time, or a pattern is not tabulated."""
     from rdflib import Graph
 
+    from affordnav.graph_index import fill
     from affordnav.knowledge.base import bundled
     from affordnav.reasoning.rules import infer
     from affordnav.scene.owl_io import scene_iri
@@ -340,14 +341,14 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     if templates is None:
         return infer(abox, kb)
     ns = scene_iri(scene) + "#"
-    out = Graph(store="SimpleMemory", bind_namespaces="none")
+    inferred: list[tuple[Node, Node, Node]] = []
     for obj in scene.objects:
         facts = placed_facts(templates, obj, ns)
         if facts is None:
             return infer(abox, kb)
-        for triple in facts:
-            if triple not in abox:
-                out.add(triple)
+        inferred.extend(t for t in facts if t not in abox)
+    out = Graph(store="SimpleMemory", bind_namespaces="none")
+    fill(out, inferred)
     return out
 
 

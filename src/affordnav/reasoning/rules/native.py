@@ -27,6 +27,7 @@ from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
 from affordnav.gc_pause import paused_gc
+from affordnav.graph_index import fill
 from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
 from affordnav.knowledge.rules import rule_vocabulary as vocabulary
 from affordnav.knowledge.schema import Schema
@@ -530,9 +531,7 @@ def evaluate(graphs: Sequence[Graph], rules: Sequence[Rule], schema: Schema,
         store.load(graphs, fixed)
         run_rules(store, rules)
         out = Graph(store="SimpleMemory", bind_namespaces="none")
-        for fact in log:
-            s, p, o = fact
-            if ((o in vocab.head_classes) if _is(p, _TYPE) else (p in vocab.head_properties)
-                    ) and fact not in store.stated:
-                out.add(fact)
+        fill(out, [fact for fact in log
+                   if ((fact[2] in vocab.head_classes) if _is(fact[1], _TYPE)
+                       else (fact[1] in vocab.head_properties)) and fact not in store.stated])
     return out
