@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pyoxigraph as ox
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
@@ -872,6 +872,7 @@ def test_validate_takes_a_pyoxigraph_store(name: str) -> None:
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases, st.booleans(), st.data())
+@example((16, [3, 3]), False, None)  # an ill-typed state rdflib finds equal to the old one
 def test_changed_predicates_skip_only_shapes_whose_verdict_cannot_change(
     case: tuple[int, list[int]], focused: bool, data: st.DataObject
 ) -> None:
@@ -881,7 +882,16 @@ def test_changed_predicates_skip_only_shapes_whose_verdict_cannot_change(
     before = owl_io.scene_to_graph(random_scene(random.Random(seed)))
     assert validate(before, source="t.owl").conforms
     after = mutated_graph(seed, kinds)
-    changed = {str(p) for _s, p, _o in set(before) ^ set(after)}
+
+    def statements(g: Graph) -> set[tuple[Node, Node, Node, object]]:
+        """As the engine reads them: ``"yes"^^xsd:boolean`` equals ``false`` for rdflib, but
+        the subject index keeps the ill-typed term (``View``)."""
+        index = subject_index(g)
+        assert index is not None
+        return {(s, p, o, getattr(o, "ill_typed", None))
+                for s, by in index.items() for p, objects in by.items() for o in objects}
+
+    changed = {str(t[1]) for t in statements(before) ^ statements(after)}
     focus = None
     if focused:
         nodes = sorted({n for n in after.subjects() if isinstance(n, URIRef)}, key=str)
