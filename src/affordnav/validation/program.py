@@ -26,10 +26,10 @@ import dataclasses
 import hashlib
 import re
 import threading
-from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
@@ -161,46 +161,49 @@ class ShapesProgram:
             return None
         return str(sorted(shape.messages, key=str)[0])
 
-    # the ontology as pyoxigraph quads, built once per process and program
+    def _memo(self, key: str, build: Callable[[], T]) -> T:
+        """``build()``, once per process and program (``_cache`` is not pickled)."""
+        found = self._cache.get(key)
+        if found is None:
+            with _LOCK:  # re-entrant: one memo's build may ask for another
+                found = self._cache.get(key)
+                if found is None:
+                    found = self._cache[key] = build()
+        return found
+
     def _ontology_quads(
         self, graph: ox.NamedNode | ox.DefaultGraph
     ) -> tuple[list[ox.Quad], Converter]:
-        key = f"quads:{graph}"
-        found = self._cache.get(key)
-        if found is None:
-            with _LOCK:
-                found = self._cache.get(key)
-                if found is None:
-                    conv = Converter()
-                    wanted = self.sparql_predicates
-                    quads = [ox.Quad(conv(s), conv(p), conv(o), graph)  # type: ignore[arg-type]
-                             for s, p, o in self.ontology
-                             if wanted is None or str(p) in wanted]
-                    found = self._cache[key] = (quads, conv)
-        return found
+        """The ontology statements SPARQL can read, as pyoxigraph quads in ``graph``."""
 
+        def build() -> tuple[list[ox.Quad], Converter]:
+            conv = Converter()
+            wanted = self.sparql_predicates
+            quads = [ox.Quad(conv(s), conv(p), conv(o), graph)  # type: ignore[arg-type]
+                     for s, p, o in self.ontology if wanted is None or str(p) in wanted]
+            return quads, conv
+
+        return self._memo(f"quads:{graph}", build)
 
     def _ontology_pool(self) -> tuple[StorePool, Converter]:
         """Stores holding the ontology in the named graph ``ontology_graph``, lent to one
         focused validation at a time (the data and focus graphs cleared on return)."""
-        found = self._cache.get("pool")
-        if found is None:
-            quads, conv = self._ontology_quads(ox.NamedNode(self.ontology_graph))  # takes _LOCK
-            with _LOCK:
-                found = self._cache.get("pool")
-                if found is None:
 
-                    def build() -> ox.Store:
-                        store = ox.Store()
-                        store.extend(quads)
-                        return store
+        def build() -> tuple[StorePool, Converter]:
+            quads, conv = self._ontology_quads(ox.NamedNode(self.ontology_graph))
 
-                    pool = StorePool(build, (ox.DefaultGraph(), _FOCUS_GRAPH))
-                    found = self._cache["pool"] = (pool, conv)
-        return found
+            def store() -> ox.Store:
+                made = ox.Store()
+                made.extend(quads)
+                return made
+
+            return StorePool(store, (ox.DefaultGraph(), _FOCUS_GRAPH)), conv
+
+        return self._memo("pool", build)
 
 
-_LOCK = threading.Lock()
+_LOCK = threading.RLock()
+T = TypeVar("T")
 
 
 # -- running -------------------------------------------------------------------------------
