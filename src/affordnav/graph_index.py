@@ -21,7 +21,7 @@ from rdflib import Graph
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
-__all__ = ["Index", "fill", "subject_index"]
+__all__ = ["Index", "fill", "graph_of", "subject_index"]
 
 #: subject → predicate → objects (in the order they were added)
 Index = Mapping[Node, Mapping[Node, Iterable[Node]]]
@@ -66,3 +66,11 @@ def fill(graph: Graph, triples: Iterable[tuple[Node, Node, Node]]) -> None:
         spo.setdefault(s, {}).setdefault(p, {})[o] = 1
         pos.setdefault(p, {}).setdefault(o, {})[s] = 1
         osp.setdefault(o, {}).setdefault(s, {})[p] = 1
+
+
+def graph_of(triples: Iterable[tuple[Node, Node, Node]]) -> Graph:
+    """A new graph holding ``triples`` in rdflib's plain in-memory store, without rdflib's
+    default prefixes (an ABox, inferences, a stream's parts: no quad contexts needed)."""
+    graph = Graph(store="SimpleMemory", bind_namespaces="none")
+    fill(graph, triples)
+    return graph

@@ -45,7 +45,7 @@ from affordnav.explanation.explainer import (
 )
 from affordnav.explanation.result import Explanation
 from affordnav.explanation.verbalize import goal_phrase
-from affordnav.graph_index import fill
+from affordnav.graph_index import graph_of
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.planning.baseline import Baseline
@@ -327,7 +327,7 @@ class Explainer:
             self._cell_triples[c] = frozenset(reasoned.abox.triples((node, None, None)))
         # the context (scene, map, robot, task, landmark and their cells) as one graph,
         # patched in place; a changed object is reasoned over the context plus its chunk
-        self._ctx = _graph_of(
+        self._ctx = graph_of(
             [t for t in reasoned.abox if t not in in_chunks and t[0] not in cell_nodes]
             + [t for c in self._context_cells(scene) for t in self._cell_triples[c]])
         self._chunks = chunks
@@ -602,7 +602,7 @@ class Explainer:
         """One object's triples with its cells (without the context)."""
         chunk = self._chunks[object_id]
         cells = (t for c in chunk.cells for t in self._cell_triples[c])
-        return _graph_of(chunk.triples | chunk.relations | frozenset(cells))
+        return graph_of(chunk.triples | chunk.relations | frozenset(cells))
 
     def _view(self, *parts: Graph) -> Graph:
         """The context and ``parts`` as one read-only graph (nothing copied)."""
@@ -641,7 +641,7 @@ class Explainer:
     ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
-        g = _graph_of(itertools.chain(self._ctx, *parts.values()))
+        g = graph_of(itertools.chain(self._ctx, *parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
         if task_changed:
             focus += [URIRef(self._ns + "task"), URIRef(self._ns + "goal_landmark")]
@@ -700,14 +700,6 @@ class Explainer:
         # the order admissible_candidates returns: object id, then affordance name
         return tuple(sorted((p for ps in self._pairs.values() for p in ps),
                             key=lambda p: (p.object_id, p.affordance)))
-
-
-def _graph_of(triples: Iterable[Triple]) -> Graph:
-    """A graph of ``triples`` in rdflib's plain in-memory store (no quad contexts, no default
-    prefixes: several times faster to fill and to read than ``Graph()``)."""
-    g = Graph(store="SimpleMemory", bind_namespaces="none")
-    fill(g, triples)
-    return g
 
 
 def _only_timestep_differs(a: Scene, b: Scene) -> bool:

@@ -329,9 +329,7 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     (``reasoning/semantics.object_facts``): the same triples, without running the engine on
     every scene. Falls back to the engine when the program concludes about more than one
     object at a time, or a pattern is not tabulated."""
-    from rdflib import Graph
-
-    from affordnav.graph_index import fill
+    from affordnav.graph_index import graph_of
     from affordnav.knowledge.base import bundled
     from affordnav.reasoning.rules import infer
     from affordnav.scene.owl_io import scene_iri
@@ -347,9 +345,7 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
         if facts is None:
             return infer(abox, kb)
         inferred.extend(t for t in facts if t not in abox)
-    out = Graph(store="SimpleMemory", bind_namespaces="none")
-    fill(out, inferred)
-    return out
+    return graph_of(inferred)
 
 
 def placed_facts(

@@ -27,7 +27,7 @@ from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
 from affordnav.gc_pause import paused_gc
-from affordnav.graph_index import fill
+from affordnav.graph_index import graph_of
 from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
 from affordnav.knowledge.rules import rule_vocabulary as vocabulary
 from affordnav.knowledge.schema import Schema
@@ -530,8 +530,7 @@ def evaluate(graphs: Sequence[Graph], rules: Sequence[Rule], schema: Schema,
     with paused_gc():  # the fact indexes and the result hold no cycles: gc_pause.py
         store.load(graphs, fixed)
         run_rules(store, rules)
-        out = Graph(store="SimpleMemory", bind_namespaces="none")
-        fill(out, [fact for fact in log
-                   if ((fact[2] in vocab.head_classes) if _is(fact[1], _TYPE)
-                       else (fact[1] in vocab.head_properties)) and fact not in store.stated])
-    return out
+        return graph_of(fact for fact in log
+                        if ((fact[2] in vocab.head_classes) if _is(fact[1], _TYPE)
+                            else (fact[1] in vocab.head_properties))
+                        and fact not in store.stated)
