@@ -12,6 +12,7 @@ from __future__ import annotations
 import random
 from collections import Counter
 
+import pyoxigraph as ox
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -304,6 +305,48 @@ def test_focus_nodes_inject_into_sparql_like_pyshacl() -> None:
     for focus in ([URIRef(EX + "rex")], [URIRef(EX + "tom"), URIRef(EX + "bud")]):
         agree(shapes, DATA, focus=focus)
         agree(CASES["counts"], DATA, focus=focus)
+
+
+RESTATING_SHAPES = """
+ex:Pairs a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
+    sh:message "{?t} under {?c}" ;
+    sh:select '''SELECT $this ?t ?c WHERE {
+        $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#subClassOf> ?c }''' ] .
+ex:Counted a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
+    sh:message "{?n} superclass statements" ;
+    sh:select '''SELECT $this ?n WHERE {
+        { SELECT $this (COUNT(*) AS ?n) WHERE {
+            $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#subClassOf> ?c }
+          GROUP BY $this } }''' ] .
+"""
+
+
+def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
+    """pyshacl validates the data graph merged with the ontology: a statement in both is one
+    statement. The engine keeps the ontology in a graph of its own for a focused validation
+    and for a pyoxigraph store, where a default graph of two graphs would match it twice."""
+    data = "ex:rex a ex:Puppy . ex:Puppy rdfs:subClassOf ex:Dog . ex:tom a ex:Cat ."
+    whole = agree(RESTATING_SHAPES, data)
+    rex = "d.ttl: rex <http://example.org/ns#rex>"
+    tom = "d.ttl: tom <http://example.org/ns#tom>"
+    assert sorted(whole.messages) == [
+        f"{rex} 1 superclass statements",
+        f"{rex} http://example.org/ns#Puppy under http://example.org/ns#Dog",
+        f"{tom} 1 superclass statements",
+        f"{tom} http://example.org/ns#Cat under http://example.org/ns#Animal",
+    ]
+    agree(RESTATING_SHAPES, data, focus=[URIRef(EX + "rex")])
+
+    store = ox.Store()
+    store.load((PREFIXES + data).encode(), format=ox.RdfFormat.TURTLE)
+    before = set(store)
+    on_store = validate(store, source="d.ttl", shapes=_graph(RESTATING_SHAPES),
+                        ontology=_graph(ONTOLOGY))
+    assert _results(on_store) == _results(whole)
+    # the data as it was, beside the ontology's own graph (docs/shapes.md); no scratch left
+    assert {q for q in store if q.graph_name == ox.DefaultGraph()} == before
+    assert all(str(g.value).startswith("urn:x-affordnav:shacl-ontology:")
+               for g in store.named_graphs())
 
 
 def test_a_sparql_result_names_the_data_term_as_written() -> None:

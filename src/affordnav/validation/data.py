@@ -134,8 +134,10 @@ class RdflibSource:
         return self.graph.value(node, RDFS.label)
 
     def load_into(self, store: ox.Store, conv: Converter,
-                  predicates: Collection[Node] | None) -> None:
-        """Add ``triples(predicates)`` to ``store``'s default graph.
+                  predicates: Collection[Node] | None, *,
+                  skip: Collection[str] = frozenset()) -> None:
+        """Add ``triples(predicates)`` to ``store``'s default graph, except the statements
+        whose N-Triples line is in ``skip`` (those the store holds in another graph).
 
         As N-Triples text, which pyoxigraph parses much faster than it builds ``Quad``
         objects holding literals; only statements with a blank node go as objects, so that
@@ -188,7 +190,9 @@ class RdflibSource:
                     if found is None:
                         quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                     else:
-                        lines.append(prefix + found + " .\n")  # type: ignore[operator]
+                        line = prefix + found + " .\n"  # type: ignore[operator]
+                        if not skip or line not in skip:
+                            lines.append(line)
         if lines:
             store.load("".join(lines), format=ox.RdfFormat.N_TRIPLES, lenient=True)
         if quads:

@@ -91,6 +91,8 @@ _SHAPE_EXPECTING = (SH.property, SH.node, SH["not"], SH.qualifiedValueShape)
 _LIST_EXPECTING = (SH["and"], SH["or"], SH.xone)
 _TBOX_GRAPH_PREFIX = "urn:x-affordnav:shacl-ontology:"
 _FOCUS_GRAPH = ox.NamedNode(syntax.FOCUS_GRAPH)
+#: the ontology, less what a caller's store states itself, for one validation (``Evaluation``)
+_ONTOLOGY_SCRATCH = ox.NamedNode("urn:x-affordnav:shacl-ontology-scratch")
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,6 +203,24 @@ class ShapesProgram:
 
         return self._memo("pool", build)
 
+    def _ontology_lines(self) -> frozenset[str]:
+        """The ontology's statements without a blank node, as the N-Triples lines
+        ``RdflibSource.load_into`` writes for the same statement in the data.
+
+        With the ontology in a graph of its own, a statement in both graphs would match twice
+        (pyoxigraph's default graph of several graphs keeps each graph's copy), where the
+        data graph pyshacl validates holds it once: the data's copy is not loaded."""
+
+        def build() -> frozenset[str]:
+            conv, wanted = Converter(), self.sparql_predicates
+            return frozenset(
+                f"{conv.text(s)} {conv.text(p)} {conv.text(o)} .\n"
+                for s, p, o in self.ontology
+                if (wanted is None or str(p) in wanted)
+                and not isinstance(s, BNode) and not isinstance(o, BNode))
+
+        return self._memo("lines", build)
+
 
 _LOCK = threading.RLock()
 T = TypeVar("T")
@@ -227,6 +247,7 @@ class Evaluation:
         self._store: ox.Store | None = None
         self._conv: Converter | None = None
         self._default_graph: list[Any] | None = None
+        self._scratch_ontology = False
         self._loans = ExitStack()
         self._data_renderer: terms.Renderer | None = None
         self._shapes_renderer: terms.Renderer | None = None
@@ -406,47 +427,61 @@ class Evaluation:
         return out
 
     def _sparql_store(self) -> ox.Store:
+        """The store the SPARQL constraints run on: the data in the default graph and the
+        ontology in a named graph, queried as the two together."""
         if self._store is not None:
             return self._store
         program = self.program
         if isinstance(self.source, OxigraphSource):
-            store = self.source.store
-            graph = ox.NamedNode(program.ontology_graph)
-            quads, _ontology_conv = program._ontology_quads(graph)
-            if not any(True for _ in store.quads_for_pattern(None, None, None, graph)):
-                store.extend(quads)
-            conv = Converter(keep_blank_ids=True)
-            self._default_graph = [ox.DefaultGraph(), graph]
+            store, conv = self.source.store, Converter(keep_blank_ids=True)
+            self._default_graph = [ox.DefaultGraph(), self._ontology_beside(store)]
         else:
-            if self.wanted is not None:
-                # a focused validation (a stream's changed objects): its queries join from a
-                # few focus nodes, so a pooled store holding the ontology in its own graph
-                # beats loading the ontology afresh; a full one scans the data, where the
-                # two-graph default graph costs more than the load (docs/performance.md)
-                pool, ontology_conv = program._ontology_pool()
-                store = self._loans.enter_context(pool.loan())
-                self._default_graph = [ox.DefaultGraph(), ox.NamedNode(program.ontology_graph)]
-            else:
-                store = ox.Store()
-                quads, ontology_conv = program._ontology_quads(ox.DefaultGraph())
-                store.bulk_extend(quads)
+            # a store lent by the program's pool already holds the ontology in its own graph:
+            # cheaper than loading the ontology into a fresh store, for a few focus nodes and
+            # for a whole scene alike (docs/performance.md)
+            pool, ontology_conv = program._ontology_pool()
+            store = self._loans.enter_context(pool.loan())
+            self._default_graph = [ox.DefaultGraph(), ox.NamedNode(program.ontology_graph)]
             conv = Converter()
             conv.seed(ontology_conv)
             wanted = program.sparql_predicates
             predicates = None if wanted is None else {URIRef(p) for p in wanted}
+            in_ontology = program._ontology_lines()
             if isinstance(self.source, RdflibSource):
-                self.source.load_into(store, conv, predicates)
+                self.source.load_into(store, conv, predicates, skip=in_ontology)
             else:
                 store.bulk_extend(
                     ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
                     for s, p, o in self.source.triples(predicates)
+                    if isinstance(s, BNode) or isinstance(o, BNode)
+                    or f"{conv.text(s)} {conv.text(p)} {conv.text(o)} .\n" not in in_ontology
                 )
         self._store, self._conv = store, conv
         return store
 
+    def _ontology_beside(self, store: ox.Store) -> ox.NamedNode:
+        """The named graph of a caller's store that holds the ontology for this validation.
+
+        The ontology's own graph (added once, named by its content) unless the default graph
+        already holds some of its statements: those would then match twice, so this
+        validation reads a scratch copy without them, removed again when it ends."""
+        graph = ox.NamedNode(self.program.ontology_graph)
+        quads, _conv = self.program._ontology_quads(graph)
+        stated = {q for q in quads if ox.Quad(q.subject, q.predicate, q.object) in store}
+        if not stated:
+            if not any(True for _ in store.quads_for_pattern(None, None, None, graph)):
+                store.extend(quads)
+            return graph
+        store.extend(ox.Quad(q.subject, q.predicate, q.object, _ONTOLOGY_SCRATCH)
+                     for q in quads if q not in stated)
+        self._scratch_ontology = True
+        return _ONTOLOGY_SCRATCH
+
     def _close_store(self) -> None:
         if self._store is not None and isinstance(self.source, OxigraphSource):
             self._store.remove_graph(_FOCUS_GRAPH)
+            if self._scratch_ontology:
+                self._store.remove_graph(_ONTOLOGY_SCRATCH)
         self._store = None
 
 
