@@ -43,7 +43,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.term import Node
 
 from affordnav.graph_index import fill
-from affordnav.rdf_terms import to_rdflib
+from affordnav.rdf_terms import plain_literal, string_literal, to_rdflib
 
 __all__ = ["DocumentFacts", "Recorder", "parse"]
 
@@ -258,8 +258,8 @@ def parse(data: bytes, base: str | None, facts: DocumentFacts) -> Graph | None:
                 key = (p.value, o.value)
                 obj: URIRef | BNode | Literal | None = strings.get(key)
                 if obj is None:
-                    obj = strings[key] = (Literal(o.value, datatype=_XSD_STRING) if key in typed
-                                          else Literal(o.value))
+                    obj = strings[key] = (string_literal(o.value) if key in typed
+                                          else plain_literal(o.value))
                 if key in typed:
                     seen[key] += 1
             else:
@@ -277,5 +277,4 @@ def parse(data: bytes, base: str | None, facts: DocumentFacts) -> Graph | None:
     return graph
 
 
-_XSD_STRING = URIRef(XSD_STRING)
 _OX_XSD_STRING = ox.NamedNode(XSD_STRING)

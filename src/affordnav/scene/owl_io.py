@@ -38,6 +38,7 @@ from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented 
 )
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.rdf_terms import iri, plain_literal, string_literal
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import Relation, relation_of
 
@@ -157,28 +158,28 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
     add = triples.append
 
     def individual(local: str, cls: URIRef, label: str) -> URIRef:
-        node = URIRef(ns + local)
+        node = iri(ns + local)
         order.append(node)
         add((node, _TYPE, _NAMED_INDIVIDUAL))
         add((node, _TYPE, cls))
-        add((node, _LABEL, Literal(label)))
+        add((node, _LABEL, plain_literal(label)))
         return node
 
     def text(value: str) -> Literal:
         _check_xml_text(value, scene.name)
-        return Literal(value, datatype=_XSD_STRING)
+        return string_literal(value)
 
     cells: dict[tuple[int, int], URIRef] = {}
 
     def cell(c: tuple[int, int]) -> URIRef:
         node = cells.get(c)
         if node is None:
-            node = cells[c] = URIRef(ns + _cell_name(c))
+            node = cells[c] = iri(ns + _cell_name(c))
         return node
 
     add((onto, _TYPE, OWL.Ontology))
     add((onto, OWL.imports, _ONTOLOGY))
-    add((onto, _LABEL, Literal(f"{scene.name} at t={scene.timestep}")))
+    add((onto, _LABEL, plain_literal(f"{scene.name} at t={scene.timestep}")))
 
     s = individual("scene", vocab.Scene, f"scene {scene.name} t={scene.timestep}")
     add((s, vocab.timestep, _integer(scene.timestep)))
@@ -194,10 +195,10 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
     if scene.map.ros_map is not None:
         add((m, vocab.rosMap, text(scene.map.ros_map)))
     else:
-        add((m, vocab.occupancyRows, Literal(scene.map.rows_text(), datatype=_XSD_STRING)))
+        add((m, vocab.occupancyRows, string_literal(scene.map.rows_text())))
 
     add((r, vocab.atCell, cell(scene.robot.cell)))
-    add((r, vocab.heading, Literal(scene.robot.heading.value, datatype=_XSD_STRING)))
+    add((r, vocab.heading, string_literal(scene.robot.heading.value)))
 
     add((k, vocab.startCell, cell(scene.task.start)))
     add((k, vocab.goalCell, cell(scene.task.goal)))
@@ -216,7 +217,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
         local = object_local_name(obj.id)
         o = individual(local, _class(voc.type_iri(obj.type)), obj.id)
         add((s, vocab.hasObject, o))
-        add((o, vocab.objectId, Literal(obj.id, datatype=_XSD_STRING)))
+        add((o, vocab.objectId, string_literal(obj.id)))
         for c in obj.cells:
             add((o, vocab.occupiesCell, cell(c)))
         for name, state in obj.affordances.items():
@@ -234,7 +235,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
         order.append(node)
         add((node, _TYPE, _NAMED_INDIVIDUAL))
         add((node, _TYPE, vocab.Cell))
-        add((node, _LABEL, Literal(f"cell ({c[0]}, {c[1]})")))
+        add((node, _LABEL, plain_literal(f"cell ({c[0]}, {c[1]})")))
         add((node, vocab.column, _integer(c[0])))
         add((node, vocab.row, _integer(c[1])))
     # straight into the store's indexes: Graph.addN would check each term's type, and these
@@ -244,7 +245,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
 
 
 _TYPE, _LABEL, _NAMED_INDIVIDUAL = RDF.type, RDFS.label, OWL.NamedIndividual
-_XSD_STRING, _XSD_INTEGER, _XSD_DOUBLE = XSD.string, XSD.integer, XSD.double
+_XSD_INTEGER, _XSD_DOUBLE = XSD.integer, XSD.double
 _ONTOLOGY = URIRef(vocab.ONTOLOGY_IRI)
 _TRUE, _FALSE = Literal(True), Literal(False)
 
