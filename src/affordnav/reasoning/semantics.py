@@ -329,7 +329,7 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     (``reasoning/semantics.object_facts``): the same triples, without running the engine on
     every scene. Falls back to the engine when the program concludes about more than one
     object at a time, or a pattern is not tabulated."""
-    from affordnav.graph_index import graph_of
+    from affordnav.graph_index import graph_of, subject_index
     from affordnav.knowledge.base import bundled
     from affordnav.reasoning.rules import infer
     from affordnav.scene.owl_io import scene_iri
@@ -339,13 +339,20 @@ def infer_scene(scene: Scene, abox: Graph, kb: KnowledgeBase | None = None) -> G
     if templates is None:
         return infer(abox, kb)
     ns = scene_iri(scene) + "#"
+    spo = subject_index(abox)  # a statement looked up in it directly, not through triples()
     inferred: list[tuple[Node, Node, Node]] = []
     for obj in scene.objects:
         facts = placed_facts(templates, obj, ns)
         if facts is None:
             return infer(abox, kb)
-        inferred.extend(t for t in facts if t not in abox)
+        if spo is None:
+            inferred.extend(t for t in facts if t not in abox)
+        else:
+            inferred.extend(t for t in facts if t[2] not in spo.get(t[0], _NONE).get(t[1], ()))
     return graph_of(inferred)
+
+
+_NONE: Mapping[Node, Iterable[Node]] = {}
 
 
 def placed_facts(
@@ -355,24 +362,30 @@ def placed_facts(
     """The facts the rules conclude about ``obj`` (its templates with the object, its
     affordances and the scene put in, IRIs in the namespace ``ns``), asserted ones included;
     None if its pattern is not tabulated."""
-    from rdflib import URIRef
-
+    from affordnav.rdf_terms import iri
     from affordnav.scene.owl_io import object_local_name
 
     facts = templates.get(Pattern.of(obj.type, obj.affordances))
     if facts is None:
         return None
     local = object_local_name(obj.id)
-    node = URIRef(ns + local)
-    scene_node = URIRef(ns + "scene")
+    node = iri(ns + local)
+    scene_node = iri(ns + "scene")
+    affordances: dict[str, Node] = {}
 
     def place(slot: object) -> Node:
-        if slot == OBJECT:
-            return node
-        if slot == SCENE:
-            return scene_node
-        if isinstance(slot, tuple):
-            return URIRef(f"{ns}{local}__{slot[1]}")
+        kind = type(slot)  # an RDF term is a str subclass: compared by type, not with __eq__
+        if kind is str:
+            if slot == OBJECT:
+                return node
+            if slot == SCENE:
+                return scene_node
+        elif kind is tuple:
+            name = slot[1]  # type: ignore[index]
+            found = affordances.get(name)
+            if found is None:
+                found = affordances[name] = iri(f"{ns}{local}__{name}")
+            return found
         return slot  # type: ignore[return-value]
 
     return [(place(s), p, place(o)) for s, p, o in facts]  # type: ignore[misc]
