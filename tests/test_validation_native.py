@@ -188,6 +188,38 @@ def test_an_aggregate_of_graphs_is_read_through_the_api() -> None:
     assert len(store) == 2
 
 
+_LOAD_TERMS = st.sampled_from(
+    [URIRef(f"urn:t:{i}") for i in range(5)] + [BNode("b1"), BNode("b2")]
+    + [Literal(1), Literal("a"), Literal("a", datatype=XSD.string), Literal("a", lang="en")])
+
+
+@given(st.lists(st.tuples(_LOAD_TERMS, _LOAD_TERMS, _LOAD_TERMS), max_size=30),
+       st.sets(st.sampled_from([URIRef(f"urn:t:{i}") for i in range(5)])),
+       st.sampled_from(["SimpleMemory", "Memory"]))
+@settings(max_examples=150, deadline=None)
+def test_loading_a_few_predicates_reads_the_same_statements_every_way(
+    triples: list[tuple[Node, Node, Node]], predicates: set[URIRef], kind: str
+) -> None:
+    """``load_into`` with predicates walks the predicate index; without, the subject index;
+    through an aggregate, rdflib's triples. The store gets the same statements each way."""
+    from rdflib.graph import ReadOnlyGraphAggregate
+
+    graph = Graph(store=kind)
+    for s, p, o in triples:
+        if isinstance(p, URIRef) and not isinstance(s, Literal):
+            graph.add((s, p, o))
+
+    def loaded(source: Graph, wanted: set[URIRef] | None) -> set[ox.Quad]:
+        store = ox.Store()
+        RdflibSource(source).load_into(store, Converter(keep_blank_ids=True), wanted)
+        return set(store)
+
+    everything = loaded(graph, None)
+    few = loaded(graph, predicates)
+    assert few == {q for q in everything if URIRef(q.predicate.value) in predicates}
+    assert few == loaded(ReadOnlyGraphAggregate([graph]), predicates)
+
+
 def test_a_store_source_reads_the_default_graph_only() -> None:
     store = ox.Store()
     a = ox.NamedNode(str(RDF.type))

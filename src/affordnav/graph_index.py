@@ -21,7 +21,7 @@ from rdflib import Graph
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
-__all__ = ["Index", "fill", "graph_of", "subject_index"]
+__all__ = ["Index", "fill", "graph_of", "predicate_index", "subject_index"]
 
 #: subject → predicate → objects (in the order they were added)
 Index = Mapping[Node, Mapping[Node, Iterable[Node]]]
@@ -31,21 +31,31 @@ def subject_index(graph: Graph) -> Index | None:
     """The subject → predicate → objects index of ``graph``'s ``Memory`` store, if that store
     holds exactly this graph's triples; else None (a ``ReadOnlyGraphAggregate`` or a
     ``Dataset`` keeps its triples elsewhere: its own store is empty or holds more)."""
+    return _index(graph, "spo")
+
+
+def predicate_index(graph: Graph) -> Index | None:
+    """The predicate → object → subjects index, as :func:`subject_index` (None likewise):
+    for a reader that wants the statements of a few predicates only."""
+    return _index(graph, "pos")
+
+
+def _index(graph: Graph, name: str) -> Index | None:
     if type(graph) is not Graph:
         return None
     store = graph.store
     if type(store) is SimpleMemory:  # holds one graph's triples by construction
-        spo = getattr(store, "_SimpleMemory__spo", None)
-        return spo if isinstance(spo, dict) else None
+        found = getattr(store, f"_SimpleMemory__{name}", None)
+        return found if isinstance(found, dict) else None
     if type(store) is not Memory:
         return None
-    spo = getattr(store, "_Memory__spo", None)
-    if not isinstance(spo, dict):
+    found = getattr(store, f"_Memory__{name}", None)
+    if not isinstance(found, dict):
         return None
     contexts = list(store.contexts())
     if len(contexts) > 1 or (contexts and contexts[0] is not graph):
         return None
-    return spo
+    return found
 
 
 def fill(graph: Graph, triples: Iterable[tuple[Node, Node, Node]]) -> None:

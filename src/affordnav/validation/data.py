@@ -28,7 +28,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS
 from rdflib.term import Node
 
-from affordnav.graph_index import subject_index
+from affordnav.graph_index import predicate_index, subject_index
 from affordnav.rdf_terms import OxTerm, to_rdflib
 
 Index = dict[Node, dict[Node, list[Node]]]
@@ -162,6 +162,30 @@ class RdflibSource:
             texts[id(t)] = found
             return found
 
+        missing = object()
+        pos = None if predicates is None else predicate_index(self.graph)
+        if pos is not None:  # a few predicates: only their statements are visited
+            for p in predicates:  # type: ignore[union-attr]
+                by_object = pos.get(p)
+                if not by_object:
+                    continue
+                predicate = texts[id(p)] if id(p) in texts else text(p)
+                for o, subjects in by_object.items():
+                    found = texts.get(id(o), missing)
+                    if found is missing:
+                        found = text(o)
+                    for s in subjects:
+                        named = texts.get(id(s), missing)
+                        if named is missing:
+                            named = text(s)
+                        if named is None or found is None:  # a blank node
+                            quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
+                            continue
+                        line = f"{named} {predicate} {found} .\n"
+                        if not skip or line not in skip:
+                            lines.append(line)
+            self._load(store, lines, quads)
+            return
         if self._spo is not None:
             pairs: Iterable[tuple[Node, Mapping[Node, Iterable[Node]]]] = self._spo.items()
         else:
@@ -169,7 +193,6 @@ class RdflibSource:
             for s, p, o in self.triples(predicates):
                 grouped.setdefault(s, {}).setdefault(p, []).append(o)
             pairs = grouped.items()
-        missing = object()
         for s, by_predicate in pairs:
             subject: str | None | object = missing
             for p, objects in by_predicate.items():
@@ -193,6 +216,10 @@ class RdflibSource:
                         line = prefix + found + " .\n"  # type: ignore[operator]
                         if not skip or line not in skip:
                             lines.append(line)
+        self._load(store, lines, quads)
+
+    @staticmethod
+    def _load(store: ox.Store, lines: list[str], quads: list[ox.Quad]) -> None:
         if lines:
             store.load("".join(lines), format=ox.RdfFormat.N_TRIPLES, lenient=True)
         if quads:
