@@ -28,10 +28,12 @@ from affordnav.explanation.stream import (
     explain_series,
 )
 from affordnav.knowledge.base import bundled
+from affordnav.knowledge.base import load as load_kb
 from affordnav.reasoning.rules import infer
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from affordnav.validation import load
+from kb_edits import edited_shapes
 
 ROOT = Path(__file__).resolve().parents[1]
 SERIES = ROOT / "examples" / "series"
@@ -170,6 +172,35 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:
+    """A robot move changes every object's relations; with a shape that reads them (here,
+    added only to a copy of the shapes file) every object is validated again, as a
+    from-scratch explain validates it."""
+    kb = load_kb(None, edited_shapes(tmp_path, """
+        ans:NearbyShape a sh:PropertyShape ;
+            sh:targetClass an:SemanticObject ;
+            sh:path an:distanceToRobot ;
+            sh:maxInclusive 8.0 ;
+            sh:message "is farther than 8 cells from the robot" ;
+            sh:severity sh:Violation .
+    """))
+    first = SCENES[0]
+    ex = Explainer(first, kb=kb)
+    free = [(x, y) for y in range(first.map.height) for x in range(first.map.width)
+            if not first.map.walls[y, x]]
+    far = next(c for c in free
+               if any((c[0] - o.cells[0][0]) ** 2 + (c[1] - o.cells[0][1]) ** 2 > 64
+                      for o in first.objects))
+    moved = replace(apply_changes(first, [MoveRobot(far)]), timestep=1)
+    with pytest.raises(ValidationFailed, match="farther than 8 cells"):
+        explain(moved, kb=kb)
+    with pytest.raises(ValidationFailed, match="farther than 8 cells"):
+        ex.update([MoveRobot(far)])
+    assert ex.scene == first
+    near = SCENES[1]
+    assert ex.update(near) == explain(near, kb=kb)
 
 
 def test_a_new_task_is_patched_not_rebuilt() -> None:

@@ -341,6 +341,7 @@ class Explainer:
         self._local = full == set(self._inf_context).union(*self._inferred.values())
         self._rules_read_pose = _rules_read(self.kb, RELATION_PROPS | ROBOT_PROPS)
         self._rules_read_task = _rules_read(self.kb, TASK_PROPS, vocab.NavigationTask)
+        self._shapes_read_relations = _shapes_read(self.kb, RELATION_PROPS)
         self._pairs: dict[str, tuple[CandidatePair, ...]] = {o.id: () for o in scene.objects}
         for p in reasoned.pairs:
             self._pairs[p.object_id] = self._pairs[p.object_id] + (p,)
@@ -428,8 +429,14 @@ class Explainer:
                 # from a scene that conformed: the shapes that read neither keep their verdict
                 changed = ({str(vocab.fulfilled), str(vocab.timestep), str(RDFS.label)}
                            if states_only else None)
+                checked = parts
+                if robot_moved and self._shapes_read_relations:
+                    # every object's relations changed, and a shape reads relations: each
+                    # object is a changed individual
+                    checked = {i: parts[i] if i in parts else self._chunk_part(i)
+                               for i in sorted(after)}
                 try:
-                    self._validate_changed(new, parts, robot_moved, task_changed, changed)
+                    self._validate_changed(new, checked, robot_moved, task_changed, changed)
                 except ValidationFailed:
                     self._setup(old)  # leave the explainer at the last good timestep
                     raise
@@ -744,6 +751,15 @@ def _rules_read(
             if cls is not None and getattr(atom, "cls", None) == cls:
                 return True
     return False
+
+
+def _shapes_read(kb: KnowledgeBase, props: frozenset[URIRef]) -> bool:
+    """Whether a shape's evaluation may read one of ``props`` (``ShapesProgram.reads``; a
+    shape whose reads cannot be bounded counts as reading them)."""
+    from affordnav.validation.shacl import program_of
+
+    names = {str(p) for p in props}
+    return any(r is None or not names.isdisjoint(r) for r in program_of(kb).reads.values())
 
 
 __all__ = [
