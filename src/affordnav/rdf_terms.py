@@ -53,19 +53,20 @@ def iri(value: str) -> URIRef:
 
 def plain_literal(text: str) -> Literal:
     """``Literal(text)``: no datatype, no language."""
-    made = str.__new__(Literal, text)
-    made._language = None
-    made._datatype = None
-    made._value = text
-    made._ill_typed = None
-    return made
+    return _literal(text, None, None)
 
 
 def string_literal(text: str) -> Literal:
     """``Literal(text, datatype=XSD.string)``."""
+    return _literal(text, _XSD_STRING, False)
+
+
+def _literal(text: str, datatype: URIRef | None, ill_typed: bool | None) -> Literal:
+    """A literal of a string's own lexical form: its four slots as rdflib's constructor sets
+    them for a string value (no language)."""
     made = str.__new__(Literal, text)
     made._language = None
-    made._datatype = _XSD_STRING
+    made._datatype = datatype
     made._value = text
-    made._ill_typed = False
+    made._ill_typed = ill_typed
     return made
