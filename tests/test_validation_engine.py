@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, SH
 
+from affordnav.validation.data import RdflibSource
 from affordnav.validation.program import compile_shapes
 from affordnav.validation.shacl import ValidationResult, validate
 
@@ -347,6 +348,21 @@ def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
     assert {q for q in store if q.graph_name == ox.DefaultGraph()} == before
     assert all(str(g.value).startswith("urn:x-affordnav:shacl-ontology:")
                for g in store.named_graphs())
+
+    class Wrapped:  # a data source of one's own (the DataSource protocol), not an rdflib one
+        def __init__(self, graph: Graph) -> None:
+            self.inner = RdflibSource(graph)
+            self.index, self.label = self.inner.index, self.inner.label
+            self.predicate_objects, self.triples = self.inner.predicate_objects, self.inner.triples
+
+    program = compile_shapes(_graph(RESTATING_SHAPES), _graph(ONTOLOGY))
+    graph = _graph(data)
+
+    def found(source: object) -> list[tuple[str, str, str]]:
+        return sorted((str(f.focus), str(f.shape), str(f.messages))
+                      for f in program.validate(source))  # type: ignore[arg-type]
+
+    assert found(Wrapped(graph)) == found(graph) and len(found(graph)) == 4
 
 
 def test_a_sparql_result_names_the_data_term_as_written() -> None:

@@ -181,7 +181,7 @@ class RdflibSource:
                         if named is None or found is None:  # a blank node
                             quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                             continue
-                        line = f"{named} {predicate} {found} .\n"
+                        line = f"{named} {predicate} {found} .\n"  # as Converter.line
                         if not skip or line not in skip:
                             lines.append(line)
             self._load(store, lines, quads)
@@ -213,7 +213,7 @@ class RdflibSource:
                     if found is None:
                         quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                     else:
-                        line = prefix + found + " .\n"  # type: ignore[operator]
+                        line = prefix + found + " .\n"  # type: ignore[operator]  # Converter.line
                         if not skip or line not in skip:
                             lines.append(line)
         self._load(store, lines, quads)
@@ -359,6 +359,13 @@ class Converter:
         if isinstance(t, URIRef):
             return self.text(URIRef(str(t)))
         raise TypeError(f"no N-Triples text for {t!r}")
+
+    def line(self, s: Node, p: Node, o: Node) -> str | None:
+        """The N-Triples line of a statement, as ``RdflibSource.load_into`` writes it; None
+        if it has a blank node (those go to a store as ``Quad`` objects)."""
+        if isinstance(s, BNode) or isinstance(o, BNode):
+            return None
+        return f"{self.text(s)} {self.text(p)} {self.text(o)} .\n"
 
     def rdflib(self, term: OxTerm) -> Node:
         found = self.back.get(term)

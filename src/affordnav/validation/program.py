@@ -213,11 +213,9 @@ class ShapesProgram:
 
         def build() -> frozenset[str]:
             conv, wanted = Converter(), self.sparql_predicates
-            return frozenset(
-                f"{conv.text(s)} {conv.text(p)} {conv.text(o)} .\n"
-                for s, p, o in self.ontology
-                if (wanted is None or str(p) in wanted)
-                and not isinstance(s, BNode) and not isinstance(o, BNode))
+            lines = (conv.line(s, p, o) for s, p, o in self.ontology
+                     if wanted is None or str(p) in wanted)
+            return frozenset(line for line in lines if line is not None)
 
         return self._memo("lines", build)
 
@@ -453,8 +451,7 @@ class Evaluation:
                 store.bulk_extend(
                     ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
                     for s, p, o in self.source.triples(predicates)
-                    if isinstance(s, BNode) or isinstance(o, BNode)
-                    or f"{conv.text(s)} {conv.text(p)} {conv.text(o)} .\n" not in in_ontology
+                    if conv.line(s, p, o) not in in_ontology
                 )
         self._store, self._conv = store, conv
         return store
