@@ -18,11 +18,18 @@ command-line wall time of ``affordnav explain`` on the library example, the impo
 package, and of ``rdflib, numpy, scipy.sparse.csgraph, pyoxigraph`` for comparison.
 
     python benchmarks/bench_explain.py [--objects 100] [--size 100] [--repeats 9]
+                                       [--before SRC [--rounds 6]]
+
+``--before SRC`` compares this tree with another tree's ``src/`` (run with ``PYTHONPATH``):
+each round runs the stage table once in each tree, in fresh processes, in the order
+before-after then after-before (``timing.compare_trees``), and the report gives each stage's
+median units over the rounds, their range, and after/before.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import random
@@ -34,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-from timing import median_time, scipy_unit  # benchmarks/timing.py, beside this script
+from timing import ROWS_JSON, compare_trees, median_time, scipy_unit  # beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -108,7 +115,15 @@ def main() -> None:
     ap.add_argument("--objects", type=int, default=100)
     ap.add_argument("--size", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--before", type=Path, help="the src/ folder of an earlier tree")
+    ap.add_argument("--rounds", type=int, default=6)
+    ap.add_argument(ROWS_JSON, action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.before is not None:
+        compare_trees(__file__, ["--objects", str(args.objects), "--size", str(args.size),
+                                 "--repeats", str(args.repeats)], args.before, args.rounds,
+                      f"{args.objects} objects on {args.size}x{args.size}, Dijkstra units")
+        return
 
     from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
 
@@ -142,10 +157,13 @@ def main() -> None:
         return (statistics.median(p[0] for p in pairs),
                 statistics.median(p[0] / p[1] for p in pairs))
 
-    brute, brute_units = timed_in_units(lambda: explain(scene, method="brute"),
-                                        max(3, args.repeats // 3))
     no_shacl, no_shacl_units = timed_in_units(lambda: explain(scene, validate=False),
                                               args.repeats)
+    if args.rows_json:  # one tree's rows for --before
+        print(json.dumps({**units, "explain": total_units, "no SHACL": no_shacl_units}))
+        return
+    brute, brute_units = timed_in_units(lambda: explain(scene, method="brute"),
+                                        max(3, args.repeats // 3))
 
     print(f"machine: {platform.platform()}, {os.cpu_count()} CPUs, Python "
           f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "

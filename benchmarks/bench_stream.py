@@ -1,6 +1,7 @@
 """Stream update vs from-scratch explain, in units of one Dijkstra on the same map.
 
 Run: python benchmarks/bench_stream.py [--objects 100] [--size 100] [--repeat 9]
+                                       [--before SRC [--rounds 6]]
 
 The scene: a ``size``² grid with four walls across it (four gaps each), ``objects`` objects
 of every TBox type on random free cells with random states (seeded). One update step changes
@@ -11,20 +12,24 @@ measured in the same run.
 Times are CPU time of this process (``time.process_time``; wall time is shown too): each step is
 timed right after one Dijkstra (the better of two) and the median ratio over ``repeat`` runs
 is reported, so other processes on the machine do not distort the figures.
-docs/performance.md ("Stream update") has the figures.
+docs/performance.md ("Stream update") has the figures. ``--before SRC`` runs the table in this
+tree and in another tree's ``src/``, interleaved round by round (``timing.compare_trees``),
+and reports each row's median Dijkstra units over the rounds and after/before.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import random
 import statistics
 import time
 from collections.abc import Callable, Iterator
 from functools import partial
+from pathlib import Path
 
 import numpy as np
-from timing import scipy_unit  # benchmarks/timing.py, beside this script
+from timing import ROWS_JSON, compare_trees, scipy_unit  # beside this script
 
 from affordnav.explanation.explainer import explain, resolve_profile, scene_cost_map
 from affordnav.explanation.stream import Explainer, MoveRobot, SetState
@@ -84,7 +89,15 @@ def main() -> None:
     ap.add_argument("--objects", type=int, default=100)
     ap.add_argument("--size", type=int, default=100)
     ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--before", type=Path, help="the src/ folder of an earlier tree")
+    ap.add_argument("--rounds", type=int, default=6)
+    ap.add_argument(ROWS_JSON, action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.before is not None:
+        compare_trees(__file__, ["--objects", str(args.objects), "--size", str(args.size),
+                                 "--repeat", str(args.repeat)], args.before, args.rounds,
+                      f"{args.objects} objects on {args.size}x{args.size}, Dijkstra units")
+        return
     scene = make_scene(args.objects, args.size)
     costs = scene_cost_map(scene, resolve_profile(None)).costs
     start = scene.robot.cell
@@ -134,6 +147,9 @@ def main() -> None:
                      *interleaved(partial(explain, ex.scene, validate=validate), dijkstra,
                                   max(3, args.repeat // 3))))
 
+    if args.rows_json:  # one tree's rows for --before
+        print(json.dumps({name: ratio for name, _wall, _cpu, ratio in rows}))
+        return
     print(f"scene: {args.objects} objects, {args.size}x{args.size} map; "
           f"one Dijkstra (scipy csgraph with its CSR build) = {unit_ms:.2f} ms CPU (median)")
     print(f"{'step':70} {'wall ms':>8} {'CPU ms':>8} {'Dijkstras':>10}")
