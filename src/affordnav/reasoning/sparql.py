@@ -155,7 +155,7 @@ class _TBoxStore:
         names = _variables(text)
         solutions = store.query(text, use_default_graph_as_union=True)
         return [
-            tuple(_value(sol[n]) if sol[n] is not None else "" for n in names)
+            tuple("" if (term := sol[n]) is None else _value(term) for n in names)
             for sol in solutions  # type: ignore[union-attr]
         ]
 
