@@ -365,6 +365,24 @@ def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
     assert found(Wrapped(graph)) == found(graph) and len(found(graph)) == 4
 
 
+def test_a_restated_label_counts_once_whatever_the_case_of_its_language_tag() -> None:
+    """rdflib holds "Dog"@EN and "Dog"@en as one term, so the merged data graph has one
+    label statement; the data's copy is left out of the engine's store as well."""
+    shapes = """
+        ex:Labels a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
+            sh:message "{?n} labels of its class" ;
+            sh:select '''SELECT $this ?n WHERE {
+                { SELECT $this (COUNT(*) AS ?n) WHERE {
+                    $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#label> ?l }
+                  GROUP BY $this } }''' ] .
+    """
+    ontology = ONTOLOGY + 'ex:Dog rdfs:label "Dog"@en .'
+    data = 'ex:rex a ex:Dog . ex:Dog rdfs:label "Dog"@EN .'
+    for focus in (None, [URIRef(EX + "rex")]):
+        result = agree(shapes, data, ontology=ontology, focus=focus)
+        assert result.messages == ["d.ttl: rex <http://example.org/ns#rex> 1 labels of its class"]
+
+
 def test_a_sparql_result_names_the_data_term_as_written() -> None:
     """pyoxigraph canonicalises literals ("1.50" → "1.5", "EN" → "en"); messages keep the
     data's own terms."""

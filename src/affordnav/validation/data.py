@@ -348,7 +348,7 @@ class Converter:
                 lexical, dt, lang = key
                 quoted = json.dumps(lexical, ensure_ascii=False)
                 if lang:
-                    found = f"{quoted}@{lang}"
+                    found = f"{quoted}@{lang.lower()}"  # rdflib and pyoxigraph: case-blind
                 elif dt is not None:
                     found = f"{quoted}^^{_iri_text(dt)}"
                 else:
