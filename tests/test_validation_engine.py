@@ -448,3 +448,25 @@ def _random_data(rnd: random.Random) -> str:
 def test_random_data_under_many_components_agrees(seed: int) -> None:
     agree(KITCHEN_SINK, _random_data(random.Random(seed)))
 
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_random_data_that_restates_the_ontology_agrees(seed: int) -> None:
+    """Random data restating some of the ontology's statements (the engine keeps the ontology
+    in a graph of its own: each statement must still count once). Validated whole it is
+    pyshacl's report; for a few focus nodes it is exactly that report's results about those
+    nodes. (pyshacl's own focused mode is not the reference there: on this data it skips some
+    results of nested shapes, such as an ``sh:node`` on a value outside the list, that its
+    whole validation reports for the same focus node.)"""
+    rnd = random.Random(seed)
+    restated = [line for line in ONTOLOGY.strip().splitlines() if rnd.random() < 0.5]
+    data = _random_data(rnd) + "\n" + "\n".join(restated)
+    names = [f"n{i}" for i in range(5) if rnd.random() < 0.5]
+    shapes = KITCHEN_SINK + RESTATING_SHAPES
+    graph = _graph(data)  # one parse: its blank nodes named alike in both reports
+    whole = agree(shapes, graph)
+    focused = validate(graph, source="d.ttl", shapes=_graph(shapes),
+                       ontology=_graph(ONTOLOGY), focus_nodes=[URIRef(EX + n) for n in names])
+    assert sorted(focused.messages) == sorted(
+        m for m in whole.messages if m.split()[1] in names)
