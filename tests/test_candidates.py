@@ -78,3 +78,21 @@ def test_predicates_of_a_query() -> None:
     assert predicates_of(q) == frozenset({RDF.type, RDFS.subClassOf})
     assert predicates_of(prepareQuery("SELECT * WHERE { ?s ?p ?o }")) is None
     assert predicates_of(prepareQuery("SELECT * WHERE { ?s !(<urn:x>) ?o }")) is None
+
+
+def test_a_scene_blank_node_is_not_one_of_the_tboxs() -> None:
+    """The pyoxigraph engine holds the TBox in a named graph and the scene in the default
+    graph, asked as one: a blank node of the scene must stay apart from the TBox's (a scene's
+    first blank node was once numbered like the TBox's first restriction, and joined it)."""
+    from rdflib import BNode, Graph, URIRef
+
+    from affordnav.reasoning.sparql import select
+
+    kb = bundled()
+    abox = scene_to_graph(Scene(GridMap.from_wall_cells(3, 3, set()), Robot((0, 0)),
+                                Task((0, 0), (2, 2), "bookshelf"), (), 0, "blank"))
+    abox.add((URIRef("urn:x-test:s"), URIRef("urn:x-test:p"), BNode()))
+    text = "SELECT (COUNT(?t) AS ?n) WHERE { <urn:x-test:s> <urn:x-test:p> ?b . ?b a ?t }"
+    for _ in range(2):  # the engine's converter is kept from one question to the next
+        rows = select(text, abox, Graph(), kb.tbox, engine="oxigraph")
+        assert rows == select(text, abox, Graph(), kb.tbox, engine="rdflib") == [("0",)]

@@ -131,8 +131,16 @@ class _TBoxStore:
         self.pool = StorePool(build, (ox.DefaultGraph(),))
         self.lock = threading.Lock()
         # terms recur from one timestep to the next (object, cell, class IRIs): keep the
-        # converted ones, within a bound
-        self.conv = Converter()
+        # converted ones, within a bound. Seeded with the TBox's conversions, so that a scene's
+        # blank nodes are numbered after the TBox's (with a fresh numbering a scene's first
+        # blank node was the TBox's first restriction in the union of the two)
+        self._tbox_conv = conv
+        self.conv = self._new_converter()
+
+    def _new_converter(self) -> Converter:
+        made = Converter()
+        made.seed(self._tbox_conv)
+        return made
 
     def rows(self, texts: Sequence[str], graphs: Iterable[Graph]) -> list[list[Row]]:
         """Each query's rows, the scene loaded once for all of them."""
@@ -142,8 +150,8 @@ class _TBoxStore:
             needed = None if preds is None or needed is None else needed | preds
         with self.lock, self.pool.loan() as store:  # the pool clears the default graph
             conv = self.conv
-            if len(conv) > _MEMO_LIMIT:
-                conv = self.conv = Converter()
+            if len(conv) > _MEMO_LIMIT + len(self._tbox_conv):
+                conv = self.conv = self._new_converter()
             for g in graphs:  # as N-Triples text, which pyoxigraph reads fastest
                 RdflibSource(g).load_into(store, conv, needed)
             return [self._select(store, text) for text in texts]
