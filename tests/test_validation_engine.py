@@ -308,18 +308,26 @@ def test_focus_nodes_inject_into_sparql_like_pyshacl() -> None:
         agree(CASES["counts"], DATA, focus=focus)
 
 
+def _counting_shape(name: str, predicate: str, message: str) -> str:
+    """A shape reporting, for each animal, how many ``predicate`` statements its classes
+    have (a count sees a statement the data restates from the ontology twice if it is
+    stored twice)."""
+    return f"""
+ex:{name} a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
+    sh:message "{{?n}} {message}" ;
+    sh:select '''SELECT $this ?n WHERE {{
+        {{ SELECT $this (COUNT(*) AS ?n) WHERE {{ $this a ?t . ?t <{predicate}> ?c }}
+          GROUP BY $this }} }}''' ] .
+"""
+
+
 RESTATING_SHAPES = """
 ex:Pairs a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
     sh:message "{?t} under {?c}" ;
     sh:select '''SELECT $this ?t ?c WHERE {
         $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#subClassOf> ?c }''' ] .
-ex:Counted a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
-    sh:message "{?n} superclass statements" ;
-    sh:select '''SELECT $this ?n WHERE {
-        { SELECT $this (COUNT(*) AS ?n) WHERE {
-            $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#subClassOf> ?c }
-          GROUP BY $this } }''' ] .
-"""
+""" + _counting_shape("Counted", "http://www.w3.org/2000/01/rdf-schema#subClassOf",
+                      "superclass statements")
 
 
 def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
@@ -368,14 +376,8 @@ def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
 def test_a_restated_label_counts_once_whatever_the_case_of_its_language_tag() -> None:
     """rdflib holds "Dog"@EN and "Dog"@en as one term, so the merged data graph has one
     label statement; the data's copy is left out of the engine's store as well."""
-    shapes = """
-        ex:Labels a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
-            sh:message "{?n} labels of its class" ;
-            sh:select '''SELECT $this ?n WHERE {
-                { SELECT $this (COUNT(*) AS ?n) WHERE {
-                    $this a ?t . ?t <http://www.w3.org/2000/01/rdf-schema#label> ?l }
-                  GROUP BY $this } }''' ] .
-    """
+    shapes = _counting_shape("Labels", "http://www.w3.org/2000/01/rdf-schema#label",
+                             "labels of its class")
     ontology = ONTOLOGY + 'ex:Dog rdfs:label "Dog"@en .'
     data = 'ex:rex a ex:Dog . ex:Dog rdfs:label "Dog"@EN .'
     for focus in (None, [URIRef(EX + "rex")]):
