@@ -173,26 +173,25 @@ class ShapesProgram:
                     found = self._cache[key] = build()
         return found
 
-    def _ontology_quads(
-        self, graph: ox.NamedNode | ox.DefaultGraph
-    ) -> tuple[list[ox.Quad], Converter]:
-        """The ontology statements SPARQL can read, as pyoxigraph quads in ``graph``."""
+    def _ontology_quads(self) -> tuple[list[ox.Quad], Converter]:
+        """The ontology statements SPARQL can read, as pyoxigraph quads in the named graph
+        ``ontology_graph``."""
 
         def build() -> tuple[list[ox.Quad], Converter]:
-            conv = Converter()
+            conv, graph = Converter(), ox.NamedNode(self.ontology_graph)
             wanted = self.sparql_predicates
             quads = [ox.Quad(conv(s), conv(p), conv(o), graph)  # type: ignore[arg-type]
                      for s, p, o in self.ontology if wanted is None or str(p) in wanted]
             return quads, conv
 
-        return self._memo(f"quads:{graph}", build)
+        return self._memo("quads", build)
 
     def _ontology_pool(self) -> tuple[StorePool, Converter]:
         """Stores holding the ontology in the named graph ``ontology_graph``, lent to one
-        focused validation at a time (the data and focus graphs cleared on return)."""
+        validation at a time (the data and focus graphs cleared on return)."""
 
         def build() -> tuple[StorePool, Converter]:
-            quads, conv = self._ontology_quads(ox.NamedNode(self.ontology_graph))
+            quads, conv = self._ontology_quads()
 
             def store() -> ox.Store:
                 made = ox.Store()
@@ -463,7 +462,7 @@ class Evaluation:
         already holds some of its statements: those would then match twice, so this
         validation reads a scratch copy without them, removed again when it ends."""
         graph = ox.NamedNode(self.program.ontology_graph)
-        quads, _conv = self.program._ontology_quads(graph)
+        quads, _conv = self.program._ontology_quads()
         stated = {q for q in quads if ox.Quad(q.subject, q.predicate, q.object) in store}
         if not stated:
             if not any(True for _ in store.quads_for_pattern(None, None, None, graph)):
