@@ -47,6 +47,11 @@ def compare_trees(script: str, argv: Sequence[str], before: Path, rounds: int,
     before-after then after-before (a drift of the shared machine's speed within a round
     cancels out), and print each row's median over the rounds, its range and after/before.
     ``what`` names the rows' unit."""
+    if not (before / "affordnav" / "__init__.py").is_file():
+        # a PYTHONPATH without the package would silently measure the installed one twice
+        print(f"{Path(script).name}: --before {before}: no affordnav package there (give an "
+              "earlier tree's src/ folder)", file=sys.stderr)
+        raise SystemExit(2)
     trees = {"before": str(before.resolve()), "after": str(ROOT / "src")}
     rows: dict[str, list[dict[str, float]]] = {name: [] for name in trees}
     for r in range(rounds):
