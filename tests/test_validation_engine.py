@@ -373,6 +373,42 @@ def test_data_that_restates_the_ontology_counts_each_statement_once() -> None:
     assert found(Wrapped(graph)) == found(graph) and len(found(graph)) == 4
 
 
+CORE_PATH_SHAPE = """
+ex:Untyped a sh:NodeShape ; sh:targetClass ex:Animal ;
+    sh:property [ sh:path ( ex:q rdf:type ) ; sh:maxCount 0 ] .
+"""
+
+
+def test_a_callers_blank_node_is_not_one_of_the_ontologys() -> None:
+    """The ontology goes into a caller's store beside the data, asked as one graph: its blank
+    nodes must not take labels a caller may have given its own (they were numbered b1, b2, …
+    once, so a hand-made ``BlankNode("b1")`` was the ontology's first restriction)."""
+    shapes = """
+ex:Linked a sh:NodeShape ; sh:targetClass ex:Animal ; sh:sparql [
+    sh:message "{?n} typed links" ;
+    sh:select '''SELECT $this ?n WHERE {
+        { SELECT $this (COUNT(?t) AS ?n) WHERE { $this <http://example.org/ns#q> ?b . ?b a ?t }
+          GROUP BY $this }
+        FILTER (?n > 0) }''' ] .
+"""
+    ontology = ONTOLOGY + "ex:Dog rdfs:subClassOf [ a owl:Restriction ; owl:onProperty ex:q ] ."
+    data = "ex:rex a ex:Dog ; ex:q _:b1 ."
+    assert agree(shapes, data, ontology=ontology).conforms  # pyshacl: the link has no type
+    store = ox.Store()
+    rex, dog = ox.NamedNode(EX + "rex"), ox.NamedNode(EX + "Dog")
+    store.add(ox.Quad(rex, ox.NamedNode(str(RDF.type)), dog))
+    store.add(ox.Quad(rex, ox.NamedNode(EX + "q"), ox.BlankNode("b1")))
+    for _ in range(2):  # the ontology's graph is added once and then reused
+        on_store = validate(store, source="d.ttl", shapes=_graph(shapes),
+                            ontology=_graph(ontology))
+        assert on_store.conforms, on_store.messages
+    # an rdflib graph: the inoculated ontology's cloned blank nodes are not the data's either
+    for label in ("b1", "inoc1"):
+        graph = _graph("ex:rex a ex:Dog .")
+        graph.add((URIRef(EX + "rex"), URIRef(EX + "q"), BNode(label)))
+        assert agree(shapes + CORE_PATH_SHAPE, graph, ontology=ontology).conforms
+
+
 def test_a_restated_label_counts_once_whatever_the_case_of_its_language_tag() -> None:
     """rdflib holds "Dog"@EN and "Dog"@en as one term, so the merged data graph has one
     label statement; the data's copy is left out of the engine's store as well."""

@@ -12,18 +12,28 @@ and :func:`iri` make the same terms (same lexical form, datatype, language, valu
 ``ill_typed``: a property test compares them with rdflib's own on arbitrary text) for IRIs
 that are known to be valid (built here from escaped names, or read by pyoxigraph, which
 refuses invalid ones).
+
+Blank nodes an engine makes up for the ontology's statements (numbered ones in a pyoxigraph
+store, the clones of the inoculated ontology) are labelled under :data:`ENGINE_BLANK_PREFIX`,
+drawn once per process, so that no blank node of the data (a hand-made ``BNode("b1")``, say)
+can be one of them when the two are read as one graph.
 """
 
 from __future__ import annotations
+
+import os
 
 import pyoxigraph as ox
 from rdflib import BNode, Literal, URIRef
 from rdflib.namespace import XSD
 from rdflib.term import Node
 
-__all__ = ["OxTerm", "iri", "plain_literal", "string_literal", "to_rdflib"]
+__all__ = ["ENGINE_BLANK_PREFIX", "OxTerm", "iri", "plain_literal", "string_literal",
+           "to_rdflib"]
 
 OxTerm = ox.NamedNode | ox.BlankNode | ox.Literal
+#: the start of every blank node label an engine makes up (64 random bits, per process)
+ENGINE_BLANK_PREFIX = "x" + os.urandom(8).hex()
 
 
 def to_rdflib(term: OxTerm | ox.Triple | ox.DefaultGraph) -> Node:

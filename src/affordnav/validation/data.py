@@ -29,7 +29,7 @@ from rdflib.namespace import RDF, RDFS
 from rdflib.term import Node
 
 from affordnav.graph_index import predicate_index, subject_index
-from affordnav.rdf_terms import OxTerm, to_rdflib
+from affordnav.rdf_terms import ENGINE_BLANK_PREFIX, OxTerm, to_rdflib
 
 Index = dict[Node, dict[Node, list[Node]]]
 _RDF_TYPE, _SUBCLASS_OF = RDF.type, RDFS.subClassOf
@@ -248,7 +248,7 @@ class Converter:
     the ids given here; literals through ``back``, which the first literal not found there
     fills with the canonical form of every literal converted so far (a round trip through a
     scratch store). ``keep_blank_ids`` keeps blank node labels (for terms read from a store),
-    else blank nodes are numbered.
+    else blank nodes are numbered, under ``ENGINE_BLANK_PREFIX``.
     """
 
     def __init__(self, *, keep_blank_ids: bool = False) -> None:
@@ -302,7 +302,7 @@ class Converter:
                     hit = ox.BlankNode(key)
                 else:
                     self._blank += 1
-                    hit = ox.BlankNode(f"b{self._blank}")
+                    hit = ox.BlankNode(f"{ENGINE_BLANK_PREFIX}b{self._blank}")
                 self._blanks[key] = hit
                 self.back.setdefault(hit, t)
             return hit

@@ -21,6 +21,8 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS
 from rdflib.term import Node
 
+from affordnav.rdf_terms import ENGINE_BLANK_PREFIX
+
 Triple = tuple[Node, Node, Node]
 
 _RDFS_CLASSES = (RDFS.Class, RDFS.Container, RDFS.ContainerMembershipProperty, RDFS.Datatype,
@@ -59,7 +61,7 @@ class _Cloner:
 
     def bnode(self) -> BNode:
         self._fresh += 1
-        return BNode(f"inoc{self._fresh}")
+        return BNode(f"{ENGINE_BLANK_PREFIX}inoc{self._fresh}")  # not a data label
 
     def node(self, node: Node, recursion: int = 0, deep: bool = False) -> Node:
         if isinstance(node, Literal):
