@@ -17,7 +17,7 @@ from affordnav.knowledge.base import bundled
 from affordnav.scene.relations import Relation
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "effort"
-REL = Relation("front", "near", 1.0)
+REL = Relation("front", "near", 1.0, "in front of me")
 
 
 def _build_module():  # type: ignore[no-untyped-def]

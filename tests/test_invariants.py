@@ -145,7 +145,7 @@ def test_ranking_is_total_for_ids_with_leading_zeros() -> None:
     cands = [
         Candidate(object_id=i, object_type="chair", affordance="movable",
                   relation=relation_of(SceneObject(i, "chair", ((1, 0),), {"movable": False}),
-                                       robot),
+                                       robot, bundled().vocabulary.relations),
                   baseline_cost=math.inf, hypothetical_cost=3.0, utility=1000.0, effort=1.0)
         for i in ("chair_2", "chair_02")
     ]

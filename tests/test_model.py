@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import pickle
 
 import numpy as np
@@ -11,6 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from affordnav.knowledge.base import bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_in
 
@@ -260,6 +262,8 @@ def test_scene_pickles_and_deep_copies() -> None:
 
 def test_scene_relation_uses_robot_pose() -> None:
     s = make_scene()
-    rel = relation_in(s, "door_1")
+    relations = bundled().vocabulary.relations
+    rel = relation_in(s, "door_1", relations)
     assert (rel.direction, rel.distance, rel.distance_cells) == ("front", "near", 1.0)
-    assert relation_in(s, "door_1", near_radius=0.5).distance == "far"
+    closer = dataclasses.replace(relations, distances=(("near", 0.5), ("far", math.inf)))
+    assert relation_in(s, "door_1", closer).distance == "far"

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rdflib import Graph
 
 from affordnav.bench.experiments import run_seed
 from affordnav.bench.profiles import get_profile
@@ -26,6 +27,7 @@ from affordnav.explanation.explainer import explain
 from affordnav.explanation.joint import explain_joint
 from affordnav.explanation.stream import Explainer, SetState
 from affordnav.explanation.uncertainty import explain_uncertain
+from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.outputs.render import figure
 from affordnav.scene.json_io import dumps
@@ -325,7 +327,54 @@ def test_a_new_object_type_added_only_in_the_tbox_works_everywhere(tmp_path: Pat
     assert "sofa" in cases
 
 
-# -- 5. checking an edited TBox ------------------------------------------------------------
+# -- 5. the spatial relations --------------------------------------------------------------
+
+NEAR_3 = '<maxDistanceToRobot rdf:datatype="&xsd;double">3.0</maxDistanceToRobot>'
+FRONT_PHRASE = '<phrase xml:lang="en">in front of me</phrase>'
+
+
+def test_the_near_radius_and_a_phrase_edited_in_the_tbox_change_every_path(
+        tmp_path: Path) -> None:
+    """an:near up to 2 cells instead of 3 and an:front said "ahead of me": the door three cells
+    ahead becomes far in the ABox, ``info`` and ``convert``, and every sentence says it anew."""
+    kb = edited_kb(tmp_path / "tbox", [
+        (NEAR_3, NEAR_3.replace(">3.0<", ">2.0<")),
+        (FRONT_PHRASE, FRONT_PHRASE.replace("in front of", "ahead of")),
+    ])
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(DOOR)
+    path = save_json(scene, tmp_path / "scene")
+    for k, said, distance in ((bundled(), "in front of me", "near"), (kb, "ahead of me", "far")):
+        assert said in explain(scene, kb=k).sentence
+        assert said in explain_joint(scene, kb=k).sentence
+        assert said in explain_uncertain(scene, kb=k).explanation.sentence
+        assert said in Explainer(scene, kb=k).explanation.sentence
+        args = [] if k is bundled() else tbox
+        done = cli(*args, "explain", path)
+        assert done.returncode == 0 and said in done.stdout, done.stderr
+        info = cli(*args, "info", path)
+        row = next(line.split() for line in info.stdout.splitlines() if line.startswith("door_1"))
+        assert info.returncode == 0 and row[-3:] == ["front", distance, "(3.0)"], info.stdout
+        owl = tmp_path / f"{distance}.owl"
+        assert cli(*args, "convert", path, owl).returncode == 0
+        abox = Graph().parse(owl, format="xml")
+        assert set(abox.objects(None, vocab.hasDistance)) == {vocab.AN[distance]}
+    moved = Explainer(scene, kb=kb)
+    assert "ahead of me" in moved.update([SetState("door_1", "openable", False)]).sentence
+
+
+def test_a_broken_relation_in_the_tbox_is_one_line_naming_it(tmp_path: Path) -> None:
+    for edits, term in (([(NEAR_3, "")], "an:maxDistanceToRobot"),
+                        ([(FRONT_PHRASE, "")], "an:front")):
+        bad = edited_tbox(tmp_path / term.replace(":", "_"), edits)
+        done = cli("--tbox", bad, "explain", "examples/library/scene_t000.owl",
+                   cwd=Path(__file__).resolve().parent.parent)
+        assert done.returncode == 2, done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and str(bad) in lines[0] and term in lines[0], lines
+
+
+# -- 6. checking an edited TBox ------------------------------------------------------------
 
 
 def test_validate_without_scenes_checks_the_knowledge_base(tmp_path: Path) -> None:

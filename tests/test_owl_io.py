@@ -93,7 +93,7 @@ def test_relations_are_computed_at_write_time_and_ignored_on_load() -> None:
     ns = owl_io.scene_iri(scene) + "#"
     for obj in scene.objects:
         node = URIRef(ns + obj.id)
-        rel = relation_of(obj, scene.robot)
+        rel = relation_of(obj, scene.robot, bundled().vocabulary.relations)
         assert g.value(node, vocab.hasDirection) == vocab.AN[rel.direction]
         assert g.value(node, vocab.hasDistance) == vocab.AN[rel.distance]
         assert g.value(node, vocab.distanceToRobot).toPython() == rel.distance_cells
@@ -102,7 +102,8 @@ def test_relations_are_computed_at_write_time_and_ignored_on_load() -> None:
     assert back == scene
     assert (
         owl_io.scene_to_graph(back).value(URIRef(ns + "door_1"), vocab.hasDirection)
-        == (vocab.AN[relation_of(scene.object("door_1"), scene.robot).direction])
+        == (vocab.AN[relation_of(scene.object("door_1"), scene.robot,
+                                bundled().vocabulary.relations).direction])
     )
 
 

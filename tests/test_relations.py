@@ -8,16 +8,25 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from affordnav.knowledge.base import bundled
+from affordnav.knowledge.model import SpatialRelations
 from affordnav.scene.model import Heading, Robot, SceneObject
-from affordnav.scene.relations import DIRECTIONS, NEAR_RADIUS, Relation, relation_of
+from affordnav.scene.relations import DIRECTIONS, Relation, relation_of
 
 R = (10, 10)  # the robot's cell in every test
+TBOX = bundled().vocabulary.relations
 
 
-def rel(heading: Heading, *offsets: tuple[int, int], radius: float = NEAR_RADIUS) -> Relation:
+def within(radius: float) -> SpatialRelations:
+    """The TBox's relations with an:near up to ``radius`` cells."""
+    return SpatialRelations(TBOX.phrases, (("near", radius), ("far", math.inf)))
+
+
+def rel(heading: Heading, *offsets: tuple[int, int], relations: SpatialRelations = TBOX
+        ) -> Relation:
     cells = [(R[0] + dx, R[1] + dy) for dx, dy in offsets]
     return relation_of(SceneObject("o", "chair", cells, {"movable": False}), Robot(R, heading),
-                       radius)
+                       relations)
 
 
 # World offsets (x right, y DOWN) of an object two cells away in each robot direction,
@@ -74,11 +83,14 @@ def test_near_far_boundary(offset: tuple[int, int], distance: str) -> None:
     assert r.distance_cells == pytest.approx(math.hypot(*offset))
 
 
-def test_near_radius_is_three_and_adjustable() -> None:
-    assert NEAR_RADIUS == 3.0
-    assert rel(Heading.NORTH, (0, -4), radius=4).distance == "near"
-    assert rel(Heading.NORTH, (0, -1), radius=0.5).distance == "far"
-    assert rel(Heading.NORTH, (0, 0), radius=0).distance == "near"
+def test_the_tboxs_near_radius_is_three_and_any_bands_work() -> None:
+    assert TBOX.distances == (("near", 3.0), ("far", math.inf))  # an:maxDistanceToRobot
+    assert rel(Heading.NORTH, (0, -4), relations=within(4)).distance == "near"
+    assert rel(Heading.NORTH, (0, -1), relations=within(0.5)).distance == "far"
+    assert rel(Heading.NORTH, (0, 0), relations=within(0)).distance == "near"
+    bands = SpatialRelations(TBOX.phrases, (("near", 1.0), ("medium", 5.0), ("far", math.inf)))
+    assert [rel(Heading.NORTH, (0, -d), relations=bands).distance for d in (1, 2, 5, 6)] == [
+        "near", "medium", "medium", "far"]
 
 
 def test_robot_own_cell_is_front_and_near() -> None:
@@ -155,7 +167,7 @@ def test_cell_order_does_not_matter(cells: list, heading: Heading, rnd) -> None:
 
 @given(offsets, st.sampled_from(list(Heading)), st.floats(0, 12))
 def test_distance_is_the_nearest_cell(cells: list, heading: Heading, radius: float) -> None:
-    r = rel(heading, *cells, radius=radius)
+    r = rel(heading, *cells, relations=within(radius))
     nearest = min(math.hypot(dx, dy) for dx, dy in cells)
     assert r.distance_cells == pytest.approx(nearest)
     assert r.distance == ("near" if nearest <= radius + 1e-9 else "far")
@@ -189,5 +201,5 @@ def test_worked_example_of_the_docs(heading: Heading, expected: dict) -> None:
     cells = {"C": [(3, 0)], "K": [(0, 2), (0, 3)], "D": [(4, 3)], "B": [(2, 2), (4, 2)]}
     for name, (direction, d) in expected.items():
         r = relation_of(SceneObject(name, "chair", cells[name], {"movable": False}),
-                        Robot((3, 2), heading))
+                        Robot((3, 2), heading), TBOX)
         assert (r.direction, r.distance, r.distance_cells) == (direction, "near", d), name

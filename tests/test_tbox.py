@@ -404,3 +404,34 @@ def test_rules_are_dl_safe_and_use_only_plain_atoms(g: Graph) -> None:
                     body_vars |= variables
                 else:
                     assert variables <= body_vars, f"unsafe head variable in {imp}"
+
+
+def test_the_relations_come_from_the_tbox() -> None:
+    """The phrases of the directions and the distance bands, as a knowledge engineer edits
+    them: a third band with its own bound is used with no code change."""
+    graph = _edited_tbox('an:medium a an:DistanceRelation ; an:maxDistanceToRobot 6.0 .')
+    graph.set((AN.front, vocab.phrase, Literal("ahead of me", lang="en")))
+    relations = tbox.vocabulary_from_graph(graph).relations
+    assert relations.phrases["front"] == "ahead of me"
+    assert relations.distances == (("near", 3.0), ("medium", 6.0), ("far", math.inf))
+    assert [relations.distance_of(d) for d in (0.0, 3.0, 3.1, 6.0, 6.5)] == [
+        "near", "near", "medium", "medium", "far"]
+
+
+@pytest.mark.parametrize(("edit", "term", "reason"), [
+    ("an:medium a an:DistanceRelation .", "an:maxDistanceToRobot",
+     "must have no bound (the one beyond all others), found 2 (far, medium)"),
+    ("an:medium a an:DistanceRelation ; an:maxDistanceToRobot 3.0 .", "an:medium, an:near",
+     "same distance (3)"),
+    ('an:medium a an:DistanceRelation ; an:maxDistanceToRobot "-1"^^xsd:double .', "an:medium",
+     "finite number of cells (0 or more), found -1"),
+    ("", "an:right", "lacks an:phrase"),  # the phrase deleted
+])
+def test_broken_relations_name_the_term_and_the_reason(edit: str, term: str, reason: str) -> None:
+    graph = _edited_tbox(edit)
+    if not edit:
+        graph.remove((AN.right, vocab.phrase, None))
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value).startswith(f"edited.owl: {term}: ")
+    assert reason in str(info.value) and "\n" not in str(info.value)

@@ -199,8 +199,8 @@ def test_hedge_words() -> None:
     assert likelihood_word(0.95) == "almost certainly"
     assert likelihood_word(0.7) == "probably"
     assert likelihood_word(0.3) == "possibly"
-    person = Candidate("person_1", "person", "can_step_aside", Relation("front", "near", 1.0),
-                       math.inf, 5.0, 1000.0, 1.0)
+    person = Candidate("person_1", "person", "can_step_aside",
+                       Relation("front", "near", 1.0, "in front of me"), math.inf, 5.0, 1000.0, 1.0)
     assert hedged(person, "bookshelf", 0.7) == (
         "The person in front of me is probably in the way; could they please step aside so I "
         "can continue to the bookshelf?")

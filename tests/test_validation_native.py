@@ -842,7 +842,7 @@ def _previous_scene_to_graph(scene: Scene) -> Graph:
             g.add((a, AN.fulfilled, Literal(bool(state))))
             if name in obj.probabilities:
                 g.add((a, AN.stateProbability, owl_io._double(obj.probabilities[name])))
-        rel = relation_of(obj, scene.robot)
+        rel = relation_of(obj, scene.robot, voc.relations)
         g.add((o, AN.hasDirection, AN[rel.direction]))
         g.add((o, AN.hasDistance, AN[rel.distance]))
         g.add((o, AN.distanceToRobot, owl_io._double(rel.distance_cells)))

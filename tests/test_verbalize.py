@@ -43,8 +43,10 @@ VOCAB = _Vocab(
     },
 )
 
-FRONT = Relation("front", "near", 1.0)
-LEFT = Relation("left", "near", 2.0)
+PHRASES = {"front": "in front of me", "behind": "behind me", "left": "on my left",
+           "right": "on my right"}
+FRONT = Relation("front", "near", 1.0, PHRASES["front"])
+LEFT = Relation("left", "near", 2.0, PHRASES["left"])
 
 
 def cand(obj: str, typ: str, aff: str, rel: Relation, c0: float, c: float) -> Candidate:
@@ -162,7 +164,8 @@ def test_summary_rejects_contradictions(status: Status, factors: str) -> None:
 def test_shortening_sentence_is_deterministic_and_well_formed(
     c0: float, saving: float, direction: str
 ) -> None:
-    c = cand("chair_2", "chair", "movable", Relation(direction, "far", 5.0), c0 + saving, c0)
+    relation = Relation(direction, "far", 5.0, PHRASES[direction])
+    c = cand("chair_2", "chair", "movable", relation, c0 + saving, c0)
     first = verbalize.counterfactual(c, "bookshelf", vocab=VOCAB)
     assert first == verbalize.counterfactual(c, "bookshelf", vocab=VOCAB)
     assert first.startswith("If the chair ") and first.endswith(" shorter.")

@@ -13,6 +13,7 @@ from affordnav.errors import OutputError
 from affordnav.explanation import verbalize
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
 from affordnav.knowledge import vocab
+from affordnav.knowledge.base import bundled
 from affordnav.outputs import query, writeback
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
@@ -21,6 +22,7 @@ from owl_world import hermit, owlready_world
 from tracked import tracked
 
 AN = vocab.AN
+RELATIONS = bundled().vocabulary.relations
 
 ROWS = ["##########", "#........#", "#.######.#", "#.#....#.#", "#...##...#", "##########"]
 ODD_ID = 'p"<x> SELECT'
@@ -38,11 +40,11 @@ def demo() -> tuple[Scene, Explanation]:
         timestep=3, name="demo",
     )
     cands = [
-        Candidate("cabinet_1", "cabinet", "openable", relation_in(scene, "cabinet_1"),
+        Candidate("cabinet_1", "cabinet", "openable", relation_in(scene, "cabinet_1", RELATIONS),
                   math.inf, 7.0, 1000.0, 2.0),
-        Candidate(ODD_ID, "person", "can_step_aside", relation_in(scene, ODD_ID),
+        Candidate(ODD_ID, "person", "can_step_aside", relation_in(scene, ODD_ID, RELATIONS),
                   math.inf, 12.5, 1000.0, 1.0),
-        Candidate("door_2", "door", "openable", relation_in(scene, "door_2"),
+        Candidate("door_2", "door", "openable", relation_in(scene, "door_2", RELATIONS),
                   math.inf, math.inf, 0.0, 2.0),
     ]
     factors = tuple(

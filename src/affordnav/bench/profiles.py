@@ -32,8 +32,8 @@ from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.model import CostProfile
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
-from affordnav.scene.model import Heading, Robot, SceneObject
-from affordnav.scene.relations import relation_of
+from affordnav.scene.model import Heading, Robot
+from affordnav.scene.relations import direction_of
 
 if TYPE_CHECKING:
     from affordnav.bench.records import Candidate
@@ -311,8 +311,7 @@ def paper_ranking_key(candidate: Candidate) -> tuple[object, ...]:
 
 def affordnav_relation(robot: tuple[int, int], cell: tuple[int, int]) -> str:
     """affordnav's direction word (``scene.relations``) on (x, y), the robot facing east."""
-    obj = SceneObject("x", "chair", (cell,), {"movable": False})
-    return relation_of(obj, Robot(robot, ROBOT_HEADING)).direction
+    return direction_of((cell,), Robot(robot, ROBOT_HEADING))[0]
 
 
 def affordnav_ranking(candidate: Candidate) -> tuple[object, ...]:

@@ -50,7 +50,7 @@ def describe(scene: Scene, kb: KnowledgeBase | None = None) -> str:
     header = ("object", "type", "cells", "affordance", "state", "direction", "distance")
     rows: list[tuple[str, ...]] = []
     for obj in scene.objects:
-        rel = relation_in(scene, obj.id)
+        rel = relation_in(scene, obj.id, vocab.relations)
         cells = " ".join(cell_text(c) for c in obj.cells)
         label = vocab.types[obj.type].label if obj.type in vocab.types else obj.type
         for name, state in obj.affordances.items():

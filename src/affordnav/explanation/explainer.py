@@ -217,7 +217,7 @@ def evaluate_candidates(
         for p, c in zip(pairs, costs, strict=True):
             obj = objects[p.object_id]
             if obj.id not in relations:
-                relations[obj.id] = relation_of(obj, scene.robot)
+                relations[obj.id] = relation_of(obj, scene.robot, vocab.relations)
             candidates.append(
                 Candidate(
                     object_id=p.object_id,

@@ -356,7 +356,7 @@ def explain_joint_from(
             m.object_id,
             scene.object(m.object_id).type,
             m.affordance,
-            relation_in(scene, m.object_id),
+            relation_in(scene, m.object_id, vocab.relations),
             m.effort,
         )
         for m in result.members

@@ -552,7 +552,8 @@ class Explainer:
         """The object's relation triples to ``robot`` (``node``: the object's IRI, if known)."""
         if node is None:
             node = URIRef(self._ns + object_local_name(obj.id))
-        return frozenset(relation_triples(node, relation_of(obj, robot)))
+        return frozenset(relation_triples(
+            node, relation_of(obj, robot, self.kb.vocabulary.relations)))
 
     def _patch_robot(self, new: Scene) -> None:
         r, g = self._robot_node, self._ctx
@@ -831,7 +832,7 @@ def describe(
         if known:
             return f"the {name} changed"
         article = "an" if name[:1].lower() in "aeiou" else "a"
-        return f"{article} {name} appeared {relation_in(after, change.obj.id).phrase}"
+        return f"{article} {name} appeared {relation_in(after, change.obj.id, v.relations).phrase}"
     if isinstance(change, MoveObject):
         return f"the {label(after, change.object_id)} was moved"
     if isinstance(change, SetTask):

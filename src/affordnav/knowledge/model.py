@@ -64,6 +64,25 @@ class ObjectTypeInfo:
 
 
 @dataclass(frozen=True)
+class SpatialRelations:
+    """The robot-centred relations as the TBox defines them (docs/relations.md): how the robot
+    says each direction, and up to which distance each distance relation holds."""
+
+    #: direction name (the local name of an an:DirectionRelation individual) → its an:phrase
+    phrases: Mapping[str, str]
+    #: (name, an:maxDistanceToRobot in cells, inclusive), nearest first; the last one, the
+    #: relation without a bound, holds beyond them all (``math.inf``)
+    distances: tuple[tuple[str, float], ...]
+
+    def distance_of(self, cells: float) -> str:
+        """The distance relation of an object whose nearest cell is ``cells`` away."""
+        for name, bound in self.distances:
+            if cells <= bound:
+                return name
+        return self.distances[-1][0]
+
+
+@dataclass(frozen=True)
 class CostRule:
     """The cell costs of one object type in one profile (``math.inf`` = impassable)."""
 
@@ -130,6 +149,7 @@ class Vocabulary:
     efforts: Mapping[tuple[str, str], float]
     #: skos:definition of every term that has one, by IRI
     definitions: Mapping[str, str]
+    relations: SpatialRelations
 
     def profile(self, name: str | None = None) -> CostProfile:
         """The named profile, or the default one."""

@@ -1,4 +1,5 @@
-"""The TBox data affordnav reads: object types, affordances, cost profiles, efforts, landmarks.
+"""The TBox data affordnav reads: object types, affordances, cost profiles, efforts, landmarks,
+the words and bounds of the spatial relations.
 
 This is the only module that reads TBox *data* (see docs/architecture.md). Everything comes
 from the TBox graph by direct triple access; there are no costs, labels or type tables in
@@ -13,6 +14,7 @@ object of each type cost.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Iterable, Iterator, Mapping
@@ -30,7 +32,9 @@ from affordnav.knowledge.model import (
     CostRule,
     ObjectTypeInfo,
     PassabilityCriterion,
+    SpatialRelations,
     Vocabulary,
+    local_name,
     name_of,
 )
 
@@ -84,6 +88,7 @@ def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:
         landmarks=FrozenDict(r.landmarks()),
         efforts=FrozenDict(efforts),
         definitions=FrozenDict(r.definitions()),
+        relations=r.relations(),
     )
 
 
@@ -325,6 +330,43 @@ class _Reader:
     def landmarks(self) -> dict[str, str]:
         """Landmark classes below an:Landmark, keyed by their rdfs:label."""
         return {self.text(c, RDFS.label): str(c) for c in self.named_subclasses(vocab.Landmark)}
+
+    def relations(self) -> SpatialRelations:
+        """The four directions the relation engine tells apart (``scene.relations``: quarter
+        planes around the heading), each an an:DirectionRelation individual with its
+        an:phrase; the an:DistanceRelation individuals, each with an:maxDistanceToRobot but
+        one (the relation beyond them all)."""
+        phrases: dict[str, str] = {}
+        for d in (vocab.front, vocab.behind, vocab.left, vocab.right):
+            if (d, RDF.type, vocab.DirectionRelation) not in self.g:
+                raise self.fail(d, "must be an an:DirectionRelation individual (the relation "
+                                   "engine computes front, behind, left and right)")
+            phrases[local_name(str(d))] = self.text(d, vocab.phrase)
+        bounded: list[tuple[float, str]] = []
+        beyond: list[str] = []
+        for d in self.uris(self.g.subjects(RDF.type, vocab.DistanceRelation)):
+            bound = self.number(d, vocab.maxDistanceToRobot)
+            if bound is None:
+                beyond.append(local_name(str(d)))
+            elif not 0.0 <= bound < math.inf:
+                raise self.fail(d, "an:maxDistanceToRobot must be a finite number of cells "
+                                   f"(0 or more), found {bound:g}")
+            else:
+                bounded.append((bound, local_name(str(d))))
+        if len(beyond) != 1:
+            raise TBoxError(self.source, "an:maxDistanceToRobot",
+                            "exactly one an:DistanceRelation individual must have no bound "
+                            f"(the one beyond all others), found {len(beyond)}"
+                            + (f" ({', '.join(sorted(beyond))})" if beyond else ""))
+        bounded.sort()
+        for (b1, n1), (b2, n2) in itertools.pairwise(bounded):
+            if b1 == b2:
+                raise TBoxError(self.source, f"an:{n1}, an:{n2}",
+                                f"two distance relations end at the same distance ({b1:g})")
+        return SpatialRelations(
+            phrases=FrozenDict(phrases),
+            distances=tuple((n, b) for b, n in bounded) + ((beyond[0], math.inf),),
+        )
 
     def definitions(self) -> dict[str, str]:
         out: dict[str, str] = {}

@@ -78,6 +78,7 @@ blockedCost = AN.blockedCost
 impassableWhileBlocked = AN.impassableWhileBlocked
 freeCellCost = AN.freeCellCost
 clearedCost = AN.clearedCost
+maxDistanceToRobot = AN.maxDistanceToRobot
 
 # annotation properties (TBox data about classes)
 admitsAffordance = AN.admitsAffordance
@@ -91,6 +92,7 @@ pastParticiple = AN.pastParticiple
 fulfilledStateLabel = AN.fulfilledStateLabel
 unfulfilledStateLabel = AN.unfulfilledStateLabel
 isDefaultProfile = AN.isDefaultProfile
+phrase = AN.phrase
 
 # named individuals
 front, behind, left, right = AN.front, AN.behind, AN.left, AN.right

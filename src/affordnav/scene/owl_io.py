@@ -229,7 +229,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
             add((a, vocab.fulfilled, _TRUE if state else _FALSE))
             if name in obj.probabilities:
                 add((a, vocab.stateProbability, _double(obj.probabilities[name])))
-        triples.extend(relation_triples(o, relation_of(obj, scene.robot)))
+        triples.extend(relation_triples(o, relation_of(obj, scene.robot, voc.relations)))
 
     for c, node in sorted(cells.items(), key=lambda item: (item[0][1], item[0][0])):
         order.append(node)

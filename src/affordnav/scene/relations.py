@@ -1,11 +1,12 @@
-"""Robot-centred qualitative relations ρ_t(x, q_t): direction and near/far.
+"""Robot-centred qualitative relations ρ_t(x, q_t): direction and distance (near/far).
 
 Direction is taken in the robot's frame from the robot cell to the object's *nearest* cell:
 with ``f`` the component along the heading and ``l`` the component to the robot's left,
 the object is ``front`` if ``f >= |l|`` and ``f > 0``, ``behind`` if ``-f >= |l|`` and
 ``f < 0``, otherwise ``left`` or ``right`` by the sign of ``l``. An object on the robot's own
-cell counts as ``front``. Distance is Euclidean in cells between cell centres; an object is
-``near`` when its nearest cell lies within ``NEAR_RADIUS`` cells (default 3), else ``far``.
+cell counts as ``front``. Distance is Euclidean in cells between cell centres; the distance
+relation and the phrase of the direction are the TBox's (``SpatialRelations``: ``an:near``
+holds up to its ``an:maxDistanceToRobot``, 3 cells in the bundled TBox, ``an:far`` beyond).
 When several cells are nearest, the one most ahead (largest ``f``) wins, then the one most to
 the left (largest ``l``): the tie-break is robot-centred, so turning the whole scene turns
 nothing in the answer, and it does not depend on the order the cells are listed in.
@@ -18,18 +19,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from affordnav.scene.model import Robot, Scene, SceneObject
+from affordnav.knowledge.model import SpatialRelations
+from affordnav.scene.model import Cell, Robot, Scene, SceneObject
 
-NEAR_RADIUS = 3.0
+#: the four quarter planes around the heading this engine tells apart (each an individual of
+#: an:DirectionRelation in the TBox, which gives its phrase)
 DIRECTIONS = ("front", "behind", "left", "right")
-DISTANCES = ("near", "far")
-
-_PHRASES = {
-    "front": "in front of me",
-    "behind": "behind me",
-    "left": "on my left",
-    "right": "on my right",
-}
 
 
 @dataclass(frozen=True)
@@ -39,19 +34,18 @@ class Relation:
     direction: str
     distance: str
     distance_cells: float
-
-    @property
-    def phrase(self) -> str:
-        """The direction said from the robot's point of view, e.g. ``in front of me``."""
-        return _PHRASES[self.direction]
+    #: the direction said from the robot's point of view (the TBox's an:phrase of it),
+    #: e.g. ``in front of me``
+    phrase: str
 
 
-def relation_of(obj: SceneObject, robot: Robot, near_radius: float = NEAR_RADIUS) -> Relation:
+def direction_of(cells: tuple[Cell, ...], robot: Robot) -> tuple[str, float]:
+    """The direction of the nearest of ``cells`` from ``robot`` and its distance in cells."""
     rx, ry = robot.cell
     hx, hy = robot.heading.vector
     # exact integer keys: squared distance (nearest first), then most ahead, then most left
     best: tuple[int, int, int] | None = None
-    for x, y in obj.cells:
+    for x, y in cells:
         dx, dy = x - rx, y - ry
         forward = dx * hx + dy * hy
         leftward = dx * hy - dy * hx
@@ -59,9 +53,8 @@ def relation_of(obj: SceneObject, robot: Robot, near_radius: float = NEAR_RADIUS
         if best is None or key < best:
             best = key
     if best is None:
-        raise ValueError(f"object {obj.id!r} covers no cell")
+        raise ValueError("an object must cover a cell")
     squared, forward, leftward = best[0], -best[1], -best[2]
-    dist = math.sqrt(squared)
     if forward == 0 and leftward == 0:
         direction = "front"
     elif forward > 0 and forward >= abs(leftward):
@@ -70,11 +63,18 @@ def relation_of(obj: SceneObject, robot: Robot, near_radius: float = NEAR_RADIUS
         direction = "behind"
     else:
         direction = "left" if leftward > 0 else "right"
-    return Relation(direction, "near" if dist <= near_radius else "far", dist)
+    return direction, math.sqrt(squared)
 
 
-def relation_in(scene: Scene, object_id: str, near_radius: float | None = None) -> Relation:
+def relation_of(obj: SceneObject, robot: Robot, relations: SpatialRelations) -> Relation:
+    """ρ_t(x, q_t) of ``obj`` from ``robot``, named and said as ``relations`` (the TBox's)."""
+    try:
+        direction, dist = direction_of(obj.cells, robot)
+    except ValueError:
+        raise ValueError(f"object {obj.id!r} covers no cell") from None
+    return Relation(direction, relations.distance_of(dist), dist, relations.phrases[direction])
+
+
+def relation_in(scene: Scene, object_id: str, relations: SpatialRelations) -> Relation:
     """ρ_t(x, q_t) of the scene's object ``object_id`` relative to the robot's current pose."""
-    return relation_of(
-        scene.object(object_id), scene.robot, NEAR_RADIUS if near_radius is None else near_radius
-    )
+    return relation_of(scene.object(object_id), scene.robot, relations)
