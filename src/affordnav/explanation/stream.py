@@ -61,7 +61,7 @@ from affordnav.scene.owl_io import (
     scene_iri,
     scene_to_graph,
 )
-from affordnav.scene.relations import relation_in, relation_of
+from affordnav.scene.relations import relation_in, relation_terms
 
 Triple = tuple[Node, Node, Node]
 RELATION_PROPS = frozenset({vocab.hasDirection, vocab.hasDistance, vocab.distanceToRobot})
@@ -553,7 +553,7 @@ class Explainer:
         if node is None:
             node = URIRef(self._ns + object_local_name(obj.id))
         return frozenset(relation_triples(
-            node, relation_of(obj, robot, self.kb.vocabulary.relations)))
+            node, *relation_terms(obj, robot, self.kb.vocabulary.relations)))
 
     def _patch_robot(self, new: Scene) -> None:
         r, g = self._robot_node, self._ctx

@@ -40,7 +40,7 @@ from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.rdf_terms import iri, plain_literal, string_literal
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
-from affordnav.scene.relations import Relation, relation_of
+from affordnav.scene.relations import relation_terms
 
 MAX_SCENE_BYTES = 256 * 1024 * 1024
 Triple = tuple[Node, Node, Node]
@@ -229,7 +229,7 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
             add((a, vocab.fulfilled, _TRUE if state else _FALSE))
             if name in obj.probabilities:
                 add((a, vocab.stateProbability, _double(obj.probabilities[name])))
-        triples.extend(relation_triples(o, relation_of(obj, scene.robot, voc.relations)))
+        triples.extend(relation_triples(o, *relation_terms(obj, scene.robot, voc.relations)))
 
     for c, node in sorted(cells.items(), key=lambda item: (item[0][1], item[0][0])):
         order.append(node)
@@ -267,13 +267,15 @@ def _term(local: str) -> URIRef:
     return vocab.AN[local]
 
 
-def relation_triples(node: URIRef, rel: Relation) -> tuple[Triple, Triple, Triple]:
+def relation_triples(node: URIRef, direction: str, distance: str, cells: float
+                     ) -> tuple[Triple, Triple, Triple]:
     """An object's three statements about its relation to the robot (``an:hasDirection``,
-    ``an:hasDistance``, ``an:distanceToRobot``) as the ABox holds them. A stream rebuilds
-    every object's when the robot moves, so the terms come from caches."""
-    return ((node, vocab.hasDirection, _term(rel.direction)),
-            (node, vocab.hasDistance, _term(rel.distance)),
-            (node, vocab.distanceToRobot, _distance(rel.distance_cells)))
+    ``an:hasDistance``, ``an:distanceToRobot``; ``scene.relations.relation_terms``) as the
+    ABox holds them. A stream rebuilds every object's when the robot moves, so the terms come
+    from caches."""
+    return ((node, vocab.hasDirection, _term(direction)),
+            (node, vocab.hasDistance, _term(distance)),
+            (node, vocab.distanceToRobot, _distance(cells)))
 
 
 @lru_cache(maxsize=8192)

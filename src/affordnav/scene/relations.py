@@ -66,13 +66,22 @@ def direction_of(cells: tuple[Cell, ...], robot: Robot) -> tuple[str, float]:
     return direction, math.sqrt(squared)
 
 
-def relation_of(obj: SceneObject, robot: Robot, relations: SpatialRelations) -> Relation:
-    """ρ_t(x, q_t) of ``obj`` from ``robot``, named and said as ``relations`` (the TBox's)."""
+def relation_terms(obj: SceneObject, robot: Robot, relations: SpatialRelations
+                   ) -> tuple[str, str, float]:
+    """The direction, the distance relation and the distance in cells of ``obj`` from
+    ``robot``: what the ABox states (no :class:`Relation` built, for the writers that state it
+    for every object at every robot move)."""
     try:
         direction, dist = direction_of(obj.cells, robot)
     except ValueError:
         raise ValueError(f"object {obj.id!r} covers no cell") from None
-    return Relation(direction, relations.distance_of(dist), dist, relations.phrases[direction])
+    return direction, relations.distance_of(dist), dist
+
+
+def relation_of(obj: SceneObject, robot: Robot, relations: SpatialRelations) -> Relation:
+    """ρ_t(x, q_t) of ``obj`` from ``robot``, named and said as ``relations`` (the TBox's)."""
+    direction, distance, dist = relation_terms(obj, robot, relations)
+    return Relation(direction, distance, dist, relations.phrases[direction])
 
 
 def relation_in(scene: Scene, object_id: str, relations: SpatialRelations) -> Relation:
