@@ -378,6 +378,17 @@ def _tbox_with_xxe(tmp: Path) -> Path:
     return path
 
 
+def _tbox_without(text: str) -> Callable[[Path], list[str]]:
+    """``info`` with a TBox copy whose ``text`` (one line of it) a knowledge engineer deleted."""
+    def case(tmp: Path) -> list[str]:
+        data = (ROOT / "ontology" / "affordnav.owl").read_text(encoding="utf-8")
+        assert data.count(text) == 1, text
+        path = tmp / "tbox.owl"
+        path.write_text(data.replace(text, ""), encoding="utf-8")
+        return ["--tbox", str(path), str(JSON)]
+    return case
+
+
 def _socket_case(tmp: Path) -> list[str]:
     path = tmp / "scene.json"
     server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -609,6 +620,14 @@ HOSTILE: list[Bad] = [
         "info", lambda tmp: ["--tbox", str(_tbox_with_xxe(tmp)), str(JSON)], 2,
         r"\S*tbox.owl: file: refused: the DOCTYPE declares an external entity &xxe; \(XXE\)",
         names="tbox.owl"),
+    Bad("tbox-distance-unbounded", "TBox", "--tbox with an:near's an:maxDistanceToRobot deleted",
+        "info", _tbox_without('<maxDistanceToRobot rdf:datatype="&xsd;double">3.0'
+                              "</maxDistanceToRobot>"), 2,
+        r"\S*tbox.owl: an:maxDistanceToRobot: exactly one an:DistanceRelation individual must "
+        r"have no bound \(the one beyond all others\), found 2 \(far, near\)", names="tbox.owl"),
+    Bad("tbox-direction-phrase", "TBox", "--tbox with an:front's an:phrase deleted", "info",
+        _tbox_without('<phrase xml:lang="en">in front of me</phrase>'), 2,
+        r"\S*tbox.owl: an:front: lacks an:phrase", names="tbox.owl"),
     Bad("shapes-fifo", "file", "--shapes a FIFO", "info",
         lambda tmp: ["--shapes", str(_fifo(tmp, "shapes.ttl")), str(JSON)], 2,
         r"\S*shapes.ttl: file: is a FIFO \(named pipe\), not a regular file",
