@@ -32,6 +32,7 @@ from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.outputs.render import figure
 from affordnav.scene.json_io import dumps
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+from affordnav.validation.load import load_input
 from kb_edits import edited_kb, edited_tbox
 
 # -- the scene: a corridor, one object on the way ------------------------------------------
@@ -361,6 +362,10 @@ def test_the_near_radius_and_a_phrase_edited_in_the_tbox_change_every_path(
         assert set(abox.objects(None, vocab.hasDistance)) == {vocab.AN[distance]}
     moved = Explainer(scene, kb=kb)
     assert "ahead of me" in moved.update([SetState("door_1", "openable", False)]).sentence
+    # a file written under the bundled TBox (near): its ABox, as the rules and queries read
+    # it, states the edited TBox's relation
+    abox = load_input(tmp_path / "near.owl", kb=kb).abox
+    assert set(abox.objects(None, vocab.hasDistance)) == {vocab.AN["far"]}
 
 
 def test_a_broken_relation_in_the_tbox_is_one_line_naming_it(tmp_path: Path) -> None:

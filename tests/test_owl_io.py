@@ -107,6 +107,28 @@ def test_relations_are_computed_at_write_time_and_ignored_on_load() -> None:
     )
 
 
+def test_a_parsed_abox_states_the_relations_as_computed(tmp_path: Path) -> None:
+    """The rules and queries read an .owl input's graph as parsed; its objects' relations are
+    restated as the model computes them (a stale hand edit, a missing statement), and a file
+    affordnav wrote is left as it is."""
+    scene = _scene()
+    path = tmp_path / "s.owl"
+    owl_io.save_scene(scene, path)
+    assert load.load_input(path).abox.isomorphic(owl_io.scene_to_graph(scene))  # untouched
+    g = owl_io.scene_to_graph(scene)
+    ns = owl_io.scene_iri(scene) + "#"
+    door, chair = URIRef(ns + "door_1"), URIRef(ns + "chair_1")
+    fresh = {(s, p, o) for s, p, o in g if p in (vocab.hasDirection, vocab.hasDistance,
+                                                   vocab.distanceToRobot)}
+    g.set((door, vocab.hasDirection, vocab.behind))
+    g.set((door, vocab.distanceToRobot, Literal(99.0)))
+    g.remove((chair, vocab.hasDistance, None))
+    assert owl_io.restate_relations(g, scene) == 2
+    assert {(s, p, o) for s, p, o in g if p in (vocab.hasDirection, vocab.hasDistance,
+                                                  vocab.distanceToRobot)} == fresh
+    assert owl_io.restate_relations(g, scene) == 0
+
+
 @pytest.mark.parametrize(
     "object_id",
     ['a "quoted" id', "with space", "<angle>", "robot", "cell_1_2", "a__b", "%41", "é/#?&"],

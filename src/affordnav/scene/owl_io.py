@@ -267,7 +267,7 @@ def _term(local: str) -> URIRef:
     return vocab.AN[local]
 
 
-def relation_triples(node: URIRef, direction: str, distance: str, cells: float
+def relation_triples(node: Node, direction: str, distance: str, cells: float
                      ) -> tuple[Triple, Triple, Triple]:
     """An object's three statements about its relation to the robot (``an:hasDirection``,
     ``an:hasDistance``, ``an:distanceToRobot``; ``scene.relations.relation_terms``) as the
@@ -578,13 +578,51 @@ def graph_to_scene(
     graph: Graph, source: str, base_dir: str | Path | None = None,
     kb: KnowledgeBase | None = None,
 ) -> Scene:
-    """The scene of an ABox graph. Relations in the graph are ignored (recomputed on use).
+    """The scene of an ABox graph. Relations in the graph are ignored (recomputed on use;
+    :func:`restate_relations` makes the graph state them too).
 
     ``source`` names the file in errors; an ``an:rosMap`` path is resolved against
     ``base_dir`` (default: the directory of ``source``).
     """
     with paused_gc():  # the model and the reader's tables hold no cycles: gc_pause.py
         return _graph_to_scene(graph, source, base_dir, kb)
+
+
+def restate_relations(graph: Graph, scene: Scene, kb: KnowledgeBase | None = None) -> int:
+    """Make a parsed ABox state each object's relations to the robot (``an:hasDirection``,
+    ``an:hasDistance``, ``an:distanceToRobot``) as affordnav computes them for ``scene``, the
+    model read from ``graph``; the number of objects whose statements changed.
+
+    A file's own relation statements are whatever its writer stated: another TBox's distance
+    bands, a robot moved in Protégé since, nothing at all. The model, the sentences and the
+    stream recompute them, and the rules and queries read the ABox as parsed, so without
+    this an edited radius reached some paths and not others. Objects whose statements already
+    agree (every file affordnav writes, under the same TBox) are not touched."""
+    relations = (kb or bundled()).vocabulary.relations
+    spo = subject_index(graph)
+
+    def stated(node: Node, p: Node) -> list[Node]:
+        if spo is not None:
+            return list(spo.get(node, {}).get(p, ()))
+        return list(graph.objects(node, p))
+
+    scene_node = next(s for s in graph.subjects(RDF.type, vocab.Scene) if isinstance(s, URIRef))
+    nodes: dict[str, Node] = {}
+    for node in graph.objects(scene_node, vocab.hasObject):
+        for object_id in stated(node, vocab.objectId):
+            nodes[str(object_id)] = node
+    changed = 0
+    for obj in scene.objects:
+        node = nodes[obj.id]
+        wanted = relation_triples(node, *relation_terms(obj, scene.robot, relations))
+        if all(stated(node, p) == [o] for _s, p, o in wanted):
+            continue
+        for _s, p, _o in wanted:
+            graph.remove((node, p, None))
+        for triple in wanted:
+            graph.add(triple)
+        changed += 1
+    return changed
 
 
 def _graph_to_scene(

@@ -36,18 +36,22 @@ def load_input(
     engine: Engine = "native",
 ) -> SceneInput:
     """Read a scene file once: an ``.owl`` file's graph as parsed is the ABox (it is not
-    rebuilt from the model); a ``.json`` scene's ABox is built once. With ``validate`` the
-    shapes are checked on that ABox (ValidationFailed), once."""
-    from affordnav.scene.owl_io import graph_to_scene, read_scene_graph
+    rebuilt from the model; only its objects' relations to the robot are restated as computed,
+    ``owl_io.restate_relations``); a ``.json`` scene's ABox is built once. With ``validate``
+    the shapes are checked on that ABox (ValidationFailed), once: on an ``.owl`` file as
+    written."""
+    from affordnav.scene.owl_io import graph_to_scene, read_scene_graph, restate_relations
 
     kb = kb or bundled()
     directory = Path(path).parent
     if io.scene_format(path) == "owl":
         source = str(path)
         graph = read_scene_graph(path)
-        if validate:
+        if validate:  # the file as written
             _raise_unless_conforms(graph, source, directory, engine, kb)
-        return SceneInput(graph_to_scene(graph, source, kb=kb), graph, source, validate)
+        scene = graph_to_scene(graph, source, kb=kb)
+        restate_relations(graph, scene, kb)  # what the rules and queries read: docs/relations.md
+        return SceneInput(scene, graph, source, validate)
     source = Path(path).name
     scene = io.read(path)
     if validate:
