@@ -337,7 +337,7 @@ class _Reader:
         an:phrase; the an:DistanceRelation individuals, each with an:maxDistanceToRobot but
         one (the relation beyond them all)."""
         phrases: dict[str, str] = {}
-        for d in (vocab.front, vocab.behind, vocab.left, vocab.right):
+        for d in vocab.DIRECTIONS:
             if (d, RDF.type, vocab.DirectionRelation) not in self.g:
                 raise self.fail(d, "must be an an:DirectionRelation individual (the relation "
                                    "engine computes front, behind, left and right)")

@@ -96,6 +96,8 @@ phrase = AN.phrase
 
 # named individuals
 front, behind, left, right = AN.front, AN.behind, AN.left, AN.right
+#: the four directions the relation engine tells apart (scene/relations.py)
+DIRECTIONS = (front, behind, left, right)
 near, far = AN.near, AN.far
 allAffordancesFulfilled = AN.allAffordancesFulfilled
 anyClearingAffordanceFulfilled = AN.anyClearingAffordanceFulfilled

@@ -19,12 +19,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from affordnav.knowledge.model import SpatialRelations
+from affordnav.knowledge import vocab
+from affordnav.knowledge.model import SpatialRelations, local_name
 from affordnav.scene.model import Cell, Robot, Scene, SceneObject
 
-#: the four quarter planes around the heading this engine tells apart (each an individual of
-#: an:DirectionRelation in the TBox, which gives its phrase)
-DIRECTIONS = ("front", "behind", "left", "right")
+#: the four quarter planes around the heading this engine tells apart, named as their
+#: an:DirectionRelation individuals (the TBox gives each its phrase)
+DIRECTIONS = tuple(local_name(str(d)) for d in vocab.DIRECTIONS)
 
 
 @dataclass(frozen=True)
