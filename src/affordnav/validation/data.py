@@ -88,15 +88,21 @@ class RdflibSource:
             return node
 
         if self._spo is not None:
+            plain = str.__str__
             for s, by_predicate in self._spo.items():
                 subject = None
                 for p, objects in by_predicate.items():
-                    table = tables.get(str.__str__(p))
+                    table = tables.get(plain(p))
                     if table is None or not objects:
                         continue
                     if subject is None:
                         subject = intern(s)
-                    table[subject] = [intern(o) for o in objects]
+                    row = []
+                    for o in objects:  # ``intern`` inlined: a call per object was 1/3 of this
+                        kind = type(o)
+                        row.append(interned.setdefault((kind, plain(o)), o)
+                                   if kind is URIRef or kind is BNode else o)
+                    table[subject] = row
             return out
         for s, p, o in self.graph:
             table = tables.get(str(p))
