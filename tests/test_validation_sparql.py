@@ -216,3 +216,27 @@ def test_each_way_gives_the_pre_bound_rows(seed: int, query: str) -> None:
         rows = one._injected(constraint, [f])
         assert _got(rows.get(f, []), constraint.analysis.projects_this) == expected[f]
 
+
+
+@given(st.text(), st.sampled_from([None, "en", "EN-gb"]),
+       st.sampled_from([None, "http://www.w3.org/2001/XMLSchema#string",
+                        "http://example.org/dt"]))
+def test_a_literals_n_triples_text_is_what_pyoxigraph_reads_back(
+        lexical: str, lang: str | None, datatype: str | None) -> None:
+    """``Converter.text`` quotes text with nothing to escape as it is and escapes the rest as
+    ``json.dumps`` does; either way pyoxigraph reads the very literal back."""
+    import json
+
+    literal = Literal(lexical, lang=lang) if lang else Literal(lexical, datatype=datatype)
+    text = Converter().text(literal)
+    quoted = json.dumps(lexical, ensure_ascii=False)
+    assert text.startswith(quoted) and text[len(quoted):] in ("", f"@{str(lang).lower()}",
+                                                             f"^^<{datatype}>")
+    try:
+        store = ox.Store()
+        store.load(f"<urn:s> <urn:p> {text} .\n", format=ox.RdfFormat.N_TRIPLES)
+    except (SyntaxError, ValueError):  # a lone surrogate: no UTF-8 text holds it
+        assert any(0xD800 <= ord(c) <= 0xDFFF for c in lexical)
+        return
+    (quad,) = list(store)
+    assert quad.object.value == lexical
