@@ -526,7 +526,7 @@ class _Reader:
         self.source = source
         self._spo = subject_index(graph)  # ≈ 200 000 reads at 10 000 objects: graph_index.py
 
-    def objects(self, node: Node, prop: URIRef) -> list[Node]:
+    def objects(self, node: Node, prop: Node) -> list[Node]:
         """``graph.objects(node, prop)``, in the same order."""
         if self._spo is not None:
             by_predicate = self._spo.get(node)
@@ -599,16 +599,10 @@ def restate_relations(graph: Graph, scene: Scene, kb: KnowledgeBase | None = Non
     this an edited radius reached some paths and not others. Objects whose statements already
     agree (every file affordnav writes, under the same TBox) are not touched."""
     relations = (kb or bundled()).vocabulary.relations
-    spo = subject_index(graph)
-
-    def stated(node: Node, p: Node) -> list[Node]:
-        if spo is not None:
-            return list(spo.get(node, {}).get(p, ()))
-        return list(graph.objects(node, p))
-
+    stated = _Reader(graph, "").objects
     scene_node = next(s for s in graph.subjects(RDF.type, vocab.Scene) if isinstance(s, URIRef))
     nodes: dict[str, Node] = {}
-    for node in graph.objects(scene_node, vocab.hasObject):
+    for node in stated(scene_node, vocab.hasObject):
         for object_id in stated(node, vocab.objectId):
             nodes[str(object_id)] = node
     changed = 0
