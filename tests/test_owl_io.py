@@ -480,3 +480,57 @@ def test_filling_a_graph_directly_equals_adding_through_rdflib(
             b = getattr(theirs.store, f"_SimpleMemory__{name}")
             assert [(k, [(k2, list(v2)) for k2, v2 in v.items()]) for k, v in a.items()] == \
                 [(k, [(k2, list(v2)) for k2, v2 in v.items()]) for k, v in b.items()]
+
+
+_PATTERN_TERMS = st.one_of(st.none(), _TERMS)
+
+
+@given(st.lists(st.tuples(st.sampled_from(["add", "remove", "ask"]), _PATTERN_TERMS,
+                          _PATTERN_TERMS, _PATTERN_TERMS), max_size=40))
+@settings(max_examples=200, deadline=None)
+def test_a_lazily_indexed_graph_answers_as_simple_memory(
+    steps: list[tuple[str, URIRef | None, URIRef | None, URIRef | None]],
+) -> None:
+    """graph_index.LazyIndexMemory (the ABox writer's and graph_of's store) gives every
+    triple pattern the statements rdflib's SimpleMemory gives, through any mix of adds,
+    removes and lookups, before and after its predicate and object indexes are built; and
+    subjects_with gives what Graph.subjects gives."""
+    from rdflib import Graph
+
+    from affordnav.graph_index import LazyIndexMemory, fill, predicate_index, subjects_with
+
+    lazy, plain = Graph(store=LazyIndexMemory()), Graph(store="SimpleMemory")
+    for action, s, p, o in steps:
+        if action == "add":
+            if s is None or p is None or o is None or isinstance(s, Literal) \
+                    or not isinstance(p, URIRef):
+                continue
+            fill(lazy, [(s, p, o)])
+            plain.add((s, p, o))
+        elif action == "remove":
+            lazy.remove((s, p, o))
+            plain.remove((s, p, o))
+        else:
+            assert set(lazy.triples((s, p, o))) == set(plain.triples((s, p, o)))
+            if p is not None and o is not None:
+                assert set(subjects_with(lazy, p, o)) == set(plain.subjects(p, o))
+        assert set(lazy) == set(plain)
+        store = lazy.store
+        assert isinstance(store, LazyIndexMemory)
+        assert (predicate_index(lazy) is None) == (not store.indexed)
+    for _s, p, o in set(plain):
+        assert set(lazy.triples((None, p, o))) == set(plain.triples((None, p, o)))
+        assert set(lazy.triples((None, None, o))) == set(plain.triples((None, None, o)))
+
+
+def test_an_explain_reads_its_abox_without_building_the_other_indexes() -> None:
+    """The ABox an explain builds is read by subject only: its predicate and object indexes
+    (two thirds of filling it) are never built."""
+    from affordnav.explanation.explainer import reason, resolve_profile
+    from affordnav.graph_index import LazyIndexMemory
+    from affordnav.scene.io import read
+
+    scene = read(Path(__file__).parents[1] / "examples" / "library" / "scene_t000.json")
+    reasoned = reason(scene, resolve_profile(None))
+    store = reasoned.abox.store
+    assert isinstance(store, LazyIndexMemory) and not store.indexed

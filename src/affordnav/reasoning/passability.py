@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from rdflib import RDF, Graph, URIRef
 
+from affordnav.graph_index import subjects_with
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase
 from affordnav.knowledge.model import CostProfile
@@ -31,7 +32,7 @@ def passable_objects(
     if criterion.passable_class is not None:
         cls = URIRef(criterion.passable_class)
         return frozenset(
-            str(s) for g in (abox, inferred) for s in g.subjects(RDF.type, cls)
+            str(s) for g in (abox, inferred) for s in subjects_with(g, RDF.type, cls)
             if isinstance(s, URIRef)
         )
     assert criterion.query is not None  # the TBox reader guarantees one of the two

@@ -25,7 +25,7 @@ from rdflib.term import Node
 
 from affordnav.errors import InvalidScene, SceneError
 from affordnav.gc_pause import paused_gc
-from affordnav.graph_index import fill, subject_index
+from affordnav.graph_index import LazyIndexMemory, fill, subject_index
 from affordnav.inputs.files import read_input
 from affordnav.inputs.rdfxml import (  # noqa: F401 - the limits are documented under owl_io
     MAX_DEPTH,
@@ -147,9 +147,10 @@ def _build(scene: Scene, kb: KnowledgeBase | None = None) -> tuple[Graph, list[U
     voc = (kb or bundled()).vocabulary
     onto = URIRef(scene_iri(scene))
     ns = str(onto) + "#"
-    # SimpleMemory: no quad contexts (an ABox needs none), several times faster to fill;
+    # SimpleMemory: no quad contexts (an ABox needs none), several times faster to fill, and
+    # its predicate and object indexes built only if a reader needs them (graph_index.py);
     # rdflib's default bindings would cost more than the graph
-    g = Graph(store="SimpleMemory", bind_namespaces="none")
+    g = Graph(store=LazyIndexMemory(), bind_namespaces="none")
     for prefix, namespace in _PREFIXES.items():
         g.bind(prefix, namespace)
 

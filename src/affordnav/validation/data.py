@@ -199,10 +199,17 @@ class RdflibSource:
             for s, p, o in self.triples(predicates):
                 grouped.setdefault(s, {}).setdefault(p, []).append(o)
             pairs = grouped.items()
+        #: per predicate object (they recur): its text if it is wanted, else "" (not wanted)
+        kept: dict[int, str] = {}
         for s, by_predicate in pairs:
             subject: str | None | object = missing
             for p, objects in by_predicate.items():
-                if wanted is not None and plain(p) not in wanted:
+                predicate = kept.get(id(p))
+                if predicate is None:
+                    predicate = kept[id(p)] = (
+                        (texts[id(p)] if id(p) in texts else text(p)) or ""
+                        if wanted is None or plain(p) in wanted else "")
+                if not predicate:
                     continue
                 if subject is missing:
                     subject = texts[id(s)] if id(s) in texts else text(s)
@@ -210,8 +217,6 @@ class RdflibSource:
                     quads.extend(ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]
                                  for o in objects)
                     continue
-                predicate = texts[id(p)] if id(p) in texts else text(p)
-                prefix = f"{subject} {predicate} "
                 for o in objects:
                     found = texts.get(id(o), missing)
                     if found is missing:
@@ -219,7 +224,7 @@ class RdflibSource:
                     if found is None:
                         quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                     else:
-                        line = prefix + found + " .\n"  # type: ignore[operator]  # Converter.line
+                        line = f"{subject} {predicate} {found} .\n"  # as Converter.line
                         if not skip or line not in skip:
                             lines.append(line)
         self._load(store, lines, quads)

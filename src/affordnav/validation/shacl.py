@@ -35,6 +35,7 @@ from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.errors import SceneError, ShapesError
+from affordnav.graph_index import subjects_with
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.validation.components import Finding
@@ -546,7 +547,7 @@ def _geometry_check(
     placements = [p for p in _PLACEMENTS if program.has_shape(p[2])]
     if not grid_shape and not placements:
         return
-    for grid_node in sorted(set(data.subjects(RDF.type, vocab.GridMap)), key=str):
+    for grid_node in sorted(set(subjects_with(data, RDF.type, vocab.GridMap)), key=str):
         refs = list(data.objects(grid_node, vocab.rosMap))
         size = (_int(data.value(grid_node, vocab.width)), _int(data.value(grid_node, vocab.height)))
         if len(refs) != 1 or list(data.objects(grid_node, vocab.occupancyRows)):
@@ -573,7 +574,7 @@ def _geometry_check(
             continue
         for cls, prop, shape in placements:
             template = program.message_of(shape) or "stands on a wall ({?x}, {?y})"
-            for holder in sorted(set(data.subjects(RDF.type, cls)), key=str):
+            for holder in sorted(set(subjects_with(data, RDF.type, cls)), key=str):
                 if focus is not None and holder not in focus:
                     continue
                 for cell in data.objects(holder, prop):
