@@ -272,11 +272,15 @@ def _of_type(g: Graph, cls: URIRef) -> list[Node]:
 
 
 def _objects(g: Graph) -> list[Node]:
-    return sorted(set(g.objects(None, AN.hasObject)), key=str)
+    """The scene's objects that can be a subject (``m_retarget`` may point an:hasObject at a
+    literal; a statement about it would not be RDF)."""
+    return sorted({o for o in g.objects(None, AN.hasObject) if not isinstance(o, Literal)},
+                  key=str)
 
 
 def _affordances(g: Graph) -> list[Node]:
-    return sorted(set(g.objects(None, AN.hasAffordance)), key=str)
+    return sorted({o for o in g.objects(None, AN.hasAffordance) if not isinstance(o, Literal)},
+                  key=str)
 
 
 def _scene_node(g: Graph) -> URIRef:
@@ -692,6 +696,46 @@ def test_the_mutations_reach_every_shape() -> None:
         result = assert_agree(mutated_graph(seed, kinds))
         fired |= {str(s) for s in result.report_graph.objects(None, SH.sourceShape)}
     assert fired == {str(s) for s in bundled_program().top}, sorted(fired)
+
+
+_EVERY_STATEMENT_SHAPE = """
+@prefix sh: <http://www.w3.org/ns/shacl#> .
+@prefix an: <https://w3id.org/affordnav/affordnav.owl#> .
+<urn:x:EveryStatementShape> a sh:NodeShape ; sh:targetClass an:Door ;
+    sh:sparql [ sh:select "SELECT $this WHERE { $this ?p ?o . FILTER (false) }" ] .
+"""
+
+
+@pytest.mark.parametrize("statement", ["literal subject", "literal predicate",
+                                       "blank predicate"])
+def test_a_statement_rdf_cannot_hold_is_the_datas_defect(statement: str) -> None:
+    """rdflib keeps generalised statements (a literal subject, a literal or blank predicate)
+    that no SPARQL store can load: the generic engine and the candidate queries name the
+    statement's term in an InvalidScene (exit 2), not a pyoxigraph SyntaxError. (A statement
+    whose predicate no SPARQL constraint names is not loaded; a shape reading every
+    predicate loads it.)"""
+    from affordnav.errors import InvalidScene
+    from affordnav.knowledge.base import bundled
+    from affordnav.reasoning.sparql import select_all
+
+    graph = Graph().parse(BAD / "valid.owl", format="xml")
+    door = URIRef("https://w3id.org/affordnav/scene/bad/t000#door_1")
+    term: Node = {"literal subject": Literal("x"), "literal predicate": Literal("p"),
+                  "blank predicate": BNode("p")}[statement]
+    if statement == "literal subject":
+        graph.add((term, AN.objectId, Literal("door_1")))  # type: ignore[arg-type]
+    else:
+        graph.add((door, term, Literal("y")))  # type: ignore[arg-type]
+    position = "subject" if statement == "literal subject" else "predicate"
+    said = f"a statement has {term.n3()} as its {position}, which in RDF is an IRI"
+    shapes = [None, Graph().parse(data=_EVERY_STATEMENT_SHAPE, format="turtle")]
+    for custom in shapes if statement == "literal subject" else shapes[1:]:
+        with pytest.raises(InvalidScene) as raised:
+            validate(graph, source="s.owl", shapes=custom)
+        assert str(raised.value).startswith(f"s.owl: {said}")
+    with pytest.raises(InvalidScene) as raised:  # the candidate store loads it likewise
+        select_all(["SELECT ?s WHERE { ?s ?p ?o }"], graph, Graph(), bundled().tbox)
+    assert str(raised.value).startswith(f"<graph>: {said}")
 
 
 def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() -> None:

@@ -29,8 +29,9 @@ from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.paths import AlternativePath, InvPath, MulPath, SequencePath
 from rdflib.term import Node
 
+from affordnav.errors import InvalidScene
 from affordnav.store_pool import StorePool
-from affordnav.validation.data import Converter, RdflibSource
+from affordnav.validation.data import Converter, NotRdf, RdflibSource
 
 if TYPE_CHECKING:
     from rdflib.plugins.sparql.sparql import Query
@@ -153,7 +154,10 @@ class _TBoxStore:
             if len(conv) > _MEMO_LIMIT + len(self._tbox_conv):
                 conv = self.conv = self._new_converter()
             for g in graphs:  # as N-Triples text, which pyoxigraph reads fastest
-                RdflibSource(g).load_into(store, conv, needed)
+                try:
+                    RdflibSource(g).load_into(store, conv, needed)
+                except NotRdf as exc:  # a caller's graph: it names no file
+                    raise InvalidScene("<graph>", str(exc)) from None
             return [self._select(store, text) for text in texts]
 
     @staticmethod

@@ -56,6 +56,17 @@ class DataSource(Protocol):
 # -- rdflib --------------------------------------------------------------------------------
 
 
+class NotRdf(ValueError):
+    """A statement of an rdflib graph that RDF cannot hold (rdflib keeps generalised
+    statements: a literal subject, a literal or blank predicate), so no SPARQL store can
+    load it; ``shacl.validate`` reports it as the data's defect."""
+
+    def __init__(self, term: Node, position: str) -> None:
+        allowed = "an IRI or a blank node" if position == "subject" else "an IRI"
+        super().__init__(f"a statement has {term.n3()} as its {position}, which in RDF is "
+                         f"{allowed}")
+
+
 class RdflibSource:
     """An rdflib ``Graph`` as a ``DataSource``.
 
@@ -184,6 +195,8 @@ class RdflibSource:
                         named = texts.get(id(s), missing)
                         if named is missing:
                             named = text(s)
+                        if type(s) is Literal:  # generalised RDF: rdflib holds it, RDF does not
+                            raise NotRdf(s, "subject")
                         if named is None or found is None:  # a blank node
                             quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                             continue
@@ -206,12 +219,16 @@ class RdflibSource:
             for p, objects in by_predicate.items():
                 predicate = kept.get(id(p))
                 if predicate is None:
+                    if not isinstance(p, URIRef):
+                        raise NotRdf(p, "predicate")
                     predicate = kept[id(p)] = (
                         (texts[id(p)] if id(p) in texts else text(p)) or ""
                         if wanted is None or plain(p) in wanted else "")
                 if not predicate:
                     continue
                 if subject is missing:
+                    if isinstance(s, Literal):
+                        raise NotRdf(s, "subject")
                     subject = texts[id(s)] if id(s) in texts else text(s)
                 if subject is None:  # a blank subject
                     quads.extend(ox.Quad(conv(s), conv(p), conv(o))  # type: ignore[arg-type]

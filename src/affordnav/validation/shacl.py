@@ -34,12 +34,12 @@ from rdflib import BNode, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
-from affordnav.errors import SceneError, ShapesError
+from affordnav.errors import InvalidScene, SceneError, ShapesError
 from affordnav.graph_index import subjects_with
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.validation.components import Finding
-from affordnav.validation.data import DataSource, OxigraphSource, RdflibSource
+from affordnav.validation.data import DataSource, NotRdf, OxigraphSource, RdflibSource
 from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
 from affordnav.validation.sparql import SparqlComponent, findings
 
@@ -157,8 +157,11 @@ def validate(
     base = kb or bundled()
     if engine == "native":
         _sg, _og, compiled = _shapes(base, shapes, ontology, program)
-        return _validate_native(compiled, store if store is not None else scene_graph,
-                                scene_graph, name, directory, focus, changed_predicates)
+        try:
+            return _validate_native(compiled, store if store is not None else scene_graph,
+                                    scene_graph, name, directory, focus, changed_predicates)
+        except NotRdf as exc:
+            raise InvalidScene(name, str(exc)) from None
     try:
         shapes_graph, ontology_graph, compiled = _shapes(base, shapes, ontology, program)
     except ShapesError:
