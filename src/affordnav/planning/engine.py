@@ -1,8 +1,9 @@
 """The planning engines: the compiled C kernel, or the pure-Python/scipy fallback.
 
-Both engines answer the same five questions on a flat float64 cost array (index
-``y * width + x``; ``inf`` = impassable) and give the same results (tests/test_kernel.py
-checks this against scipy's ``csgraph.dijkstra`` and brute-force replanning):
+Both engines answer the same eight questions on a flat float64 cost array (index
+``y * width + x``; ``inf`` = impassable) and give the same results
+(tests/test_planning_kernel.py checks this against scipy's ``csgraph.dijkstra`` and
+brute-force replanning):
 
 - ``distances(costs, width, source, connectivity, reverse=False, target=-1)``: the cost
   from ``source`` to every cell, or (``reverse``) from every cell to ``source`` with the
