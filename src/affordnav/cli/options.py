@@ -1,9 +1,12 @@
 """Range checks of command-line values: a value out of range is a one-line usage error.
 
 argparse converts the text (``type=int``, ``type=float``); the ranges are checked here so that
-the message is the house's one line — ``affordnav: --seed: must lie in 0..2**63-1, got -1`` —
-with exit code 2, rather than argparse's usage block. Every numeric option of every command
-goes through one of these; the ranges themselves are documented in docs/cli.md.
+the message is the house's one line — ``affordnav: --seed: must lie in
+0..9223372036854775807, got -1`` — with exit code 2, rather than argparse's usage block.
+``explain``'s, ``render``'s and ``bench``'s numeric options go through these; ``query``'s
+limits, the ``--rosbag`` options and ``store serve``'s ``--port``/``--timeout`` are checked
+where they are used, with the same kind of one-line UsageError, and ``--max-changes`` by its
+argparse ``type`` (cli/joint.py). The ranges themselves are documented in docs/cli.md.
 """
 
 from __future__ import annotations
