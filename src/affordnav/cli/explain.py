@@ -6,7 +6,7 @@ import argparse
 
 from affordnav.cli import COMMANDS, knowledge
 from affordnav.cli.formats import to_json, to_text
-from affordnav.cli.options import integer_in, number_in
+from affordnav.cli.options import MAX_TOP, integer_in, number_in
 from affordnav.cli.output import check_output, report
 from affordnav.cli.profiles import add_profile_option
 from affordnav.errors import UsageError
@@ -62,8 +62,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-#: ``--top``: each reported factor costs one more route search
-MAX_TOP = 100
 #: ``--exact-limit``: 2**16 worlds enumerated, each with every candidate evaluated
 MAX_EXACT_LIMIT = 16
 #: ``--samples``: worlds drawn, each evaluated (50× the Hoeffding default at 1000 candidates)

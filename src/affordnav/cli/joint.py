@@ -6,6 +6,7 @@ import argparse
 import shlex
 from typing import TYPE_CHECKING, Any
 
+from affordnav.cli.options import at_least
 from affordnav.cli.output import cost_text, json_number, report
 from affordnav.errors import UsageError
 from affordnav.planning.joint import DEFAULT_MAX_CHANGES, Method
@@ -19,23 +20,12 @@ if TYPE_CHECKING:
 DEFAULT_METHOD: Method = "auto"
 
 
-def max_changes(text: str) -> int:
-    """``--max-changes``: an integer of at least 1 (argparse reports anything else)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
-    return value
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The joint options of ``affordnav explain``."""
     p.add_argument("--joint", action="store_true",
                    help="report the smallest set of changes that together restore (or most "
                    "shorten) the route (docs/joint.md)")
-    p.add_argument("--max-changes", type=max_changes, default=None, metavar="K",
+    p.add_argument("--max-changes", type=at_least("--max-changes", 1), default=None, metavar="K",
                    help=f"--joint: at most K changes in the set ({DEFAULT_MAX_CHANGES})")
     p.add_argument("--method", choices=("auto", "layered", "exhaustive"), default=None,
                    help="--joint: solver (auto: the layered search whenever it is exact)")

@@ -5,8 +5,8 @@ the message is the house's one line — ``affordnav: --seed: must lie in
 0..9223372036854775807, got -1`` — with exit code 2, rather than argparse's usage block.
 ``explain``'s, ``render``'s and ``bench``'s numeric options go through these; ``query``'s
 limits, the ``--rosbag`` options and ``store serve``'s ``--port``/``--timeout`` are checked
-where they are used, with the same kind of one-line UsageError, and ``--max-changes`` by its
-argparse ``type`` (cli/joint.py). The ranges themselves are documented in docs/cli.md.
+where they are used, with the same kind of one-line UsageError. The ranges themselves are
+documented in docs/cli.md.
 """
 
 from __future__ import annotations
@@ -16,6 +16,9 @@ import math
 from collections.abc import Callable
 
 from affordnav.errors import UsageError
+
+#: ``--top`` of ``explain`` and ``render``: each reported factor costs one more route search
+MAX_TOP = 100
 
 
 def integer_in(option: str, value: int, low: int, high: int | None = None) -> int:
@@ -45,16 +48,17 @@ def number_in(
     return value
 
 
-def at_least(option: str, low: int) -> Callable[[str], int]:
-    """An argparse ``type`` for an integer of at least ``low`` whose range error is a
-    one-line UsageError (raised when the value is converted, before anything runs)."""
+def at_least(option: str, low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type`` for an integer of at least ``low`` (and at most ``high``) whose
+    range error is a one-line UsageError (raised when the value is converted, before
+    anything runs)."""
 
     def convert(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"not an integer: {text[:40]!r}") from None
-        return integer_in(option, value, low)
+        return integer_in(option, value, low, high)
 
     return convert
 

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from affordnav.cli import COMMANDS
-from affordnav.cli.options import at_least
+from affordnav.cli.options import MAX_TOP, at_least
 from affordnav.cli.profiles import add_profile_option
 
 
@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    help="where to write the picture (default: <scene stem>.png beside SCENE)")
     p.add_argument("--connectivity", type=int, choices=(4, 8), default=4)
     add_profile_option(p)
-    p.add_argument("--top", type=at_least("--top", 1), default=2, metavar="K",
+    p.add_argument("--top", type=at_least("--top", 1, MAX_TOP), default=2, metavar="K",
                    help="number of factors to report (the top one is drawn)")
     from affordnav.cli import joint
 
