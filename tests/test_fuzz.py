@@ -5,7 +5,7 @@ deletion and duplication, type swaps, line deletion/duplication/swaps in the XML
 attribute and text values, random XML documents) and feeds them to
 ``json_io.scene_from_json_text`` / ``json_io.load_json_scene`` and
 ``owl_io.scene_from_owl_bytes`` (without and with SHACL validation, and JSON through
-``scene.io.load`` with validation). It also mutates ROS map_server YAML files (keys, values,
+``validation.load.load``, which validates). It also mutates ROS map_server YAML files (keys, values,
 aliases and anchors, tags, nesting, long integers) and PGM images (P5 and P2) for
 ``ros_map.load_ros_map``, and user SPARQL ``.rq`` files (token edits of the bundled queries
 and of hostile ones) for ``outputs.query.run_query`` under limits. Any other exception —

@@ -26,12 +26,13 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol
 
 from affordnav.errors import TBoxError
-from affordnav.explanation.ranking import DEFAULT_LAMBDA, natural_key
+from affordnav.explanation.ranking import DEFAULT_LAMBDA
 from affordnav.explanation.ranking import ranking_key as affordnav_ranking_key
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.model import CostProfile
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
+from affordnav.scene.ids import natural_key
 from affordnav.scene.model import Heading, Robot
 from affordnav.scene.relations import direction_of
 

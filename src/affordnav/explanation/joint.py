@@ -24,7 +24,6 @@ from affordnav.explanation.explainer import (
     resolve_profile,
     status_of,
 )
-from affordnav.explanation.ranking import natural_key
 from affordnav.explanation.result import Status
 from affordnav.explanation.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
 from affordnav.knowledge.base import KnowledgeBase, bundled
@@ -41,6 +40,7 @@ from affordnav.planning.joint import (
 )
 from affordnav.reasoning.costs import CostMap, cost_map, object_costs
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
+from affordnav.scene.ids import natural_key
 from affordnav.scene.model import Cell, Scene
 from affordnav.scene.relations import Relation, relation_in
 from affordnav.validation.load import SceneInput

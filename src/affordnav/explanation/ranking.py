@@ -8,9 +8,10 @@ then effort. Efforts are TBox data (``Vocabulary.effort``).
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Iterable, Sequence
 from typing import Literal, Protocol, TypeVar
+
+from affordnav.scene.ids import natural_key
 
 DEFAULT_LAMBDA = 1000.0
 
@@ -30,28 +31,6 @@ def utility(baseline_cost: float, hypothetical_cost: float, lam: float = DEFAULT
     if math.isinf(hypothetical_cost):
         return 0.0
     return max(0.0, baseline_cost - hypothetical_cost)
-
-
-_DIGITS = re.compile(r"(\d+)")
-
-
-def natural_key(text: str) -> tuple[tuple[int, int | str, str], ...]:
-    """Sort key putting ``chair_2`` before ``chair_10``.
-
-    A run of digits compares by its value, taken as (number of significant digits, digits)
-    rather than by ``int()``: the same order, without Python's int-string limit (an id may
-    hold 5 000 digits).
-    """
-    key: list[tuple[int, int | str, str]] = []
-    for part in _DIGITS.split(text):
-        if not part:
-            continue
-        if part.isdigit():
-            digits = part.lstrip("0") or "0"
-            key.append((0, len(digits), digits))
-        else:
-            key.append((1, part, ""))
-    return tuple(key)
 
 
 class Scored(Protocol):

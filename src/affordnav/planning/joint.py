@@ -34,8 +34,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from affordnav.explanation.ranking import natural_key
 from affordnav.planning.grid import FloatArray, GridGraph, as_cost_array, check_cell, steps
+from affordnav.scene.ids import natural_key
 from affordnav.scene.model import Cell
 
 DEFAULT_MAX_CHANGES = 3
