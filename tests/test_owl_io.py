@@ -493,11 +493,18 @@ def test_a_lazily_indexed_graph_answers_as_simple_memory(
 ) -> None:
     """graph_index.LazyIndexMemory (the ABox writer's and graph_of's store) gives every
     triple pattern the statements rdflib's SimpleMemory gives, through any mix of adds,
-    removes and lookups, before and after its predicate and object indexes are built; and
-    subjects_with gives what Graph.subjects gives."""
+    removes and lookups, before and after its predicate and object indexes are built;
+    subjects_with gives what Graph.subjects gives, and statements_by_predicate every
+    statement once, also after a change."""
     from rdflib import Graph
 
-    from affordnav.graph_index import LazyIndexMemory, fill, predicate_index, subjects_with
+    from affordnav.graph_index import (
+        LazyIndexMemory,
+        fill,
+        predicate_index,
+        statements_by_predicate,
+        subjects_with,
+    )
 
     lazy, plain = Graph(store=LazyIndexMemory()), Graph(store="SimpleMemory")
     for action, s, p, o in steps:
@@ -518,6 +525,11 @@ def test_a_lazily_indexed_graph_answers_as_simple_memory(
         store = lazy.store
         assert isinstance(store, LazyIndexMemory)
         assert (predicate_index(lazy) is None) == (not store.indexed)
+        groups = statements_by_predicate(lazy)
+        if groups is not None:
+            listed = [(s.n3(), p, o.n3()) for p, pairs in groups.items()
+                      for s, objects in pairs for o in objects]
+            assert sorted(listed) == sorted((s.n3(), str(p), o.n3()) for s, p, o in plain)
     for _s, p, o in set(plain):
         assert set(lazy.triples((None, p, o))) == set(plain.triples((None, p, o)))
         assert set(lazy.triples((None, None, o))) == set(plain.triples((None, None, o)))

@@ -27,8 +27,8 @@ from rdflib import Graph
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
-__all__ = ["Index", "LazyIndexMemory", "fill", "graph_of", "predicate_index", "subject_index",
-           "subjects_with"]
+__all__ = ["Index", "LazyIndexMemory", "fill", "graph_of", "predicate_index",
+           "statements_by_predicate", "subject_index", "subjects_with"]
 
 #: subject → predicate → objects (in the order they were added)
 Index = Mapping[Node, Mapping[Node, Iterable[Node]]]
@@ -47,6 +47,8 @@ class LazyIndexMemory(SimpleMemory):
         super().__init__(configuration, identifier)
         #: whether the predicate and object indexes hold every statement
         self.indexed = False
+        #: the statements grouped by predicate (its text), until the next change
+        self.by_predicate: dict[str, list[tuple[Node, Iterable[Node]]]] | None = None
 
     def build_indexes(self) -> None:
         """Fill the predicate and object indexes from the subject index (once)."""
@@ -65,6 +67,7 @@ class LazyIndexMemory(SimpleMemory):
         self.indexed = True
 
     def add(self, triple: Any, context: Any, quoted: bool = False) -> None:
+        self.by_predicate = None
         if self.indexed:
             super().add(triple, context, quoted)
             return
@@ -72,6 +75,7 @@ class LazyIndexMemory(SimpleMemory):
         self._SimpleMemory__spo.setdefault(s, {}).setdefault(p, {})[o] = 1  # type: ignore[attr-defined]
 
     def remove(self, triple_pattern: Any, context: Any = None) -> None:
+        self.by_predicate = None
         self.build_indexes()
         super().remove(triple_pattern, context)
 
@@ -128,12 +132,40 @@ def subjects_with(graph: Graph, predicate: Node, obj: Node) -> Iterator[Node]:
     return graph.subjects(predicate, obj)
 
 
+def statements_by_predicate(
+    graph: Graph,
+) -> Mapping[str, list[tuple[Node, Iterable[Node]]]] | None:
+    """A :class:`LazyIndexMemory` graph's statements per predicate (keyed by its IRI) as
+    (subject, its objects) pairs, for a reader of a few predicates when the predicate index
+    is not built: one pass over the subject index, kept until the graph changes (an explain
+    loads its ABox into two stores). None for any other graph."""
+    store = graph.store
+    if type(graph) is not Graph or type(store) is not LazyIndexMemory or store.indexed:
+        return None
+    if store.by_predicate is None:
+        grouped: dict[int, list[tuple[Node, Iterable[Node]]]] = {}
+        named: dict[int, Node] = {}
+        for s, by_predicate in store._SimpleMemory__spo.items():  # type: ignore[attr-defined]
+            for p, objects in by_predicate.items():
+                pairs = grouped.get(id(p))
+                if pairs is None:
+                    pairs = grouped[id(p)] = []
+                    named[id(p)] = p
+                pairs.append((s, objects))
+        merged: dict[str, list[tuple[Node, Iterable[Node]]]] = {}
+        for key, pairs in grouped.items():  # equal predicates held as distinct objects
+            merged.setdefault(str.__str__(named[key]), []).extend(pairs)
+        store.by_predicate = merged
+    return store.by_predicate
+
+
 def fill(graph: Graph, triples: Iterable[tuple[Node, Node, Node]]) -> None:
     """Add ``triples`` (rdflib terms, as ``Graph.add`` takes them) to ``graph``: straight into
     the three indexes of a ``SimpleMemory`` store, else through the store's ``add``."""
     store = graph.store
     indexes: list[Any] = []
     if type(store) is LazyIndexMemory and not store.indexed:
+        store.by_predicate = None
         spo = store._SimpleMemory__spo  # type: ignore[attr-defined]
         for s, p, o in triples:
             spo.setdefault(s, {}).setdefault(p, {})[o] = 1

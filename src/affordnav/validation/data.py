@@ -28,7 +28,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import RDF, RDFS
 from rdflib.term import Node
 
-from affordnav.graph_index import predicate_index, subject_index
+from affordnav.graph_index import predicate_index, statements_by_predicate, subject_index
 from affordnav.rdf_terms import ENGINE_BLANK_PREFIX, OxTerm, to_rdflib
 
 Index = dict[Node, dict[Node, list[Node]]]
@@ -197,6 +197,31 @@ class RdflibSource:
                             named = text(s)
                         if type(s) is Literal:  # generalised RDF: rdflib holds it, RDF does not
                             raise NotRdf(s, "subject")
+                        if named is None or found is None:  # a blank node
+                            quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
+                            continue
+                        line = f"{named} {predicate} {found} .\n"  # as Converter.line
+                        if not skip or line not in skip:
+                            lines.append(line)
+            self._load(store, lines, quads)
+            return
+        groups = None if predicates is None else statements_by_predicate(self.graph)
+        if groups is not None:  # the same, from the subject index grouped once per graph
+            for p in predicates:  # type: ignore[union-attr]
+                statements = groups.get(plain(p))
+                if not statements:
+                    continue
+                predicate = texts[id(p)] if id(p) in texts else text(p)
+                for s, objects in statements:
+                    named = texts.get(id(s), missing)
+                    if named is missing:
+                        named = text(s)
+                    if type(s) is Literal:
+                        raise NotRdf(s, "subject")
+                    for o in objects:
+                        found = texts.get(id(o), missing)
+                        if found is missing:
+                            found = text(o)
                         if named is None or found is None:  # a blank node
                             quads.append(ox.Quad(conv(s), conv(p), conv(o)))  # type: ignore[arg-type]
                             continue
