@@ -279,6 +279,17 @@ def test_a_missing_store_and_a_directory_that_is_no_store(tmp_path: Path) -> Non
               "not an Oxigraph store")
 
 
+def test_serves_options_are_checked_before_the_store(tmp_path: Path) -> None:
+    """As every command does (docs/cli.md): a bad --port or --timeout is the error even when
+    the store is missing too."""
+    missing = str(tmp_path / "none")
+    _one_line(_cli("store", "serve", missing, "--port", "0"), 2,
+              "--port: 0 is not a port number")
+    _one_line(_cli("store", "serve", missing, "--timeout", "0"), 2,
+              "--timeout: must be at least 1 second")
+    assert not (tmp_path / "none").exists()
+
+
 def test_a_locked_store(tmp_path: Path, series: list[Path]) -> None:
     import pyoxigraph
 

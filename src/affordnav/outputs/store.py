@@ -418,11 +418,11 @@ def serve(
     Returns the server's exit status (0 after Ctrl-C).
     """
     path = Path(store_path)
-    _check_store_path(path, create=False)
-    if not 0 < port < 65536:
+    if not 0 < port < 65536:  # the options first, as every command checks them (docs/cli.md)
         raise UsageError("--port", f"{port} is not a port number (1-65535)")
     if timeout_s < 1:
         raise UsageError("--timeout", "must be at least 1 second")
+    _check_store_path(path, create=False)
     command = server_command(path, host, port, writable=writable, timeout_s=timeout_s)
     with _serve_lock(path, shared=not writable, purpose="serve it writable"), \
             _terminate_on_sigterm():
