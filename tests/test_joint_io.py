@@ -87,8 +87,15 @@ def test_cli_joint_too_few_changes_is_an_honest_result(
 def test_cli_max_changes_must_be_a_positive_integer(
     example: Path, value: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """Out of range: the house's one line; not an integer at all: argparse's usage error."""
+    args = ["explain", str(example), "--joint", "--max-changes", value]
+    if value in ("0", "-2"):
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert err == f"affordnav: --max-changes: must be at least 1, got {value}\n"
+        return
     with pytest.raises(SystemExit) as exc:
-        main(["explain", str(example), "--joint", "--max-changes", value])
+        main(args)
     assert exc.value.code == 2
     assert "--max-changes" in capsys.readouterr().err
 
