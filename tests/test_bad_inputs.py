@@ -483,6 +483,15 @@ def huge_integer_width() -> bytes:
     return data.replace(marker, marker.replace(b">13<", b">" + b"1" * 5000 + b"<"), 1)
 
 
+def column_beyond_64_bits() -> bytes:
+    """chair_1's cell at column 2**63: pyoxigraph (the native engine's SPARQL) held it as
+    ill-typed, so ObjectCellInMapShape passed and the planner failed (exit 70)."""
+    data = owl_text()
+    marker = b'<an:column rdf:datatype="http://www.w3.org/2001/XMLSchema#integer">3</an:column>'
+    assert marker in data
+    return data.replace(marker, marker.replace(b">3<", b">9223372036854775808<"), 1)
+
+
 def huge_literal() -> bytes:
     return owl_text().replace(LABEL, b"<rdfs:label>" + b"x" * 8_000_001 + b"</rdfs:label>", 1)
 
@@ -685,6 +694,15 @@ HOSTILE: list[Bad] = [
         "validate", lambda tmp: [*lazy_file("scene.owl", huge_integer_width)(tmp), "--engine",
                                  "native"], 2,
         r"{name}: refused: the integer literal at line \d+ has 5000 digits \(at most 32\)"),
+    Bad("owl-integer-beyond-64-bits", "file", "a cell column 2^63 (validate passed, explain "
+        "exit 70)", "explain", lazy_file("scene.owl", column_beyond_64_bits), 2,
+        r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
+        r"the 64-bit range"),
+    Bad("owl-integer-beyond-64-bits-validate", "file",
+        "a cell column 2^63, validate (native engine)", "validate",
+        lazy_file("scene.owl", column_beyond_64_bits), 2,
+        r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
+        r"the 64-bit range"),
     Bad("owl-huge-literal", "file", "a literal of 8 000 001 characters", "validate",
         lazy_file("scene.owl", huge_literal), 2,
         r"{name}: refused: a text node at line \d+ is longer than 8000000 characters"),
@@ -692,6 +710,9 @@ HOSTILE: list[Bad] = [
         file_case("scene.json", jmod(_set("timestep", 0)).replace(
             '"timestep": 0', '"timestep": ' + "9" * 5000)), 2,
         r"{name}: not valid JSON here: an integer of 5000 characters \(at most 32"),
+    Bad("json-integer-beyond-64-bits", "JSON", "a timestep 10^30 (beyond what an .owl scene holds)",
+        "explain", file_case("scene.json", jmod(_set("timestep", 10**30))), 2,
+        r"{name}: timestep: must be at most 9223372036854775807 \(64 bits\), got 10{30}"),
     Bad("json-too-many-statements", "JSON", "60 000 objects (beyond the ABox limit)",
         "validate", lazy_file("scene.json", many_objects_json), 2,
         r"{name}: objects: the scene's ABox would hold \d+ RDF statements, more than the "

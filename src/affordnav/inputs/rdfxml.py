@@ -12,7 +12,9 @@ size: no handler keeps any data) and refuses, before rdflib builds anything:
   start, so a 50 MiB attribute takes minutes), more than MAX_STATEMENTS elements and property
   attributes (each can be an RDF statement, and a statement is what costs rdflib's memory:
   ≈ 2 KiB each), a text node of more than MAX_LITERAL_CHARS characters, an integer literal of
-  more than MAX_INTEGER_CHARS characters (Python refuses to convert 4 300 digits and more);
+  more than MAX_INTEGER_CHARS characters (Python refuses to convert 4 300 digits and more)
+  or outside MIN_INTEGER..MAX_INTEGER (pyoxigraph's 64 bits: the native SHACL engine would
+  see an ill-typed literal, so a shape comparing it would pass it silently);
 - encodings the parser cannot read (a multi-byte codec named in the XML declaration).
 
 What a file that is not RDF/XML holds instead (JSON, Turtle) is told from a bounded prefix.
@@ -31,6 +33,7 @@ from __future__ import annotations
 import json
 import re
 import xml.parsers.expat
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Any, Literal
 from xml.sax import SAXParseException
@@ -58,6 +61,11 @@ MAX_STATEMENTS = 750_000
 MAX_LITERAL_CHARS = 8_000_000
 #: characters of an xsd:integer literal (and its derived types): 64-bit values need 20
 MAX_INTEGER_CHARS = 32
+#: the values an xsd:integer literal may have: pyoxigraph (the native SHACL engine's SPARQL)
+#: holds an integer in 64 bits and treats a larger one as ill-typed, so a filter on it is
+#: silently false (a cell at column 2^63 passed the native engine and failed pyshacl)
+MIN_INTEGER = -(2**63)
+MAX_INTEGER = 2**63 - 1
 #: bytes of a non-XML file looked at to tell what it holds
 SNIFF_BYTES = 64 * 1024
 
@@ -99,6 +107,7 @@ def screen(data: bytes, source: str) -> DocumentFacts:
     text_chars = 0
     integer_open = False  # the current element is a property with an integer datatype
     integer_chars = 0
+    integer_text: list[str] = []  # its text so far (at most MAX_INTEGER_CHARS non-blanks)
 
     def refuse(reason: str) -> None:
         raise SceneError(source, f"refused: {reason}")
@@ -132,6 +141,7 @@ def screen(data: bytes, source: str) -> DocumentFacts:
 
     def start(name: str, attributes: list[str]) -> None:
         nonlocal depth, statements, text_chars, integer_open, integer_chars
+        integer_text.clear()
         depth += 1
         if depth > MAX_DEPTH:
             refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
@@ -160,6 +170,9 @@ def screen(data: bytes, source: str) -> DocumentFacts:
 
     def end(_name: str) -> None:
         nonlocal depth, text_chars, integer_open, integer_chars
+        if integer_open:
+            _check_integer_range("".join(integer_text), parser.CurrentLineNumber, refuse)
+            integer_text.clear()
         depth -= 1
         recorder.end()
         text_chars = integer_chars = 0
@@ -177,6 +190,7 @@ def screen(data: bytes, source: str) -> DocumentFacts:
             if integer_chars > MAX_INTEGER_CHARS:
                 refuse(f"the integer literal at line {parser.CurrentLineNumber} has "
                        f"{integer_chars} digits (at most {MAX_INTEGER_CHARS})")
+            integer_text.append(chunk)
 
     parser.StartDoctypeDeclHandler = doctype
     parser.EntityDeclHandler = entity
@@ -198,6 +212,17 @@ def screen(data: bytes, source: str) -> DocumentFacts:
             refuse(f"entity expansion attack ({_one_line(exc)})")
         recorder.unmatched("not well-formed")  # rdflib's parse says where and why
     return recorder.facts
+
+
+_INTEGER_LEXICAL = re.compile(r"[ \t\r\n]*[+-]?[0-9]+[ \t\r\n]*")
+
+
+def _check_integer_range(text: str, line: int, refuse: Callable[[str], None]) -> None:
+    """Refuse a well-formed integer literal outside MIN_INTEGER..MAX_INTEGER (an ill-formed
+    one is the shapes' to report)."""
+    if _INTEGER_LEXICAL.fullmatch(text) and not MIN_INTEGER <= int(text) <= MAX_INTEGER:
+        refuse(f"the integer literal {text.strip()} at line {line} is outside the 64-bit "
+               f"range {MIN_INTEGER}..{MAX_INTEGER} that every scene value fits in")
 
 
 @lru_cache(maxsize=4096)  # a document uses few distinct names, each many times

@@ -33,6 +33,9 @@ FORMAT = "affordnav-scene/1"
 MAX_BYTES = 64 * 1024 * 1024
 #: characters of a JSON integer (a 64-bit value has at most 20)
 MAX_INTEGER_CHARS = 32
+#: the largest integer a scene value may be: the .owl form holds it as an xsd:integer, which
+#: the RDF/XML reader refuses beyond 64 bits (``inputs.rdfxml.MAX_INTEGER``)
+MAX_INTEGER = 2**63 - 1
 
 _TOP_KEYS = {"format", "timestep", "name", "map", "robot", "task", "objects"}
 
@@ -63,6 +66,8 @@ class _Reader:
             raise self.fail(where, f"expected an integer, got {_kind(value)} {_show(value)}")
         if minimum is not None and value < minimum:
             raise self.fail(where, f"must be at least {minimum}, got {value}")
+        if value > MAX_INTEGER:
+            raise self.fail(where, f"must be at most {MAX_INTEGER} (64 bits), got {value}")
         return value
 
     def string(self, value: Any, where: str) -> str:
