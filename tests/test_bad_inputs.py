@@ -577,6 +577,24 @@ def _usage(*options: str, scene: Path = JSON) -> Callable[[Path], list[str]]:
     return lambda tmp: [str(scene), *options]
 
 
+def corridor_of_chairs(n: int = 24) -> str:
+    """A corridor blocked by n chairs in a row: only all n moved give the route back."""
+    width = n + 6
+    objects = [{"id": f"chair_{i}", "type": "chair", "cells": [[2 + i, 1]],
+                "affordances": {"movable": False}} for i in range(n)]
+    return json.dumps({
+        "format": "affordnav-scene/1", "map": {"rows": ["#" * width, "#" + "." * (width - 2)
+                                                        + "#", "#" * width]},
+        "robot": {"cell": [1, 1]}, "task": {"start": [1, 1], "goal": [width - 2, 1]},
+        "objects": objects})
+
+
+def _exhaustive_flood(tmp: Path) -> list[str]:
+    scene = tmp / "corridor.json"
+    scene.write_text(corridor_of_chairs(), encoding="utf-8")
+    return [str(scene), "--joint", "--method", "exhaustive", "--max-changes", "1000"]
+
+
 def _bench_usage(*options: str) -> Callable[[Path], list[str]]:
     return lambda tmp: ["--out", str(tmp / "out"), *options]
 
@@ -778,6 +796,12 @@ HOSTILE: list[Bad] = [
     Bad("render-method-without-joint", "usage", "render --method exhaustive (no --joint)",
         "render", lambda tmp: [str(JSON), "--method", "exhaustive", "-o", str(tmp / "x.png")],
         2, r"--method: applies to a joint explanation only; add --joint", names="--method"),
+    Bad("joint-exhaustive-flood", "usage", "explain --joint --method exhaustive --max-changes "
+        "1000, 24 chairs in a row (2^24 replans: still running after 120 s)", "explain",
+        _exhaustive_flood, 2,
+        r"--max-changes: the exhaustive search would replan more than 100000 sets: after "
+        r"55454 smaller ones, the 24 changes give 134596 sets of 6; lower --max-changes or "
+        r"use --method layered", names="--max-changes"),
     Bad("jobs-huge", "usage", "bench --jobs 100000", "bench", _bench_usage("--jobs", "100000"),
         2, r"--jobs: must lie in 1..\d+, got 100000", names="--jobs"),
     Bad("seeds-huge", "usage", "bench --seeds 1000000000", "bench",

@@ -34,11 +34,16 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from affordnav.errors import UsageError
 from affordnav.explanation.ranking import natural_key
 from affordnav.planning.grid import FloatArray, GridGraph, as_cost_array, check_cell, steps
 from affordnav.scene.model import Cell
 
 DEFAULT_MAX_CHANGES = 3
+#: sets the exhaustive reference may replan (as ``--samples`` bounds the worlds evaluated):
+#: each is one route search, and ``sum C(n, i)`` for i <= k grows as n^k (24 changes and
+#: ``--max-changes 1000`` meant 2^24 replans, still running after 120 s)
+MAX_EXHAUSTIVE_SETS = 100_000
 REL_TOL = 1e-9
 """Costs (and efforts) this close count as equal: sums of √2 steps differ in the last bits."""
 
@@ -293,7 +298,14 @@ def exhaustive(problem: JointProblem, max_changes: int = DEFAULT_MAX_CHANGES) ->
     restore = math.isinf(c0)
     found: list[_Evaluated] = []
     work = 0
-    for size in range(1, k + 1):
+    n = len(problem.interventions)
+    for size in range(1, min(k, n) + 1):
+        if work + math.comb(n, size) > MAX_EXHAUSTIVE_SETS:
+            raise UsageError(
+                "--max-changes", f"the exhaustive search would replan more than "
+                f"{MAX_EXHAUSTIVE_SETS} sets: after {work} smaller ones, the {n} changes give "
+                f"{_count(math.comb(n, size))} sets of {size}; lower --max-changes"
+                + (" or use --method layered" if problem.monotone else ""))
         for combo in itertools.combinations(problem.interventions, size):
             evaluated = _replanned(problem, combo)
             work += 1
@@ -303,6 +315,11 @@ def exhaustive(problem: JointProblem, max_changes: int = DEFAULT_MAX_CHANGES) ->
             break
     objective = Objective.RESTORE if restore else Objective.IMPROVE
     return _result(problem, c0, k, select(found, objective), "exhaustive", work)
+
+
+def _count(n: int) -> str:
+    text = str(n)
+    return text if len(text) <= 24 else f"a number of {len(text)} digits"
 
 
 # -- layered best-first search ---------------------------------------------------------------
