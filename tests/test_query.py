@@ -263,3 +263,20 @@ def test_cli_query(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["query", str(BLOCKED), str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("affordnav: bad.rq: line 1")
+
+
+@pytest.mark.timeout(120)
+def test_a_slow_parse_is_under_the_time_limit(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """pyparsing took ≈ 45 s for this 270 KB query (a FILTER of 20 000 alternatives): the
+    parse ran before the limited child, so --timeout 2 answered only after it."""
+    import time
+
+    rq = tmp_path / "wide.rq"
+    alternatives = " || ".join(f"?o = {i}" for i in range(20_000))
+    rq.write_text(f"SELECT * WHERE {{ ?s ?p ?o FILTER({alternatives}) }}\n")
+    started = time.monotonic()
+    assert main(["query", str(PLAIN), str(rq), "--timeout", "2"]) == 5
+    assert time.monotonic() - started < 15
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["affordnav: wide.rq: stopped after 2 s (the time limit; --timeout raises it)"]

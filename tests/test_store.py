@@ -315,3 +315,34 @@ def test_json_output_of_store_query(filled: Path, capsys: pytest.CaptureFixture[
     library = [r for r in data["rows"] if r["run"].endswith("/library")]
     assert library[0]["baselineCost"] is None and library[0]["baselineFeasible"] is False
     assert library[4]["baselineCost"] == 9.0
+
+
+CARTESIAN = "SELECT (COUNT(*) AS ?n) WHERE { ?a ?b ?c . ?d ?e ?f . ?g ?h ?i }\n"
+
+
+@pytest.mark.timeout(120)
+def test_store_query_stops_at_its_time_limit(filled: Path, tmp_path: Path) -> None:
+    """A cartesian product ran on for minutes in pyoxigraph (past Ctrl-C and SIGTERM): the
+    query now runs in a child under affordnav query's limits."""
+    rq = tmp_path / "q.rq"
+    rq.write_text(CARTESIAN)
+    _one_line(_cli("store", "query", str(filled), str(rq), "--timeout", "2"), 5,
+              "q.rq: stopped after 2 s (the time limit; --timeout raises it)")
+    everything = tmp_path / "all.rq"
+    everything.write_text("SELECT * WHERE { ?s ?p ?o }\n")
+    _one_line(_cli("store", "query", str(filled), str(everything), "--max-rows", "10"), 6,
+              "all.rq: the answer has more than 10 rows")
+    _one_line(_cli("store", "query", str(filled), "all-factors", "--timeout", "0"), 2,
+              "--timeout: must be a number of seconds in (0, 86400], got 0")
+
+
+def test_store_query_api_limits(filled: Path, tmp_path: Path) -> None:
+    from affordnav.errors import QueryTooLarge
+    from affordnav.outputs.query_limits import QueryLimits
+
+    everything = tmp_path / "all.rq"
+    everything.write_text("SELECT * WHERE { ?s ?p ?o }\n")
+    with pytest.raises(QueryTooLarge):
+        store.query(filled, everything, limits=QueryLimits(rows=10))
+    limited = store.query(filled, "explanation-timeline", limits=QueryLimits())
+    assert limited.values() == store.query(filled, "explanation-timeline").values()

@@ -41,6 +41,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                        help="bind ?NAME to the string VALUE (repeatable)")
     query.add_argument("--bind-iri", action="append", default=[], metavar="NAME=IRI",
                        help="bind ?NAME to the IRI (repeatable)")
+    from affordnav.cli.query import add_limit_arguments
+
+    add_limit_arguments(query)  # --timeout, --max-rows, --max-chars, as affordnav query
     query.set_defaults(func=run_query)
 
     serve = commands.add_parser(
@@ -71,10 +74,11 @@ def run_add(args: argparse.Namespace) -> int:
 
 
 def run_query(args: argparse.Namespace) -> int:
-    from affordnav.cli.query import FORMATS, parse_bindings
+    from affordnav.cli.query import FORMATS, parse_bindings, query_limits
     from affordnav.outputs.store import query
 
-    result = query(args.store, args.query, parse_bindings(args.bind, args.bind_iri))
+    result = query(args.store, args.query, parse_bindings(args.bind, args.bind_iri),
+                   limits=query_limits(args))
     print(FORMATS[args.format](result), end="")
     return 0
 

@@ -182,16 +182,19 @@ def run_query(
     evaluate, ``QueryTimeout``/``QueryTooLarge`` past a limit, and ``SceneError`` for an
     unreadable scene.
     """
-    prepared = prepare(query)
+    source = query_file(query).name
     graph = with_tbox(scene) if isinstance(scene, Graph) else scene_graph(scene)
-    compiled = bound_query(prepared, bindings or {})
 
     def work(budget: Budget) -> QueryResult:
+        # parsed under the limits too: pyparsing took 67 s for a 400 KB FILTER of 30 000
+        # alternatives, past any --timeout when the parse ran before the limited child
+        prepared = prepare(query)
+        compiled = bound_query(prepared, bindings or {})
         return _evaluate(graph, compiled, prepared.source, budget)
 
     if limits is None:
-        return work(Budget(None, prepared.source))
-    return run_limited(work, limits, prepared.source)
+        return work(Budget(None, source))
+    return run_limited(work, limits, source)
 
 
 def _evaluate(graph: Graph, query: Query, source: str, budget: Budget) -> QueryResult:

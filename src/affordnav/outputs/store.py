@@ -40,7 +40,14 @@ from rdflib.term import Identifier, Node
 
 from affordnav.errors import OutputError, SceneError, UsageError
 from affordnav.knowledge import vocab
-from affordnav.outputs.query import BindingValue, QueryResult, check_bindings, prepare
+from affordnav.outputs.query import (
+    BindingValue,
+    QueryResult,
+    check_bindings,
+    prepare,
+    query_file,
+)
+from affordnav.outputs.query_limits import Budget, QueryLimits, run_limited
 
 TBOX_GRAPH = vocab.ONTOLOGY_IRI
 LOCK_NAME = "affordnav-serve.lock"
@@ -303,32 +310,55 @@ def query(
     store_path: str | Path,
     query_name: str | Path,
     bindings: Mapping[str, BindingValue] | None = None,
+    *,
+    limits: QueryLimits | None = None,
 ) -> QueryResult:
     """Run a bundled query (or a ``.rq`` file) on the store, the default graph being the
-    union of all its graphs."""
-    text = endpoint_text(query_name, bindings or {})
-    store = _readable(Path(store_path))
-    source = prepare(query_name).source
-    try:
-        result = store.query(text, use_default_graph_as_union=True)
-    except (OSError, SyntaxError, ValueError) as exc:
-        raise SceneError(source, f"query failed: {' '.join(str(exc).split())}") from None
-    return from_oxigraph(result)
+    union of all its graphs.
+
+    ``limits`` bounds time, rows, characters and memory as ``affordnav query``'s do
+    (``outputs.query_limits``; the CLI always passes them): the query is checked, run and
+    read in a forked child, since pyoxigraph's evaluation cannot be interrupted (a cartesian
+    product ran on for minutes, past Ctrl-C and SIGTERM)."""
+    _check_store_path(Path(store_path), create=False)
+    source = query_file(query_name).name
+
+    def work(budget: Budget) -> QueryResult:
+        text = endpoint_text(query_name, bindings or {})
+        store = _readable(Path(store_path))
+        try:
+            result = store.query(text, use_default_graph_as_union=True)
+            return from_oxigraph(result, budget)
+        except (OSError, SyntaxError, ValueError) as exc:
+            raise SceneError(source, f"query failed: {' '.join(str(exc).split())}") from None
+
+    if limits is None:
+        return work(Budget(None, source))
+    return run_limited(work, limits, source)
 
 
-def from_oxigraph(result: Any) -> QueryResult:
-    """A pyoxigraph query result as a :class:`QueryResult` of rdflib terms."""
+def from_oxigraph(result: Any, budget: Budget | None = None) -> QueryResult:
+    """A pyoxigraph query result as a :class:`QueryResult` of rdflib terms (each row counted
+    against ``budget``, if given)."""
     if isinstance(result, bool):
         return QueryResult(("ask",), ((Literal(result),),))
+
+    def counted(row: tuple[Node | None, ...]) -> tuple[Node | None, ...]:
+        if budget is not None:
+            budget.add_row(sum(len(str(v)) for v in row if v is not None))
+        return row
+
     variables = getattr(result, "variables", None)
     if variables is None:  # CONSTRUCT / DESCRIBE
         triples = sorted(
-            (tuple(_rdflib(t) for t in (x.subject, x.predicate, x.object)) for x in result),
+            (counted(tuple(_rdflib(t) for t in (x.subject, x.predicate, x.object)))
+             for x in result),
             key=lambda t: tuple(n.n3() if n is not None else "" for n in t),
         )
         return QueryResult(("subject", "predicate", "object"), tuple(triples))
     columns = tuple(v.value for v in variables)
-    rows = tuple(tuple(_rdflib(solution[v]) for v in variables) for solution in result)
+    rows = tuple(counted(tuple(_rdflib(solution[v]) for v in variables))
+                 for solution in result)
     return QueryResult(columns, rows)
 
 
