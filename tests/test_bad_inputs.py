@@ -1061,6 +1061,11 @@ CATALOGUE: list[Bad] = [
     Bad("sparql-insert", "SPARQL", "INSERT DATA { ... }", "query",
         _query(Q_PREFIX + "INSERT DATA { an:x an:y an:z }"), 2,
         r"q.rq: is a SPARQL UPDATE; affordnav only runs read-only queries"),
+    Bad("sparql-empty", "SPARQL", "an empty .rq (was called an UPDATE)", "query", _query(""), 2,
+        r"q.rq: holds no query \(only whitespace, comments or a prologue\); write a SELECT, "
+        r"ASK, CONSTRUCT or DESCRIBE"),
+    Bad("sparql-only-prologue", "SPARQL", "PREFIX lines and a comment, no query", "query",
+        _query(Q_PREFIX + "# to do\n"), 2, r"q.rq: holds no query"),
     Bad("sparql-unknown-binding", "SPARQL", "--bind of a variable the query lacks", "query",
         _query("SELECT ?s WHERE { ?s ?p ?o }", ["nope=1"]), 2,
         r"q.rq: no variable \?nope to bind \(variables: \?o, \?p, \?s\)"),

@@ -285,7 +285,11 @@ def _parse(text: str, source: str) -> Query:
     try:
         return translateQuery(parseQuery(text))
     except ParseBaseException as exc:
-        if _is_update(text):
+        update = _as_update(text)
+        if update is not None and "request" not in update:  # parseUpdate accepts nothing
+            raise QueryError(source, "holds no query (only whitespace, comments or a "
+                             "prologue); write a SELECT, ASK, CONSTRUCT or DESCRIBE") from None
+        if update is not None:
             raise QueryError(
                 source, "is a SPARQL UPDATE; affordnav only runs read-only queries"
             ) from None
@@ -299,12 +303,12 @@ def _parse(text: str, source: str) -> Query:
         raise QueryError(source, f"line {_line_of(text, str(exc))}: {message}") from None
 
 
-def _is_update(text: str) -> bool:
+def _as_update(text: str) -> Any:
+    """The SPARQL UPDATE parse of ``text``, or None if it is none."""
     try:
-        parseUpdate(text)
+        return parseUpdate(text)
     except Exception:
-        return False
-    return True
+        return None
 
 
 def _line_of(text: str, message: str) -> str:
