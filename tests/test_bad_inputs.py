@@ -483,6 +483,15 @@ def huge_integer_width() -> bytes:
     return data.replace(marker, marker.replace(b">13<", b">" + b"1" * 5000 + b"<"), 1)
 
 
+def column_beyond_64_bits() -> bytes:
+    """chair_1's cell at column 2**63: pyoxigraph (the native engine's SPARQL) held it as
+    ill-typed, so ObjectCellInMapShape passed and the planner failed (exit 70)."""
+    data = owl_text()
+    marker = b'<an:column rdf:datatype="http://www.w3.org/2001/XMLSchema#integer">3</an:column>'
+    assert marker in data
+    return data.replace(marker, marker.replace(b">3<", b">9223372036854775808<"), 1)
+
+
 def huge_literal() -> bytes:
     return owl_text().replace(LABEL, b"<rdfs:label>" + b"x" * 8_000_001 + b"</rdfs:label>", 1)
 
@@ -566,6 +575,24 @@ def _render_onto_pgm(tmp: Path) -> list[str]:
 
 def _usage(*options: str, scene: Path = JSON) -> Callable[[Path], list[str]]:
     return lambda tmp: [str(scene), *options]
+
+
+def corridor_of_chairs(n: int = 24) -> str:
+    """A corridor blocked by n chairs in a row: only all n moved give the route back."""
+    width = n + 6
+    objects = [{"id": f"chair_{i}", "type": "chair", "cells": [[2 + i, 1]],
+                "affordances": {"movable": False}} for i in range(n)]
+    return json.dumps({
+        "format": "affordnav-scene/1", "map": {"rows": ["#" * width, "#" + "." * (width - 2)
+                                                        + "#", "#" * width]},
+        "robot": {"cell": [1, 1]}, "task": {"start": [1, 1], "goal": [width - 2, 1]},
+        "objects": objects})
+
+
+def _exhaustive_flood(tmp: Path) -> list[str]:
+    scene = tmp / "corridor.json"
+    scene.write_text(corridor_of_chairs(), encoding="utf-8")
+    return [str(scene), "--joint", "--method", "exhaustive", "--max-changes", "1000"]
 
 
 def _bench_usage(*options: str) -> Callable[[Path], list[str]]:
@@ -685,6 +712,15 @@ HOSTILE: list[Bad] = [
         "validate", lambda tmp: [*lazy_file("scene.owl", huge_integer_width)(tmp), "--engine",
                                  "native"], 2,
         r"{name}: refused: the integer literal at line \d+ has 5000 digits \(at most 32\)"),
+    Bad("owl-integer-beyond-64-bits", "file", "a cell column 2^63 (validate passed, explain "
+        "exit 70)", "explain", lazy_file("scene.owl", column_beyond_64_bits), 2,
+        r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
+        r"the 64-bit range"),
+    Bad("owl-integer-beyond-64-bits-validate", "file",
+        "a cell column 2^63, validate (native engine)", "validate",
+        lazy_file("scene.owl", column_beyond_64_bits), 2,
+        r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
+        r"the 64-bit range"),
     Bad("owl-huge-literal", "file", "a literal of 8 000 001 characters", "validate",
         lazy_file("scene.owl", huge_literal), 2,
         r"{name}: refused: a text node at line \d+ is longer than 8000000 characters"),
@@ -692,6 +728,9 @@ HOSTILE: list[Bad] = [
         file_case("scene.json", jmod(_set("timestep", 0)).replace(
             '"timestep": 0', '"timestep": ' + "9" * 5000)), 2,
         r"{name}: not valid JSON here: an integer of 5000 characters \(at most 32"),
+    Bad("json-integer-beyond-64-bits", "JSON", "a timestep 10^30 (beyond what an .owl scene holds)",
+        "explain", file_case("scene.json", jmod(_set("timestep", 10**30))), 2,
+        r"{name}: timestep: must be at most 9223372036854775807 \(64 bits\), got 10{30}"),
     Bad("json-too-many-statements", "JSON", "60 000 objects (beyond the ABox limit)",
         "validate", lazy_file("scene.json", many_objects_json), 2,
         r"{name}: objects: the scene's ABox would hold \d+ RDF statements, more than the "
@@ -760,6 +799,12 @@ HOSTILE: list[Bad] = [
     Bad("render-method-without-joint", "usage", "render --method exhaustive (no --joint)",
         "render", lambda tmp: [str(JSON), "--method", "exhaustive", "-o", str(tmp / "x.png")],
         2, r"--method: applies to a joint explanation only; add --joint", names="--method"),
+    Bad("joint-exhaustive-flood", "usage", "explain --joint --method exhaustive --max-changes "
+        "1000, 24 chairs in a row (2^24 replans: still running after 120 s)", "explain",
+        _exhaustive_flood, 2,
+        r"--max-changes: the exhaustive search would replan more than 100000 sets: after "
+        r"55454 smaller ones, the 24 changes give 134596 sets of 6; lower --max-changes or "
+        r"use --method layered", names="--max-changes"),
     Bad("jobs-huge", "usage", "bench --jobs 100000", "bench", _bench_usage("--jobs", "100000"),
         2, r"--jobs: must lie in 1..\d+, got 100000", names="--jobs"),
     Bad("seeds-huge", "usage", "bench --seeds 1000000000", "bench",
@@ -1019,6 +1064,11 @@ CATALOGUE: list[Bad] = [
     Bad("sparql-insert", "SPARQL", "INSERT DATA { ... }", "query",
         _query(Q_PREFIX + "INSERT DATA { an:x an:y an:z }"), 2,
         r"q.rq: is a SPARQL UPDATE; affordnav only runs read-only queries"),
+    Bad("sparql-empty", "SPARQL", "an empty .rq (was called an UPDATE)", "query", _query(""), 2,
+        r"q.rq: holds no query \(only whitespace, comments or a prologue\); write a SELECT, "
+        r"ASK, CONSTRUCT or DESCRIBE"),
+    Bad("sparql-only-prologue", "SPARQL", "PREFIX lines and a comment, no query", "query",
+        _query(Q_PREFIX + "# to do\n"), 2, r"q.rq: holds no query"),
     Bad("sparql-unknown-binding", "SPARQL", "--bind of a variable the query lacks", "query",
         _query("SELECT ?s WHERE { ?s ?p ?o }", ["nope=1"]), 2,
         r"q.rq: no variable \?nope to bind \(variables: \?o, \?p, \?s\)"),

@@ -182,16 +182,19 @@ def run_query(
     evaluate, ``QueryTimeout``/``QueryTooLarge`` past a limit, and ``SceneError`` for an
     unreadable scene.
     """
-    prepared = prepare(query)
+    source = query_file(query).name
     graph = with_tbox(scene) if isinstance(scene, Graph) else scene_graph(scene)
-    compiled = bound_query(prepared, bindings or {})
 
     def work(budget: Budget) -> QueryResult:
+        # parsed under the limits too: pyparsing took 67 s for a 400 KB FILTER of 30 000
+        # alternatives, past any --timeout when the parse ran before the limited child
+        prepared = prepare(query)
+        compiled = bound_query(prepared, bindings or {})
         return _evaluate(graph, compiled, prepared.source, budget)
 
     if limits is None:
-        return work(Budget(None, prepared.source))
-    return run_limited(work, limits, prepared.source)
+        return work(Budget(None, source))
+    return run_limited(work, limits, source)
 
 
 def _evaluate(graph: Graph, query: Query, source: str, budget: Budget) -> QueryResult:
@@ -282,7 +285,11 @@ def _parse(text: str, source: str) -> Query:
     try:
         return translateQuery(parseQuery(text))
     except ParseBaseException as exc:
-        if _is_update(text):
+        update = _as_update(text)
+        if update is not None and "request" not in update:  # parseUpdate accepts nothing
+            raise QueryError(source, "holds no query (only whitespace, comments or a "
+                             "prologue); write a SELECT, ASK, CONSTRUCT or DESCRIBE") from None
+        if update is not None:
             raise QueryError(
                 source, "is a SPARQL UPDATE; affordnav only runs read-only queries"
             ) from None
@@ -296,12 +303,12 @@ def _parse(text: str, source: str) -> Query:
         raise QueryError(source, f"line {_line_of(text, str(exc))}: {message}") from None
 
 
-def _is_update(text: str) -> bool:
+def _as_update(text: str) -> Any:
+    """The SPARQL UPDATE parse of ``text``, or None if it is none."""
     try:
-        parseUpdate(text)
+        return parseUpdate(text)
     except Exception:
-        return False
-    return True
+        return None
 
 
 def _line_of(text: str, message: str) -> str:
