@@ -564,6 +564,12 @@ def _onto_series_member(tmp: Path) -> list[str]:
     return ["--series", str(tmp), "--format", "json", "-o", str(tmp / "scene_t001.json")]
 
 
+def _series_same_timestep(tmp: Path) -> list[str]:
+    for name in ("scene_t1.json", "scene_t001.json"):
+        (tmp / name).write_bytes((LIBRARY / "scene_t001.json").read_bytes())
+    return ["--series", str(tmp)]
+
+
 def _onto_tbox(tmp: Path) -> list[str]:
     return [str(JSON), "--format", "owl", "-o", str(ROOT / "ontology" / "x.explained.owl")]
 
@@ -830,6 +836,10 @@ HOSTILE: list[Bad] = [
         "explain", _onto_ros_yaml, 3,
         r"\S*map.txt: output is the ROS map YAML '[^']*map.txt' that this command read; "
         r"refusing to overwrite an input", names="map.txt"),
+    Bad("series-same-timestep", "file", "explain --series DIR with scene_t1.json and "
+        "scene_t001.json", "explain", _series_same_timestep, 2,
+        r"\S+: scene_t001.json and scene_t1.json are both timestep 1; keep one of them",
+        names="scene_t1.json"),
     Bad("output-is-series-step", "output", "explain --series DIR -o DIR/scene_t001.json",
         "explain", _onto_series_member, 3,
         r"\S*scene_t001.json: output is the scene file '[^']*scene_t001.json' that this "

@@ -21,15 +21,23 @@ _STEP = re.compile(r"scene_t(\d+)\.(owl|json)$")
 
 
 def series_files(directory: Path) -> list[Path]:
-    """``scene_t*.owl`` / ``scene_t*.json`` in timestep order; ``.owl`` wins over ``.json``."""
+    """``scene_t*.owl`` / ``scene_t*.json`` in timestep order; ``.owl`` wins over ``.json``
+    (the two forms of one step, as ``examples/library`` holds them). Two files of one format
+    naming the same timestep (``scene_t1.owl`` and ``scene_t001.owl``) are an error: which
+    one to take would depend on the order the directory lists them in."""
     if not directory.is_dir():
         raise SceneError(str(directory), "not a directory")
     chosen: dict[int, Path] = {}
-    for path in directory.iterdir():
+    seen: dict[tuple[int, str], Path] = {}
+    for path in sorted(directory.iterdir()):
         m = _STEP.match(path.name)
         if m is None:
             continue
         t = int(m.group(1))
+        other = seen.setdefault((t, m.group(2)), path)
+        if other != path:
+            raise SceneError(str(directory), f"{other.name} and {path.name} are both timestep "
+                             f"{t}; keep one of them")
         if t not in chosen or (m.group(2) == "owl" and chosen[t].suffix != ".owl"):
             chosen[t] = path
     if not chosen:
