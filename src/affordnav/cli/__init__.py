@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING
 
-from affordnav.errors import AffordnavError
+from affordnav.errors import AffordnavError, UsageError
 from affordnav.inputs.ledger import command_ledger
 
 if TYPE_CHECKING:
@@ -164,6 +164,21 @@ def _sigterm_raises() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+#: the path options whose empty value would otherwise read as "not given" or as ``.``
+_PATH_OPTIONS = {"output": ("-o", "a file"), "out": ("--out", "a directory"),
+                 "tbox": ("--tbox", "an ontology file"), "shapes": ("--shapes", "a shapes file")}
+
+
+def _refuse_empty_paths(args: object) -> None:
+    """An empty path (``-o ''``) is a usage error naming the option: taken as given it named
+    the current directory, and tested for truth it silently meant the default."""
+    for attribute, (option, what) in _PATH_OPTIONS.items():
+        if getattr(args, attribute, None) == "":
+            if attribute == "output" and getattr(args, "command", None) == "convert":
+                option = "OUTPUT"
+            raise UsageError(option, f"is an empty path; name {what}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; return its exit code (every error is one line on stderr).
 
@@ -175,6 +190,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         words = list(sys.argv[1:] if argv is None else argv)
         parser = build_parser(_command_of(words) or "")
         args = parser.parse_args(words)
+        _refuse_empty_paths(args)
         with _sigterm_raises(), command_ledger():
             return int(args.func(args))
     except AffordnavError as exc:

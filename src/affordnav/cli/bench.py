@@ -47,7 +47,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--pipeline", choices=PIPELINES, default="fast",
                    help="fast: in-memory reasoning; ontology: every environment through "
                    "explain() (ABox, SHACL, rules, SPARQL, planner); same results")
-    p.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    p.add_argument("--out", required=True, help="output directory (created)")
     p.add_argument("--seeds", type=int, default=1000,
                    help=f"number of seeds, 0..N-1 (1000; 1..{MAX_SEEDS})")
     p.add_argument("--jobs", type=int, default=None,
@@ -171,7 +171,7 @@ def run_command(args: argparse.Namespace) -> int:
         check_address(args.dask)
     kb = knowledge(args)  # a bad TBox is reported before the long run
     get_profile(args.profile, kb)
-    out = prepare_out_dir(args.out)  # refuse a bad --out before the long run
+    out = prepare_out_dir(Path(args.out))  # refuse a bad --out before the long run
     experiments = args.experiment
     jobs = args.jobs or default_jobs()
     start = time.monotonic()

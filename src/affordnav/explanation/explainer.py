@@ -91,7 +91,7 @@ class Evaluated:
 def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
     """The named cost profile of the knowledge base (its default when ``name`` is None)."""
     vocab = (kb or bundled()).vocabulary
-    profile_name = name or vocab.default_profile
+    profile_name = vocab.default_profile if name is None else name
     if profile_name not in vocab.profiles:
         known = ", ".join(sorted(vocab.profiles))
         raise AffordnavError(f"unknown cost profile {profile_name!r} (known: {known})")

@@ -72,7 +72,8 @@ class _Reader:
 
     def string(self, value: Any, where: str) -> str:
         if not isinstance(value, str) or not value:
-            raise self.fail(where, f"expected a non-empty string, got {_kind(value)}")
+            got = "an empty string" if value == "" else _kind(value)
+            raise self.fail(where, f"expected a non-empty string, got {got}")
         if not _is_text(value):
             raise self.fail(where, "string holds an unpaired surrogate (not Unicode text)")
         return value
