@@ -570,6 +570,17 @@ def _series_same_timestep(tmp: Path) -> list[str]:
     return ["--series", str(tmp)]
 
 
+def _series_invalid_step(tmp: Path) -> list[str]:
+    """A series whose second step names a cell column "abc": validated as ``explain`` does."""
+    (tmp / "scene_t000.owl").write_bytes((LIBRARY / "scene_t000.owl").read_bytes())
+    text = (LIBRARY / "scene_t001.owl").read_text(encoding="utf-8")
+    cell = text.index('rdf:about="#cell_3_3"')
+    column = text.index(">3</an:column>", cell)
+    (tmp / "scene_t001.owl").write_text(text[:column] + ">abc</an:column>"
+                                        + text[column + len(">3</an:column>"):], "utf-8")
+    return ["--series", str(tmp)]
+
+
 def _onto_tbox(tmp: Path) -> list[str]:
     return [str(JSON), "--format", "owl", "-o", str(ROOT / "ontology" / "x.explained.owl")]
 
@@ -836,6 +847,10 @@ HOSTILE: list[Bad] = [
         "explain", _onto_ros_yaml, 3,
         r"\S*map.txt: output is the ROS map YAML '[^']*map.txt' that this command read; "
         r"refusing to overwrite an input", names="map.txt"),
+    Bad("series-step-violates", "file", "explain --series DIR, a step's cell column \"abc\"",
+        "explain", _series_invalid_step, 1,
+        r"\S*scene_t001.owl: cell \(3, 3\) <[^>]*#cell_3_3> an:column \(x\) must be exactly one "
+        r"xsd:integer \(found \"abc\" \(xsd:integer\)\)", names="scene_t001.owl"),
     Bad("series-same-timestep", "file", "explain --series DIR with scene_t1.json and "
         "scene_t001.json", "explain", _series_same_timestep, 2,
         r"\S+: scene_t001.json and scene_t1.json are both timestep 1; keep one of them",
@@ -1429,6 +1444,7 @@ def markdown_table(tmp_root: Path) -> str:
             if str(Path(a).parent).startswith(str(tmp_root)):  # keep /dev/null as it is
                 shown = shown.replace(str(Path(a).parent) + os.sep, "")
         shown = shown.replace(str(ROOT) + os.sep, "")
+        shown = shown.replace(str(tmp_root) + os.sep, "")  # a path inside a message
         shown = shown.replace("|", "\\|")
         if len(shown) > 220:
             shown = shown[:217] + "..."

@@ -30,6 +30,7 @@ from affordnav.explanation.stream import (
 from affordnav.knowledge.base import bundled
 from affordnav.knowledge.base import load as load_kb
 from affordnav.reasoning.rules import infer
+from affordnav.scene.io import save
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from affordnav.validation import load
@@ -201,6 +202,42 @@ def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path
     assert ex.scene == first
     near = SCENES[1]
     assert ex.update(near) == explain(near, kb=kb)
+
+
+def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``explain --series`` validates each file whole, as ``explain FILE`` does: a shape of
+    the user's own that joins two objects (one cell each) catches the step that puts an
+    object onto another's cell, which a focused validation of the moved object alone could
+    not see (docs/stream.md)."""
+    shapes = edited_shapes(tmp_path / "shapes", """
+        ans:OneObjectPerCellShape a sh:NodeShape ;
+            sh:targetClass an:SemanticObject ;
+            sh:sparql [ a sh:SPARQLConstraint ;
+                sh:message "shares a cell with {?other}" ;
+                sh:prefixes <https://w3id.org/affordnav/shapes> ;
+                sh:select \"\"\"
+                    SELECT $this ?other WHERE {
+                        ?scene an:hasObject $this , ?other .
+                        $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
+                        FILTER ($this != ?other)
+                    }\"\"\" ] .
+    """)
+    first = SCENES[0]
+    a, b = first.objects[0], first.objects[1]
+    onto = replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1)
+    folder = tmp_path / "run"
+    folder.mkdir()
+    save(first, folder / "scene_t000.json")
+    save(onto, folder / "scene_t001.json")
+    assert main(["--shapes", str(shapes), "explain", str(folder / "scene_t001.json")]) == 1
+    alone = capsys.readouterr().err
+    assert "shares a cell with" in alone
+    assert main(["--shapes", str(shapes), "explain", "--series", str(folder)]) == 1
+    assert capsys.readouterr().err == alone.replace(  # the series names a step by its file
+        str(folder / "scene_t001.json"), "scene_t001.json")
+    assert main(["explain", "--series", str(folder)]) == 0  # the bundled shapes allow it
 
 
 def test_a_new_task_is_patched_not_rebuilt() -> None:

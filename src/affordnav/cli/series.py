@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json
     from affordnav.explanation.stream import explain_series
-    from affordnav.scene import io
+    from affordnav.validation.load import load
 
     kb = knowledge(args)
     directory = Path(args.series)
@@ -57,13 +57,17 @@ def run(args: argparse.Namespace) -> int:
     read: dict[str, tuple[Path, Scene]] = {}
 
     def scenes() -> Iterator[tuple[str, Scene]]:
+        # each file validated whole as it is read, as ``explain FILE`` validates it (exit 1
+        # on a violation, the same message): the explainer's focused validation of the
+        # changed individuals would be a second, weaker check of the same file
         for path in files:
-            read[path.name] = (path, io.read(path, kb))
+            read[path.name] = (path, load(path, kb=kb))
             yield path.name, read[path.name][1]
 
     steps = explain_series(
         scenes(), top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, base_dir=directory, kb=kb,
+        validate=False,
     )
     if args.format == "owl":
         return _write_owl(steps, read, args.output, kb)
