@@ -738,6 +738,20 @@ def test_a_statement_rdf_cannot_hold_is_the_datas_defect(statement: str) -> None
     assert str(raised.value).startswith(f"<graph>: {said}")
 
 
+def test_two_results_that_read_the_same_are_one_line() -> None:
+    """An ill-typed width fails two constraints of one shape (sh:datatype, sh:minInclusive)
+    with one sh:message: each engine says it once, and its report keeps both results."""
+    graph = Graph().parse(BAD / "valid.owl", format="xml")
+    grid = next(graph.subjects(RDF.type, AN.GridMap))
+    graph.set((grid, AN.width, Literal("abc", datatype=XSD.integer)))
+    for engine in ("native", "pyshacl"):
+        result = validate(graph, source="s.owl", engine=engine)
+        assert len(result.messages) == 1, (engine, result.messages)
+        assert "an:width must be exactly one positive xsd:integer" in result.messages[0]
+        results = set(result.report_graph.subjects(RDF.type, SH.ValidationResult))
+        assert len(results) >= 2, engine
+
+
 def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() -> None:
     """An object typed only an:SemanticObject: rdflib's MIN used to raise TypeError inside
     pyshacl; with COALESCE in the shape both engines say ?types is "none"."""

@@ -64,7 +64,8 @@ _CURIES = {
 
 @dataclass(frozen=True)
 class ValidationResult:
-    """The outcome of validating one scene: ``messages`` has one sorted line per violation.
+    """The outcome of validating one scene: ``messages`` has one sorted line per violation
+    (two results that read the same, say so once; the report graph keeps both).
 
     The report graph may be given as a function that builds it: it is then built on first
     use (``explain`` validates every scene and never reads it; building it, with rdflib's
@@ -249,7 +250,9 @@ def _validate_native(
     found = program.validate(data, focus_nodes=focus, changed_predicates=changed)
     found.extend(_geometry_check(program, scene_graph, directory, focus))
     labels = RdflibSource(scene_graph)
-    messages = sorted(line(labels, name, f) for f in found)
+    # each line once: two constraints of one shape failing on the same value with the same
+    # sh:message (an ill-typed width fails sh:datatype and sh:minInclusive) said it twice
+    messages = sorted({line(labels, name, f) for f in found})
     return ValidationResult(not found, messages, partial(report_graph, program, found))
 
 
@@ -419,7 +422,7 @@ def _validate_pyshacl(
     if extra:
         _add_results(report, program, extra)
         conforms = False
-    messages = sorted(_message_lines(report, scene_graph, name))
+    messages = sorted(set(_message_lines(report, scene_graph, name)))  # each line once
     return ValidationResult(bool(conforms), messages, report)
 
 
