@@ -758,6 +758,24 @@ HOSTILE: list[Bad] = [
         "query", _query_with("SELECT (GROUP_CONCAT(STR(?o)) AS ?all) WHERE { ?s ?p ?o }",
                              "--max-chars", "1000"), 6,
         r"q.rq: the answer holds more than 1000 characters \(the limit; --max-chars raises it\)"),
+    Bad("sparql-deep-nesting", "SPARQL", "groups nested 40 deep (was \"line ?: maximum "
+        "recursion depth exceeded\")", "query",
+        _query("SELECT ?s WHERE " + "{ " * 40 + "?s ?p ?o" + " }" * 40), 2,
+        r"q.rq: refused: the query nests brackets more than 16 deep \(line 1, column 49\); "
+        r"rdflib's SPARQL parser recurses once per level and fails from about 20"),
+    Bad("sparql-union-flood", "SPARQL", "a UNION of 20 000 branches (20 s to a recursion "
+        "error)", "query",
+        _query("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(20_000))
+               + " }"), 2,
+        r"q.rq: refused: more than 256 group patterns, UNION, OPTIONAL, MINUS and BIND \(the "
+        r"next at line 1, column \d+\); rdflib nests each one a level deeper and fails near "
+        r"500"),
+    Bad("sparql-long-triple-block", "SPARQL", "200 triples joined by '.' in one group",
+        "query", _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(200))
+                        + " }"), 2,
+        r"q.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
+        r"limit; nested brackets and the triples joined by '\.' in one group each count a "
+        r"level\)"),
     Bad("query-timeout-zero", "usage", "query --timeout 0", "query",
         _query_with("SELECT ?s WHERE { ?s ?p ?o }", "--timeout", "0"), 2,
         r"--timeout: must be a number of seconds in \(0, 86400\], got 0", names="--timeout"),

@@ -17,6 +17,7 @@ from affordnav.cli.query import to_csv, to_json, to_table
 from affordnav.errors import SceneError, UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs import query
+from affordnav.outputs.query_limits import QueryLimits
 
 DATA = Path(__file__).parent / "data" / "queries"
 BLOCKED = DATA / "blocked" / "scene.owl"
@@ -280,3 +281,107 @@ def test_a_slow_parse_is_under_the_time_limit(tmp_path: Path,
     assert time.monotonic() - started < 15
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["affordnav: wide.rq: stopped after 2 s (the time limit; --timeout raises it)"]
+
+
+# -- what rdflib cannot evaluate or parse (msgs-18) ----------------------------------------
+
+XSD_INT = "<http://www.w3.org/2001/XMLSchema#integer>"
+
+
+def test_arithmetic_on_an_ill_typed_literal_is_a_type_error(tmp_path: Path) -> None:
+    """``"abc"^^xsd:integer + 1`` recursed without end in rdflib's ``Literal.__add__`` ("the
+    query nests too deeply to evaluate"); as SPARQL says, it is a type error: the BIND
+    leaves ?x unbound, and the other BINDs of the row are kept."""
+    rq = _rq(tmp_path, "PREFIX xsd: <http://www.w3.org/2001/XMLSchema#>\n"
+             "SELECT ?x ?kept ?sum ?neg ?abs ?year WHERE {"
+             f' BIND(STRDT("abc", {XSD_INT}) + 1 AS ?x)'
+             f' BIND(STRDT("abc", {XSD_INT}) AS ?kept) BIND(1 + 2 AS ?sum)'
+             ' BIND(-STRDT("1.x", xsd:decimal) AS ?neg)'
+             ' BIND(ABS(STRDT("x", xsd:double)) AS ?abs)'
+             ' BIND(YEAR(STRDT("x", xsd:dateTime)) AS ?year) }\n')
+    for limits in (None, QueryLimits(seconds=20)):
+        result = query.run_query(PLAIN, rq, limits=limits)
+        assert result.columns == ("x", "kept", "sum", "neg", "abs", "year")
+        assert [[query.lexical(v) if v is not None else None for v in row]
+                for row in result.rows] == [[None, "abc", "3", None, None, None]]
+    rq = _rq(tmp_path, f'SELECT ?x WHERE {{ FILTER(STRDT("abc", {XSD_INT}) * 2 > 0) }}\n')
+    assert len(query.run_query(PLAIN, rq)) == 0  # a FILTER error is false
+
+
+def test_rdflib_itself_is_not_patched(tmp_path: Path) -> None:
+    """Only affordnav's own parsed queries are guarded: a plain rdflib query keeps rdflib's
+    behaviour for other callers (here still its RecursionError)."""
+    from rdflib import Graph
+
+    text = f'SELECT ?x WHERE {{ BIND(STRDT("abc", {XSD_INT}) + 1 AS ?x) }}'
+    rq = _rq(tmp_path, text)
+    query.run_query(PLAIN, rq)
+    with pytest.raises(RecursionError):
+        list(Graph().query(text))
+
+
+@pytest.mark.parametrize("clause,rows", [
+    ("LIMIT 99999999999999999999999999", None),  # no limit: every row
+    ("OFFSET 2 LIMIT 99999999999999999999999999", -2),
+    ("OFFSET 99999999999999999999999999", 0),
+    ("OFFSET 99999999999999999999999999 LIMIT 99999999999999999999999999", 0),
+    ("LIMIT 9223372036854775807", None),
+])
+def test_a_limit_or_offset_beyond_any_answer(tmp_path: Path, clause: str, rows: int | None
+                                             ) -> None:
+    """``LIMIT 999…`` (26 digits) was "query failed: Stop argument for islice() must be
+    None or an integer: 0 <= x <= sys.maxsize."; a LIMIT larger than any answer is no
+    limit, an OFFSET larger than any answer leaves no row."""
+    everything = len(query.run_query(PLAIN, _rq(tmp_path, "SELECT ?s WHERE { ?s ?p ?o }")))
+    text = f"SELECT ?s WHERE {{ ?s ?p ?o }} {clause}"
+    result = query.run_query(PLAIN, _rq(tmp_path, text), limits=QueryLimits(seconds=20))
+    expected = everything if rows is None else (rows if rows >= 0 else everything + rows)
+    assert len(result) == expected
+    inner = f"SELECT ?s WHERE {{ {{ SELECT ?s WHERE {{ ?s ?p ?o }} {clause} }} }}"
+    assert len(query.run_query(PLAIN, _rq(tmp_path, inner))) == expected
+
+
+def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    rq = _rq(tmp_path, "SELECT * WHERE { ?a ?b ?c . ?d ?e ?f } LIMIT 99999999999999999999999999")
+    assert main(["query", str(PLAIN), str(rq), "--max-rows", "1000"]) == 6
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "affordnav: q.rq: the answer has more than 1000 rows (the limit; --max-rows raises it)"]
+
+
+@pytest.mark.parametrize("text,message", [
+    ("SELECT ?s WHERE " + "{ " * 40 + "?s ?p ?o" + " }" * 40,
+     r"^q\.rq: refused: the query nests brackets more than 16 deep \(line 1, column 49\)"),
+    ("SELECT ?s WHERE { FILTER(" + "(" * 3000 + "1" + ")" * 3000 + ") }",
+     r"^q\.rq: refused: the query nests brackets more than 16 deep \(line 1, column 40\)"),
+    # brackets in strings, IRIs and comments do not count
+    ('SELECT ?s WHERE { ?s ?p "' + "{(" * 40 + '" . ?s <urn:' + "(" * 40 + "> ?o }\n# "
+     + "{" * 40 + "\n", None),
+    ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(20_000)) + " }",
+     r"^q\.rq: refused: more than 256 group patterns, UNION, OPTIONAL, MINUS and BIND \(the "
+     r"next at line 1, column \d+\)"),
+    ("SELECT ?s WHERE { " + " ".join(f"{{ ?s ?p {i} }}" for i in range(300)) + " }",
+     r"^q\.rq: refused: more than 256 group patterns"),
+    ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(257)) + " }",
+     None),
+    # past the screen, rdflib's parser still recurses once per '.'-joined triple
+    ("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(200)) + " }",
+     r"^q\.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
+     r"limit; nested brackets and the triples joined by '\.' in one group each count a "
+     r"level\)$"),
+])
+def test_what_rdflib_could_only_fail_on_deep_inside_is_refused_first(
+        tmp_path: Path, text: str, message: str | None) -> None:
+    """Deep nesting was "line ?: maximum recursion depth exceeded", and a UNION of 20 000
+    branches took ≈ 20 s of parsing to fail so; the screen refuses both at once."""
+    import time
+
+    rq = _rq(tmp_path, text)
+    started = time.monotonic()
+    if message is None:
+        query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
+        return
+    with pytest.raises(SceneError, match=message) as info:
+        query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
+    assert "line ?" not in str(info.value) and "\n" not in str(info.value)
+    assert time.monotonic() - started < 5

@@ -127,3 +127,23 @@ def test_any_id_reaches_every_engine_as_a_term(files: dict[str, Path], probe: st
     assert got == expected
     assert all(row[0] == probe for row in got)
     assert bool(got) == (probe == "cabinet_1")
+
+
+def test_a_limit_pyoxigraph_cannot_read_is_one_line(tmp_path: Path) -> None:
+    """pyoxigraph reads a LIMIT/OFFSET up to 2^64-1 and said "error at 1:61: expected one of
+    The query limit should be a non negative integer, ['0'..='9']" beyond; store query
+    names the clause instead (affordnav query takes such a LIMIT as no limit)."""
+    import pyoxigraph
+
+    from affordnav.errors import QueryError
+    from affordnav.outputs import store as store_module
+
+    rq = tmp_path / "q.rq"
+    rq.write_text("SELECT ?s WHERE { ?s ?p ?o } LIMIT 99999999999999999999999999\n")
+    with pytest.raises(QueryError, match=r"^q\.rq: LIMIT 99999999999999999999999999 is beyond "
+                       r"18446744073709551615, the largest pyoxigraph reads; no answer has "
+                       r"that many rows$"):
+        store_module._check_slices(rq, "q.rq")
+    rq.write_text("SELECT ?s WHERE { ?s ?p ?o } OFFSET 18446744073709551615\n")
+    store_module._check_slices(rq, "q.rq")  # pyoxigraph reads it
+    assert list(pyoxigraph.Store().query(rq.read_text())) == []

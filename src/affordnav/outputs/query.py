@@ -15,20 +15,23 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+import sys
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from decimal import Decimal
 from functools import lru_cache
 from pathlib import Path
+from types import MethodType
 from typing import Any
 
 import rdflib.plugins.sparql
 from pyparsing import ParseBaseException
 from rdflib import OWL, BNode, Graph, Literal, URIRef, Variable
+from rdflib.plugins.sparql import operators
 from rdflib.plugins.sparql.algebra import translateQuery, traverse
 from rdflib.plugins.sparql.parser import parseQuery, parseUpdate
-from rdflib.plugins.sparql.parserutils import CompValue
-from rdflib.plugins.sparql.sparql import Query
+from rdflib.plugins.sparql.parserutils import CompValue, Expr
+from rdflib.plugins.sparql.sparql import Query, SPARQLTypeError
 from rdflib.term import Identifier, Node
 
 from affordnav.errors import AffordnavError, QueryError, SceneError, UsageError
@@ -43,6 +46,14 @@ rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False
 BindingValue = Identifier | str | int | float | bool
 #: a query file larger than this is refused unread (the bundled ones are < 2 KiB)
 MAX_QUERY_BYTES = 1024 * 1024
+#: brackets (``{ ( [``) a query may nest: rdflib's parser recurses some 30 to 50 Python frames
+#: a level and ran out of Python's recursion limit from 20 levels (nested CONCAT calls) to 40
+#: (nested groups)
+MAX_QUERY_DEPTH = 16
+#: group patterns, UNION, OPTIONAL, MINUS and BIND in one query: rdflib nests each one a
+#: level deeper than the last, and 500 to 1000 of them ran out of Python's recursion limit
+#: (a UNION of 20 000 branches after 20 s of parsing)
+MAX_QUERY_PATTERNS = 256
 
 
 @dataclass(frozen=True)
@@ -162,6 +173,8 @@ class _Prepared:
     text: str
     variables: frozenset[str]
     info: QueryInfo
+    #: the (OFFSET, LIMIT) of the query and of each subquery as written (None: no LIMIT)
+    slices: tuple[tuple[int, int | None], ...] = ()
 
 
 def run_query(
@@ -227,7 +240,7 @@ def _evaluate(graph: Graph, query: Query, source: str, budget: Budget) -> QueryR
     except AffordnavError:
         raise
     except RecursionError:
-        raise QueryError(source, "the query nests too deeply to evaluate") from None
+        raise QueryError(source, NESTS_TOO_DEEPLY_TO_EVALUATE) from None
     except Exception as exc:  # noqa: BLE001 - rdflib raises bare Exceptions for evaluation errors
         reason = " ".join(str(exc).split())[:300] or type(exc).__name__
         raise QueryError(source, f"query failed: {reason}") from None
@@ -278,12 +291,150 @@ def _prepare_cached(path: str, mtime_ns: int, size: int) -> _Prepared:
         text = read_input_text(path, limit=MAX_QUERY_BYTES, what="query file", source=source)
     except SceneError as exc:
         raise QueryError(source, exc.reason) from None
-    return _check(_parse(text, source), source, text, read_header(text, Path(path).stem))
+    slices: list[tuple[int, int | None]] = []
+    query = _parse(text, source, slices)
+    return _check(query, source, text, read_header(text, Path(path).stem), tuple(slices))
 
 
-def _parse(text: str, source: str) -> Query:
+#: the one line for a RecursionError while rdflib evaluates a query
+NESTS_TOO_DEEPLY_TO_EVALUATE = (
+    "the query nests too deeply for rdflib's SPARQL evaluator (Python's recursion limit)")
+#: the one line for a RecursionError while rdflib parses or translates a query
+NESTS_TOO_DEEPLY_TO_PARSE = (
+    "the query nests too deeply for rdflib's SPARQL parser (Python's recursion limit; nested "
+    "brackets and the triples joined by '.' in one group each count a level)")
+
+# what the screen looks at: strings, comments and IRIs (skipped whole), brackets, and the
+# keywords that put rdflib's algebra one level deeper
+_SCREEN_TOKEN = re.compile(
+    r'"""|' r"'''|" r"""[#<{}()\[\]"']|(?<![?$:\w])(?:UNION|OPTIONAL|MINUS|BIND)(?![\w:])""",
+    re.IGNORECASE)
+_SHORT_STRING = {'"': re.compile(r'(?:[^"\\\n\r]|\\.)*"'),
+                 "'": re.compile(r"(?:[^'\\\n\r]|\\.)*'")}
+_IRIREF = re.compile(r'<[^<>"{}|^`\\\x00-\x20]*>')
+
+
+def _screen(text: str, source: str) -> None:
+    """Refuse, before pyparsing sees it, a query whose brackets nest deeper than
+    :data:`MAX_QUERY_DEPTH` or that holds more than :data:`MAX_QUERY_PATTERNS` patterns:
+    rdflib could only fail on it with a ``RecursionError``, after up to 20 s of parsing.
+    One linear scan; a string, comment or IRI is skipped whole."""
+    depth = patterns = pos = 0
+    previous = ""  # the last bracket or keyword
+    while (m := _SCREEN_TOKEN.search(text, pos)) is not None:
+        token, pos = m.group(0), m.end()
+        if token in ('"""', "'''"):
+            end = text.find(token, pos)
+            if end < 0:
+                return  # an unterminated string: the parser says so
+            pos = end + 3
+            continue
+        if token in _SHORT_STRING:
+            closed = _SHORT_STRING[token].match(text, pos)
+            pos = closed.end() if closed else pos
+            continue
+        if token == "#":
+            end = text.find("\n", pos)
+            if end < 0:
+                return
+            pos = end + 1
+            continue
+        if token == "<":
+            iri = _IRIREF.match(text, m.start())
+            pos = iri.end() if iri else pos
+            continue
+        before, previous = previous, token
+        if token in ")]}":
+            depth = max(depth - 1, 0)
+            continue
+        if token in "([{":
+            depth += 1
+            if depth > MAX_QUERY_DEPTH:
+                raise QueryError(
+                    source, f"refused: the query nests brackets more than {MAX_QUERY_DEPTH} "
+                    f"deep ({_where(text, m.start())}); rdflib's SPARQL parser recurses once "
+                    "per level and fails from about 20")
+            # a group after a group (a pattern or a FILTER between) is one more join; the
+            # group of a UNION, OPTIONAL or MINUS is counted with its keyword
+            if token != "{" or before not in (")", "]", "}"):
+                continue
+        patterns += 1
+        if patterns > MAX_QUERY_PATTERNS:
+            raise QueryError(
+                source, f"refused: more than {MAX_QUERY_PATTERNS} group patterns, UNION, "
+                f"OPTIONAL, MINUS and BIND (the next at {_where(text, m.start())}); rdflib "
+                "nests each one a level deeper and fails near 500")
+
+
+def _where(text: str, index: int) -> str:
+    """``line L, column C`` of ``text[index]`` (both from 1)."""
+    line = text.count("\n", 0, index) + 1
+    return f"line {line}, column {index - text.rfind(chr(10), 0, index)}"
+
+
+def _harden(query: Query, slices: list[tuple[int, int | None]] | None = None) -> Query:
+    """``query`` made safe to evaluate where rdflib is not, on this query's own algebra
+    (rdflib itself is not patched, so its other callers see no change):
+
+    - an arithmetic operator or numeric/date function given an ill-typed literal
+      (``"abc"^^xsd:integer + 1``) is a SPARQL type error, as SPARQL says: a ``BIND`` leaves
+      its variable unbound, a ``FILTER`` is false. rdflib's ``Literal.toPython()`` gives
+      the literal itself back, which rdflib then added in ``Literal.__add__`` without end
+      (a ``RecursionError``) or handed to ``abs``, ``Decimal`` and ``math.ceil``;
+    - a ``LIMIT`` or ``OFFSET`` beyond ``sys.maxsize`` (``itertools.islice`` refuses it)
+      means what it says: no answer has that many rows, so the LIMIT is no limit and the
+      OFFSET leaves no row. ``slices`` receives each (OFFSET, LIMIT) as written.
+    """
+
+    def visit(node: Any) -> None:
+        if isinstance(node, Expr):
+            fn = getattr(node._evalfn, "__func__", None)
+            if fn in _TYPED and not (fn in _CHAINS and dict.get(node, "other") is None):
+                node._evalfn = MethodType(_well_typed(fn), node)
+        elif isinstance(node, CompValue) and node.name == "Slice":
+            start, length = int(dict.get(node, "start") or 0), dict.get(node, "length")
+            if slices is not None:
+                slices.append((start, length))
+            node["start"] = min(start, sys.maxsize)
+            if length is not None and start + length > sys.maxsize:
+                node["length"] = None
+
+    traverse(query.algebra, visitPost=visit)
+    return query
+
+
+_CHAINS = {operators.AdditiveExpression, operators.MultiplicativeExpression}
+#: rdflib's evaluators that misbehave on an ill-typed literal
+_TYPED = _CHAINS | {
+    operators.UnaryMinus, operators.UnaryPlus, operators.Builtin_ABS, operators.Builtin_CEIL,
+    operators.Builtin_FLOOR, operators.Builtin_ROUND, operators.Builtin_YEAR,
+    operators.Builtin_MONTH, operators.Builtin_DAY, operators.Builtin_HOURS,
+    operators.Builtin_MINUTES, operators.Builtin_SECONDS, operators.Builtin_TIMEZONE,
+    operators.Builtin_TZ,
+}
+
+
+def _well_typed(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn`` with its operands evaluated once and an ill-typed literal among them a SPARQL
+    type error (which rdflib's ``Expr.eval`` turns into an error value)."""
+
+    def evaluate(expr: Expr, ctx: Any) -> Any:
+        operands = {key: expr[key] for key in expr}  # evaluated: Expr.eval set expr.ctx
+        for value in operands.values():
+            for term in value if isinstance(value, list) else (value,):
+                if isinstance(term, Literal) and term.ill_typed:
+                    raise SPARQLTypeError(f"{str(term)!r} is no {term.datatype}")
+        return fn(CompValue(expr.name, **operands), ctx)
+
+    return evaluate
+
+
+def _parse(text: str, source: str, slices: list[tuple[int, int | None]] | None = None) -> Query:
+    _screen(text, source)
     try:
-        return translateQuery(parseQuery(text))
+        return _harden(translateQuery(parseQuery(text)), slices)
+    except RecursionError:
+        raise QueryError(source, NESTS_TOO_DEEPLY_TO_PARSE) from None
     except ParseBaseException as exc:
         update = _as_update(text)
         if update is not None and "request" not in update:  # parseUpdate accepts nothing
@@ -322,7 +473,8 @@ def _line_of(text: str, message: str) -> str:
     return "?"
 
 
-def _check(query: Query, source: str, text: str, info: QueryInfo) -> _Prepared:
+def _check(query: Query, source: str, text: str, info: QueryInfo,
+           slices: tuple[tuple[int, int | None], ...] = ()) -> _Prepared:
     clauses = query.algebra.get("datasetClause") or []
     if clauses:
         iris = [str(dict.get(c, "default") or dict.get(c, "named")) for c in clauses]
@@ -357,7 +509,7 @@ def _check(query: Query, source: str, text: str, info: QueryInfo) -> _Prepared:
     if not declared <= names:
         missing = ", ".join(f"?{n}" for n in sorted(declared - names))
         raise QueryError(source, f"declares the parameter {missing}, which the query does not use")
-    return _Prepared(query, source, text, frozenset(names), info)
+    return _Prepared(query, source, text, frozenset(names), info, slices)
 
 
 def check_bindings(
@@ -397,7 +549,7 @@ def bound_query(prepared: _Prepared, bindings: Mapping[str, BindingValue]) -> Qu
     body["valuesClause"] = CompValue(
         "ValuesClause", var=[Variable(n) for n in names], value=[[init[n] for n in names]]
     )
-    return translateQuery(parsed)
+    return _harden(translateQuery(parsed))
 
 
 def _literal(value: str | int | float | bool) -> Literal:

@@ -160,7 +160,9 @@ def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source
             source, f"the query needed more than the {limits.memory >> 20} MiB of memory a "
             "query may use"))
     except RecursionError:
-        message = ("error", QueryError(source, "the query nests too deeply to evaluate"))
+        from affordnav.outputs.query import NESTS_TOO_DEEPLY_TO_EVALUATE
+
+        message = ("error", QueryError(source, NESTS_TOO_DEEPLY_TO_EVALUATE))
     except Exception as exc:  # noqa: BLE001 - rdflib raises bare Exceptions, re.error, ...
         reason = " ".join(str(exc).split())[:300] or type(exc).__name__
         message = ("error", QueryError(source, f"query failed: {reason}"))

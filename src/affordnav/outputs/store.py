@@ -38,7 +38,7 @@ from typing import IO, Any
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import OutputError, SceneError, UsageError
+from affordnav.errors import OutputError, QueryError, SceneError, UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs.query import (
     BindingValue,
@@ -325,6 +325,7 @@ def query(
 
     def work(budget: Budget) -> QueryResult:
         text = endpoint_text(query_name, bindings or {})
+        _check_slices(query_name, source)
         store = _readable(Path(store_path))
         try:
             result = store.query(text, use_default_graph_as_union=True)
@@ -335,6 +336,20 @@ def query(
     if limits is None:
         return work(Budget(None, source))
     return run_limited(work, limits, source)
+
+
+#: the largest LIMIT or OFFSET pyoxigraph reads (an unsigned 64-bit integer)
+MAX_OXIGRAPH_SLICE = (1 << 64) - 1
+
+
+def _check_slices(query_name: str | Path, source: str) -> None:
+    """A one-line QueryError for a LIMIT or OFFSET pyoxigraph cannot read (its parser said
+    "expected one of The query limit should be a non negative integer, ['0'..='9']")."""
+    for offset, limit in prepare(query_name).slices:
+        for word, number in (("OFFSET", offset), ("LIMIT", limit)):
+            if number is not None and number > MAX_OXIGRAPH_SLICE:
+                raise QueryError(source, f"{word} {number} is beyond {MAX_OXIGRAPH_SLICE}, the "
+                                 "largest pyoxigraph reads; no answer has that many rows")
 
 
 def from_oxigraph(result: Any, budget: Budget | None = None) -> QueryResult:
