@@ -288,11 +288,32 @@ def test_not_a_bag(tmp_path, capsys, make, what):
     assert code == 2 and what in one_line(err)
 
 
-def test_a_bad_metadata_yaml(tmp_path, capsys):
+@pytest.mark.parametrize("text,reason", [
+    # rosbags quoted PyYAML's multi-line message: "cannot read the bag: Could not load YAML
+    # from …/metadata.yaml: while parsing a flow sequence\n  in \"<unicode string>\", …"
+    ("rosbag2_bagfile_information: [1, 2\n",
+     "not valid YAML here (line 2, column 1: expected ',' or ']', but got '<stream end>')"),
+    ("rosbag2_bagfile_information:\n  version: 5\n   bad: indent\n",
+     "not valid YAML here (line 3, column 7: mapping values are not allowed here)"),
+    ("a: &x [1]\nb: *x\n",
+     "not valid YAML here (line 2, column 4: uses the alias *x; aliases are not allowed here)"),
+    ("just a string\n",
+     "not rosbag2 metadata (no rosbag2_bagfile_information mapping at the top level)"),
+])
+def test_a_bad_metadata_yaml(tmp_path, capsys, text, reason):
     b = bag(tmp_path / "b")
-    (b / "metadata.yaml").write_text("rosbag2_bagfile_information: [1, 2\n")
+    (b / "metadata.yaml").write_text(text)
     code, err = run(capsys, tmp_path, b)
-    assert code == 2 and "cannot read the bag" in one_line(err)
+    assert code == 2
+    assert one_line(err) == f"affordnav: {b / 'metadata.yaml'}: {reason}"
+    assert "\\n" not in err
+
+
+def test_metadata_yaml_that_is_not_utf8(tmp_path, capsys):
+    b = bag(tmp_path / "b")
+    (b / "metadata.yaml").write_bytes(b"\xff\xfe\x00garbage")
+    code, err = run(capsys, tmp_path, b)
+    assert code == 2 and one_line(err).startswith(f"affordnav: {b / 'metadata.yaml'}: not UTF-8")
 
 
 @pytest.mark.parametrize("text,what", [

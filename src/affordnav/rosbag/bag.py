@@ -125,6 +125,7 @@ class Bag:
                 raise SceneError(self.name, "not a rosbag2 directory (no metadata.yaml)")
             if meta.stat().st_size > MAX_METADATA_BYTES:
                 raise SceneError(self.name, f"metadata.yaml exceeds {MAX_METADATA_BYTES} bytes")
+            _check_metadata(meta)
         elif self.path.suffix not in (".mcap", ".db3"):
             raise SceneError(self.name, "not a rosbag2 bag (a directory, .mcap or .db3 file)")
         try:
@@ -298,6 +299,23 @@ def _same_definition(store: Any, conn: Any) -> bool:
                     (f[0].lower(), f[1]) for f in fields]:
                 return False
     return True
+
+
+def _check_metadata(meta: Path) -> None:
+    """Read ``metadata.yaml`` with affordnav's bounded YAML loader before rosbags does, so
+    that a corrupt file is one line naming it, the line and column and the reason (rosbags
+    quoted PyYAML's multi-line message, which reached the terminal as literal ``\\n``), and
+    an alias bomb is refused instead of expanded."""
+    from affordnav.inputs.files import read_input_text
+    from affordnav.inputs.yaml_safe import load_yaml
+
+    source = str(meta)
+    data = load_yaml(read_input_text(meta, limit=MAX_METADATA_BYTES,
+                                     what="rosbag2 metadata.yaml", source=source), source)
+    if not isinstance(data, dict) or not isinstance(data.get("rosbag2_bagfile_information"),
+                                                     dict):
+        raise SceneError(source, "not rosbag2 metadata (no rosbag2_bagfile_information "
+                         "mapping at the top level)")
 
 
 def _why(exc: BaseException) -> str:
