@@ -787,8 +787,8 @@ HOSTILE: list[Bad] = [
         r"q.rq: refused: more than 256 group patterns, UNION, OPTIONAL, MINUS and BIND \(the "
         r"next at line 1, column \d+\); rdflib nests each one a level deeper and fails near "
         r"500"),
-    Bad("sparql-long-triple-block", "SPARQL", "200 triples joined by '.' in one group",
-        "query", _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(200))
+    Bad("sparql-long-triple-block", "SPARQL", "2 500 triples joined by '.' in one group",
+        "query", _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500))
                         + " }"), 2,
         r"q.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
         r"limit; nested brackets and the triples joined by '\.' in one group each count a "

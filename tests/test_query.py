@@ -283,6 +283,23 @@ def test_a_slow_parse_is_under_the_time_limit(tmp_path: Path,
     assert err == ["affordnav: wide.rq: stopped after 2 s (the time limit; --timeout raises it)"]
 
 
+def test_a_group_of_a_thousand_triples_runs(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    """rdflib's parser recurses about ten frames per triple of a group: at Python's default
+    recursion limit a group of 100 could not be parsed; a query runs under
+    query_limits.RECURSION_LIMIT, which takes 1 000 (a group of 2 500 is still refused with
+    one clear line: the catalogue's sparql-long-triple-block)."""
+    import sys
+
+    rq = tmp_path / "long.rq"
+    triples = " .\n".join(f"  ?s <urn:x:p{i}> ?o{i}" for i in range(1000))
+    rq.write_text(f"SELECT ?s WHERE {{\n{triples}\n}}\n")
+    limit = sys.getrecursionlimit()
+    assert main(["query", str(PLAIN), str(rq), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out) == {"columns": ["s"], "rows": []}
+    assert sys.getrecursionlimit() == limit  # the command's own limit is left as it was
+
+
 # -- what rdflib cannot evaluate or parse (msgs-18) ----------------------------------------
 
 XSD_INT = "<http://www.w3.org/2001/XMLSchema#integer>"

@@ -14,6 +14,10 @@ child process (forked: the scene graph is already in memory and is shared, not c
 
 Where ``fork`` is not available (Windows, macOS' default) the query runs in this process and
 the limits on rows, characters and time are checked between rows only.
+
+Either way it runs under a recursion limit of :data:`RECURSION_LIMIT` frames: rdflib's SPARQL
+parser and evaluator recurse about ten frames per triple of a group, so at Python's default
+of 1 000 a group of 100 triples could not be parsed.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,6 +35,11 @@ from typing import Any, TypeVar
 from affordnav.errors import AffordnavError, QueryError, QueryTimeout, QueryTooLarge
 from affordnav.process_guard import die_with_parent
 
+#: frames a query may recurse: a group of 1 000 triples parses in ≈ 1 s at 20 000 (2 000
+#: triples then fail, as a clear "nests too deeply" error). Python 3.11's calls between
+#: Python functions take no C stack: 50 000 frames of rdflib's parser ran on the main
+#: thread's default stack without a crash
+RECURSION_LIMIT = 20_000
 DEFAULT_SECONDS = 30.0
 DEFAULT_ROWS = 100_000
 DEFAULT_CHARACTERS = 16_000_000
@@ -99,7 +109,8 @@ def _timeout(source: str, limits: QueryLimits) -> QueryTimeout:
 def run_limited(work: Callable[[Budget], T], limits: QueryLimits, source: str) -> T:
     """``work(budget)`` under ``limits``: in a forked child where possible (module doc)."""
     if "fork" not in multiprocessing.get_all_start_methods():
-        return work(Budget(limits, source))
+        with _deep_recursion():
+            return work(Budget(limits, source))
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
     child = context.Process(target=_child, args=(send, work, limits, source), daemon=True)
@@ -141,6 +152,17 @@ def _wait(receive: Any, child: Any, limits: QueryLimits, source: str) -> tuple[s
         f"ran out of the {limits.memory >> 20} MiB a query may use")
 
 
+@contextlib.contextmanager
+def _deep_recursion() -> Any:
+    """Raise the recursion limit to :data:`RECURSION_LIMIT` for a block (never lower it)."""
+    before = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(before, RECURSION_LIMIT))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(before)
+
+
 def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source: str) -> None:
     """Run ``work`` in the forked child and send ``("ok", result)`` or ``("error", exc)``."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command handles Ctrl-C and kills us
@@ -152,7 +174,8 @@ def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source
     signal.alarm(int(limits.seconds) + 2)
     _limit_memory(limits.memory)
     try:
-        message: tuple[str, Any] = ("ok", work(Budget(limits, source)))
+        with _deep_recursion():
+            message: tuple[str, Any] = ("ok", work(Budget(limits, source)))
     except AffordnavError as exc:
         message = ("error", exc)
     except MemoryError:
