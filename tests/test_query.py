@@ -381,8 +381,9 @@ def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
      r"^q\.rq: refused: more than 256 group patterns"),
     ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(257)) + " }",
      None),
-    # past the screen, rdflib's parser still recurses once per '.'-joined triple
-    ("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(200)) + " }",
+    # past the screen, rdflib's parser still recurses once per '.'-joined triple: 1 000
+    # parse under query_limits.RECURSION_LIMIT (test_a_group_of_a_thousand_triples_runs)
+    ("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500)) + " }",
      r"^q\.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
      r"limit; nested brackets and the triples joined by '\.' in one group each count a "
      r"level\)$"),
