@@ -126,7 +126,31 @@ def run_limited(work: Callable[[Budget], T], limits: QueryLimits, source: str) -
     kind, value = message
     if kind == "ok":
         return value
-    raise value
+    raise _rebuilt(value, source)
+
+
+def _portable(exc: AffordnavError) -> tuple[str, str, tuple[str, ...]]:
+    """An error as plain strings (its class's module and name, its arguments) for the pipe:
+    in the full test suite, pickling the error's class by reference failed with a
+    RecursionError in a child that had just parsed a query into Python's recursion limit,
+    though strings pickled; the command rebuilds the error from them (:func:`_rebuilt`)."""
+    args = exc.__reduce__()[1]
+    return (type(exc).__module__, type(exc).__qualname__, tuple(str(a) for a in args))
+
+
+def _rebuilt(value: Any, source: str) -> BaseException:
+    """The error a child sent, as :func:`_portable` wrote it (or as it was, if pickled)."""
+    if isinstance(value, BaseException):
+        return value
+    import importlib
+
+    module, name, args = value
+    try:
+        cls = getattr(importlib.import_module(module), name)
+        error = cls(*args)
+    except Exception:  # noqa: BLE001 - a class that takes other arguments: say what it said
+        return QueryError(source, " ".join(args))
+    return error if isinstance(error, BaseException) else QueryError(source, " ".join(args))
 
 
 def _wait(receive: Any, child: Any, limits: QueryLimits, source: str) -> tuple[str, Any]:
@@ -164,7 +188,8 @@ def _deep_recursion() -> Any:
 
 
 def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source: str) -> None:
-    """Run ``work`` in the forked child and send ``("ok", result)`` or ``("error", exc)``."""
+    """Run ``work`` in the forked child and send ``("ok", result)`` or ``("error", exc)``
+    (the error as :func:`_portable` strings)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command handles Ctrl-C and kills us
     # should the command itself be killed, the child must not run on: it dies with its
     # parent (Linux) and, everywhere, a second past the time limit (SIGALRM's default action
@@ -177,24 +202,24 @@ def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source
         with _deep_recursion():
             message: tuple[str, Any] = ("ok", work(Budget(limits, source)))
     except AffordnavError as exc:
-        message = ("error", exc)
+        message = ("error", _portable(exc))
     except MemoryError:
-        message = ("error", QueryTooLarge(
+        message = ("error", _portable(QueryTooLarge(
             source, f"the query needed more than the {limits.memory >> 20} MiB of memory a "
-            "query may use"))
+            "query may use")))
     except RecursionError:
         from affordnav.outputs.query import NESTS_TOO_DEEPLY_TO_EVALUATE
 
-        message = ("error", QueryError(source, NESTS_TOO_DEEPLY_TO_EVALUATE))
+        message = ("error", _portable(QueryError(source, NESTS_TOO_DEEPLY_TO_EVALUATE)))
     except Exception as exc:  # noqa: BLE001 - rdflib raises bare Exceptions, re.error, ...
         reason = " ".join(str(exc).split())[:300] or type(exc).__name__
-        message = ("error", QueryError(source, f"query failed: {reason}"))
+        message = ("error", _portable(QueryError(source, f"query failed: {reason}")))
     try:
         send.send(message)
     except Exception as exc:  # noqa: BLE001 - e.g. an answer too large to pickle in memory
         with contextlib.suppress(Exception):
-            send.send(("error", QueryTooLarge(
-                source, f"the answer could not be handed back ({type(exc).__name__})")))
+            send.send(("error", _portable(QueryTooLarge(
+                source, f"the answer could not be handed back ({type(exc).__name__})"))))
     finally:
         send.close()
         os._exit(0)
