@@ -38,7 +38,12 @@ from affordnav.errors import AffordnavError, QueryError, SceneError, UsageError
 from affordnav.inputs import ledger as input_ledger
 from affordnav.inputs.files import read_input_text
 from affordnav.knowledge import vocab
-from affordnav.outputs.query_limits import Budget, QueryLimits, run_limited
+from affordnav.outputs.query_limits import (
+    NESTS_TOO_DEEPLY_TO_EVALUATE,
+    Budget,
+    QueryLimits,
+    run_limited,
+)
 
 # Never let rdflib dereference a FROM / FROM NAMED IRI (it would download it).
 rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False
@@ -296,9 +301,6 @@ def _prepare_cached(path: str, mtime_ns: int, size: int) -> _Prepared:
     return _check(query, source, text, read_header(text, Path(path).stem), tuple(slices))
 
 
-#: the one line for a RecursionError while rdflib evaluates a query
-NESTS_TOO_DEEPLY_TO_EVALUATE = (
-    "the query nests too deeply for rdflib's SPARQL evaluator (Python's recursion limit)")
 #: the one line for a RecursionError while rdflib parses or translates a query
 NESTS_TOO_DEEPLY_TO_PARSE = (
     "the query nests too deeply for rdflib's SPARQL parser (Python's recursion limit; nested "

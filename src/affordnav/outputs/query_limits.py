@@ -35,6 +35,9 @@ from typing import Any, TypeVar
 from affordnav.errors import AffordnavError, QueryError, QueryTimeout, QueryTooLarge
 from affordnav.process_guard import die_with_parent
 
+#: the one line for a RecursionError while rdflib evaluates a query
+NESTS_TOO_DEEPLY_TO_EVALUATE = (
+    "the query nests too deeply for rdflib's SPARQL evaluator (Python's recursion limit)")
 #: frames a query may recurse: a group of 1 000 triples parses in ≈ 1 s at 20 000 (2 000
 #: triples then fail, as a clear "nests too deeply" error). Python 3.11's calls between
 #: Python functions take no C stack: 50 000 frames of rdflib's parser ran on the main
@@ -208,8 +211,6 @@ def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source
             source, f"the query needed more than the {limits.memory >> 20} MiB of memory a "
             "query may use")))
     except RecursionError:
-        from affordnav.outputs.query import NESTS_TOO_DEEPLY_TO_EVALUATE
-
         message = ("error", _portable(QueryError(source, NESTS_TOO_DEEPLY_TO_EVALUATE)))
     except Exception as exc:  # noqa: BLE001 - rdflib raises bare Exceptions, re.error, ...
         reason = " ".join(str(exc).split())[:300] or type(exc).__name__

@@ -206,7 +206,9 @@ class RdflibSource:
             self._load(store, lines, quads)
             return
         groups = None if predicates is None else statements_by_predicate(self.graph)
-        if groups is not None:  # the same, from the subject index grouped once per graph
+        # the same loop over the subject index grouped once per graph; written out twice, as a
+        # generator of (subject, object) pairs shared by both cost 10-15 % of this load
+        if groups is not None:
             for p in predicates:  # type: ignore[union-attr]
                 statements = groups.get(plain(p))
                 if not statements:
