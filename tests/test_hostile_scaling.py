@@ -57,3 +57,80 @@ def test_the_quadratic_literal_join_would_be_caught() -> None:
 
     growth = min(parse(160_000) for _ in range(2)) / min(parse(40_000) for _ in range(2))
     assert growth > bench_hostile.MAX_RATIO
+
+
+# -- explain --uncertain: what is kept per world, and the per-candidate look-ups -----------
+
+def _uncertain_corridor(chairs: int, uncertain: int) -> object:
+    """A corridor of ``chairs`` immovable chairs, the first ``uncertain`` of them possibly
+    moved aside already (P = 0.5 each, so the uncertain ones are the relevant states)."""
+    from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+
+    width = 2 * chairs + 3
+    rows = ["#" * width, "#" + "." * (width - 2) + "#", "#" * width]
+    objects = tuple(SceneObject(f"chair_{i}", "chair", ((2 + 2 * i, 1),), {"movable": False},
+                                {"movable": 0.5} if i < uncertain else {})
+                    for i in range(chairs))
+    return Scene(GridMap.from_rows(rows), Robot((1, 1), Heading.EAST),
+                 Task((1, 1), (width - 2, 1), "bookshelf"), objects, 0, "uncertain_corridor")
+
+
+def _counting_worlds(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
+    """Wrap the per-world evaluation: count the worlds alive at once (each Evaluated holds
+    map-sized distance fields) and every step through a world's candidates."""
+    import weakref
+
+    from affordnav.explanation import uncertainty
+
+    counts = {"evaluations": 0, "max_alive": 0, "candidate_steps": 0}
+    alive: weakref.WeakSet[object] = weakref.WeakSet()
+    real = uncertainty.evaluate_candidates
+
+    class Counted(tuple):  # type: ignore[type-arg]
+        def __iter__(self):  # type: ignore[no-untyped-def]
+            for c in super().__iter__():
+                counts["candidate_steps"] += 1
+                yield c
+
+    def evaluate(*args, **kwargs):  # type: ignore[no-untyped-def]
+        from dataclasses import replace
+
+        ev = replace(real(*args, **kwargs))
+        ev = replace(ev, candidates=Counted(ev.candidates))
+        counts["evaluations"] += 1
+        alive.add(ev)
+        counts["max_alive"] = max(counts["max_alive"], len(alive))
+        return ev
+
+    monkeypatch.setattr(uncertainty, "evaluate_candidates", evaluate)
+    return counts
+
+
+def test_uncertain_worlds_are_not_kept_alive(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each world's Evaluated holds the map's distance fields: keeping every one (the 1 024
+    exact worlds, or up to 4 096 sampled ones) needed 13 GB for 4 000 uncertain doors on a
+    300 × 300 map. Only a few may be alive at once, however many worlds there are."""
+    from affordnav.explanation.uncertainty import explain_uncertain
+
+    counts = _counting_worlds(monkeypatch)
+    explain_uncertain(_uncertain_corridor(12, 8), validate=False)  # 256 exact worlds
+    assert counts["evaluations"] >= 256
+    assert counts["max_alive"] <= 8, counts
+    counts.update(evaluations=0, max_alive=0)
+    explain_uncertain(_uncertain_corridor(12, 11), validate=False, samples=600)  # repeats
+    assert counts["max_alive"] <= 8, counts
+
+
+def test_uncertain_candidate_lookups_grow_linearly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each candidate was found in its representative world by a scan of that world's
+    candidates: n² steps for n candidates (53 of 85 s at 16 000 chairs). Steps through the
+    worlds' candidates must grow like n (a few worlds, two uncertain states)."""
+    from affordnav.explanation.uncertainty import explain_uncertain
+
+    counts = _counting_worlds(monkeypatch)
+    steps = []
+    for n in (100, 400):
+        counts["candidate_steps"] = 0
+        explain_uncertain(_uncertain_corridor(n, 2), validate=False)
+        steps.append(counts["candidate_steps"])
+    assert steps[1] / steps[0] <= bench_hostile.MAX_RATIO, steps

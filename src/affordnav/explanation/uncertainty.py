@@ -61,6 +61,11 @@ MAX_SAMPLES = 100_000
 #: exact enumeration covers at most 2**MAX_EXACT_LIMIT worlds
 MAX_EXACT_LIMIT = 16
 _DRAW_BLOCK = 4096
+#: sampled worlds drawn again reuse their tally rows; the memo is cleared beyond this many
+#: rows (candidates summed over the worlds kept, ≈ 100 bytes each)
+_MEMO_ROWS = 1 << 19
+#: representative worlds kept evaluated for the top factors' routes (others: evaluated again)
+_KEPT_WORLDS = 4
 
 
 @dataclass(frozen=True)
@@ -136,9 +141,10 @@ def relevant(
     """
     semantics = semantics or object_semantics(bundled())
     fixed = certain_states(scene)
+    by_id = {obj.id: obj for obj in scene.objects}  # scene.object(id) is a linear scan
     out = []
     for (oid, a) in states:
-        obj = scene.object(oid)
+        obj = by_id[oid]
         others = [b for b in obj.affordances if b != a and (oid, b) in states]
         base = {b: fixed[(oid, b)] for b in obj.affordances if (oid, b) in fixed}
         for values in itertools.product((False, True), repeat=len(others)):
@@ -313,52 +319,77 @@ def explain_uncertain(
         error = hoeffding_epsilon(len(pairs), worlds, delta) * utility_range(
             scene, cost_profile, lam, connectivity, c0_pessimistic
         )
-    memo: dict[tuple[bool, ...], Evaluated] = {}
+    # What a world contributes to the tallies, kept for worlds drawn again (sampled worlds
+    # repeat when there are few uncertain states): whether it is blocked and each
+    # candidate's (tally, utility, restores), not its Evaluated, which holds map-sized
+    # distance fields (1 024 of them, the exact default, on a 4 000 000-cell map would not
+    # fit in memory). Exact worlds are each enumerated once, so they are not kept at all.
+    memo: dict[tuple[bool, ...], tuple[bool, list[tuple[_Tally, float, bool]]]] = {}
+    memo_rows = 0
     for values, weight in draws:
-        evaluated = memo.get(values)
-        if evaluated is None:
+        summary = memo.get(values)
+        if summary is None:
             evaluated = evaluate_world(values)[1]
-            memo[values] = evaluated
-            if method == "sampled" and len(memo) > 4096:
-                memo.clear()
-        if math.isinf(evaluated.baseline.cost):
+            summary = (math.isinf(evaluated.baseline.cost),
+                       [(tallies[(c.object_id, c.affordance)], c.utility, c.restores_feasibility)
+                        for c in evaluated.candidates])
+            del evaluated
+            if method == "sampled":
+                if memo_rows + len(summary[1]) > _MEMO_ROWS:
+                    memo.clear()
+                    memo_rows = 0
+                memo[values] = summary
+                memo_rows += len(summary[1])
+        blocked, rows = summary
+        if blocked:
             p_blocked += weight
         p_world = probability(values)
-        for c in evaluated.candidates:
-            t = tallies[(c.object_id, c.affordance)]
-            t.eu += weight * c.utility
-            if c.restores_feasibility:
+        for t, utility, restores in rows:
+            t.eu += weight * utility
+            if restores:
                 t.restores += weight
-            helps = c.utility > 0
+            helps = utility > 0
             if (helps, p_world) > (t.rep_helps, t.rep_p):
                 t.rep, t.rep_p, t.rep_helps = values, p_world, helps
     memo.clear()
 
-    # the representative worlds, evaluated again (only those few are kept)
+    # the representative worlds, evaluated again one at a time: each candidate is taken from
+    # its own world (looked up by key, not by a scan of the world's candidates per pair); a
+    # few worlds are kept for the top factors' routes, the others evaluated again if needed
     fallback = tuple(False for _ in variables)
-    reps: dict[tuple[bool, ...], tuple[Scene, Evaluated]] = {}
-    for t in tallies.values():
-        key = t.rep if t.rep is not None else fallback
-        if key not in reps:
-            reps[key] = evaluate_world(key)
+    rep_key = {key: (t.rep if t.rep is not None else fallback) for key, t in tallies.items()}
+    kept: dict[tuple[bool, ...], tuple[Scene, Evaluated]] = {}
+    seen: dict[State, Candidate] = {}
+    wanted: dict[tuple[bool, ...], set[State]] = {}
+    for key, values in rep_key.items():
+        wanted.setdefault(values, set()).add(key)
+    for values, keys in wanted.items():
+        world, ev = evaluate_world(values)
+        for c in ev.candidates:
+            if (c.object_id, c.affordance) in keys:
+                seen.setdefault((c.object_id, c.affordance), c)
+        if len(kept) < _KEPT_WORLDS:
+            kept[values] = (world, ev)
+        del world, ev
     unc: list[UncertainCandidate] = []
-    by_key: dict[int, tuple[Scene, Evaluated]] = {}
+    world_of: dict[int, tuple[bool, ...]] = {}
     for p in pairs:
-        t = tallies[(p.object_id, p.affordance)]
-        key = t.rep if t.rep is not None else fallback
-        world, ev = reps[key]
-        seen = next(c for c in ev.candidates
-                    if (c.object_id, c.affordance) == (p.object_id, p.affordance))
-        cand = replace(seen, utility=t.eu)
-        by_key[id(cand)] = (world, ev)
+        key = (p.object_id, p.affordance)
+        t = tallies[key]
+        cand = replace(seen[key], utility=t.eu)
+        world_of[id(cand)] = rep_key[key]
         unc.append(UncertainCandidate(cand, _p_unfulfilled(scene, p, probs, fixed), t.restores,
                                       t.eu, max(t.rep_p, 0.0)))
+    del seen
     by_candidate = {id(u.candidate): u for u in unc}
     ranked = ranking_.rank_by([u.candidate for u in unc], ranking, beta)
     top = ranking_.top_factors(ranked, top_k)
     factors = []
     for i, c in enumerate(top):
-        world, ev = by_key[id(c)]
+        values = world_of[id(c)]
+        if values not in kept:
+            kept[values] = evaluate_world(values)
+        world, ev = kept[values]
         u = by_candidate[id(c)]
         factors.append(Factor(
             rank=i + 1,
@@ -368,8 +399,10 @@ def explain_uncertain(
                                                 semantics, ev),
             sentence=hedged(c, scene.task.goal_label, u.p_unfulfilled, vocab),
         ))
+    del kept
+    by_id = {obj.id: obj for obj in scene.objects}
     modal_world, modal = evaluate_world(tuple(
-        probs[s] > 0.5 or (probs[s] == 0.5 and scene.object(s[0]).affordances[s[1]])
+        probs[s] > 0.5 or (probs[s] == 0.5 and by_id[s[0]].affordances[s[1]])
         for s in variables
     ))
     status = _status(modal.baseline.cost, factors)
