@@ -134,3 +134,62 @@ def test_uncertain_candidate_lookups_grow_linearly(monkeypatch: pytest.MonkeyPat
         explain_uncertain(_uncertain_corridor(n, 2), validate=False)
         steps.append(counts["candidate_steps"])
     assert steps[1] / steps[0] <= bench_hostile.MAX_RATIO, steps
+
+
+# -- tables and look-ups by id: info and query -----------------------------------------------
+
+def _wide_scene(n: int) -> object:
+    """n chairs and one cart of n cells (its cells column is ≈ 10n characters wide)."""
+    from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
+
+    side = 4 * int(n ** 0.5) + 6
+    cart = tuple((x, y) for y in range(side // 2, side) for x in range(side))[:n]
+    spots = [(x, y) for y in range(1, side // 2 - 1, 2) for x in range(1, side - 1, 2)][:n]
+    assert len(spots) == n and len(cart) == n
+    objects = (SceneObject("cart_1", "cart", cart, {"movable": False}),
+               *(SceneObject(f"chair_{i}", "chair", (c,), {"movable": False})
+                 for i, c in enumerate(spots)))
+    return Scene(GridMap.empty(side, side), Robot((0, 0), Heading.EAST),
+                 Task((0, 0), (side - 1, 0), "bookshelf"), objects, 0, "wide")
+
+
+def test_info_grows_linearly() -> None:
+    """``info`` asked ``scene.object(id)`` (a scan of all objects) once per object, and
+    padded every row to the widest value: 16 000 objects took 10 s in the scans, and a cart
+    of n cells made each of the n rows ≈ 10n characters. Steps through the objects and the
+    text's length must grow like n."""
+    from affordnav.cli.info import describe
+
+    class Counted(tuple):  # type: ignore[type-arg]
+        steps = 0
+
+        def __iter__(self):  # type: ignore[no-untyped-def]
+            for o in super().__iter__():
+                Counted.steps += 1
+                yield o
+
+    steps, chars = [], []
+    for n in (200, 800):
+        scene = _wide_scene(n)
+        object.__setattr__(scene, "objects", Counted(scene.objects))  # type: ignore[attr-defined]
+        Counted.steps = 0
+        chars.append(len(describe(scene)))  # type: ignore[arg-type]
+        steps.append(Counted.steps)
+    assert steps[1] / steps[0] <= bench_hostile.MAX_RATIO, steps
+    assert chars[1] / chars[0] <= bench_hostile.MAX_RATIO, chars
+
+
+def test_query_table_grows_linearly() -> None:
+    """``query --format table`` padded every row to the widest value: an answer of 27 000
+    rows beside one 38 000-character literal (a map's an:occupancyRows) was a gigabyte."""
+    from rdflib import Literal, URIRef
+
+    from affordnav.cli.query import to_table
+    from affordnav.outputs.query import QueryResult
+
+    chars = []
+    for n in (500, 2000):
+        rows = [(Literal("." * n), URIRef("urn:x#map"))]
+        rows += [(Literal(i), URIRef(f"urn:x#s{i}")) for i in range(n)]
+        chars.append(len(to_table(QueryResult(("o", "s"), tuple(rows)))))
+    assert chars[1] / chars[0] <= bench_hostile.MAX_RATIO, chars

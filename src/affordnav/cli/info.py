@@ -6,6 +6,7 @@ import argparse
 
 from affordnav.cli import COMMANDS
 from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.outputs import table
 from affordnav.scene.model import Scene
 from affordnav.scene.relations import relation_in
 from affordnav.validation import load
@@ -67,9 +68,6 @@ def describe(scene: Scene, kb: KnowledgeBase | None = None) -> str:
     if not rows:
         lines.append("no objects")
         return "\n".join(lines)
-    widths = [max(len(h), *(len(row[i]) for row in rows)) for i, h in enumerate(header)]
-    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
-    lines.append(fmt.format(*header).rstrip())
-    lines.append(fmt.format(*("-" * w for w in widths)).rstrip())
-    lines.extend(fmt.format(*row).rstrip() for row in rows)
+    head, rule, *body = table.aligned(header, rows)
+    lines += [head, rule.rstrip(), *body]
     return "\n".join(lines)

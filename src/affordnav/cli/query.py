@@ -18,6 +18,7 @@ from affordnav.cli import COMMANDS
 from affordnav.errors import UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs import query_limits as limits_
+from affordnav.outputs import table
 from affordnav.outputs.query import (
     QueryResult,
     bundled_queries,
@@ -150,10 +151,7 @@ def _short(term: Node | None) -> str:
 def to_table(result: QueryResult) -> str:
     """Aligned columns for reading; TBox terms as ``an:``, scene individuals by local name."""
     cells = [[_short(t) for t in row] for row in result.rows]
-    widths = [max([len(c), *(len(r[i]) for r in cells)]) for i, c in enumerate(result.columns)]
-    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
-    lines = [fmt.format(*result.columns).rstrip(), fmt.format(*("-" * w for w in widths))]
-    lines += [fmt.format(*r).rstrip() for r in cells]
+    lines = table.aligned(result.columns, cells)
     n = len(result.rows)
     lines.append(f"({n} row{'s' if n != 1 else ''})")
     return "\n".join(lines) + "\n"

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import enum
 import math
+import weakref
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -25,6 +27,30 @@ Cell = tuple[int, int]
 
 #: the map-row characters as bytes: ``#`` a wall, ``.`` a free cell (and the row separator)
 _WALL, _FREE, _NEWLINE = np.uint8(ord("#")), np.uint8(ord(".")), np.uint8(ord("\n"))
+
+
+#: id(scene) -> (a weak reference to the scene, its objects by id); an entry goes when its
+#: scene does (the weak reference's callback), so a later scene with the same id() never
+#: sees it (the ``is`` check in :func:`_objects_by_id` guards that as well)
+_BY_ID: dict[int, tuple[weakref.ref[Scene], dict[str, SceneObject]]] = {}
+
+
+def _objects_by_id(scene: Scene) -> dict[str, SceneObject]:
+    """``scene``'s objects by id, built once per scene (the scene is frozen: its objects
+    never change). Ids are unique (``Scene.__post_init__``)."""
+    key = id(scene)
+    entry = _BY_ID.get(key)
+    if entry is not None and entry[0]() is scene:
+        return entry[1]
+    index = {o.id: o for o in scene.objects}
+    _BY_ID[key] = (weakref.ref(scene, partial(_drop, key)), index)
+    return index
+
+
+def _drop(key: int, ref: weakref.ref[Scene]) -> None:
+    entry = _BY_ID.get(key)
+    if entry is not None and entry[0] is ref:
+        del _BY_ID[key]
 
 
 def _invalid(reason: str) -> InvalidScene:
@@ -301,13 +327,14 @@ class Scene:
 
     # -- lookup ---------------------------------------------------------------------------
     def object(self, object_id: str) -> SceneObject:
-        """The object with this id: a linear scan (callers asking once per candidate keep
-        their own index, as reasoning/costs.py and explanation/explainer.py do; the model
-        stores nothing but its fields, so ``vars(scene)`` stays the fields)."""
-        for obj in self.objects:
-            if obj.id == object_id:
-                return obj
-        raise KeyError(f"no object {object_id!r} in scene {self.name!r}")
+        """The object with this id, from an index by id built on the first call (a scan per
+        call made every caller that asks once per object quadratic: ``info`` of 16 000
+        objects took 10 s in this method). The index lives beside the scene, not in it, so
+        ``vars(scene)`` stays the fields; see :func:`_objects_by_id`."""
+        obj = _objects_by_id(self).get(object_id)
+        if obj is None:
+            raise KeyError(f"no object {object_id!r} in scene {self.name!r}")
+        return obj
 
     # -- changes (each returns a new Scene) ------------------------------------------------
     def with_object(self, obj: SceneObject) -> Scene:
