@@ -389,6 +389,29 @@ def _tbox_without(text: str) -> Callable[[Path], list[str]]:
     return case
 
 
+def _class_chain(n: int) -> bytes:
+    """n owl:Class elements, each rdfs:subClassOf the one before (n²/2 pairs once closed)."""
+    return b"".join(b'<owl:Class rdf:about="urn:x:c%d"><rdfs:subClassOf rdf:resource="urn:x:c%d"/>'
+                    b"</owl:Class>\n" % (i, i - 1) for i in range(1, n))
+
+
+def _owl_with_chain(n: int) -> bytes:
+    data = owl_text()
+    end = data.rindex(b"</rdf:RDF>")
+    return data[:end] + _class_chain(n) + data[end:]
+
+
+def _tbox_with_chain(n: int) -> Callable[[Path], list[str]]:
+    """``info`` with a TBox copy that ends in a chain of n subclasses."""
+    def case(tmp: Path) -> list[str]:
+        data = (ROOT / "ontology" / "affordnav.owl").read_bytes()
+        end = data.rindex(b"</rdf:RDF>")
+        path = tmp / "tbox.owl"
+        path.write_bytes(data[:end] + _class_chain(n) + data[end:])
+        return ["--tbox", str(path), str(JSON)]
+    return case
+
+
 def _socket_case(tmp: Path) -> list[str]:
     path = tmp / "scene.json"
     server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -672,6 +695,10 @@ HOSTILE: list[Bad] = [
     Bad("tbox-direction-phrase", "TBox", "--tbox with an:front's an:phrase deleted", "info",
         _tbox_without('<phrase xml:lang="en">in front of me</phrase>'), 2,
         r"\S*tbox.owl: an:front: lacks an:phrase", names="tbox.owl"),
+    Bad("tbox-class-chain", "TBox", "--tbox ending in a chain of 2 000 subclasses", "info",
+        _tbox_with_chain(2000), 2,
+        r"\S*tbox.owl: class hierarchy: more than 1000000 class-superclass pairs once closed "
+        r"transitively", names="tbox.owl"),
     Bad("shapes-fifo", "file", "--shapes a FIFO", "info",
         lambda tmp: ["--shapes", str(_fifo(tmp, "shapes.ttl")), str(JSON)], 2,
         r"\S*shapes.ttl: file: is a FIFO \(named pipe\), not a regular file",
@@ -959,6 +986,10 @@ CATALOGUE: list[Bad] = [
                   + b"</rdf:RDF>"), 2,
         r"{name}: refused: more than 750000 XML elements and property attributes, each an "
         r"RDF statement \(the limit of a scene file\)"),
+    Bad("class-chain", "file", "a scene with 2 000 classes each a subclass of the one before",
+        "explain", lazy_file("scene.owl", lambda: _owl_with_chain(2000)), 2,
+        r"{name}: class hierarchy: more than 1000000 class-superclass pairs once closed "
+        r"transitively \(a chain of n subclasses has n²/2\); affordnav refuses such a hierarchy"),
     Bad("unknown-suffix", "file", "a scene named scene.ttl", "validate",
         file_case("scene.ttl", b"x"), 2, r"scene.ttl: unknown scene format '.ttl'"),
     # XML attacks

@@ -193,3 +193,53 @@ def test_query_table_grows_linearly() -> None:
         rows += [(Literal(i), URIRef(f"urn:x#s{i}")) for i in range(n)]
         chars.append(len(to_table(QueryResult(("o", "s"), tuple(rows)))))
     assert chars[1] / chars[0] <= bench_hostile.MAX_RATIO, chars
+
+
+# -- the rule engine's closed tables: refused within the limit, not built past it ----------
+
+def test_schema_closure_stops_at_its_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A chain of n subclasses closes into n²/2 pairs (a scene or --tbox with 8 000 took
+    60 s and 4.9 GB). Past MAX_PAIRS it is refused, after work bounded by the limit: the
+    closure's steps are the same for a chain of 4n as of n."""
+    from rdflib import OWL, RDF, RDFS, Graph, URIRef
+
+    from affordnav.errors import TBoxError
+    from affordnav.knowledge import rules, schema
+
+    monkeypatch.setattr(schema, "MAX_PAIRS", 5_000)
+
+    def chain(n: int) -> Graph:
+        g = Graph()
+        for i in range(1, n):
+            g.add((URIRef(f"urn:x:c{i}"), RDFS.subClassOf, URIRef(f"urn:x:c{i - 1}")))
+        return g
+
+    steps = []
+    for n in (500, 2000):
+        calls = [0]
+        real = schema._closure
+
+        def closure(edges, nodes, what, calls=calls, real=real):  # type: ignore[no-untyped-def]
+            class Counting(dict):  # type: ignore[type-arg]
+                def get(self, key, default=None):  # type: ignore[no-untyped-def]
+                    calls[0] += 1
+                    return super().get(key, default)
+            return real(Counting(edges), nodes, what)
+
+        monkeypatch.setattr(schema, "_closure", closure)
+        with pytest.raises(TBoxError, match="more than 5000 class-superclass pairs"):
+            rules.compile_rules(chain(n), source="chain.owl")
+        monkeypatch.setattr(schema, "_closure", real)
+        steps.append(calls[0])
+    assert steps[1] <= 1.5 * steps[0], steps
+
+    from rdflib.collection import Collection
+
+    g = Graph()  # owl:AllDisjointClasses of n members: n² pairs at once
+    members = [URIRef(f"urn:x:d{i}") for i in range(200)]
+    head, node = URIRef("urn:x:list"), URIRef("urn:x:all")
+    Collection(g, head, members)
+    g.add((node, RDF.type, OWL.AllDisjointClasses))
+    g.add((node, OWL.members, head))
+    with pytest.raises(TBoxError, match="more than 5000 pairs of disjoint classes"):
+        rules.compile_rules(g, source="disjoint.owl")

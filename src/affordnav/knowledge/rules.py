@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from rdflib import OWL, Graph, URIRef
 
 from affordnav.errors import TBoxError
-from affordnav.knowledge.schema import Schema, build_schema
+from affordnav.knowledge.schema import Schema, SchemaTooLarge, build_schema
 from affordnav.knowledge.swrl import (
     ClassAtom,
     DataPropertyAtom,
@@ -149,3 +149,5 @@ def compile_rules(*graphs: Graph, source: str = "<TBox>") -> RuleProgram:
         return RuleProgram(tuple(rules), schema, rule_vocabulary(rules, schema))
     except RuleError as exc:
         raise TBoxError(source, "SWRL", str(exc)) from None
+    except SchemaTooLarge as exc:
+        raise TBoxError(source, "class hierarchy", str(exc)) from None

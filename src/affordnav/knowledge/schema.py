@@ -33,6 +33,8 @@ from rdflib import OWL, RDF, RDFS, Graph, URIRef
 from rdflib.collection import Collection
 from rdflib.term import Node
 
+from affordnav.errors import AffordnavError
+
 #: predicates whose presence in an ABox means it carries schema the engine must read
 SCHEMA_PREDICATES: tuple[URIRef, ...] = (
     RDFS.subClassOf, OWL.equivalentClass, RDFS.subPropertyOf, OWL.equivalentProperty,
@@ -53,10 +55,33 @@ def is_restriction_key(cls: Node) -> bool:
     return str(cls).startswith(_KEY)
 
 
+#: at most this many (class, superclass) pairs, (property, superproperty) pairs or disjoint
+#: pairs: the tables are closed, so a chain of n subclasses holds n²/2 pairs (a chain of
+#: 8 000 classes took 60 s and 4.9 GB); the bundled TBox has 78 and 840
+MAX_PAIRS = 1_000_000
+
+
+class SchemaTooLarge(AffordnavError):
+    """The closed tables of an ontology's axioms would exceed :data:`MAX_PAIRS` (exit code 2;
+    :func:`affordnav.knowledge.rules.compile_rules` reports it as a TBoxError)."""
+
+    exit_code = 2
+
+    def __init__(self, what: str, found: int) -> None:
+        self.what, self.found = what, found
+        super().__init__(f"more than {MAX_PAIRS} {what} once closed transitively (a chain "
+                         "of n subclasses has n²/2); affordnav refuses such a hierarchy")
+
+    def __reduce__(self) -> tuple[type[SchemaTooLarge], tuple[str, int]]:
+        return (type(self), (self.what, self.found))
+
+
 def _closure(edges: Mapping[URIRef, set[URIRef]],
-             nodes: Iterable[URIRef]) -> dict[URIRef, frozenset[URIRef]]:
-    """Reflexive-transitive closure of ``edges`` for every node."""
+             nodes: Iterable[URIRef], what: str) -> dict[URIRef, frozenset[URIRef]]:
+    """Reflexive-transitive closure of ``edges`` for every node, refused (SchemaTooLarge)
+    as soon as it holds more than MAX_PAIRS pairs, so the work stops within the limit."""
     out: dict[URIRef, frozenset[URIRef]] = {}
+    total = 0
     for start in nodes:
         seen = {start}
         stack = [start]
@@ -65,8 +90,18 @@ def _closure(edges: Mapping[URIRef, set[URIRef]],
                 if nxt not in seen:
                     seen.add(nxt)
                     stack.append(nxt)
+            if total + len(seen) > MAX_PAIRS:
+                raise SchemaTooLarge(what, total + len(seen))
+        total += len(seen)
         out[start] = frozenset(seen)
     return out
+
+
+def _check_pairs(count: int) -> None:
+    """Refuse a table of disjoint pairs before it grows past MAX_PAIRS (an upper bound:
+    pairs already present are counted again)."""
+    if count > MAX_PAIRS:
+        raise SchemaTooLarge("pairs of disjoint classes", count)
 
 
 def _invert(table: Mapping[URIRef, frozenset[URIRef]]) -> dict[URIRef, frozenset[URIRef]]:
@@ -216,6 +251,7 @@ class _Reader:
         for node in g.subjects(RDF.type, OWL.AllDisjointClasses):
             for lst in g.objects(node, OWL.members):
                 dm = [m for m in _list(g, lst) if isinstance(m, URIRef)]
+                _check_pairs(len(self.disjoint) + len(dm) * (len(dm) - 1))
                 self.disjoint.update((a, b) for a in dm for b in dm if a != b)
 
 
@@ -226,7 +262,7 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
         r.read(g)
 
     props: set[URIRef] = set(r.sub_p) | {q for qs in r.sub_p.values() for q in qs}
-    superprops = _closure(r.sub_p, props)
+    superprops = _closure(r.sub_p, props, "property-superproperty pairs")
     subprops = _invert(superprops)
 
     def sp(p: URIRef) -> frozenset[URIRef]:
@@ -242,7 +278,7 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
     # classify to a fixpoint: restriction subsumption (scm-svf1/2, scm-avf1/2) and
     # membership of every class whose supers contain all conjuncts of a definition
     while True:
-        supers = _closure(edges, classes)
+        supers = _closure(edges, classes, "class-superclass pairs")
         size = sum(len(v) for v in edges.values())
         for k1, p1, d1, kind1 in restrictions:
             for k2, p2, d2, kind2 in restrictions:
@@ -261,8 +297,10 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
     subs = _invert(supers)
     disjoint: set[tuple[URIRef, URIRef]] = set()
     for c, d in r.disjoint:
-        for c2 in subs.get(c, frozenset((c,))):
-            for d2 in subs.get(d, frozenset((d,))):
+        below_c, below_d = subs.get(c, frozenset((c,))), subs.get(d, frozenset((d,)))
+        _check_pairs(len(disjoint) + 2 * len(below_c) * len(below_d))
+        for c2 in below_c:
+            for d2 in below_d:
                 disjoint.add((c2, d2))
                 disjoint.add((d2, c2))
     return Schema(
