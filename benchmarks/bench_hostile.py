@@ -11,7 +11,9 @@ work could grow faster than the input:
 - ``huge-literal``: an RDF/XML scene whose ``an:occupancyRows`` literal has n lines (a 2 × n
   map) — ``read``, ``validate``, ``explain``;
 - ``one-line``: an RDF/XML scene of n objects written on one line (no line break at all) —
-  ``read``, ``explain``.
+  ``read``, ``explain``;
+- ``restrictions``: an RDF/XML scene that declares n classes of its own, each a subclass of
+  ``∃p.<the next>`` (restriction subsumption compared every pair) — ``read``, ``infer``.
 
 For each case the script times n and 4n (interleaved, best of ``--repeats``), per stage, in
 CPU seconds of this process (``time.process_time``: the machine is shared, and other jobs'
@@ -208,12 +210,34 @@ def one_line(n: int, work: Path) -> Stages:
     return stages
 
 
+def restrictions(n: int, work: Path) -> Stages:
+    """The library scene carrying n classes of its own, each ``⊑ ∃urn:x:p.<the next>``: the
+    rule engine classifies the scene's axioms with the TBox's (restriction subsumption tried
+    every restriction against every other, quadratic)."""
+    from affordnav.reasoning.rules import infer
+    from affordnav.scene.owl_io import read_scene_graph
+
+    data = _library_owl()
+    extra = b"".join(
+        b'<owl:Class rdf:about="urn:x:c%d"><rdfs:subClassOf><owl:Restriction><owl:onProperty '
+        b'rdf:resource="urn:x:p"/><owl:someValuesFrom rdf:resource="urn:x:c%d"/>'
+        b"</owl:Restriction></rdfs:subClassOf></owl:Class>\n" % (i, i + 1) for i in range(n))
+    end = data.rindex(b"</rdf:RDF>")
+    path = work / f"restrictions_{n}.owl"
+    path.write_bytes(data[:end] + extra + data[end:])
+    stages: Stages = {}
+    graph = _timed(stages, "read", lambda: read_scene_graph(path))
+    _timed(stages, "infer", lambda: infer(graph))  # type: ignore[arg-type]
+    return stages
+
+
 CASES = {c.name: c for c in (
     Case("one-cell", 500, one_cell, "objects on one cell"),
     Case("many-cells", 2000, many_cells, "cells of one object"),
     Case("many-affordances", 1000, many_affordances, "affordance individuals of one object"),
     Case("huge-literal", 20_000, huge_literal, "lines of the an:occupancyRows literal"),
     Case("one-line", 250, one_line, "objects on one line of RDF/XML"),
+    Case("restrictions", 1000, restrictions, "restriction classes a scene declares"),
 )}
 
 

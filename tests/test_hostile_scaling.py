@@ -22,7 +22,7 @@ import bench_hostile  # noqa: E402
 
 #: n per case: large enough that a quadratic stage would dominate its 4n run
 SMALL = {"one-cell": 1000, "many-cells": 4000, "many-affordances": 1000,
-         "huge-literal": 50_000, "one-line": 500}
+         "huge-literal": 50_000, "one-line": 500, "restrictions": 1000}
 
 
 @pytest.mark.timeout(900)

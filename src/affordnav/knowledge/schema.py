@@ -275,23 +275,35 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
     restrictions = [(k, p, d, "some") for k, p, d in r.some] + [
         (k, p, d, "all") for k, p, d in r.only]
     classes |= {k for k, *_ in restrictions} | {d for _, _, d, _ in restrictions}
+    # the restrictions by kind and filler: restriction subsumption pairs k1 with the k2 whose
+    # filler is among d1's superclasses (each restriction against every other was quadratic:
+    # a scene of 4 000 restriction classes took 22 s, x4.2 per doubling)
+    by_filler: dict[tuple[str, URIRef], list[tuple[URIRef, URIRef]]] = defaultdict(list)
+    for k, p, d, kind in restrictions:
+        by_filler[(kind, d)].append((k, p))
     # classify to a fixpoint: restriction subsumption (scm-svf1/2, scm-avf1/2) and
     # membership of every class whose supers contain all conjuncts of a definition
     while True:
         supers = _closure(edges, classes, "class-superclass pairs")
         size = sum(len(v) for v in edges.values())
         for k1, p1, d1, kind1 in restrictions:
-            for k2, p2, d2, kind2 in restrictions:
-                if k1 == k2 or kind1 != kind2:
-                    continue
-                if kind1 == "some" and p2 in sp(p1) and d2 in supers[d1]:
-                    edges[k1].add(k2)
-                if kind1 == "all" and p1 in sp(p2) and d2 in supers[d1]:
-                    edges[k1].add(k2)
-        for c, conj in r.intersections:
-            for x in classes:
-                if x != c and conj <= supers[x]:
-                    edges[x].add(c)
+            for d2 in supers[d1]:
+                for k2, p2 in by_filler.get((kind1, d2), ()):
+                    if k1 == k2:
+                        continue
+                    if kind1 == "some" and p2 in sp(p1):
+                        edges[k1].add(k2)
+                    if kind1 == "all" and p1 in sp(p2):
+                        edges[k1].add(k2)
+        if r.intersections:
+            # a class holding every conjunct is below each, so below the one with the fewest
+            # subclasses: only those are tried (not every class against every definition)
+            below = _invert(supers)
+            for c, conj in r.intersections:
+                fewest = min((below.get(d, frozenset()) for d in conj), key=len)
+                for x in fewest:
+                    if x != c and conj <= supers[x]:
+                        edges[x].add(c)
         if sum(len(v) for v in edges.values()) == size:
             break
     subs = _invert(supers)
