@@ -412,6 +412,25 @@ def _tbox_with_chain(n: int) -> Callable[[Path], list[str]]:
     return case
 
 
+def _owl_with_namespaces(n: int) -> bytes:
+    """The library scene with n more elements, each declaring a namespace of its own."""
+    data = owl_text()
+    end = data.rindex(b"</rdf:RDF>")
+    extra = b"".join(b'<rdf:Description xmlns:n%d="urn:ns%d#" rdf:about="urn:x:d%d">'
+                     b"<n%d:p>v</n%d:p></rdf:Description>\n" % (i, i, i, i, i) for i in range(n))
+    return data[:end] + extra + data[end:]
+
+
+def _shapes_with_prefixes(n: int) -> Callable[[Path], list[str]]:
+    """``info`` with a copy of the shapes that declares n more prefixes."""
+    def case(tmp: Path) -> list[str]:
+        path = tmp / "shapes.ttl"
+        path.write_bytes(b"".join(b"@prefix n%d: <urn:ns%d#> .\n" % (i, i) for i in range(n))
+                         + (ROOT / "shapes" / "scene.shapes.ttl").read_bytes())
+        return ["--shapes", str(path), str(JSON)]
+    return case
+
+
 def _socket_case(tmp: Path) -> list[str]:
     path = tmp / "scene.json"
     server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -699,6 +718,10 @@ HOSTILE: list[Bad] = [
         _tbox_with_chain(2000), 2,
         r"\S*tbox.owl: class hierarchy: more than 1000000 class-superclass pairs once closed "
         r"transitively", names="tbox.owl"),
+    Bad("shapes-many-prefixes", "file", "--shapes declaring 1 025 more prefixes", "info",
+        _shapes_with_prefixes(1025), 2,
+        r"\S*shapes.ttl: file: refused: more than 1024 prefix declarations; the bundled shapes "
+        r"need about twenty", names="shapes.ttl"),
     Bad("shapes-fifo", "file", "--shapes a FIFO", "info",
         lambda tmp: ["--shapes", str(_fifo(tmp, "shapes.ttl")), str(JSON)], 2,
         r"\S*shapes.ttl: file: is a FIFO \(named pipe\), not a regular file",
@@ -990,6 +1013,10 @@ CATALOGUE: list[Bad] = [
         "explain", lazy_file("scene.owl", lambda: _owl_with_chain(2000)), 2,
         r"{name}: class hierarchy: more than 1000000 class-superclass pairs once closed "
         r"transitively \(a chain of n subclasses has n²/2\); affordnav refuses such a hierarchy"),
+    Bad("many-namespaces", "file", "a scene declaring 1 025 XML namespaces", "validate",
+        lazy_file("scene.owl", lambda: _owl_with_namespaces(1025)), 2,
+        r"{name}: refused: more than 1024 distinct XML namespace declarations \(line \d+\); a "
+        r"scene needs about ten"),
     Bad("unknown-suffix", "file", "a scene named scene.ttl", "validate",
         file_case("scene.ttl", b"x"), 2, r"scene.ttl: unknown scene format '.ttl'"),
     # XML attacks

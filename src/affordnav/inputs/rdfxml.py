@@ -14,7 +14,9 @@ size: no handler keeps any data) and refuses, before rdflib builds anything:
   ≈ 2 KiB each), a text node of more than MAX_LITERAL_CHARS characters, an integer literal of
   more than MAX_INTEGER_CHARS characters (Python refuses to convert 4 300 digits and more)
   or outside MIN_INTEGER..MAX_INTEGER (pyoxigraph's 64 bits: the native SHACL engine would
-  see an ill-typed literal, so a shape comparing it would pass it silently);
+  see an ill-typed literal, so a shape comparing it would pass it silently), more than
+  MAX_NAMESPACES distinct namespace declarations (rdflib's binding of each is linear in
+  those before it);
 - encodings the parser cannot read (a multi-byte codec named in the XML declaration).
 
 What a file that is not RDF/XML holds instead (JSON, Turtle) is told from a bounded prefix.
@@ -66,6 +68,9 @@ MAX_INTEGER_CHARS = 32
 #: silently false (a cell at column 2^63 passed the native engine and failed pyshacl)
 MIN_INTEGER = -(2**63)
 MAX_INTEGER = 2**63 - 1
+#: distinct (prefix, namespace) declarations: rdflib binds each into a trie whose top level
+#: it scans per binding, so n namespaces cost n² (32 000 took 107 s); a scene declares ≈ 10
+MAX_NAMESPACES = 1024
 #: bytes of a non-XML file looked at to tell what it holds
 SNIFF_BYTES = 64 * 1024
 
@@ -197,7 +202,17 @@ def screen(data: bytes, source: str) -> DocumentFacts:
     parser.StartElementHandler = start
     parser.EndElementHandler = end
     parser.CharacterDataHandler = text
-    parser.StartNamespaceDeclHandler = recorder.namespace
+    declared: set[tuple[str | None, str | None]] = set()
+
+    def namespace(prefix: str | None, uri: str | None) -> None:
+        if (prefix, uri) not in declared:
+            declared.add((prefix, uri))
+            if len(declared) > MAX_NAMESPACES:
+                refuse(f"more than {MAX_NAMESPACES} distinct XML namespace declarations (line "
+                       f"{parser.CurrentLineNumber}); a scene needs about ten")
+        recorder.namespace(prefix, uri)
+
+    parser.StartNamespaceDeclHandler = namespace
     try:
         parser.Parse(data, True)
     except LookupError as exc:  # <?xml encoding="..."?> names no codec Python knows

@@ -18,6 +18,8 @@ back without importing rdflib; the graphs and the rule program load on first use
 from __future__ import annotations
 
 import hashlib
+import itertools
+import re
 import sys
 import threading
 from collections.abc import Callable
@@ -194,9 +196,20 @@ def _parse_tbox(data: bytes, path: Path) -> Graph:
     return graph
 
 
+#: ``@prefix`` / ``PREFIX`` tokens anywhere in a shapes file (an upper bound on its prefix
+#: declarations): rdflib binds each in time linear in those before it, so 16 000 took 44 s
+_PREFIX_TOKEN = re.compile(rb"(?i)(?:@prefix|\bprefix)\s")
+
+
 def _parse_shapes(data: bytes, path: Path) -> Graph:
     from rdflib import Graph
 
+    from affordnav.inputs.rdfxml import MAX_NAMESPACES
+
+    declared = sum(1 for _ in itertools.islice(_PREFIX_TOKEN.finditer(data), MAX_NAMESPACES + 1))
+    if declared > MAX_NAMESPACES:
+        raise ShapesError(str(path), "file", f"refused: more than {MAX_NAMESPACES} prefix "
+                          "declarations; the bundled shapes need about twenty")
     graph = Graph()
     try:
         graph.parse(data=data, format="turtle", publicID=path.resolve().as_uri())
