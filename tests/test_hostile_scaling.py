@@ -243,3 +243,50 @@ def test_schema_closure_stops_at_its_limit(monkeypatch: pytest.MonkeyPatch) -> N
     g.add((node, OWL.members, head))
     with pytest.raises(TBoxError, match="more than 5000 pairs of disjoint classes"):
         rules.compile_rules(g, source="disjoint.owl")
+
+
+def test_nested_definitions_are_closed_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """n nested definitions ``c_i ≡ c_(i-1) ⊓ D`` and a class below c_0 and D: the rule
+    engine's classification added n²/2 redundant edges (c_j to every c_i it already reached)
+    and closed every class again over them in every round (800 definitions: 25 s, n³). The
+    edges the closures walk must grow like the closure itself (n²/2 pairs here)."""
+    from rdflib import OWL, RDFS, BNode, Graph, URIRef
+    from rdflib.collection import Collection
+
+    from affordnav.knowledge import schema
+
+    def nested(n: int) -> tuple[Graph, URIRef, list[URIRef], URIRef]:
+        g = Graph()
+        c = [URIRef(f"urn:x:c{i}") for i in range(n)]
+        d, x = URIRef("urn:x:D"), URIRef("urn:x:x")
+        g.add((x, RDFS.subClassOf, c[0]))
+        g.add((x, RDFS.subClassOf, d))
+        for i in range(1, n):
+            node, members = BNode(), BNode()
+            Collection(g, members, [c[i - 1], d])
+            g.add((node, OWL.intersectionOf, members))
+            g.add((c[i], OWL.equivalentClass, node))
+        return g, x, c, d
+
+    visits = [0]
+
+    class Counting(dict):  # type: ignore[type-arg]
+        def get(self, key, default=None):  # type: ignore[no-untyped-def]
+            out = super().get(key, default)
+            visits[0] += len(out or ())
+            return out
+
+    for name in ("_closure", "_reclose"):
+        real = getattr(schema, name, None)
+        if real is not None:
+            monkeypatch.setattr(schema, name, lambda edges, *a, real=real: real(
+                Counting(edges), *a))
+    walked, pairs = [], []
+    for n in (30, 120):
+        g, x, c, d = nested(n)
+        visits[0] = 0
+        built = schema.build_schema([g])
+        assert built.supers(x) == frozenset({x, d, *c})  # x climbed every definition
+        walked.append(visits[0])
+        pairs.append(sum(len(v) for v in built.superclasses.values()))
+    assert walked[1] / walked[0] <= 1.5 * pairs[1] / pairs[0], (walked, pairs)

@@ -97,6 +97,31 @@ def _closure(edges: Mapping[URIRef, set[URIRef]],
     return out
 
 
+def _reclose(edges: Mapping[URIRef, set[URIRef]], affected: set[URIRef],
+             supers: dict[URIRef, frozenset[URIRef]], total: int) -> int:
+    """Close ``affected`` again in ``supers`` (in place), reusing the closures of the classes
+    outside it, which reach no new edge and so are still whole; the new total of pairs,
+    refused (SchemaTooLarge) past MAX_PAIRS."""
+    total -= sum(len(supers[x]) for x in affected)
+    for x in affected:
+        seen = {x}
+        stack = [x]
+        while stack:
+            for nxt in edges.get(stack.pop(), ()):
+                if nxt in seen:
+                    continue
+                if nxt in affected:
+                    seen.add(nxt)
+                    stack.append(nxt)
+                else:
+                    seen |= supers[nxt]
+        if total + len(seen) > MAX_PAIRS:
+            raise SchemaTooLarge("class-superclass pairs", total + len(seen))
+        total += len(seen)
+        supers[x] = frozenset(seen)
+    return total
+
+
 def _check_pairs(count: int) -> None:
     """Refuse a table of disjoint pairs before it grows past MAX_PAIRS (an upper bound:
     pairs already present are counted again)."""
@@ -279,33 +304,68 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
     # filler is among d1's superclasses (each restriction against every other was quadratic:
     # a scene of 4 000 restriction classes took 22 s, x4.2 per doubling)
     by_filler: dict[tuple[str, URIRef], list[tuple[URIRef, URIRef]]] = defaultdict(list)
+    of_filler: dict[URIRef, list[tuple[URIRef, URIRef, str]]] = defaultdict(list)
     for k, p, d, kind in restrictions:
         by_filler[(kind, d)].append((k, p))
+        of_filler[d].append((k, p, kind))
+    # the definitions C = D1 and ... and Dn by one of their conjuncts: a class holding all
+    # conjuncts holds that one, so only the definitions under its superclasses are tried
+    by_conjunct: dict[URIRef, list[tuple[URIRef, frozenset[URIRef]]]] = defaultdict(list)
+    for c, conj in r.intersections:
+        by_conjunct[min(conj)].append((c, conj))
+    below: dict[URIRef, set[URIRef]] = defaultdict(set)  # the edges reversed
+    for x, ds in edges.items():
+        for d in ds:
+            below[d].add(x)
     # classify to a fixpoint: restriction subsumption (scm-svf1/2, scm-avf1/2) and
-    # membership of every class whose supers contain all conjuncts of a definition
+    # membership of every class whose supers contain all conjuncts of a definition. The
+    # rules are monotone, so the fixpoint is reached semi-naively: after the first round
+    # only the classes that reach a new edge are closed again and tried again (recomputing
+    # every closure in every round was cubic: a chain of 800 nested definitions took 25 s)
+    supers = _closure(edges, classes, "class-superclass pairs")
+    total = sum(len(v) for v in supers.values())
+    changed: Iterable[URIRef] = classes
+    sources: set[URIRef] = set()  # the classes given a new edge this round
+
+    def add(x: URIRef, c: URIRef) -> None:
+        # an edge to a class x already reaches changes no closure: it is left out (the edges
+        # serve only the closures), else nested definitions made them dense, n² edges that
+        # every closure walked again (n³: 800 nested definitions took 25 s)
+        if c not in supers[x] and c not in edges[x]:
+            edges[x].add(c)
+            below[c].add(x)
+            sources.add(x)
+
     while True:
-        supers = _closure(edges, classes, "class-superclass pairs")
-        size = sum(len(v) for v in edges.values())
-        for k1, p1, d1, kind1 in restrictions:
-            for d2 in supers[d1]:
-                for k2, p2 in by_filler.get((kind1, d2), ()):
-                    if k1 == k2:
-                        continue
-                    if kind1 == "some" and p2 in sp(p1):
-                        edges[k1].add(k2)
-                    if kind1 == "all" and p1 in sp(p2):
-                        edges[k1].add(k2)
-        if r.intersections:
-            # a class holding every conjunct is below each, so below the one with the fewest
-            # subclasses: only those are tried (not every class against every definition)
-            below = _invert(supers)
-            for c, conj in r.intersections:
-                fewest = min((below.get(d, frozenset()) for d in conj), key=len)
-                for x in fewest:
-                    if x != c and conj <= supers[x]:
-                        edges[x].add(c)
-        if sum(len(v) for v in edges.values()) == size:
+        sources.clear()
+        for d1 in changed:
+            for k1, p1, kind1 in of_filler.get(d1, ()):
+                for d2 in supers[d1]:
+                    for k2, p2 in by_filler.get((kind1, d2), ()):
+                        if k1 == k2:
+                            continue
+                        if kind1 == "some" and p2 in sp(p1):
+                            add(k1, k2)
+                        if kind1 == "all" and p1 in sp(p2):
+                            add(k1, k2)
+            if by_conjunct:
+                held = supers[d1]
+                for d in held:
+                    for c, conj in by_conjunct.get(d, ()):
+                        if d1 != c and conj <= held:
+                            add(d1, c)
+        if not sources:
             break
+        # the classes whose closure can change: those that reach a source of a new edge
+        affected = set(sources)
+        stack = list(sources)
+        while stack:
+            for x in below.get(stack.pop(), ()):
+                if x not in affected:
+                    affected.add(x)
+                    stack.append(x)
+        total = _reclose(edges, affected, supers, total)
+        changed = affected
     subs = _invert(supers)
     disjoint: set[tuple[URIRef, URIRef]] = set()
     for c, d in r.disjoint:
