@@ -756,9 +756,6 @@ HOSTILE: list[Bad] = [
     Bad("sparql-graph", "SPARQL", "SELECT ... { GRAPH ?g { ... } }", "query",
         _query("SELECT ?s WHERE { GRAPH ?g { ?s ?p ?o } }"), 2,
         r"q.rq: uses GRAPH, which needs a dataset of named graphs"),
-    Bad("sparql-bnode-aggregate", "SPARQL", "SUM over blank nodes", "query",
-        _query("SELECT (SUM(?b) AS ?x) WHERE { ?s ?p ?b . FILTER(isBlank(?b)) }"), 2,
-        r"q.rq: query failed: 'BNode' object has no attribute 'datatype'"),
     Bad("sparql-bad-regex", "SPARQL", 'REGEX(?o, "(")', "query",
         _query('SELECT ?s WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "(")) }'), 2,
         r"q.rq: query failed: missing \), unterminated subpattern at position 0"),
@@ -1463,6 +1460,9 @@ def markdown_table(tmp_root: Path) -> str:
                 shown = shown.replace(str(Path(a).parent) + os.sep, "")
         shown = shown.replace(str(ROOT) + os.sep, "")
         shown = shown.replace(str(tmp_root) + os.sep, "")  # a path inside a message
+        # the case's own directory, as a series names it ("152/scene_t001.owl"): DIR, as in
+        # the input column, so that the table does not change when a case is added
+        shown = re.sub(rf"(?<![\w/.]){tmp.name}(?=[/:' ]|$)", "DIR", shown)
         shown = shown.replace("|", "\\|")
         if len(shown) > 220:
             shown = shown[:217] + "..."

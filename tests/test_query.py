@@ -325,6 +325,90 @@ def test_arithmetic_on_an_ill_typed_literal_is_a_type_error(tmp_path: Path) -> N
     assert len(query.run_query(PLAIN, rq)) == 0  # a FILTER error is false
 
 
+
+def test_an_ill_typed_literal_written_in_the_query_is_a_type_error_too(tmp_path: Path
+                                                                       ) -> None:
+    """``VALUES ?v { "abc"^^xsd:integer } BIND(?v + 1 AS ?x)``: rdflib's parser makes that
+    literal from another literal, so its ``ill_typed`` is None (not True) and the guard above
+    missed it; ``Literal.__add__`` then recursed into a segmentation fault of the query's
+    child (exit 6, "ran out of the 1024 MiB a query may use")."""
+    rq = _rq(tmp_path, "PREFIX xsd: <http://www.w3.org/2001/XMLSchema#>\n"
+             'SELECT ?v ?x ?y WHERE { VALUES ?v { "abc"^^xsd:integer }'
+             " BIND(?v + 1 AS ?x) BIND(ABS(?v) AS ?y) }\n")
+    for limits in (None, QueryLimits(seconds=20)):
+        result = query.run_query(PLAIN, rq, limits=limits)
+        assert [[query.lexical(v) if v is not None else None for v in row]
+                for row in result.rows] == [["abc", None, None]]
+
+
+def _oxigraph_values(text: str) -> list[tuple[object, ...]]:
+    """The answer pyoxigraph (the engine of ``store query``) gives on an empty store."""
+    import pyoxigraph as ox
+
+    from affordnav.outputs.store import from_oxigraph
+
+    return from_oxigraph(ox.Store().query(text)).values()
+
+
+@pytest.mark.parametrize("values", [
+    '1 2 2 2.5', '"abc"^^xsd:integer 1', '"abc" 1', '<urn:x:a> 1', "1e0 2", "1",
+    '"1"^^xsd:decimal "x"^^xsd:double', '"abc"^^xsd:integer "abc"^^xsd:integer',
+])
+def test_sum_and_avg_answer_as_pyoxigraph_does(tmp_path: Path, values: str) -> None:
+    """SUM and AVG over a value that is no well-typed number are unbound (SPARQL 1.1
+    §18.5.1, pyoxigraph, ``store query``): rdflib failed the query with "unsupported operand
+    type(s) for +: 'int' and 'Literal'" or "... does not have a numeric datatype!", or,
+    for AVG, skipped the value; a DISTINCT one over an unbound value failed with "Variable v
+    is not bound"."""
+    text = ("PREFIX xsd: <http://www.w3.org/2001/XMLSchema#>\n"
+            "SELECT (SUM(?v) AS ?s) (AVG(?v) AS ?a) (SUM(DISTINCT ?v) AS ?d) "
+            "(AVG(DISTINCT ?v) AS ?e) (COUNT(?v) AS ?n) (COUNT(DISTINCT ?v) AS ?m) "
+            f"WHERE {{ VALUES ?v {{ {values} }} }}\n")
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == _oxigraph_values(text)
+
+
+def test_numeric_aggregates_skip_an_unbound_value(tmp_path: Path) -> None:
+    """An unbound value is skipped by every aggregate, as rdflib's COUNT always did (where
+    pyoxigraph makes SUM and AVG unbound); DISTINCT ones failed with "Variable v is not
+    bound" in rdflib."""
+    text = ("SELECT (SUM(?v) AS ?s) (AVG(?v) AS ?a) (SUM(DISTINCT ?v) AS ?d) "
+            "(MIN(DISTINCT ?v) AS ?lo) (GROUP_CONCAT(DISTINCT ?v) AS ?all) (COUNT(?v) AS ?n) "
+            "WHERE { VALUES ?v { UNDEF 3 3 } }\n")
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == [(6, 3, 3, 3, "3", 2)]
+
+
+@pytest.mark.parametrize("text", [
+    "SELECT ?x WHERE { VALUES ?v { 1 2 } }",  # two rows that bind nothing selected
+    "SELECT ?x WHERE { VALUES ?v { 1 } OPTIONAL { ?v <urn:x:p> ?x } }",
+    "SELECT ?t (COUNT(*) AS ?n) WHERE { ?s <urn:x:none> ?t } GROUP BY ?t",  # no groups
+    "SELECT (COUNT(*) AS ?n) (SUM(?t) AS ?s) WHERE { ?s <urn:x:none> ?t }",  # one, of zero
+    "SELECT ?s WHERE { VALUES ?s { 1 2 } "
+    "{ SELECT ?t (COUNT(*) AS ?n) WHERE { ?u <urn:x:none> ?t } GROUP BY ?t } }",
+    "SELECT ?t (COUNT(*) AS ?n) WHERE { VALUES ?t { 1 1 2 } } GROUP BY ?t ORDER BY ?t",
+])
+def test_rows_that_bind_nothing_and_groups_of_nothing(tmp_path: Path, text: str) -> None:
+    """A solution that binds none of the selected variables is still a row (rdflib's
+    ``Result`` dropped it: the first two queries gave no rows); a GROUP BY over no solutions
+    has no groups, so no rows (rdflib yields one empty row, which a join above it took for
+    a match: the fifth query gave two rows)."""
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == _oxigraph_values(text)
+
+
+def test_a_query_runs_on_a_stack_that_holds_its_recursion_limit() -> None:
+    """A recursion through a C slot (``+`` calling ``__add__``) takes C stack for every
+    frame: on the main thread's 8 MiB it crashed with a segmentation fault before
+    reaching 20 000 frames. A query's thread has room for them: a RecursionError."""
+    import subprocess
+    import sys
+
+    code = ("from affordnav.outputs.query_limits import on_deep_stack\n"
+            "class A:\n    def __add__(self, other): return self + other\n"
+            "try:\n    on_deep_stack(lambda: A() + 1)\n"
+            "except RecursionError:\n    print('RecursionError')\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert (done.returncode, done.stdout.strip()) == (0, "RecursionError")
+
 def test_rdflib_itself_is_not_patched(tmp_path: Path) -> None:
     """Only affordnav's own parsed queries are guarded: a plain rdflib query keeps rdflib's
     behaviour for other callers (here still its RecursionError)."""

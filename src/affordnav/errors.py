@@ -123,7 +123,7 @@ class UsageError(AffordnavError):
 
 class QueryError(SceneError):
     """A SPARQL query cannot be run on this data: refused, malformed, or failed while it was
-    evaluated (an invalid regular expression, an aggregate over a blank node) (exit code 2).
+    evaluated (an invalid regular expression in REGEX or REPLACE) (exit code 2).
     ``source`` names the query."""
 
     exit_code = 2

@@ -27,11 +27,12 @@ from typing import Any
 import rdflib.plugins.sparql
 from pyparsing import ParseBaseException
 from rdflib import OWL, BNode, Graph, Literal, URIRef, Variable
-from rdflib.plugins.sparql import operators
+from rdflib.plugins.sparql import aggregates, operators
 from rdflib.plugins.sparql.algebra import translateQuery, traverse
+from rdflib.plugins.sparql.evaluate import evalQuery
 from rdflib.plugins.sparql.parser import parseQuery, parseUpdate
 from rdflib.plugins.sparql.parserutils import CompValue, Expr
-from rdflib.plugins.sparql.sparql import Query, SPARQLTypeError
+from rdflib.plugins.sparql.sparql import NotBoundError, Query, SPARQLError, SPARQLTypeError
 from rdflib.term import Identifier, Node
 
 from affordnav.errors import AffordnavError, QueryError, SceneError, UsageError
@@ -219,29 +220,33 @@ def _evaluate(graph: Graph, query: Query, source: str, budget: Budget) -> QueryR
     """Evaluate and collect the answer, counting it against ``budget`` row by row.
 
     rdflib evaluates lazily, so its errors (bare ``Exception``, ``re.error`` from REGEX and
-    REPLACE, ``AttributeError`` from an aggregate over a blank node) surface while the rows
-    are read; all of them become one-line ``QueryError``s.
+    REPLACE) surface while the rows are read; all of them become one-line ``QueryError``s.
+
+    The rows are read from rdflib's evaluator itself, not through ``Graph.query``: its
+    ``Result`` drops every row that binds none of the selected variables (``SELECT ?x WHERE
+    { VALUES ?v { 1 2 } }`` gave no rows), where SPARQL, pyoxigraph and ``store query``
+    give one row of unbound values per solution.
     """
     try:
-        result = graph.query(query)
-        if result.type == "ASK":
-            return QueryResult(("ask",), ((Literal(bool(result.askAnswer)),),))
-        if result.type in ("CONSTRUCT", "DESCRIBE"):
-            assert result.graph is not None
+        answer = evalQuery(graph, query)
+        kind = answer["type_"]
+        if kind == "ASK":
+            return QueryResult(("ask",), ((Literal(bool(answer["askAnswer"])),),))
+        if kind in ("CONSTRUCT", "DESCRIBE"):
             triples = []
-            for t in result.graph:
+            for t in answer["graph"]:
                 budget.add_row(sum(len(str(x)) for x in t))
                 triples.append(t)
             triples.sort(key=lambda t: tuple(x.n3() for x in t))
             return QueryResult(("subject", "predicate", "object"),
                                tuple(tuple(t) for t in triples))
-        columns = tuple(str(v) for v in (result.vars or ()))
+        variables = tuple(answer.get("vars_") or ())
         rows = []
-        for row in result:
-            values = tuple(row[i] for i in range(len(columns)))  # type: ignore[index]
+        for solution in answer["bindings"]:
+            values = tuple(solution.get(v) for v in variables)
             budget.add_row(sum(len(str(v)) for v in values if v is not None))
             rows.append(values)
-        return QueryResult(columns, tuple(rows))
+        return QueryResult(tuple(str(v) for v in variables), tuple(rows))
     except AffordnavError:
         raise
     except RecursionError:
@@ -385,14 +390,33 @@ def _harden(query: Query, slices: list[tuple[int, int | None]] | None = None) ->
       (a ``RecursionError``) or handed to ``abs``, ``Decimal`` and ``math.ceil``;
     - a ``LIMIT`` or ``OFFSET`` beyond ``sys.maxsize`` (``itertools.islice`` refuses it)
       means what it says: no answer has that many rows, so the LIMIT is no limit and the
-      OFFSET leaves no row. ``slices`` receives each (OFFSET, LIMIT) as written.
+      OFFSET leaves no row. ``slices`` receives each (OFFSET, LIMIT) as written;
+    - ``SUM`` and ``AVG`` over a value that is no well-typed number are an error, so the
+      aggregate is unbound (SPARQL 1.1 §18.5.1, and what pyoxigraph, the store's engine,
+      answers): rdflib failed the whole query with Python's own words ("unsupported
+      operand type(s) for +: 'int' and 'Literal'") or, for AVG, skipped the value; and a
+      DISTINCT aggregate skips an unbound value, as rdflib's ``COUNT(DISTINCT …)`` does;
+    - a ``GROUP BY`` over no solutions has no groups and so no rows: rdflib's
+      ``evalAggregateJoin`` yields one empty row for it, which the rows' reader (which keeps
+      empty rows, see :func:`_evaluate`) and an enclosing join (an empty row joins with
+      every row) would take for an answer. Each group counts its rows into a variable of
+      its own, and a row without one is dropped.
     """
+    groups = 0
 
-    def visit(node: Any) -> None:
+    def visit(node: Any) -> CompValue | None:  # a node returned replaces ``node``
+        nonlocal groups
         if isinstance(node, Expr):
             fn = getattr(node._evalfn, "__func__", None)
             if fn in _TYPED and not (fn in _CHAINS and dict.get(node, "other") is None):
                 node._evalfn = MethodType(_well_typed(fn), node)
+        elif isinstance(node, CompValue) and node.name in _CHECKED_AGGREGATES:
+            node.name = _CHECKED_AGGREGATES[node.name]
+        elif isinstance(node, CompValue) and node.name == "AggregateJoin" and (
+            node.p.expr is not None
+        ):
+            groups += 1
+            return _only_groups(node, Variable(f"__affordnav_group_rows_{groups}__"))
         elif isinstance(node, CompValue) and node.name == "Slice":
             start, length = int(dict.get(node, "start") or 0), dict.get(node, "length")
             if slices is not None:
@@ -400,9 +424,20 @@ def _harden(query: Query, slices: list[tuple[int, int | None]] | None = None) ->
             node["start"] = min(start, sys.maxsize)
             if length is not None and start + length > sys.maxsize:
                 node["length"] = None
+        return None
 
-    traverse(query.algebra, visitPost=visit)
+    query.algebra = traverse(query.algebra, visitPost=visit)
     return query
+
+
+def _only_groups(join: CompValue, rows: Variable) -> CompValue:
+    """``join`` (a grouped ``AggregateJoin``) counting each group's rows into ``rows``,
+    under a filter that drops a row without that count (rdflib's row for no groups)."""
+    join["A"] = [*join["A"], CompValue("Aggregate_Count", distinct=[], vars="*", res=rows,
+                                       _vars={rows})]
+    bound = Expr("Builtin_BOUND", operators.Builtin_BOUND, arg=rows)
+    return CompValue("Filter", p=join, expr=bound, no_isolated_scope=True,
+                     _vars=set(join.get("_vars") or ()) | {rows})
 
 
 _CHAINS = {operators.AdditiveExpression, operators.MultiplicativeExpression}
@@ -416,6 +451,90 @@ _TYPED = _CHAINS | {
 }
 
 
+def _numeric_or_error(update: Callable[..., None]) -> Callable[..., None]:
+    """An accumulator's ``update`` that turns the aggregate into an error (unbound) on the
+    first value that is no well-typed number; unbound values are skipped, as before."""
+
+    def checked(self: Any, row: Any, aggregator: Any) -> None:
+        if getattr(self, "failed", False):
+            return
+        try:
+            value = aggregates._eval(self.expr, row)
+        except NotBoundError:
+            return
+        if isinstance(value, SPARQLError) or not _is_number(value):
+            self.failed = True
+            return
+        update(self, row, aggregator)
+
+    return checked
+
+
+def _unbound_on_error(get_value: Callable[..., Any]) -> Callable[..., Any]:
+    """An accumulator's ``get_value``: None (unbound) once ``failed``."""
+
+    def value(self: Any) -> Any:
+        return None if getattr(self, "failed", False) else get_value(self)
+
+    return value
+
+
+def _distinct_skips_unbound(self: Any, row: Any) -> bool:
+    """``use_row`` of a DISTINCT aggregate: an unbound value is skipped, as rdflib's COUNT
+    does (its other aggregates failed the query with "Variable v is not bound")."""
+    try:
+        return aggregates._eval(self.expr, row) not in self.seen
+    except NotBoundError:
+        return False
+
+
+def _is_number(value: object) -> bool:
+    """A well-typed literal of one of SPARQL's numeric datatypes."""
+    try:
+        operators.numeric(value)  # type: ignore[arg-type]
+    except SPARQLTypeError:
+        return False
+    return not _ill_typed(value)
+
+
+def _ill_typed(term: object) -> bool:
+    """A literal whose lexical form is not of its datatype (``"abc"^^xsd:integer``).
+
+    rdflib decides ``Literal.ill_typed`` only for a literal made from a string; one made from
+    another literal, as its SPARQL parser makes ``"abc"^^xsd:integer`` in a query's text,
+    says ``None``, so the lexical form is checked again here.
+    """
+    if not isinstance(term, Literal) or term.datatype is None:
+        return False
+    if term.ill_typed is not None:
+        return term.ill_typed
+    return bool(Literal(str(term), datatype=term.datatype).ill_typed)
+
+
+def _checked_accumulators() -> dict[str, str]:
+    """rdflib's aggregate names → affordnav's checked ones, registered beside rdflib's own
+    in ``Aggregator.accumulator_classes`` (an addition: a query that does not carry these
+    names, as every query not parsed here, is not affected)."""
+    table: dict[str, Any] = aggregates.Aggregator.accumulator_classes
+    renamed = {}
+    for name, cls in list(table.items()):
+        if name.endswith("_affordnav"):
+            continue
+        namespace: dict[str, Any] = {}
+        if cls not in (aggregates.Counter, aggregates.Sample):  # these two skip unbound
+            namespace["use_row"] = _distinct_skips_unbound
+        if cls in (aggregates.Sum, aggregates.Average):
+            namespace["update"] = _numeric_or_error(vars(cls)["update"])
+            namespace["get_value"] = _unbound_on_error(vars(cls)["get_value"])
+        if namespace:
+            table[f"{name}_affordnav"] = type(f"Checked{cls.__name__}", (cls,), namespace)
+            renamed[name] = f"{name}_affordnav"
+    return renamed
+
+
+_CHECKED_AGGREGATES = _checked_accumulators()
+
+
 def _well_typed(fn: Callable[..., Any]) -> Callable[..., Any]:
     """``fn`` with its operands evaluated once and an ill-typed literal among them a SPARQL
     type error (which rdflib's ``Expr.eval`` turns into an error value)."""
@@ -424,7 +543,7 @@ def _well_typed(fn: Callable[..., Any]) -> Callable[..., Any]:
         operands = {key: expr[key] for key in expr}  # evaluated: Expr.eval set expr.ctx
         for value in operands.values():
             for term in value if isinstance(value, list) else (value,):
-                if isinstance(term, Literal) and term.ill_typed:
+                if _ill_typed(term):
                     raise SPARQLTypeError(f"{str(term)!r} is no {term.datatype}")
         return fn(CompValue(expr.name, **operands), ctx)
 

@@ -15,9 +15,12 @@ child process (forked: the scene graph is already in memory and is shared, not c
 Where ``fork`` is not available (Windows, macOS' default) the query runs in this process and
 the limits on rows, characters and time are checked between rows only.
 
-Either way it runs under a recursion limit of :data:`RECURSION_LIMIT` frames: rdflib's SPARQL
-parser and evaluator recurse about ten frames per triple of a group, so at Python's default
-of 1 000 a group of 100 triples could not be parsed.
+Either way it runs under a recursion limit of :data:`RECURSION_LIMIT` frames, in a thread of
+its own with a stack of :data:`STACK_BYTES`: rdflib's SPARQL parser and evaluator recurse
+about ten frames per triple of a group, so at Python's default of 1 000 a group of 100
+triples could not be parsed, and a recursion through a C slot (``+`` calling
+``Literal.__add__``) needs C stack for every frame, which the main thread's 8 MiB ran out of
+before 20 000 frames (a segmentation fault instead of a ``RecursionError``).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -43,6 +47,10 @@ NESTS_TOO_DEEPLY_TO_EVALUATE = (
 #: Python functions take no C stack: 50 000 frames of rdflib's parser ran on the main
 #: thread's default stack without a crash
 RECURSION_LIMIT = 20_000
+#: the stack of the thread a query runs in: 20 000 frames of a recursion through ``+``
+#: (``Literal.__add__``) crashed on the main thread's 8 MiB and ran on 16 MiB; this leaves
+#: ≈ 13 KiB of C stack a frame (address space, counted in the memory limit, not memory used)
+STACK_BYTES = 256 << 20
 DEFAULT_SECONDS = 30.0
 DEFAULT_ROWS = 100_000
 DEFAULT_CHARACTERS = 16_000_000
@@ -112,8 +120,7 @@ def _timeout(source: str, limits: QueryLimits) -> QueryTimeout:
 def run_limited(work: Callable[[Budget], T], limits: QueryLimits, source: str) -> T:
     """``work(budget)`` under ``limits``: in a forked child where possible (module doc)."""
     if "fork" not in multiprocessing.get_all_start_methods():
-        with _deep_recursion():
-            return work(Budget(limits, source))
+        return on_deep_stack(lambda: work(Budget(limits, source)))
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
     child = context.Process(target=_child, args=(send, work, limits, source), daemon=True)
@@ -174,6 +181,9 @@ def _wait(receive: Any, child: Any, limits: QueryLimits, source: str) -> tuple[s
             break
     child.join()
     code = child.exitcode
+    if code == -signal.SIGSEGV:
+        raise QueryError(source, "rdflib's SPARQL evaluator crashed (a segmentation fault, "
+                         "most likely a recursion deeper than its stack)")
     raise QueryTooLarge(
         source, f"the query stopped without an answer (exit status {code}); it most likely "
         f"ran out of the {limits.memory >> 20} MiB a query may use")
@@ -190,6 +200,37 @@ def _deep_recursion() -> Any:
         sys.setrecursionlimit(before)
 
 
+def on_deep_stack(fn: Callable[[], T]) -> T:
+    """``fn()`` under :data:`RECURSION_LIMIT` in a thread with a :data:`STACK_BYTES` stack,
+    so that running out of frames is a ``RecursionError``, never a crash; what ``fn`` raises
+    is raised here."""
+    outcome: list[tuple[bool, Any]] = []
+
+    def target() -> None:
+        try:
+            with _deep_recursion():
+                outcome.append((True, fn()))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            outcome.append((False, exc))
+
+    with _THREAD_STACK:
+        before = threading.stack_size(STACK_BYTES)
+        try:
+            thread = threading.Thread(target=target, name="affordnav-query", daemon=True)
+            thread.start()
+        finally:
+            threading.stack_size(before)
+    thread.join()
+    done, value = outcome[0]
+    if done:
+        return value
+    raise value
+
+
+#: ``threading.stack_size`` is process-wide: one thread is started with it at a time
+_THREAD_STACK = threading.Lock()
+
+
 def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source: str) -> None:
     """Run ``work`` in the forked child and send ``("ok", result)`` or ``("error", exc)``
     (the error as :func:`_portable` strings)."""
@@ -200,10 +241,9 @@ def _child(send: Any, work: Callable[[Budget], Any], limits: QueryLimits, source
     die_with_parent()
     signal.signal(signal.SIGALRM, signal.SIG_DFL)
     signal.alarm(int(limits.seconds) + 2)
-    _limit_memory(limits.memory)
+    _limit_memory(limits.memory + STACK_BYTES)
     try:
-        with _deep_recursion():
-            message: tuple[str, Any] = ("ok", work(Budget(limits, source)))
+        message: tuple[str, Any] = ("ok", on_deep_stack(lambda: work(Budget(limits, source))))
     except AffordnavError as exc:
         message = ("error", _portable(exc))
     except MemoryError:
