@@ -492,6 +492,20 @@ def column_beyond_64_bits() -> bytes:
     return data.replace(marker, marker.replace(b">3<", b">9223372036854775808<"), 1)
 
 
+def column_python_reads(text: bytes) -> Callable[[], bytes]:
+    """chair_1's cell at a column written as Python reads integers but XSD does not
+    (``1_0``, Arabic-Indic digits): rdflib took it for 10, so validate and explain passed,
+    while Protégé's reasoners and pyoxigraph see an ill-typed literal."""
+
+    def make() -> bytes:
+        data = owl_text()
+        marker = b'<an:column rdf:datatype="http://www.w3.org/2001/XMLSchema#integer">3<'
+        assert marker in data
+        return data.replace(marker, marker.replace(b">3<", b">" + text + b"<"), 1)
+
+    return make
+
+
 def huge_literal() -> bytes:
     return owl_text().replace(LABEL, b"<rdfs:label>" + b"x" * 8_000_001 + b"</rdfs:label>", 1)
 
@@ -738,6 +752,14 @@ HOSTILE: list[Bad] = [
         lazy_file("scene.owl", column_beyond_64_bits), 2,
         r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
         r"the 64-bit range"),
+    Bad("owl-integer-python-reads", "file", "a cell column 1_0 (rdflib read 10)", "explain",
+        lazy_file("scene.owl", column_python_reads(b"1_0")), 2,
+        r"{name}: refused: the xsd:integer literal '1_0' at line \d+ is not written as XSD "
+        r"writes numbers \(ASCII digits, an optional sign\); rdflib would read it as 10"),
+    Bad("owl-integer-other-digits", "file", "a cell column in Arabic-Indic digits", "validate",
+        lazy_file("scene.owl", column_python_reads("١٠".encode())), 2,
+        r"{name}: refused: the xsd:integer literal '١٠' at line \d+ is not written as XSD "
+        r"writes numbers"),
     Bad("owl-huge-literal", "file", "a literal of 8 000 001 characters", "validate",
         lazy_file("scene.owl", huge_literal), 2,
         r"{name}: refused: a text node at line \d+ is longer than 8000000 characters"),

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from rdflib import Graph
+from rdflib import Graph, URIRef
 from rdflib.compare import isomorphic
 
 import affordnav
@@ -256,3 +256,46 @@ def test_exit_codes_are_documented_everywhere() -> None:
         assert f"| {code} |" in errors_md, code
     assert errors.QueryTimeout.exit_code == 5 and errors.QueryTooLarge.exit_code == 6
     assert cli.TERMINATED == 143 and cli.INTERRUPTED == 130
+
+
+# -- number literals as XSD writes them ----------------------------------------------------
+
+_XSD = "http://www.w3.org/2001/XMLSchema#"
+
+
+def _number_document(datatype: str, text: str) -> bytes:
+    return (
+        '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" xmlns:ex="urn:x:">'
+        f'<rdf:Description rdf:about="urn:x:s"><ex:p rdf:datatype="{_XSD}{datatype}">{text}'
+        "</ex:p></rdf:Description></rdf:RDF>").encode()
+
+
+@pytest.mark.parametrize("datatype,text", [
+    ("integer", "1_000"), ("integer", "١٢"), ("nonNegativeInteger", "٣"), ("int", "+1_0"),
+    ("decimal", "0.5_0"), ("decimal", "inf"), ("decimal", "NaN"), ("decimal", "1e3"),
+    ("double", "inf"), ("double", "-Infinity"), ("double", "nan"), ("double", "1_0.5"),
+    ("float", "١.٥"),
+])
+def test_a_number_python_reads_but_xsd_does_not_is_refused(datatype: str, text: str) -> None:
+    """rdflib reads a number literal with Python's int/Decimal/float, which take forms XSD
+    (and so OWL reasoners and pyoxigraph) does not: "0.5_0"^^xsd:double was 0.5 to both
+    SHACL engines and the planner, and ill-typed to Protégé's reasoners."""
+    from decimal import Decimal
+
+    reads = {"decimal": Decimal, "double": float, "float": float}.get(datatype, int)
+    reads(text)  # each case is one Python reads
+    kind = "integer" if reads is int else datatype
+    with pytest.raises(errors.SceneError, match=rf"refused: the xsd:{kind} literal "
+                       rf"{re.escape(repr(text))} at line 1 is not written as XSD writes"):
+        parse_rdfxml(_number_document(datatype, text), "n.owl")
+
+
+@pytest.mark.parametrize("datatype,text", [
+    ("integer", " 12 "), ("integer", "-0"), ("integer", "+7"), ("decimal", ".5"),
+    ("decimal", "-1."), ("double", "1E-3"), ("double", "INF"), ("double", "-INF"),
+    ("double", "NaN"), ("float", "+INF"), ("double", "\n 2.5e+2\t"),
+    ("integer", "abc"), ("double", "0.5 0"),  # ill-typed to rdflib too: the shapes report it
+])
+def test_numbers_as_xsd_writes_them_are_read(datatype: str, text: str) -> None:
+    graph = parse_rdfxml(_number_document(datatype, text), "n.owl")
+    assert [o.datatype for o in graph.objects()] == [URIRef(_XSD + datatype)]

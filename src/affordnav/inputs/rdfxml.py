@@ -14,7 +14,11 @@ size: no handler keeps any data) and refuses, before rdflib builds anything:
   ≈ 2 KiB each), a text node of more than MAX_LITERAL_CHARS characters, an integer literal of
   more than MAX_INTEGER_CHARS characters (Python refuses to convert 4 300 digits and more)
   or outside MIN_INTEGER..MAX_INTEGER (pyoxigraph's 64 bits: the native SHACL engine would
-  see an ill-typed literal, so a shape comparing it would pass it silently);
+  see an ill-typed literal, so a shape comparing it would pass it silently), and a number
+  literal (xsd:integer and its derived types, xsd:decimal, xsd:double, xsd:float) that Python
+  reads as a number but XSD does not (``1_000``, Arabic-Indic digits, ``inf``): rdflib, and so
+  both SHACL engines and the planner, took ``"0.5_0"^^xsd:double`` for 0.5, where OWL
+  reasoners (Protégé's) and pyoxigraph see an ill-typed literal;
 - encodings the parser cannot read (a multi-byte codec named in the XML declaration).
 
 What a file that is not RDF/XML holds instead (JSON, Turtle) is told from a bounded prefix.
@@ -34,6 +38,7 @@ import json
 import re
 import xml.parsers.expat
 from collections.abc import Callable
+from decimal import Decimal
 from functools import lru_cache
 from typing import Any, Literal
 from xml.sax import SAXParseException
@@ -85,6 +90,12 @@ _INTEGER_TYPES = frozenset(
      "nonPositiveInteger", "negativeInteger", "unsignedLong", "unsignedInt", "unsignedShort",
      "unsignedByte")
 )
+#: the number datatypes whose text is checked against XSD's lexical space (the kind, or the
+#: integer family)
+_NUMBER_TYPES = {
+    **{t: "integer" for t in _INTEGER_TYPES},
+    _XSD + "decimal": "decimal", _XSD + "double": "double", _XSD + "float": "float",
+}
 _WHITESPACE = b"\xef\xbb\xbf \t\r\n"
 
 
@@ -105,9 +116,10 @@ def screen(data: bytes, source: str) -> DocumentFacts:
     depth = 0
     statements = 0
     text_chars = 0
-    integer_open = False  # the current element is a property with an integer datatype
+    number: str | None = None  # the current element's number datatype (_NUMBER_TYPES)
     integer_chars = 0
-    integer_text: list[str] = []  # its text so far (at most MAX_INTEGER_CHARS non-blanks)
+    number_text: list[str] = []  # its text so far (at most MAX_INTEGER_CHARS non-blanks of
+    number_chars = 0  # an integer; of another number the first _NUMBER_PROBE_CHARS)
 
     def refuse(reason: str) -> None:
         raise SceneError(source, f"refused: {reason}")
@@ -140,8 +152,8 @@ def screen(data: bytes, source: str) -> DocumentFacts:
             )
 
     def start(name: str, attributes: list[str]) -> None:
-        nonlocal depth, statements, text_chars, integer_open, integer_chars
-        integer_text.clear()
+        nonlocal depth, statements, text_chars, number, integer_chars, number_chars
+        number_text.clear()
         depth += 1
         if depth > MAX_DEPTH:
             refuse(f"elements are nested more than {MAX_DEPTH} deep (line "
@@ -161,36 +173,39 @@ def screen(data: bytes, source: str) -> DocumentFacts:
         if statements > MAX_STATEMENTS:
             refuse(f"more than {MAX_STATEMENTS} XML elements and property attributes, each an "
                    "RDF statement (the limit of a scene file)")
-        text_chars = integer_chars = 0
-        integer_open = False
+        text_chars = integer_chars = number_chars = 0
+        number = None
         if _DATATYPE in names:
             datatype = attributes[2 * names.index(_DATATYPE) + 1]
-            integer_open = datatype in _INTEGER_TYPES
+            number = _NUMBER_TYPES.get(datatype)
         recorder.start(_expanded(name), names, attributes[1::2])
 
     def end(_name: str) -> None:
-        nonlocal depth, text_chars, integer_open, integer_chars
-        if integer_open:
-            _check_integer_range("".join(integer_text), parser.CurrentLineNumber, refuse)
-            integer_text.clear()
+        nonlocal depth, text_chars, number, integer_chars, number_chars
+        if number is not None and number_chars <= _NUMBER_PROBE_CHARS:
+            _check_number(number, "".join(number_text), parser.CurrentLineNumber, refuse)
+        number_text.clear()
         depth -= 1
         recorder.end()
-        text_chars = integer_chars = 0
-        integer_open = False
+        text_chars = integer_chars = number_chars = 0
+        number = None
 
     def text(chunk: str) -> None:
-        nonlocal text_chars, integer_chars
+        nonlocal text_chars, integer_chars, number_chars
         text_chars += len(chunk)
         if text_chars > MAX_LITERAL_CHARS:
             refuse(f"a text node at line {parser.CurrentLineNumber} is longer than "
                    f"{MAX_LITERAL_CHARS} characters (the limit of one literal)")
         recorder.text(chunk)
-        if integer_open:
+        if number == "integer":
             integer_chars += len(chunk) - sum(chunk.count(c) for c in " \t\r\n")
             if integer_chars > MAX_INTEGER_CHARS:
                 refuse(f"the integer literal at line {parser.CurrentLineNumber} has "
                        f"{integer_chars} digits (at most {MAX_INTEGER_CHARS})")
-            integer_text.append(chunk)
+        if number is not None:
+            number_chars += len(chunk)
+            if number_chars <= _NUMBER_PROBE_CHARS:
+                number_text.append(chunk)
 
     parser.StartDoctypeDeclHandler = doctype
     parser.EntityDeclHandler = entity
@@ -214,15 +229,45 @@ def screen(data: bytes, source: str) -> DocumentFacts:
     return recorder.facts
 
 
-_INTEGER_LEXICAL = re.compile(r"[ \t\r\n]*[+-]?[0-9]+[ \t\r\n]*")
+_BLANK = "[ \t\r\n]*"  # XSD collapses these around a number, and no other character
+_DECIMAL = r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)"
+#: XSD 1.1's lexical spaces, whitespace collapsed (xsd:float as xsd:double)
+_LEXICAL = {
+    "integer": re.compile(f"{_BLANK}[+-]?[0-9]+{_BLANK}"),
+    "decimal": re.compile(f"{_BLANK}{_DECIMAL}{_BLANK}"),
+    "double": re.compile(f"{_BLANK}({_DECIMAL}([eE][+-]?[0-9]+)?|[+-]?INF|NaN){_BLANK}"),
+}
+_LEXICAL["float"] = _LEXICAL["double"]
+#: how Python (and so rdflib) reads each kind
+_PYTHON_READS: dict[str, Callable[[str], object]] = {
+    "integer": int, "decimal": Decimal, "double": float, "float": float}
+#: characters of a number literal that are read to tell an XSD form from what only Python
+#: reads: the forms Python alone takes (``1_000``, other scripts' digits, ``infinity``) are
+#: short, and a longer text that is no XSD number is ill-typed to rdflib too
+_NUMBER_PROBE_CHARS = 64
 
 
-def _check_integer_range(text: str, line: int, refuse: Callable[[str], None]) -> None:
-    """Refuse a well-formed integer literal outside MIN_INTEGER..MAX_INTEGER (an ill-formed
-    one is the shapes' to report)."""
-    if _INTEGER_LEXICAL.fullmatch(text) and not MIN_INTEGER <= int(text) <= MAX_INTEGER:
-        refuse(f"the integer literal {text.strip()} at line {line} is outside the 64-bit "
-               f"range {MIN_INTEGER}..{MAX_INTEGER} that every scene value fits in")
+def _check_number(kind: str, text: str, line: int, refuse: Callable[[str], None]) -> None:
+    """Refuse a number literal that Python reads but XSD does not, and an integer outside
+    MIN_INTEGER..MAX_INTEGER; text that neither reads (``abc``) is ill-typed to rdflib
+    too, and so the shapes' to report."""
+    if _LEXICAL[kind].fullmatch(text):
+        if kind == "integer" and not MIN_INTEGER <= int(text) <= MAX_INTEGER:
+            refuse(f"the integer literal {text.strip()} at line {line} is outside the 64-bit "
+                   f"range {MIN_INTEGER}..{MAX_INTEGER} that every scene value fits in")
+        return
+    try:
+        value = _PYTHON_READS[kind](text.strip(" \t\r\n"))
+    except (ValueError, ArithmeticError):
+        return
+    refuse(f"the xsd:{kind} literal {text.strip()!r} at line {line} is not written as XSD "
+           f"writes numbers (ASCII digits, an optional sign{_XSD_EXTRAS[kind]}); rdflib would "
+           f"read it as {value}, an OWL reasoner and pyoxigraph as ill-typed")
+
+
+_XSD_EXTRAS = {"integer": "", "decimal": ", a point",
+               "double": ", a point, an exponent; INF, -INF, NaN",
+               "float": ", a point, an exponent; INF, -INF, NaN"}
 
 
 @lru_cache(maxsize=4096)  # a document uses few distinct names, each many times
