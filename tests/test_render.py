@@ -56,8 +56,61 @@ def test_deterministic_bytes() -> None:
 
 def test_type_styles_do_not_depend_on_order() -> None:
     a = render.type_styles({"door", "robot_arm", "ladder"})
-    b = render.type_styles({"ladder", "robot_arm", "door"})
+    b = render.type_styles({"ladder", "robot_arm", "door"})  # two types the TBox has not
     assert a == b and a["door"] != a["ladder"] != a["robot_arm"]
+
+
+CHAIR_STYLE = ("<displayColour>#2ca02c</displayColour>\n"
+               "        <displayMarker>^</displayMarker>")
+
+
+def test_each_type_is_drawn_as_the_tbox_says(tmp_path: Path) -> None:
+    """A type's colour and marker are TBox data (an:displayColour, an:displayMarker),
+    inherited by a subclass that gives none; a type with neither gets a spare one, and the
+    legend names each type by its rdfs:label."""
+    from kb_edits import edited_kb
+
+    kb = edited_kb(tmp_path, [(CHAIR_STYLE, "<displayColour>#123456</displayColour>\n"
+                                            "        <displayMarker>*</displayMarker>")],
+                   insert="""
+    <owl:Class rdf:about="&an;Stool">
+        <rdfs:subClassOf rdf:resource="&an;Chair"/>
+        <displayMarker>8</displayMarker>
+        <rdfs:label xml:lang="en">bar stool</rdfs:label>
+        <skos:definition xml:lang="en">A stool.</skos:definition>
+    </owl:Class>""")
+    styles = render.type_styles({"chair", "stool", "robot_arm", "door"}, kb)
+    assert styles["chair"] == ("#123456", "*")
+    assert styles["stool"] == ("#123456", "8")  # its own marker, its superclass's colour
+    assert styles["robot_arm"] == render.type_styles({"robot_arm"}, kb)["robot_arm"] not in (
+        styles["chair"], styles["door"])
+    assert render.type_styles({"chair"})["chair"] == ("#2ca02c", "^")  # the bundled TBox's
+    scene, exp = demo()
+    first, *rest = scene.objects  # drawn as a stool (figure() draws, it does not validate)
+    scene = replace(scene, objects=(replace(first, type="stool"), *rest))
+    ax = render.figure(scene, exp, kb).axes[0]
+    assert "bar stool" in {t.get_text() for t in ax.get_legend().get_texts()}
+    assert "8" in {line.get_marker() for line in ax.lines}
+
+
+@pytest.mark.parametrize("value,reason", [
+    ("<displayColour>green</displayColour>", r'an:displayColour must be a colour written '
+                                             r'"#rrggbb", found \'green\''),
+    ("<displayColour>#12345g</displayColour>", r"an:displayColour must be"),
+    ("<displayMarker>x</displayMarker>", r"an:displayMarker must be one of the markers o v"),
+    ("<displayColour>#000000</displayColour>", r"has 2 values of an:displayColour"),
+])
+def test_a_display_annotation_the_renderer_cannot_draw_is_a_tbox_error(
+    tmp_path: Path, value: str, reason: str
+) -> None:
+    from affordnav.errors import TBoxError
+    from kb_edits import edited_kb
+
+    edit = (CHAIR_STYLE, CHAIR_STYLE + "\n        " + value) if "Colour>#000" in value else (
+        CHAIR_STYLE, value + "\n        <displayMarker>^</displayMarker>"
+        if "Colour" in value else "<displayColour>#2ca02c</displayColour>\n        " + value)
+    with pytest.raises(TBoxError, match=r"an:Chair.*" + reason):
+        edited_kb(tmp_path, [edit])
 
 
 def test_unwritable_target(tmp_path: Path) -> None:

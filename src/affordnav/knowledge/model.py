@@ -61,6 +61,10 @@ class ObjectTypeInfo:
     affordances: tuple[str, ...]
     #: no other object type specialises this one (a scene object's class is a leaf type)
     leaf: bool = True
+    #: how ``render`` draws its objects (an:displayColour "#rrggbb", an:displayMarker), if
+    #: the type or an ancestor says
+    colour: str | None = None
+    marker: str | None = None
 
 
 @dataclass(frozen=True)

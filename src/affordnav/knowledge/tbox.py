@@ -14,10 +14,11 @@ object of each type cost.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import re
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 
 from rdflib import Graph, Literal, URIRef
@@ -49,6 +50,10 @@ def _curie(iri: object) -> str:
 
 #: a TBox file larger than this is refused unread (the bundled one is ~0.1 MiB)
 MAX_TBOX_BYTES = 32 * 1024 * 1024
+#: the markers an:displayMarker may name: matplotlib's filled markers, which ``render`` draws
+#: with a black edge (the drawing engine's vocabulary, not domain knowledge)
+DISPLAY_MARKERS = ("o", "v", "^", "<", ">", "8", "s", "p", "*", "h", "H", "D", "d", "P", "X")
+_COLOUR = re.compile(r"#[0-9A-Fa-f]{6}")
 
 
 def parse_tbox(path: str | Path) -> Graph:
@@ -208,14 +213,32 @@ class _Reader:
                 types[name] = ObjectTypeInfo(
                     name=name, iri=str(cls), label=self.text(cls, RDFS.label),
                     affordances=admitted,
+                    colour=self.display(cls, vocab.displayColour, _COLOUR.fullmatch,
+                                        'a colour written "#rrggbb"'),
+                    marker=self.display(cls, vocab.displayMarker, DISPLAY_MARKERS.__contains__,
+                                        f"one of the markers {' '.join(DISPLAY_MARKERS)}"),
                 )
         iris = {URIRef(info.iri) for info in types.values()}
         for name, info in list(types.items()):
             subtypes = set(self.g.subjects(RDFS.subClassOf, URIRef(info.iri))) & iris
             if subtypes - {URIRef(info.iri)}:
-                types[name] = ObjectTypeInfo(info.name, info.iri, info.label, info.affordances,
-                                             leaf=False)
+                types[name] = dataclasses.replace(info, leaf=False)
         return types
+
+    def display(self, cls: URIRef, prop: URIRef, valid: Callable[[str], object],
+                what: str) -> str | None:
+        """How ``render`` draws a type: ``prop`` of its nearest class that has one."""
+        for c in self.named_superclasses(cls):
+            values = list(self.g.objects(c, prop))
+            if not values:
+                continue
+            if len(values) > 1:
+                raise self.fail(c, f"has {len(values)} values of {_curie(prop)} (at most one)")
+            value = values[0]
+            if not isinstance(value, Literal) or not valid(str(value)):
+                raise self.fail(c, f"{_curie(prop)} must be {what}, found {str(value)[:40]!r}")
+            return str(value)
+        return None
 
     def nearest(self, type_iri: str, by_type: Mapping[URIRef, object]) -> object | None:
         for c in self.named_superclasses(URIRef(type_iri)):

@@ -82,6 +82,8 @@ maxDistanceToRobot = AN.maxDistanceToRobot
 
 # annotation properties (TBox data about classes)
 admitsAffordance = AN.admitsAffordance
+displayColour = AN.displayColour
+displayMarker = AN.displayMarker
 appliesToType = AN.appliesToType
 appliesToAffordance = AN.appliesToAffordance
 passableClass = AN.passableClass

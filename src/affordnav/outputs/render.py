@@ -38,15 +38,7 @@ from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import AffordanceInfo
 from affordnav.scene.model import Cell, Scene, SceneObject
 
-# Known types keep their colour whatever else is in the scene; others take the spare ones
-# in name order, so a picture never depends on the order objects were listed.
-_TYPE_STYLE: dict[str, tuple[str, str]] = {
-    "door": ("#8c564b", "s"),
-    "cabinet": ("#9467bd", "D"),
-    "chair": ("#2ca02c", "^"),
-    "person": ("#d62728", "o"),
-    "cart": ("#17becf", "P"),
-}
+#: colours and markers for the types the TBox gives none (an:displayColour, an:displayMarker)
 _SPARE = [("#bcbd22", "v"), ("#e377c2", "X"), ("#7f7f7f", "h"), ("#ff7f0e", "p")]
 BASELINE_COLOUR = "#1f77b4"
 HYPOTHETICAL_COLOUR = "#ff7f0e"
@@ -74,11 +66,21 @@ def format_for(path: str | Path) -> str:
     return FORMATS[suffix]
 
 
-def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
-    """Colour and marker per object type, deterministic."""
-    styles = {t: _TYPE_STYLE[t] for t in types if t in _TYPE_STYLE}
-    for i, t in enumerate(sorted(types - set(styles))):
-        styles[t] = _SPARE[i % len(_SPARE)]
+def type_styles(types: set[str], kb: KnowledgeBase | None = None) -> dict[str, tuple[str, str]]:
+    """Colour and marker per object type: the TBox's (an:displayColour, an:displayMarker)
+    whatever else is in the scene; the spare ones, in name order, for a type it gives none,
+    so a picture never depends on the order objects were listed."""
+    known = (kb or bundled()).vocabulary.types
+    styles: dict[str, tuple[str, str]] = {}
+    spares = 0
+    for t in sorted(types):
+        info = known.get(t)
+        colour, marker = (info.colour, info.marker) if info else (None, None)
+        if colour is None or marker is None:
+            spare_colour, spare_marker = _SPARE[spares % len(_SPARE)]
+            spares += 1
+            colour, marker = colour or spare_colour, marker or spare_marker
+        styles[t] = (colour, marker)
     return styles
 
 
@@ -133,13 +135,14 @@ def figure(
 ) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it) of a single-change
     or a joint explanation."""
-    labels = (kb or bundled()).vocabulary.affordances
+    kb = kb or bundled()
+    labels = kb.vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = cell_inches(w, h)
     fig = Figure(figsize=(w * cell_in + 3.6, h * cell_in + 1.6), layout="constrained")
     ax = fig.add_subplot()
     _draw_map(ax, scene)
-    handles = _draw_objects(ax, scene, explanation, labels)
+    handles = _draw_objects(ax, scene, explanation, kb)
     handles += _draw_paths(ax, scene, explanation, labels)
     handles += _draw_poses(ax, scene)
     ax.set_xlim(-0.5, w - 0.5)
@@ -204,10 +207,11 @@ def _labelled(scene: Scene, explanation: Explanation | JointExplanation) -> set[
 
 
 def _draw_objects(
-    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation,
-    labels: Mapping[str, AffordanceInfo],
+    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation, kb: KnowledgeBase,
 ) -> list[Patch | Line2D]:
-    styles = type_styles({o.type for o in scene.objects})
+    labels = kb.vocabulary.affordances
+    types = kb.vocabulary.types
+    styles = type_styles({o.type for o in scene.objects}, kb)
     detailed = sum(len(o.cells) for o in scene.objects) <= DETAIL_CELLS
     labelled = _labelled(scene, explanation)
     layer = None if detailed else np.zeros((scene.map.height, scene.map.width, 4))
@@ -244,7 +248,7 @@ def _draw_objects(
                   interpolation="nearest", zorder=1)
     handles: list[Patch | Line2D] = [
         Line2D([], [], marker=styles[t][1], color=styles[t][0], markeredgecolor="black",
-               linestyle="none", label=t.replace("_", " "))
+               linestyle="none", label=types[t].label if t in types else t.replace("_", " "))
         for t in sorted(styles)
     ]
     if scene.objects:
