@@ -157,6 +157,35 @@ def test_random_changes_equal_from_scratch(seed: int, connectivity: int) -> None
     _check_equal(ex, ex.scene, connectivity=connectivity)
 
 
+@pytest.mark.parametrize("seed", [4, 5])
+def test_focused_validation_of_the_bundled_shapes_is_a_full_one(seed: int) -> None:
+    """The bundled shapes say ``ans:validatedPerObject true``, so an update validates the
+    changed objects alone: on random changes that land on walls, outside the map and on other
+    objects' cells, it refuses exactly the updates a from-scratch validation refuses."""
+    rng = random.Random(seed)
+    scene = _random_scene(rng)
+    anywhere = [(x, y) for x in range(-2, 17) for y in range(-2, 17)]
+    ex = Explainer(scene)
+    refused = 0
+    for step in range(30):
+        changes = _random_change(rng, ex.scene, anywhere, step)
+        try:
+            after = apply_changes(ex.scene, changes)
+        except ValueError:
+            continue  # the scene model refuses it before any validation
+        try:
+            explain(after)
+        except ValidationFailed:
+            refused += 1
+            before = ex.scene
+            with pytest.raises(ValidationFailed):
+                ex.update(changes)
+            assert ex.scene == before
+        else:
+            ex.update(changes)
+    assert refused >= 3
+
+
 def test_options_are_kept_across_updates() -> None:
     ex = Explainer(SCENES[0], validate=False, ranking="effort", beta=2.0, top_k=3,
                    profile="paper")
@@ -238,6 +267,42 @@ def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     assert capsys.readouterr().err == alone.replace(  # the series names a step by its file
         str(folder / "scene_t001.json"), "scene_t001.json")
     assert main(["explain", "--series", str(folder)]) == 0  # the bundled shapes allow it
+
+
+JOINING_SHAPE = """
+    ans:OneObjectPerCellShape a sh:NodeShape ;
+        sh:targetClass an:SemanticObject ;
+        sh:sparql [ a sh:SPARQLConstraint ;
+            sh:message "shares a cell with {?other}" ;
+            sh:prefixes <https://w3id.org/affordnav/shapes> ;
+            sh:select \"\"\"
+                SELECT $this ?other WHERE {
+                    ?scene an:hasObject $this , ?other .
+                    $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
+                    FILTER ($this != ?other)
+                }\"\"\" ] .
+"""
+
+
+def test_an_update_checks_a_shape_joining_two_objects_in_full(tmp_path: Path) -> None:
+    """A shape of the user's own that does not say ``ans:validatedPerObject true`` may join
+    objects, so every update validates the whole scene: the change that puts an object onto
+    another's cell fails as a from-scratch explain fails (a focused validation of the moved
+    object alone passed it). The bundled shapes all say it, so their updates stay focused."""
+    kb = load_kb(None, edited_shapes(tmp_path, JOINING_SHAPE))
+    first = SCENES[0]
+    a, b = first.objects[0], first.objects[1]
+    ex = Explainer(first, kb=kb)
+    with pytest.raises(ValidationFailed, match="shares a cell with"):
+        explain(replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1), kb=kb)
+    with pytest.raises(ValidationFailed, match="shares a cell with"):
+        ex.update([MoveObject(a.id, b.cells)])
+    assert ex.scene == first  # left at the last good timestep
+    assert ex.update(SCENES[1]) == explain(SCENES[1], kb=kb)
+    from affordnav.validation.shacl import bundled_program, program_of
+
+    assert bundled_program().per_object and not program_of(kb).per_object
+    Explainer(first).update([MoveObject(a.id, b.cells)])  # the bundled shapes allow it
 
 
 def test_a_new_task_is_patched_not_rebuilt() -> None:

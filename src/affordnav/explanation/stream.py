@@ -342,6 +342,7 @@ class Explainer:
         self._rules_read_pose = _rules_read(self.kb, RELATION_PROPS | ROBOT_PROPS)
         self._rules_read_task = _rules_read(self.kb, TASK_PROPS, vocab.NavigationTask)
         self._shapes_read_relations = _shapes_read(self.kb, RELATION_PROPS)
+        self._shapes_per_object = _shapes_per_object(self.kb)
         self._pairs: dict[str, tuple[CandidatePair, ...]] = {o.id: () for o in scene.objects}
         for p in reasoned.pairs:
             self._pairs[p.object_id] = self._pairs[p.object_id] + (p,)
@@ -423,7 +424,8 @@ class Explainer:
         self._scene = new
         with clock.stage("abox"):
             parts = {i: self._chunk_part(i) for i in present}
-        if self.validate and (present or robot_moved or task_changed):
+        if self.validate and (present or robot_moved or task_changed or (
+                touched and not self._shapes_per_object)):
             with clock.stage("validation"):
                 # after a state change only an:fulfilled statements (and the timestep's) differ
                 # from a scene that conformed: the shapes that read neither keep their verdict
@@ -649,6 +651,13 @@ class Explainer:
     ) -> None:
         from affordnav.validation.shacl import validate as shacl_validate
 
+        if not self._shapes_per_object:  # a shape may join objects: the whole scene, as
+            whole = graph_of(self._all_triples())  # a from-scratch explain validates it
+            result = shacl_validate(whole, source=new.name, base_dir=self.base_dir,
+                                    engine="native", kb=self.kb)
+            if not result.conforms:
+                raise ValidationFailed(new.name, result.messages)
+            return
         g = graph_of(itertools.chain(self._ctx, *parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
         if task_changed:
@@ -752,6 +761,14 @@ def _rules_read(
             if cls is not None and getattr(atom, "cls", None) == cls:
                 return True
     return False
+
+
+def _shapes_per_object(kb: KnowledgeBase) -> bool:
+    """Whether every shape of ``kb`` may be validated on the changed objects alone
+    (``ans:validatedPerObject``; ``ShapesProgram.per_object``)."""
+    from affordnav.validation.shacl import program_of
+
+    return program_of(kb).per_object
 
 
 def _shapes_read(kb: KnowledgeBase, props: frozenset[URIRef]) -> bool:

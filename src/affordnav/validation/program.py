@@ -120,6 +120,9 @@ class ShapesProgram:
     #: constraints and the shapes it refers to), None when that cannot be bounded (sh:closed,
     #: a SPARQL query with a variable predicate): ``validate(changed_predicates=…)``
     reads: FrozenDict[Node, frozenset[str] | None] = field(default_factory=FrozenDict)
+    #: every top-level shape says ``ans:validatedPerObject true``: a stream may validate
+    #: the changed objects alone (docs/stream.md); else it validates the whole scene
+    per_object: bool = False
     _cache: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __getstate__(self) -> dict[str, Any]:
@@ -545,6 +548,12 @@ def _reads(shapes: Mapping[Node, Shape], top: Node) -> frozenset[str] | None:
     return frozenset(out)
 
 
+#: a shape's promise that a change to one object can make it fail only at that object's own
+#: nodes, judged on the scene's context and that object's statements (shapes/scene.shapes.ttl
+#: defines it; docs/stream.md)
+VALIDATED_PER_OBJECT = URIRef("https://w3id.org/affordnav/shapes#validatedPerObject")
+
+
 def compile_shapes(shapes: Graph, ontology: Graph, *, source: str = "<shapes>") -> ShapesProgram:
     """Compile ``shapes`` (with ``ontology`` as pyshacl's ``ont_graph``) into a program.
 
@@ -680,7 +689,18 @@ class _Compiler:
             shapes_bindings=tuple(terms.graph_bindings(g)),
             ontology_graph=f"{_TBOX_GRAPH_PREFIX}{_digest(onto)}",
             reads=FrozenDict({n: _reads(shapes, n) for n in top}),
+            per_object=bool(top) and all(self.per_object(n) for n in top),
         )
+
+    def per_object(self, node: Node) -> bool:
+        """Whether ``node`` says ``ans:validatedPerObject true`` (a ShapesError if it says
+        something else)."""
+        value = self.one(node, VALIDATED_PER_OBJECT)
+        if value is None:
+            return False
+        if not isinstance(value, Literal) or not isinstance(value.value, bool):
+            raise self.error(node, "ans:validatedPerObject must be an xsd:boolean")
+        return value.value
 
     def one(self, node: Node, p: Node) -> Node | None:
         values = list(self.g.objects(node, p))
