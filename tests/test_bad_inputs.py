@@ -806,6 +806,10 @@ HOSTILE: list[Bad] = [
         r"q.rq: refused: more than 256 group patterns, UNION, OPTIONAL, MINUS and BIND \(the "
         r"next at line 1, column \d+\); rdflib nests each one a level deeper and fails near "
         r"500"),
+    Bad("sparql-many-triples", "SPARQL", "300 triple patterns in one group", "query",
+        _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(300)) + " }"), 2,
+        r"q.rq: refused: more than 256 triple patterns in one group; rdflib orders them in "
+        r"time that grows with their square"),
     Bad("sparql-long-triple-block", "SPARQL", "2 500 triples joined by '.' in one group",
         "query", _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500))
                         + " }"), 2,

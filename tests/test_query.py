@@ -283,20 +283,29 @@ def test_a_slow_parse_is_under_the_time_limit(tmp_path: Path,
     assert err == ["affordnav: wide.rq: stopped after 2 s (the time limit; --timeout raises it)"]
 
 
-def test_a_group_of_a_thousand_triples_runs(tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_group_of_256_triples_runs_and_257_are_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """rdflib's parser recurses about ten frames per triple of a group: at Python's default
     recursion limit a group of 100 could not be parsed; a query runs under
-    query_limits.RECURSION_LIMIT, which takes 1 000 (a group of 2 500 is still refused with
-    one clear line: the catalogue's sparql-long-triple-block)."""
+    query_limits.RECURSION_LIMIT. rdflib's algebra then orders a group's patterns in time
+    that grows with their square (1 000 took 5 to 12 s), so a query may hold at most
+    MAX_QUERY_TRIPLES; more are refused, in one line, before they are ordered."""
     import sys
+    import time
 
     rq = tmp_path / "long.rq"
-    triples = " .\n".join(f"  ?s <urn:x:p{i}> ?o{i}" for i in range(1000))
+    triples = " .\n".join(f"  ?s <urn:x:p{i}> ?o{i}" for i in range(query.MAX_QUERY_TRIPLES))
     rq.write_text(f"SELECT ?s WHERE {{\n{triples}\n}}\n")
     limit = sys.getrecursionlimit()
     assert main(["query", str(PLAIN), str(rq), "--format", "json"]) == 0
     assert json.loads(capsys.readouterr().out) == {"columns": ["s"], "rows": []}
+    rq.write_text(f"SELECT ?s WHERE {{\n{triples} ; <urn:x:q> ?last\n}}\n")
+    started = time.process_time()
+    assert main(["query", str(PLAIN), str(rq)]) == 2
+    assert capsys.readouterr().err == (
+        "affordnav: long.rq: refused: more than 256 triple patterns in one group; rdflib "
+        "orders them in time that grows with their square (1 000 took seconds)\n")
+    assert time.process_time() - started < 5  # refused before the ordering
     assert sys.getrecursionlimit() == limit  # the command's own limit is left as it was
 
 
@@ -465,8 +474,9 @@ def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
      r"^q\.rq: refused: more than 256 group patterns"),
     ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(257)) + " }",
      None),
-    # past the screen, rdflib's parser still recurses once per '.'-joined triple: 1 000
-    # parse under query_limits.RECURSION_LIMIT (test_a_group_of_a_thousand_triples_runs)
+    # past the screen, rdflib's parser still recurses once per '.'-joined triple: 256
+    # parse under query_limits.RECURSION_LIMIT (test_a_group_of_256_triples_runs_...), more
+    # are refused once parsed, and 2 500 exhaust even that limit while parsing
     ("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500)) + " }",
      r"^q\.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
      r"limit; nested brackets and the triples joined by '\.' in one group each count a "

@@ -60,6 +60,9 @@ MAX_QUERY_DEPTH = 16
 #: level deeper than the last, and 500 to 1000 of them ran out of Python's recursion limit
 #: (a UNION of 20 000 branches after 20 s of parsing)
 MAX_QUERY_PATTERNS = 256
+#: triple patterns in one group (the bundled queries have at most a dozen): rdflib's algebra
+#: orders a group's patterns in quadratic time, 0.3 s for 256 and 5 to 12 s for 1 000
+MAX_QUERY_TRIPLES = 256
 
 
 @dataclass(frozen=True)
@@ -373,6 +376,24 @@ def _screen(text: str, source: str) -> None:
                 "nests each one a level deeper and fails near 500")
 
 
+def _count_triples(parsed: Any, source: str) -> None:
+    """Refuse a group with more than :data:`MAX_QUERY_TRIPLES` triple patterns before
+    rdflib's algebra orders them: its ``reorderTriples`` sorts a group's remaining patterns
+    once per pattern it places, and 1 000 patterns in one group took 5 to 12 s."""
+
+    def visit(node: Any) -> None:
+        if not isinstance(node, CompValue) or node.name != "GroupGraphPatternSub":
+            return
+        count = sum(sum(len(t) for t in part.triples) // 3 for part in node.get("part") or ()
+                    if isinstance(part, CompValue) and part.name == "TriplesBlock")
+        if count > MAX_QUERY_TRIPLES:
+            raise QueryError(
+                source, f"refused: more than {MAX_QUERY_TRIPLES} triple patterns in one group; "
+                "rdflib orders them in time that grows with their square (1 000 took seconds)")
+
+    traverse(parsed, visitPost=visit)
+
+
 def _where(text: str, index: int) -> str:
     """``line L, column C`` of ``text[index]`` (both from 1)."""
     line = text.count("\n", 0, index) + 1
@@ -553,7 +574,11 @@ def _well_typed(fn: Callable[..., Any]) -> Callable[..., Any]:
 def _parse(text: str, source: str, slices: list[tuple[int, int | None]] | None = None) -> Query:
     _screen(text, source)
     try:
-        return _harden(translateQuery(parseQuery(text)), slices)
+        parsed = parseQuery(text)
+        _count_triples(parsed, source)
+        return _harden(translateQuery(parsed), slices)
+    except AffordnavError:
+        raise
     except RecursionError:
         raise QueryError(source, NESTS_TOO_DEEPLY_TO_PARSE) from None
     except ParseBaseException as exc:
