@@ -233,6 +233,21 @@ def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path
     assert ex.update(near) == explain(near, kb=kb)
 
 
+JOINING_SHAPE = """
+    ans:OneObjectPerCellShape a sh:NodeShape ;
+        sh:targetClass an:SemanticObject ;
+        sh:sparql [ a sh:SPARQLConstraint ;
+            sh:message "shares a cell with {?other}" ;
+            sh:prefixes <https://w3id.org/affordnav/shapes> ;
+            sh:select \"\"\"
+                SELECT $this ?other WHERE {
+                    ?scene an:hasObject $this , ?other .
+                    $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
+                    FILTER ($this != ?other)
+                }\"\"\" ] .
+"""
+
+
 def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -240,19 +255,7 @@ def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     the user's own that joins two objects (one cell each) catches the step that puts an
     object onto another's cell, which a focused validation of the moved object alone could
     not see (docs/stream.md)."""
-    shapes = edited_shapes(tmp_path / "shapes", """
-        ans:OneObjectPerCellShape a sh:NodeShape ;
-            sh:targetClass an:SemanticObject ;
-            sh:sparql [ a sh:SPARQLConstraint ;
-                sh:message "shares a cell with {?other}" ;
-                sh:prefixes <https://w3id.org/affordnav/shapes> ;
-                sh:select \"\"\"
-                    SELECT $this ?other WHERE {
-                        ?scene an:hasObject $this , ?other .
-                        $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
-                        FILTER ($this != ?other)
-                    }\"\"\" ] .
-    """)
+    shapes = edited_shapes(tmp_path / "shapes", JOINING_SHAPE)
     first = SCENES[0]
     a, b = first.objects[0], first.objects[1]
     onto = replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1)
@@ -268,20 +271,6 @@ def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
         str(folder / "scene_t001.json"), "scene_t001.json")
     assert main(["explain", "--series", str(folder)]) == 0  # the bundled shapes allow it
 
-
-JOINING_SHAPE = """
-    ans:OneObjectPerCellShape a sh:NodeShape ;
-        sh:targetClass an:SemanticObject ;
-        sh:sparql [ a sh:SPARQLConstraint ;
-            sh:message "shares a cell with {?other}" ;
-            sh:prefixes <https://w3id.org/affordnav/shapes> ;
-            sh:select \"\"\"
-                SELECT $this ?other WHERE {
-                    ?scene an:hasObject $this , ?other .
-                    $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
-                    FILTER ($this != ?other)
-                }\"\"\" ] .
-"""
 
 
 def test_an_update_checks_a_shape_joining_two_objects_in_full(tmp_path: Path) -> None:
