@@ -235,6 +235,7 @@ def test_errors_pickle_back_intact() -> None:
     for exc in (errors.SceneError("a.owl", "bad"), errors.InvalidScene("s", "x"),
                 errors.ValidationFailed("a.owl", ["a.owl: one", "a.owl: two"]),
                 errors.OutputError("o.txt", "full"), errors.UsageError("--top", "too big"),
+                errors.ArgumentError("top_k", "too big"),
                 errors.QueryTimeout("q.rq", "slow"), errors.QueryTooLarge("q.rq", "big")):
         back = pickle.loads(pickle.dumps(exc))
         assert type(back) is type(exc) and str(back) == str(exc)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import pickle
 from collections.abc import Callable
 from typing import Any
 
@@ -12,6 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from affordnav.errors import ArgumentError
 from affordnav.explanation.explainer import scene_cost_map
 from affordnav.explanation.joint import (
     apply_members,
@@ -486,3 +488,29 @@ def test_worked_example_is_what_its_script_builds(tmp_path: Any) -> None:
         "Please move the chair and the cart in front of me so I can continue to the bookshelf."
     )
     assert [m.object_id for m in e.members] == ["chair_1", "cart_1"] and e.resulting_cost == 10.0
+
+
+def chairs_in_a_row(n: int) -> Scene:
+    """A corridor blocked by ``n`` chairs: only all of them moved give the route back."""
+    width = n + 6
+    return Scene(
+        map=GridMap.from_rows(["#" * width, "#" + "." * (width - 2) + "#", "#" * width]),
+        robot=Robot((1, 1), Heading.EAST),
+        task=Task(start=(1, 1), goal=(width - 2, 1), goal_label="bookshelf"),
+        objects=tuple(chair(i, 2 + i) for i in range(n)),
+        name="chairs",
+    )
+
+
+def test_an_exhaustive_search_too_large_names_the_api_parameters() -> None:
+    """Through the Python API the refusal names ``max_changes`` and ``method``, not the
+    command line's ``--max-changes``/``--method`` (which the CLI still names: test_joint_io)."""
+    with pytest.raises(ArgumentError) as caught:
+        explain_joint(chairs_in_a_row(24), max_changes=1000, method="exhaustive",
+                      validate=False)
+    assert str(caught.value) == (
+        "max_changes: the exhaustive search would replan more than 100000 sets: after 55454 "
+        "smaller ones, the 24 changes give 134596 sets of 6; lower max_changes or use "
+        "method='layered'")
+    assert caught.value.exit_code == 2 and isinstance(caught.value, ValueError)
+    assert pickle.loads(pickle.dumps(caught.value)).args == caught.value.args

@@ -249,3 +249,28 @@ def test_joint_writeback_with_several_members_is_hermit_consistent(example: Path
     scene, joint = _joint(example)
     assert len({m.object_id for m in joint.members}) >= 2
     hermit(writeback.write_explained_joint(scene, joint, None, example))
+
+
+@pytest.mark.parametrize("command", ["explain", "render"])
+def test_cli_exhaustive_search_too_large_names_the_options(
+    tmp_path: Path, command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The command line words the refusal with its options (the API with its parameters)."""
+    from affordnav.scene.io import save
+
+    width = 30
+    scene = Scene(
+        GridMap.from_rows(["#" * width, "#" + "." * (width - 2) + "#", "#" * width]),
+        Robot((1, 1), Heading.EAST), Task((1, 1), (width - 2, 1), "bookshelf"),
+        tuple(SceneObject(f"chair_{i}", "chair", ((2 + i, 1),), {"movable": False})
+              for i in range(24)))
+    path = tmp_path / "chairs.json"
+    save(scene, path)
+    out = ["-o", str(tmp_path / "chairs.png")] if command == "render" else []
+    assert main([command, str(path), "--joint", "--method", "exhaustive",
+                 "--max-changes", "1000", *out]) == 2
+    assert capsys.readouterr().err == (
+        "affordnav: --max-changes: the exhaustive search would replan more than 100000 sets: "
+        "after 55454 smaller ones, the 24 changes give 134596 sets of 6; lower --max-changes "
+        "or use --method layered\n")
+    assert not (tmp_path / "chairs.png").exists()

@@ -108,7 +108,8 @@ class ShapesError(KnowledgeError):
 
 
 class UsageError(AffordnavError):
-    """A command-line option has a value the command cannot use (exit code 2)."""
+    """A command-line option has a value the command cannot use (exit code 2); ``option``
+    names it."""
 
     exit_code = 2
 
@@ -119,6 +120,15 @@ class UsageError(AffordnavError):
 
     def __reduce__(self) -> tuple[type[UsageError], tuple[str, str]]:
         return (type(self), (self.option, self.reason))
+
+
+class ArgumentError(UsageError, ValueError):
+    """An argument of a Python API call has a value the call cannot use (exit code 2).
+
+    ``option`` names the parameter as the caller wrote it (``max_changes: must be at least 1,
+    got 0``), never a command-line option. It is also a ``ValueError``, which the API raised
+    for such values before.
+    """
 
 
 class QueryError(SceneError):

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shlex
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 from affordnav.cli.options import at_least
 from affordnav.cli.output import cost_text, json_number, report
 from affordnav.errors import UsageError
-from affordnav.planning.joint import DEFAULT_MAX_CHANGES, Method
+from affordnav.planning.joint import DEFAULT_MAX_CHANGES, Method, TooManySets
 
 if TYPE_CHECKING:
     from affordnav.explanation.joint import JointExplanation
@@ -46,6 +48,17 @@ def check_options(args: argparse.Namespace) -> None:
             raise UsageError(option, "applies to a joint explanation only; add --joint")
 
 
+@contextlib.contextmanager
+def option_names() -> Iterator[None]:
+    """The joint search's refusals worded with the command's options, not the API's
+    parameters (``--max-changes``, ``--method layered``)."""
+    try:
+        yield
+    except TooManySets as exc:
+        raise UsageError("--max-changes",
+                         exc.reason_naming("--max-changes", "--method layered")) from None
+
+
 def hint(result: Explanation, scene: str) -> str:
     """The text report's last line when no single change restores the route: --joint may."""
     from affordnav.explanation.result import Status
@@ -68,15 +81,16 @@ def run(args: argparse.Namespace) -> int:
     kb = knowledge(args)
     loaded = load.load_input(args.scene, kb=kb, engine="native")  # one parse, validated once
     scene = loaded.scene
-    result = explain_joint(
-        loaded,
-        kb=kb,
-        max_changes=args.max_changes or DEFAULT_MAX_CHANGES,
-        profile=args.profile,
-        connectivity=args.connectivity,
-        reasoner=args.reasoner,
-        method=method(args),
-    )
+    with option_names():
+        result = explain_joint(
+            loaded,
+            kb=kb,
+            max_changes=args.max_changes or DEFAULT_MAX_CHANGES,
+            profile=args.profile,
+            connectivity=args.connectivity,
+            reasoner=args.reasoner,
+            method=method(args),
+        )
     from affordnav.outputs.writeback import joint_rdfxml, write_explained_joint
 
     return report(

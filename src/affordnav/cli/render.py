@@ -63,10 +63,11 @@ def run(args: argparse.Namespace) -> int:
     loaded = load.load_input(source, kb=kb, engine="native")  # one parse, validated once
     result: Explanation | JointExplanation
     if args.joint:
-        result = explain_joint(loaded, kb=kb, profile=args.profile,
-                               connectivity=args.connectivity,
-                               max_changes=args.max_changes or joint.DEFAULT_MAX_CHANGES,
-                               method=joint.method(args))
+        with joint.option_names():
+            result = explain_joint(loaded, kb=kb, profile=args.profile,
+                                   connectivity=args.connectivity,
+                                   max_changes=args.max_changes or joint.DEFAULT_MAX_CHANGES,
+                                   method=joint.method(args))
     else:
         result = explain(loaded, kb=kb, top_k=args.top, profile=args.profile,
                          connectivity=args.connectivity)

@@ -34,7 +34,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from affordnav.errors import UsageError
+from affordnav.errors import ArgumentError
 from affordnav.planning.grid import FloatArray, GridGraph, as_cost_array, check_cell, steps
 from affordnav.scene.ids import natural_key
 from affordnav.scene.model import Cell
@@ -301,11 +301,7 @@ def exhaustive(problem: JointProblem, max_changes: int = DEFAULT_MAX_CHANGES) ->
     n = len(problem.interventions)
     for size in range(1, min(k, n) + 1):
         if work + math.comb(n, size) > MAX_EXHAUSTIVE_SETS:
-            raise UsageError(
-                "--max-changes", f"the exhaustive search would replan more than "
-                f"{MAX_EXHAUSTIVE_SETS} sets: after {work} smaller ones, the {n} changes give "
-                f"{_count(math.comb(n, size))} sets of {size}; lower --max-changes"
-                + (" or use --method layered" if problem.monotone else ""))
+            raise TooManySets(work, n, size, problem.monotone)
         for combo in itertools.combinations(problem.interventions, size):
             evaluated = _replanned(problem, combo)
             work += 1
@@ -320,6 +316,31 @@ def exhaustive(problem: JointProblem, max_changes: int = DEFAULT_MAX_CHANGES) ->
 def _count(n: int) -> str:
     text = str(n)
     return text if len(text) <= 24 else f"a number of {len(text)} digits"
+
+
+class TooManySets(ArgumentError):
+    """The exhaustive search would replan more than :data:`MAX_EXHAUSTIVE_SETS` sets: after
+    ``done`` smaller ones, the ``changes`` interventions give too many sets of ``size``.
+
+    The message names the API's parameters (``max_changes``, ``method='layered'``, the latter
+    only where the layered search is exact); the command line words the same refusal with its
+    options through :meth:`reason_naming`.
+    """
+
+    def __init__(self, done: int, changes: int, size: int, monotone: bool) -> None:
+        self.done, self.changes, self.size, self.monotone = done, changes, size, monotone
+        super().__init__("max_changes", self.reason_naming("max_changes", "method='layered'"))
+
+    def reason_naming(self, budget: str, layered: str) -> str:
+        """The reason, with ``budget`` naming the bound on the set and ``layered`` the way to
+        choose the layered search."""
+        sets = _count(math.comb(self.changes, self.size))
+        return (f"the exhaustive search would replan more than {MAX_EXHAUSTIVE_SETS} sets: "
+                f"after {self.done} smaller ones, the {self.changes} changes give {sets} sets "
+                f"of {self.size}; lower {budget}" + (f" or use {layered}" if self.monotone else ""))
+
+    def __reduce__(self) -> tuple[type[TooManySets], tuple[int, int, int, bool]]:  # type: ignore[override]
+        return (type(self), (self.done, self.changes, self.size, self.monotone))
 
 
 # -- layered best-first search ---------------------------------------------------------------
