@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from affordnav.errors import InvalidScene
 from affordnav.knowledge.base import bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_in
@@ -172,6 +173,16 @@ def test_object_with_state_and_unfulfilled() -> None:
     assert o.unfulfilled() == ["movable", "openable"]
     with pytest.raises(KeyError):
         o.with_state("pushable", True)
+
+
+@pytest.mark.parametrize("state", ["false", "yes", "", None, 2, 0.5])
+def test_with_state_refuses_a_state_that_is_no_boolean(state: object) -> None:
+    """As the constructor does: ``with_state(..., "false")`` opened the door (bool("false"))."""
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        door().with_state("openable", state)  # type: ignore[arg-type]
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        make_scene().with_state("door_1", "openable", state)  # type: ignore[arg-type]
+    assert door().with_state("openable", np.bool_(True)).affordances["openable"] is True
 
 
 def test_object_equality_and_hash() -> None:

@@ -13,7 +13,7 @@ import pytest
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import ValidationFailed
+from affordnav.errors import InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -173,6 +173,14 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> None:
+    """``SetState(..., "false")`` opened the cabinet (``bool("false")``) and explained that."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        ex.update([SetState("cabinet_1", "openable", "false")])  # type: ignore[arg-type]
+    assert ex.scene == SCENES[0] and ex.explanation == explain(SCENES[0])
 
 
 def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:

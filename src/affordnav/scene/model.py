@@ -251,10 +251,12 @@ class SceneObject:
         object.__setattr__(self, "probabilities", _FrozenDict(probs))
 
     def with_state(self, affordance: str, state: bool) -> SceneObject:
+        """The object with ``affordance`` in ``state``, checked as the constructor checks it
+        (``bool("false")`` is True: a string read from a config file is refused, not taken)."""
         if affordance not in self.affordances:
             raise KeyError(f"{self.id} has no affordance {affordance!r}")
         states = dict(self.affordances)
-        states[affordance] = bool(state)
+        states[affordance] = state
         return replace(self, affordances=states)
 
     def unfulfilled(self) -> list[str]:
