@@ -183,6 +183,16 @@ def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> 
     assert ex.scene == SCENES[0] and ex.explanation == explain(SCENES[0])
 
 
+@pytest.mark.parametrize("lam", [float("nan"), float("inf"), 0.0, -5.0])
+def test_the_explainer_refuses_a_lambda_as_explain_does(lam: float) -> None:
+    """Unchecked, Λ = NaN (or ≤ 0) made every restoring change worthless: 'No single change
+    I know of would let me reach the bookshelf.' for the library at t0."""
+    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+        explain(SCENES[0], lam=lam)
+    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+        Explainer(SCENES[0], lam=lam)
+
+
 def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:
     """A robot move changes every object's relations; with a shape that reads them (here,
     added only to a copy of the shapes file) every object is validated again, as a

@@ -219,6 +219,7 @@ class Explainer:
         if connectivity not in (4, 8):
             raise ValueError("connectivity must be 4 or 8")
         ranking_.check_mode(ranking, beta)
+        ranking_.check_lambda(lam)
         self.top_k, self.connectivity, self.lam = top_k, connectivity, lam
         self.ranking, self.beta = ranking, beta
         self.validate, self.base_dir = validate, base_dir
