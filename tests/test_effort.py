@@ -80,7 +80,7 @@ def test_effort_mode_with_beta_zero_is_utility() -> None:
 
 
 def test_bad_mode_and_beta_refused() -> None:
-    with pytest.raises(ValueError, match="ranking mode"):
+    with pytest.raises(ValueError, match="^ranking: must be "):
         explain(SCENES["blocked"], ranking="cheapest", validate=False)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="beta"):
         explain(SCENES["blocked"], ranking="effort", beta=-1.0, validate=False)

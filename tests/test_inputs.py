@@ -226,7 +226,7 @@ def test_in_memory_content_raises_what_a_file_raises(obj: SceneObject, validated
 @pytest.mark.parametrize("lam", [float("nan"), float("inf"), -float("inf"), 0.0, -1000.0])
 def test_explain_refuses_a_lambda_that_would_give_wrong_answers(lam: float) -> None:
     scene = affordnav.load_scene(ROOT / "examples" / "library" / "scene_t000.json")
-    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
         affordnav.explain(scene, lam=lam)
 
 

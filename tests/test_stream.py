@@ -187,9 +187,9 @@ def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> 
 def test_the_explainer_refuses_a_lambda_as_explain_does(lam: float) -> None:
     """Unchecked, Λ = NaN (or ≤ 0) made every restoring change worthless: 'No single change
     I know of would let me reach the bookshelf.' for the library at t0."""
-    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
         explain(SCENES[0], lam=lam)
-    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
         Explainer(SCENES[0], lam=lam)
 
 

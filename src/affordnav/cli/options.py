@@ -15,7 +15,8 @@ import argparse
 import math
 from collections.abc import Callable
 
-from affordnav.errors import UsageError
+from affordnav import arguments
+from affordnav.errors import ArgumentError, UsageError
 
 #: ``--top`` of ``explain`` and ``render``: each reported factor costs one more route search
 MAX_TOP = 100
@@ -23,9 +24,10 @@ MAX_TOP = 100
 
 def integer_in(option: str, value: int, low: int, high: int | None = None) -> int:
     """``value`` if ``low <= value <= high`` (no upper end if ``high`` is None)."""
-    if value < low or (high is not None and value > high):
-        raise UsageError(option, f"must {_range(low, high)}, got {_show(value)}")
-    return value
+    try:
+        return arguments.integer(option, value, low, high)
+    except ArgumentError as exc:  # the API's words, as a usage error of the option
+        raise UsageError(option, exc.reason) from None
 
 
 def number_in(
@@ -38,14 +40,10 @@ def number_in(
 ) -> float:
     """``value`` if it is a finite number in ``[low, high]`` (``(low, high]`` if
     ``low_open``); NaN and infinities are refused."""
-    finite = math.isfinite(value)
-    too_low = value <= low if low_open else value < low
-    if not finite or too_low or value > high:
-        left = "(" if low_open else "["
-        right = f"{high:g}]" if math.isfinite(high) else "inf)"
-        raise UsageError(option, f"must be a finite number in {left}{low:g}, {right}, got "
-                                 f"{value!r}")
-    return value
+    try:
+        return arguments.number(option, value, low, high, low_open=low_open)
+    except ArgumentError as exc:
+        raise UsageError(option, exc.reason) from None
 
 
 def at_least(option: str, low: int, high: int | None = None) -> Callable[[str], int]:
@@ -61,14 +59,3 @@ def at_least(option: str, low: int, high: int | None = None) -> Callable[[str], 
         return integer_in(option, value, low, high)
 
     return convert
-
-
-def _range(low: int, high: int | None) -> str:
-    if high is None:
-        return f"be at least {low}"
-    return f"lie in {low}..{high}"
-
-
-def _show(value: int) -> str:
-    text = str(value)
-    return text if len(text) <= 24 else f"an integer of {len(text)} digits"

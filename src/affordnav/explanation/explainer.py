@@ -11,6 +11,7 @@ reuse them rather than copy them.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -21,6 +22,7 @@ from typing import Literal
 import numpy as np
 from rdflib import Graph
 
+from affordnav import arguments
 from affordnav.errors import AffordnavError, ValidationFailed
 from affordnav.explanation import ranking, verbalize
 from affordnav.explanation.ranking import check_lambda
@@ -41,6 +43,21 @@ from affordnav.validation.load import load_input as load_scene_input
 
 Reasoner = Literal["native", "pellet"]
 Method = Literal["fast", "brute"]
+REASONERS: tuple[Reasoner, ...] = ("native", "pellet")
+METHODS: tuple[Method, ...] = ("fast", "brute")
+
+
+def check_connectivity(connectivity: int) -> int:
+    """4 or 8 (numpy integers taken as ints), else an ArgumentError naming ``connectivity``."""
+    if isinstance(connectivity, numbers.Integral) and not isinstance(connectivity, bool):
+        connectivity = int(connectivity)
+    return arguments.choice("connectivity", connectivity, (4, 8))
+
+
+def check_reasoner(reasoner: str) -> str:
+    """``native`` or ``pellet``, else an ArgumentError naming ``reasoner`` (checked before
+    anything runs, and not a ReasonerError: no reasoner failed)."""
+    return arguments.choice("reasoner", reasoner, REASONERS)
 
 
 @dataclass
@@ -173,8 +190,8 @@ def evaluate_candidates(
     already has them (the stream explainer patches both); ``previous`` is the last timestep's
     baseline, whose field to the goal is reused when only the robot moved on the same map.
     """
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
+    connectivity = check_connectivity(connectivity)
+    arguments.choice("method", method, METHODS)
     kb = kb or bundled()
     clock = clock or Clock()
     vocab = kb.vocabulary
@@ -208,8 +225,6 @@ def evaluate_candidates(
         elif method == "brute":
             costs = evaluate(base.costs, start, goal, changes, connectivity, method="brute")
         else:
-            if method != "fast":
-                raise ValueError(f"method must be 'fast' or 'brute', not {method!r}")
             costs = evaluate_on(plan, changes)[0]
         objects = {o.id: o for o in scene.objects}  # Scene.object() is a linear scan
         relations: dict[str, Relation] = {}
@@ -296,8 +311,7 @@ def assemble(
 
     ``ranking_mode``/``beta`` choose the order (:func:`affordnav.explanation.ranking.rank_by`).
     """
-    if top_k < 1:
-        raise ValueError("top_k must be at least 1")
+    top_k = arguments.integer("top_k", top_k, 1)
     clock = clock or Clock()
     vocab = (kb or bundled()).vocabulary
     with clock.stage("ranking"):
@@ -414,12 +428,12 @@ def explain(
     ``"effort"`` (U − β·effort) or ``"lexicographic"`` (kind of effect, then effort); see
     docs/effort.md.
     """
-    if top_k < 1:
-        raise ValueError("top_k must be at least 1")
+    top_k = arguments.integer("top_k", top_k, 1)
     _check_mode(ranking, beta)
     check_lambda(lam)
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
+    connectivity = check_connectivity(connectivity)
+    check_reasoner(reasoner)
+    arguments.choice("method", method, METHODS)
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
@@ -441,7 +455,11 @@ __all__ = [
     "Clock",
     "Evaluated",
     "Reasoned",
+    "METHODS",
+    "REASONERS",
     "assemble",
+    "check_connectivity",
+    "check_reasoner",
     "evaluate_candidates",
     "explain",
     "hypothetical_path",

@@ -17,9 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+from affordnav import arguments
 from affordnav.explanation.explainer import (
     Clock,
     Reasoner,
+    check_connectivity,
+    check_reasoner,
     reason_input,
     resolve_profile,
     status_of,
@@ -31,6 +34,7 @@ from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     DEFAULT_MAX_CHANGES,
+    METHODS,
     Intervention,
     JointObject,
     JointProblem,
@@ -297,10 +301,10 @@ def explain_joint(
     a cost profile (default: the TBox's default). ``method`` picks the solver (docs/joint.md);
     ``auto`` is exact.
     """
-    if max_changes < 1:
-        raise ValueError("max_changes must be at least 1")
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
+    max_changes = arguments.integer("max_changes", max_changes, 1)
+    connectivity = check_connectivity(connectivity)
+    check_reasoner(reasoner)
+    arguments.choice("method", method, METHODS)
     kb = kb or bundled()
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()

@@ -11,17 +11,16 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Literal, Protocol, TypeVar
 
+from affordnav import arguments
 from affordnav.scene.ids import natural_key
 
 DEFAULT_LAMBDA = 1000.0
 
 
 def check_lambda(lam: float) -> float:
-    """Λ must be a finite number > 0: NaN, ±∞ or Λ ≤ 0 would rank a restoring change below
-    one that does nothing (and ∞ is no JSON number)."""
-    if not (math.isfinite(lam) and lam > 0):
-        raise ValueError(f"lambda must be a finite number > 0, got {lam!r}")
-    return lam
+    """Λ (the parameter ``lam``) must be a finite number > 0: NaN, ±∞ or Λ ≤ 0 would rank a
+    restoring change below one that does nothing (and ∞ is no JSON number)."""
+    return arguments.number("lam", lam, 0.0, low_open=True)
 
 
 def utility(baseline_cost: float, hypothetical_cost: float, lam: float = DEFAULT_LAMBDA) -> float:
@@ -126,8 +125,6 @@ def rank_by(candidates: Iterable[C], mode: Mode = "utility", beta: float = DEFAU
 
 
 def check_mode(mode: str, beta: float) -> None:
-    """Refuse an unknown mode and a negative or non-finite β."""
-    if mode not in MODES:
-        raise ValueError(f"ranking mode must be one of {', '.join(MODES)}, not {mode!r}")
-    if not (math.isfinite(beta) and beta >= 0):
-        raise ValueError(f"beta must be a finite number >= 0, got {beta!r}")
+    """Refuse an unknown mode (the parameter ``ranking``) and a negative or non-finite β."""
+    arguments.choice("ranking", mode, MODES)
+    arguments.number("beta", beta, 0.0)

@@ -34,11 +34,13 @@ from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.term import Node
 
+from affordnav import arguments
 from affordnav.errors import ValidationFailed
 from affordnav.explanation import ranking as ranking_
 from affordnav.explanation.explainer import (
     Clock,
     assemble,
+    check_connectivity,
     evaluate_candidates,
     reason,
     resolve_profile,
@@ -214,10 +216,8 @@ class Explainer:
         base_dir: str | Path | None = None,
         kb: KnowledgeBase | None = None,
     ) -> None:
-        if top_k < 1:
-            raise ValueError("top_k must be at least 1")
-        if connectivity not in (4, 8):
-            raise ValueError("connectivity must be 4 or 8")
+        top_k = arguments.integer("top_k", top_k, 1)
+        connectivity = check_connectivity(connectivity)
         ranking_.check_mode(ranking, beta)
         ranking_.check_lambda(lam)
         self.top_k, self.connectivity, self.lam = top_k, connectivity, lam

@@ -31,11 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
+from affordnav import arguments
 from affordnav.explanation import ranking as ranking_
 from affordnav.explanation import verbalize
 from affordnav.explanation.explainer import (
     Clock,
     Evaluated,
+    check_connectivity,
     evaluate_candidates,
     hypothetical_path,
     reason,
@@ -247,18 +249,16 @@ def explain_uncertain(
     Exact for at most ``exact_limit`` relevant uncertain states; else ``samples`` worlds
     (default: :func:`hoeffding_samples` for ``epsilon``, ``delta``) drawn with ``seed``.
     """
-    if top_k < 1:
-        raise ValueError("top_k must be at least 1")
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
+    top_k = arguments.integer("top_k", top_k, 1)
+    connectivity = check_connectivity(connectivity)
     ranking_.check_mode(ranking, beta)
     ranking_.check_lambda(lam)
-    if not 0 <= exact_limit <= MAX_EXACT_LIMIT:
-        raise ValueError(f"exact_limit must lie in 0..{MAX_EXACT_LIMIT}")
-    if samples is not None and not 1 <= samples <= MAX_SAMPLES:
-        raise ValueError(f"samples must lie in 1..{MAX_SAMPLES}")
-    if seed < 0:
-        raise ValueError("seed must be >= 0")
+    exact_limit = arguments.integer("exact_limit", exact_limit, 0, MAX_EXACT_LIMIT)
+    if samples is not None:
+        samples = arguments.integer("samples", samples, 1, MAX_SAMPLES)
+    seed = arguments.integer("seed", seed, 0)
+    for name, value in (("epsilon", epsilon), ("delta", delta)):
+        arguments.number(name, value, 0.0, 1.0, low_open=True, high_open=True)
     kb = kb or bundled()
     vocab = kb.vocabulary
     semantics = object_semantics(kb)

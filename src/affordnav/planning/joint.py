@@ -34,6 +34,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from affordnav import arguments
 from affordnav.errors import ArgumentError
 from affordnav.planning.grid import FloatArray, GridGraph, as_cost_array, check_cell, steps
 from affordnav.scene.ids import natural_key
@@ -48,6 +49,7 @@ REL_TOL = 1e-9
 """Costs (and efforts) this close count as equal: sums of √2 steps differ in the last bits."""
 
 Method = Literal["auto", "layered", "exhaustive"]
+METHODS: tuple[Method, ...] = ("auto", "layered", "exhaustive")
 
 
 def close_or_below(value: float, best: float) -> bool:
@@ -279,9 +281,7 @@ def _result(
 
 
 def _check_k(max_changes: int) -> int:
-    if max_changes < 1:
-        raise ValueError("max_changes must be at least 1")
-    return int(max_changes)
+    return arguments.integer("max_changes", max_changes, 1)
 
 
 # -- exhaustive reference ----------------------------------------------------------------------
@@ -522,11 +522,10 @@ def solve(
     problem: JointProblem, max_changes: int = DEFAULT_MAX_CHANGES, method: Method = "auto"
 ) -> JointResult:
     """The preferred set; ``auto`` takes the layered search whenever its proof applies."""
+    arguments.choice("method", method, METHODS)
     if method == "exhaustive" or (method == "auto" and not problem.monotone):
         return exhaustive(problem, max_changes)
-    if method in ("auto", "layered"):
-        return layered(problem, max_changes)
-    raise ValueError(f"method must be auto, layered or exhaustive, not {method!r}")
+    return layered(problem, max_changes)
 
 
 __all__ = [
