@@ -101,3 +101,81 @@ def test_good_arguments_of_other_numeric_types_are_taken() -> None:
 def test_argument_errors_are_affordnav_errors() -> None:
     assert issubclass(ArgumentError, AffordnavError)
     assert issubclass(ArgumentError, UsageError)
+
+
+# -- what a call is given to work on: scenes, paths, knowledge bases, changes ---------------
+
+LIBRARY = ROOT / "examples" / "library" / "scene_t000.owl"
+NOT_A_PATH = "expected the path of a scene file (str or pathlib.Path)"
+REL = "examples/library/scene_t000.owl"  # as a string (its repr is short enough to quote)
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: affordnav.load_scene(None), f"path: {NOT_A_PATH}, got None (NoneType)"),
+    (lambda: affordnav.load_scene(SCENE),
+     f"path: {NOT_A_PATH}, got a Scene; it is loaded already"),
+    (lambda: affordnav.load_scene(REL.encode()), f"path: {NOT_A_PATH}, got b'{REL}' (bytes)"),
+    (lambda: affordnav.load_scene(""), "path: is an empty path; name a file"),
+    (lambda: affordnav.load_scene(LIBRARY, validate=False, kb="ontology/affordnav.owl"),
+     "kb: expected a KnowledgeBase (affordnav.load_knowledge(path) reads a TBox), got "
+     "'ontology/affordnav.owl' (str)"),
+    (lambda: affordnav.validate(123),
+     "data: expected the path of a scene file, an rdflib Graph or a pyoxigraph Store, got 123"),
+    (lambda: affordnav.validate(SCENE),
+     "data: expected the path of a scene file, an rdflib Graph or a pyoxigraph Store, got a "
+     "Scene; affordnav.validation.load.check(scene, name) validates one"),
+    (lambda: affordnav.validate(LIBRARY, engine="hermit"),
+     "engine: must be 'native', 'pyshacl' or 'shacl', got 'hermit' (str)"),
+    (lambda: affordnav.save_scene(SCENE, None), f"path: {NOT_A_PATH}, got None (NoneType)"),
+    (lambda: affordnav.save_scene(REL, "x.json"),
+     f"scene: expected a Scene (affordnav.load_scene reads one), got '{REL}' (str)"),
+    (lambda: affordnav.explain(None),
+     "scene: expected a Scene, a loaded SceneInput or the path of a scene file (str or "
+     "pathlib.Path), got None (NoneType)"),
+    (lambda: affordnav.explain({}),
+     "scene: expected a Scene, a loaded SceneInput or the path of a scene file (str or "
+     "pathlib.Path), got {} (dict)"),
+    (lambda: affordnav.explain(SCENE, kb="ontology/affordnav.owl"),
+     "kb: expected a KnowledgeBase (affordnav.load_knowledge(path) reads a TBox), got "
+     "'ontology/affordnav.owl' (str)"),
+    (lambda: explain_joint(None),
+     "scene: expected a Scene, a loaded SceneInput or the path of a scene file (str or "
+     "pathlib.Path), got None (NoneType)"),
+    (lambda: explain_uncertain(123),
+     "scene: expected a Scene or the path of a scene file (str or pathlib.Path), got 123"),
+    (lambda: Explainer(REL),
+     f"scene: expected a Scene (affordnav.load_scene reads one), got '{REL}' (str)"),
+    (lambda: affordnav.load_knowledge(123),
+     "tbox: expected the path of a TBox file (str or pathlib.Path), got 123"),
+    (lambda: affordnav.load_knowledge(shapes=b"shapes.ttl"),
+     "shapes: expected the path of a shapes file (str or pathlib.Path), got b'shapes.ttl' "
+     "(bytes)"),
+], ids=lambda x: None)
+def test_what_a_call_works_on_is_checked_first(call: Callable[[], object], message: str) -> None:
+    with pytest.raises(ArgumentError) as caught:
+        call()
+    assert str(caught.value) == message
+
+
+def test_explain_series_names_the_item_that_is_no_scene() -> None:
+    from affordnav.explanation.stream import explain_series
+
+    with pytest.raises(ArgumentError) as caught:
+        list(explain_series([SCENE, REL]))
+    assert str(caught.value) == (
+        f"scenes[1]: expected a Scene or a (source, Scene) pair, got '{REL}' (str)")
+
+
+def test_an_update_names_what_is_no_change() -> None:
+    from affordnav.explanation.stream import SetState
+
+    ex = Explainer(SCENE)
+    with pytest.raises(ArgumentError) as caught:
+        ex.update(SetState("cabinet_1", "openable", True))  # type: ignore[arg-type]
+    assert str(caught.value) == (
+        "changes: expected a Scene or a list of scene changes, got a SetState; put one change "
+        "in a list")
+    with pytest.raises(ArgumentError) as caught:
+        ex.update([SetState("cabinet_1", "openable", True), "open it"])  # type: ignore[list-item]
+    assert str(caught.value) == "changes[1]: not a scene change: 'open it' (str)"
+    assert ex.scene == SCENE

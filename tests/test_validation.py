@@ -176,7 +176,7 @@ def test_an_empty_focus_list_checks_nothing() -> None:
 
 
 def test_an_unknown_engine_is_refused() -> None:
-    with pytest.raises(ValueError, match="unknown validation engine"):
+    with pytest.raises(ValueError, match="^engine: must be .native., .pyshacl. or .shacl."):
         validate(BAD / "valid.owl", engine="owlapi")  # type: ignore[arg-type]
 
 

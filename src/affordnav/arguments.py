@@ -19,13 +19,16 @@ T = TypeVar("T")
 
 
 def shown(value: object) -> str:
-    """``value`` as a message quotes it: its repr (at most 40 characters) and, unless it is
-    a plain number, its type."""
+    """``value`` as a message quotes it: its repr (cut at 40 characters) and, unless it is a
+    plain number, its type; an object of a longer repr (a Scene) by its type alone."""
     text = repr(value)
+    if isinstance(value, int | float) and not isinstance(value, bool) and len(text) <= 40:
+        return text
     if len(text) > 40:
+        if not isinstance(value, str | bytes):
+            return f"a {type(value).__name__}"
         text = f"{text[:37]}..."
-    plain = isinstance(value, int | float) and not isinstance(value, bool)
-    return text if plain else f"{text} ({type(value).__name__})"
+    return f"{text} ({type(value).__name__})"
 
 
 def _digits(value: int) -> str:
@@ -79,15 +82,29 @@ def choice(name: str, value: T, choices: Sequence[T]) -> T:
     return value
 
 
-def path(name: str, value: object) -> Path:
-    """``value`` (a ``str`` or an ``os.PathLike`` of one) as a Path; an empty string would
-    name the current directory and is refused."""
-    if isinstance(value, str) or (isinstance(value, os.PathLike)
-                                  and isinstance(os.fspath(value), str)):
-        if value == "":
-            raise ArgumentError(name, "is an empty path; name a file")
-        return Path(value)
-    raise ArgumentError(name, f"expected a path (str or pathlib.Path), got {shown(value)}")
+def is_path(value: object) -> bool:
+    """Whether ``value`` is a ``str`` or an ``os.PathLike`` of one (not bytes)."""
+    return isinstance(value, str) or (isinstance(value, os.PathLike)
+                                      and isinstance(os.fspath(value), str))
 
 
-__all__ = ["choice", "integer", "number", "path", "shown"]
+def path(name: str, value: object, what: str = "the path of a scene file", hint: str = "") -> Path:
+    """``value`` (a ``str`` or an ``os.PathLike`` of one) as a Path, else an ArgumentError
+    saying it should be ``what`` (and ``hint``); an empty string would name the current
+    directory and is refused."""
+    if not is_path(value):
+        raise ArgumentError(name, f"expected {what} (str or pathlib.Path), got "
+                                  f"{shown(value)}{hint}")
+    if value == "":
+        raise ArgumentError(name, "is an empty path; name a file")
+    return Path(value)  # type: ignore[arg-type]  # is_path checked it
+
+
+def instance(name: str, value: object, kind: type[T], expected: str) -> T:
+    """``value`` if it is a ``kind``, else an ArgumentError saying it should be ``expected``."""
+    if not isinstance(value, kind):
+        raise ArgumentError(name, f"expected {expected}, got {shown(value)}")
+    return value
+
+
+__all__ = ["choice", "instance", "integer", "is_path", "number", "path", "shown"]

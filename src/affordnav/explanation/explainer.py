@@ -28,7 +28,7 @@ from affordnav.explanation import ranking, verbalize
 from affordnav.explanation.ranking import check_lambda
 from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.knowledge.model import CostProfile
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change, evaluate, evaluate_on, route_after
@@ -357,6 +357,10 @@ def assemble(
     )
 
 
+#: what the ``scene`` argument of an entry point may be, as its ArgumentError says it
+_SCENE_OR_FILE_WHAT = "a Scene, a loaded SceneInput or the path of a scene file"
+
+
 def load_input(
     scene: Scene | SceneInput | str | Path, clock: Clock, kb: KnowledgeBase | None = None
 ) -> SceneInput:
@@ -368,8 +372,9 @@ def load_input(
             return SceneInput(scene, Graph(), scene.name, validated=False, built=True)
         if isinstance(scene, SceneInput):
             return scene
-        loaded = load_scene_input(scene, kb=kb, validate=False)
-        return replace(loaded, source=Path(scene).name)
+        path = arguments.path("scene", scene, _SCENE_OR_FILE_WHAT)
+        loaded = load_scene_input(path, kb=kb, validate=False)
+        return replace(loaded, source=path.name)
 
 
 def reason_input(
@@ -434,7 +439,7 @@ def explain(
     connectivity = check_connectivity(connectivity)
     check_reasoner(reasoner)
     arguments.choice("method", method, METHODS)
-    kb = kb or bundled()
+    kb = or_bundled(kb)
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
     reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,

@@ -29,7 +29,7 @@ from affordnav.explanation.explainer import (
 )
 from affordnav.explanation.result import Status
 from affordnav.explanation.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
@@ -305,7 +305,7 @@ def explain_joint(
     connectivity = check_connectivity(connectivity)
     check_reasoner(reasoner)
     arguments.choice("method", method, METHODS)
-    kb = kb or bundled()
+    kb = or_bundled(kb)
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
     reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,

@@ -35,7 +35,7 @@ from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.term import Node
 
 from affordnav import arguments
-from affordnav.errors import ValidationFailed
+from affordnav.errors import ArgumentError, ValidationFailed
 from affordnav.explanation import ranking as ranking_
 from affordnav.explanation.explainer import (
     Clock,
@@ -49,7 +49,7 @@ from affordnav.explanation.result import Explanation
 from affordnav.explanation.verbalize import goal_phrase
 from affordnav.graph_index import graph_of
 from affordnav.knowledge import vocab
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
@@ -126,7 +126,10 @@ SceneChange = MoveRobot | PutObject | MoveObject | SetState | RemoveObject | Set
 
 def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
     """The scene after ``changes`` (in order); the timestep is left as it is."""
-    for ch in changes:
+    if isinstance(changes, str | bytes) or not isinstance(changes, Iterable):
+        raise ArgumentError("changes", f"expected a Scene or a list of scene changes, got "
+                                       f"{arguments.shown(changes)}; put one change in a list")
+    for i, ch in enumerate(changes):
         if isinstance(ch, MoveRobot):
             scene = scene.with_robot(ch.cell, ch.heading)
         elif isinstance(ch, PutObject):
@@ -141,7 +144,7 @@ def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
         elif isinstance(ch, SetTask):
             scene = replace(scene, task=ch.task)
         else:
-            raise TypeError(f"not a scene change: {ch!r}")
+            raise ArgumentError(f"changes[{i}]", f"not a scene change: {arguments.shown(ch)}")
     return scene
 
 
@@ -191,6 +194,10 @@ class _Chunk:
     cells: tuple[Cell, ...]
 
 
+#: what ``Explainer``'s ``scene`` must be, as its ArgumentError says
+_A_SCENE = "a Scene (affordnav.load_scene reads one)"
+
+
 class Explainer:
     """Explains one timestep after another, re-deriving only what changed.
 
@@ -216,6 +223,7 @@ class Explainer:
         base_dir: str | Path | None = None,
         kb: KnowledgeBase | None = None,
     ) -> None:
+        arguments.instance("scene", scene, Scene, _A_SCENE)
         top_k = arguments.integer("top_k", top_k, 1)
         connectivity = check_connectivity(connectivity)
         ranking_.check_mode(ranking, beta)
@@ -223,7 +231,7 @@ class Explainer:
         self.top_k, self.connectivity, self.lam = top_k, connectivity, lam
         self.ranking, self.beta = ranking, beta
         self.validate, self.base_dir = validate, base_dir
-        self.kb = kb or bundled()
+        self.kb = or_bundled(kb)
         self.profile = resolve_profile(profile, self.kb)
         self.semantics = object_semantics(self.kb)
         self.rebuilds = 0
@@ -854,8 +862,16 @@ def explain_series(
     sentence or factors differ from the previous step's.
     """
     explainer: Explainer | None = None
-    for item in scenes:
-        source, scene = item if isinstance(item, tuple) else (item.name, item)
+    for i, item in enumerate(scenes):
+        if isinstance(item, tuple) and len(item) == 2:
+            source, scene = item
+        else:
+            source, scene = "", item
+        if not isinstance(scene, Scene):
+            raise ArgumentError(f"scenes[{i}]", "expected a Scene or a (source, Scene) pair, "
+                                                f"got {arguments.shown(item)}")
+        if not isinstance(item, tuple):
+            source = scene.name
         if explainer is None:
             explainer = Explainer(scene, **options)  # type: ignore[arg-type]
             yield SeriesStep(scene.timestep, source, explainer.explanation, (), (), True, True)

@@ -45,7 +45,7 @@ from affordnav.explanation.explainer import (
     status_of,
 )
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.reasoning.candidates import CandidatePair
 from affordnav.reasoning.semantics import ObjectSemantics, object_semantics
@@ -259,12 +259,13 @@ def explain_uncertain(
     seed = arguments.integer("seed", seed, 0)
     for name, value in (("epsilon", epsilon), ("delta", delta)):
         arguments.number(name, value, 0.0, 1.0, low_open=True, high_open=True)
-    kb = kb or bundled()
+    kb = or_bundled(kb)
     vocab = kb.vocabulary
     semantics = object_semantics(kb)
     cost_profile = resolve_profile(profile, kb)
     if not isinstance(scene, Scene):
-        scene = io.read(scene)
+        scene = io.read(arguments.path("scene", scene, "a Scene or the path of a scene file"),
+                        kb)
     clock = Clock()
     probs = uncertain_states(scene)
     keep = relevant(scene, cost_profile, probs, semantics)

@@ -26,7 +26,7 @@ from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from affordnav import resources
+from affordnav import arguments, resources
 from affordnav.errors import ShapesError, TBoxError
 from affordnav.knowledge import cache as disk
 from affordnav.knowledge.frozen import FrozenDict
@@ -246,8 +246,10 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
     Cached in this process by content and on disk (``knowledge/cache.py``). Every defect of
     either file is a one-line TBoxError/ShapesError naming the file, the term and the reason.
     """
-    tbox_path = Path(tbox) if tbox is not None else resources.tbox_path()
-    shapes_path = Path(shapes) if shapes is not None else resources.shapes_path()
+    tbox_path = resources.tbox_path() if tbox is None else \
+        arguments.path("tbox", tbox, "the path of a TBox file")
+    shapes_path = resources.shapes_path() if shapes is None else \
+        arguments.path("shapes", shapes, "the path of a shapes file")
     stamp = _stamp(tbox_path, shapes_path)
     if stamp is not None:
         with _memo_lock:
@@ -328,3 +330,12 @@ def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:
 def bundled() -> KnowledgeBase:
     """The knowledge base of the bundled TBox and shapes."""
     return load()
+
+
+def or_bundled(kb: KnowledgeBase | None) -> KnowledgeBase:
+    """``kb``, or the bundled knowledge base for None; anything else (a TBox's path, say) is
+    an ArgumentError naming ``kb``, not an AttributeError deep inside."""
+    if kb is None:
+        return bundled()
+    return arguments.instance("kb", kb, KnowledgeBase,
+                              "a KnowledgeBase (affordnav.load_knowledge(path) reads a TBox)")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from affordnav import arguments
 from affordnav.errors import InvalidScene, SceneError
 from affordnav.knowledge.base import KnowledgeBase
 from affordnav.scene.model import Scene
@@ -31,6 +32,7 @@ def scene_format(path: str | Path) -> str:
 def read(path: str | Path, kb: KnowledgeBase | None = None) -> Scene:
     """Read a scene file in the format its suffix names (not validated: that is
     :func:`affordnav.validation.load.load`). Raises SceneError."""
+    path = arguments.path("path", path)
     if scene_format(path) == "owl":
         from affordnav.scene.owl_io import load_scene
 
@@ -42,6 +44,8 @@ def read(path: str | Path, kb: KnowledgeBase | None = None) -> Scene:
 
 def save(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) -> None:
     """Write a scene atomically in the format of ``path``'s suffix."""
+    arguments.instance("scene", scene, Scene, "a Scene (affordnav.load_scene reads one)")
+    path = arguments.path("path", path)
     fmt = scene_format(path)
     if fmt == "owl":
         from affordnav.scene.owl_io import save_scene

@@ -11,8 +11,9 @@ from pathlib import Path
 
 from rdflib import Graph
 
+from affordnav import arguments
 from affordnav.errors import InvalidScene, SceneError, ValidationFailed
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.scene import io
 from affordnav.scene.model import Scene
 from affordnav.validation.shacl import Engine, validate
@@ -42,7 +43,8 @@ def load_input(
     written."""
     from affordnav.scene.owl_io import graph_to_scene, read_scene_graph, restate_relations
 
-    kb = kb or bundled()
+    path = scene_path(path)
+    kb = or_bundled(kb)
     directory = Path(path).parent
     if io.scene_format(path) == "owl":
         source = str(path)
@@ -71,9 +73,17 @@ def load(
 ) -> Scene:
     """Load a scene file; with ``validate`` the SHACL shapes are checked (ValidationFailed)
     by the generic engine (``engine="native"``) or by pyshacl (``"pyshacl"``, the reference)."""
+    path = scene_path(path)
     if not validate:
-        return io.read(path)
+        return io.read(path, or_bundled(kb))
     return load_input(path, kb=kb, validate=True, engine=engine).scene
+
+
+def scene_path(path: object) -> Path:
+    """The ``path`` argument of a loader as a Path; an ArgumentError for anything else (a
+    Scene, which is loaded already, names itself)."""
+    hint = "; it is loaded already" if isinstance(path, Scene) else ""
+    return arguments.path("path", path, hint=hint)
 
 
 def scene_from_owl_bytes(

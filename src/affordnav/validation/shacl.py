@@ -34,10 +34,11 @@ from rdflib import BNode, Graph, Literal, Namespace, URIRef
 from rdflib.namespace import RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
-from affordnav.errors import InvalidScene, SceneError, ShapesError
+from affordnav import arguments
+from affordnav.errors import ArgumentError, InvalidScene, SceneError, ShapesError
 from affordnav.graph_index import subjects_with
 from affordnav.knowledge import vocab
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.validation.components import Finding
 from affordnav.validation.data import DataSource, NotRdf, OxigraphSource, RdflibSource
 from affordnav.validation.program import Evaluation, ShapesProgram, compile_shapes
@@ -134,8 +135,8 @@ def validate(
     one), unless ``shapes`` (with ``ontology``, default the knowledge base's TBox) or an
     already compiled ``program`` is given.
     """
-    if engine not in ENGINES:
-        raise ValueError(f"unknown validation engine {engine!r} (use 'native' or 'pyshacl')")
+    arguments.choice("engine", engine, ENGINES)
+    base = or_bundled(kb)
     store: ox.Store | None = None
     if isinstance(data, ox.Store):
         store = data
@@ -149,13 +150,17 @@ def validate(
     else:
         from affordnav.scene.io import scene_format
 
+        if not arguments.is_path(data):
+            hint = ("; affordnav.validation.load.check(scene, name) validates one"
+                    if type(data).__name__ == "Scene" else "")
+            raise ArgumentError("data", "expected the path of a scene file, an rdflib Graph or "
+                                        f"a pyoxigraph Store, got {arguments.shown(data)}{hint}")
         path = Path(data)
         name = source if source is not None else str(data)
         directory = Path(base_dir) if base_dir is not None else path.parent
-        scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl", kb)
+        scene_graph = _read_graph(path, scene_format(path) if path.suffix else "owl", base)
 
     focus = list(focus_nodes) if focus_nodes is not None else None
-    base = kb or bundled()
     if engine == "native":
         _sg, _og, compiled = _shapes(base, shapes, ontology, program)
         try:
