@@ -328,6 +328,23 @@ def test_a_new_object_type_added_only_in_the_tbox_works_everywhere(tmp_path: Pat
     assert "sofa" in cases
 
 
+def test_an_owl_scene_of_a_new_type_loads_unvalidated_with_its_knowledge_base(
+    tmp_path: Path,
+) -> None:
+    """``load(path, validate=False, kb=kb)`` and ``explain_uncertain(path, kb=kb)`` read the
+    file with the bundled TBox, which knows no sofa: 'sofa_1 <...>: needs exactly one object
+    type, found none'."""
+    from affordnav.scene.io import save
+    from affordnav.validation.load import load
+
+    kb = edited_kb(tmp_path / "tbox", insert=SOFA)
+    scene = corridor(SceneObject("sofa_1", "sofa", (BLOCKER,), {"movable": False}), "sofa")
+    path = tmp_path / "sofa.owl"
+    save(scene, path, kb)
+    assert load(path, validate=False, kb=kb) == scene
+    assert explain_uncertain(path, kb=kb).explanation == explain(scene, kb=kb)
+
+
 # -- 5. the spatial relations --------------------------------------------------------------
 
 NEAR_3 = '<maxDistanceToRobot rdf:datatype="&xsd;double">3.0</maxDistanceToRobot>'
