@@ -179,3 +179,65 @@ def test_an_update_names_what_is_no_change() -> None:
         ex.update([SetState("cabinet_1", "openable", True), "open it"])  # type: ignore[list-item]
     assert str(caught.value) == "changes[1]: not a scene change: 'open it' (str)"
     assert ex.scene == SCENE
+
+
+# -- names of things that do not exist ----------------------------------------------------
+
+KB = affordnav.load_knowledge()
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: affordnav.explain(SCENE, profile="papr"),
+     "profile: unknown cost profile 'papr' (known: affordnav, paper)"),
+    (lambda: explain_joint(SCENE, profile="papr"),
+     "profile: unknown cost profile 'papr' (known: affordnav, paper)"),
+    (lambda: explain_uncertain(SCENE, profile="papr"),
+     "profile: unknown cost profile 'papr' (known: affordnav, paper)"),
+    (lambda: Explainer(SCENE, profile="papr"),
+     "profile: unknown cost profile 'papr' (known: affordnav, paper)"),
+    (lambda: KB.profile("papr"), "profile: unknown cost profile 'papr' (known: affordnav, paper)"),
+    (lambda: KB.profile("paper").cell_cost("sofa", False),
+     "type_name: cost profile 'paper' has no cost rule for object type 'sofa' (types: cabinet, "
+     "cart, chair, door, person)"),
+    (lambda: KB.vocabulary.effort("sofa", "movable"),
+     "type_name: unknown object type 'sofa' (known: cabinet, cart, chair, door, person)"),
+    (lambda: KB.vocabulary.effort("chair", "openable"),
+     "affordance: object type 'chair' does not admit affordance 'openable' (it admits: "
+     "movable)"),
+    (lambda: SCENE.object("chair_9"), "object_id: no object 'chair_9' in scene 'library'"),
+    (lambda: SCENE.with_state("chair_9", "movable", True),
+     "object_id: no object 'chair_9' in scene 'library'"),
+    (lambda: SCENE.without_object("chair_9"), "object_id: no object 'chair_9' in scene 'library'"),
+    (lambda: SCENE.move_object("chair_9", [(1, 1)]),
+     "object_id: no object 'chair_9' in scene 'library'"),
+    (lambda: SCENE.with_state("chair_1", "openable", True),
+     "affordance: chair_1 has no affordance 'openable' (it has: movable)"),
+], ids=lambda x: None)
+def test_a_name_that_does_not_exist_is_one_line_naming_it(
+    call: Callable[[], object], message: str
+) -> None:
+    """An ArgumentError that is still the KeyError these lookups raised, without KeyError's
+    quotes round the message."""
+    with pytest.raises(ArgumentError) as caught:
+        call()
+    assert str(caught.value) == message and isinstance(caught.value, KeyError)
+
+
+def test_a_change_naming_a_missing_object_names_the_change() -> None:
+    from affordnav.explanation.stream import RemoveObject, SetState
+
+    ex = Explainer(SCENE)
+    with pytest.raises(ArgumentError) as caught:
+        ex.update([RemoveObject("chair_1"), SetState("chair_1", "movable", True)])
+    assert str(caught.value) == "changes[1]: no object 'chair_1' in scene 'library'"
+    assert ex.scene == SCENE
+
+
+def test_an_unknown_profile_on_the_command_line_names_the_option(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from affordnav.cli import main
+
+    assert main(["explain", str(LIBRARY), "--profile", "papr"]) == 2
+    assert capsys.readouterr().err == (
+        "affordnav: --profile: unknown cost profile 'papr' (known: affordnav, paper)\n")

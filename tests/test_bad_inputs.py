@@ -1130,7 +1130,7 @@ CATALOGUE: list[Bad] = [
         lambda tmp: ["--out", "", "--seeds", "1"], 2,
         r"--out: is an empty path; name a directory", names="--out"),
     Bad("profile-empty", "usage", "explain --profile ''", "explain", _usage("--profile", ""), 2,
-        r"unknown cost profile '' \(known: affordnav, paper\)", names="profile"),
+        r"--profile: unknown cost profile '' \(known: affordnav, paper\)", names="--profile"),
     Bad("render-top-0", "usage", "render --top 0", "render",
         lambda tmp: [str(JSON), "--top", "0", "-o", str(tmp / "x.png")], 2,
         r"--top: must lie in 1..100, got 0"),

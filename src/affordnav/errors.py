@@ -131,6 +131,14 @@ class ArgumentError(UsageError, ValueError):
     """
 
 
+class UnknownName(ArgumentError, KeyError):
+    """An argument names something that is not there: an object id the scene lacks, a cost
+    profile the TBox lacks (exit code 2). Also a ``KeyError``, which these lookups raised
+    before, but printed without KeyError's quotes."""
+
+    __str__ = Exception.__str__
+
+
 class QueryError(SceneError):
     """A SPARQL query cannot be run on this data: refused, malformed, or failed while it was
     evaluated (an invalid regular expression, an aggregate over a blank node) (exit code 2).

@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING
 
-from affordnav.errors import AffordnavError, UsageError
+from affordnav.errors import AffordnavError, ArgumentError, UsageError
 from affordnav.inputs.ledger import command_ledger
 
 if TYPE_CHECKING:
@@ -179,6 +179,12 @@ def _refuse_empty_paths(args: object) -> None:
             raise UsageError(option, f"is an empty path; name {what}")
 
 
+#: API parameters the commands fill straight from an option without checking its value
+#: themselves: the API's ArgumentError naming one is reported as a usage error of the option
+#: (``--profile: unknown cost profile 'papr' ...``, not ``profile: ...``)
+OPTION_OF = {"profile": "--profile"}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; return its exit code (every error is one line on stderr).
 
@@ -194,6 +200,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with _sigterm_raises(), command_ledger():
             return int(args.func(args))
     except AffordnavError as exc:
+        if isinstance(exc, ArgumentError) and exc.option in OPTION_OF:
+            exc = UsageError(OPTION_OF[exc.option], exc.reason)  # the option that gave it
         for line in str(exc).splitlines() or [type(exc).__name__]:
             print(f"affordnav: {line}", file=sys.stderr)
         return exc.exit_code

@@ -23,7 +23,7 @@ import numpy as np
 from rdflib import Graph
 
 from affordnav import arguments
-from affordnav.errors import AffordnavError, ValidationFailed
+from affordnav.errors import ValidationFailed
 from affordnav.explanation import ranking, verbalize
 from affordnav.explanation.ranking import check_lambda
 from affordnav.explanation.ranking import check_mode as _check_mode
@@ -106,13 +106,9 @@ class Evaluated:
 
 
 def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
-    """The named cost profile of the knowledge base (its default when ``name`` is None)."""
-    vocab = (kb or bundled()).vocabulary
-    profile_name = vocab.default_profile if name is None else name
-    if profile_name not in vocab.profiles:
-        known = ", ".join(sorted(vocab.profiles))
-        raise AffordnavError(f"unknown cost profile {profile_name!r} (known: {known})")
-    return vocab.profiles[profile_name]
+    """The named cost profile of the knowledge base (its default when ``name`` is None); an
+    UnknownName naming ``profile`` and the known ones for any other name."""
+    return (kb or bundled()).vocabulary.profile(name)
 
 
 def reason(

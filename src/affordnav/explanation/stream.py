@@ -130,22 +130,29 @@ def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
         raise ArgumentError("changes", f"expected a Scene or a list of scene changes, got "
                                        f"{arguments.shown(changes)}; put one change in a list")
     for i, ch in enumerate(changes):
-        if isinstance(ch, MoveRobot):
-            scene = scene.with_robot(ch.cell, ch.heading)
-        elif isinstance(ch, PutObject):
-            known = any(o.id == ch.obj.id for o in scene.objects)
-            scene = scene.replace_object(ch.obj) if known else scene.with_object(ch.obj)
-        elif isinstance(ch, MoveObject):
-            scene = scene.move_object(ch.object_id, ch.cells)
-        elif isinstance(ch, SetState):
-            scene = scene.with_state(ch.object_id, ch.affordance, ch.state)
-        elif isinstance(ch, RemoveObject):
-            scene = scene.without_object(ch.object_id)
-        elif isinstance(ch, SetTask):
-            scene = replace(scene, task=ch.task)
-        else:
-            raise ArgumentError(f"changes[{i}]", f"not a scene change: {arguments.shown(ch)}")
+        try:
+            scene = _apply(scene, ch)
+        except ArgumentError as exc:  # named by the change, not by the method it called
+            raise type(exc)(f"changes[{i}]", exc.reason) from None
     return scene
+
+
+def _apply(scene: Scene, ch: SceneChange) -> Scene:
+    """The scene after one change."""
+    if isinstance(ch, MoveRobot):
+        return scene.with_robot(ch.cell, ch.heading)
+    if isinstance(ch, PutObject):
+        known = any(o.id == ch.obj.id for o in scene.objects)
+        return scene.replace_object(ch.obj) if known else scene.with_object(ch.obj)
+    if isinstance(ch, MoveObject):
+        return scene.move_object(ch.object_id, ch.cells)
+    if isinstance(ch, SetState):
+        return scene.with_state(ch.object_id, ch.affordance, ch.state)
+    if isinstance(ch, RemoveObject):
+        return scene.without_object(ch.object_id)
+    if isinstance(ch, SetTask):
+        return replace(scene, task=ch.task)
+    raise ArgumentError("change", f"not a scene change: {arguments.shown(ch)}")
 
 
 def diff(old: Scene, new: Scene) -> list[SceneChange] | None:

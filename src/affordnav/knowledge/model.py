@@ -11,6 +11,8 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from affordnav.errors import UnknownName
+
 # -- names ---------------------------------------------------------------------------------
 
 
@@ -128,9 +130,9 @@ class CostProfile:
         try:
             return self.rules[type_name]
         except KeyError:
-            raise KeyError(
-                f"cost profile {self.name!r} has no cost rule for object type {type_name!r}"
-            ) from None
+            raise UnknownName(
+                "type_name", f"cost profile {self.name!r} has no cost rule for object type "
+                f"{type_name!r} (types: {', '.join(sorted(self.rules))})") from None
 
     def cell_cost(self, type_name: str, passable: bool) -> float:
         """The cost of entering a cell an object of ``type_name`` occupies."""
@@ -156,16 +158,20 @@ class Vocabulary:
         key = self.default_profile if name is None else name
         try:
             return self.profiles[key]
-        except KeyError:
+        except (KeyError, TypeError):  # TypeError: a name that is no string nor hashable
             known = ", ".join(sorted(self.profiles))
-            raise KeyError(f"unknown cost profile {key!r} (known: {known})") from None
+            raise UnknownName("profile", f"unknown cost profile {key!r} (known: {known})") \
+                from None
 
     def effort(self, type_name: str, affordance: str) -> float:
         """The intervention effort of fulfilling ``affordance`` on an object of ``type_name``."""
         if type_name not in self.types:
-            raise KeyError(f"unknown object type {type_name!r}")
-        if affordance not in self.types[type_name].affordances:
-            raise KeyError(f"object type {type_name!r} does not admit affordance {affordance!r}")
+            raise UnknownName("type_name", f"unknown object type {type_name!r} (known: "
+                                           f"{', '.join(sorted(self.types))})")
+        admitted = self.types[type_name].affordances
+        if affordance not in admitted:
+            raise UnknownName("affordance", f"object type {type_name!r} does not admit "
+                              f"affordance {affordance!r} (it admits: {', '.join(admitted)})")
         return self.efforts[(type_name, affordance)]
 
     def type_iri(self, name: str) -> str:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from affordnav.errors import InvalidScene
+from affordnav.errors import InvalidScene, UnknownName
 
 Cell = tuple[int, int]
 
@@ -254,7 +254,8 @@ class SceneObject:
         """The object with ``affordance`` in ``state``, checked as the constructor checks it
         (``bool("false")`` is True: a string read from a config file is refused, not taken)."""
         if affordance not in self.affordances:
-            raise KeyError(f"{self.id} has no affordance {affordance!r}")
+            raise UnknownName("affordance", f"{self.id} has no affordance {affordance!r} (it "
+                              f"has: {', '.join(self.affordances) or 'none'})")
         states = dict(self.affordances)
         states[affordance] = state
         return replace(self, affordances=states)
@@ -309,7 +310,7 @@ class Scene:
         for obj in self.objects:
             if obj.id == object_id:
                 return obj
-        raise KeyError(f"no object {object_id!r} in scene {self.name!r}")
+        raise UnknownName("object_id", f"no object {object_id!r} in scene {self.name!r}")
 
     # -- changes (each returns a new Scene) ------------------------------------------------
     def with_object(self, obj: SceneObject) -> Scene:
