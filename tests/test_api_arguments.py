@@ -241,3 +241,48 @@ def test_an_unknown_profile_on_the_command_line_names_the_option(
     assert main(["explain", str(LIBRARY), "--profile", "papr"]) == 2
     assert capsys.readouterr().err == (
         "affordnav: --profile: unknown cost profile 'papr' (known: affordnav, paper)\n")
+
+
+# -- the write-back -----------------------------------------------------------------------
+
+
+def test_the_write_back_names_a_swapped_or_foreign_argument(tmp_path: Path) -> None:
+    """Swapped arguments and a path for the scene gave AttributeErrors ('Scene' object has no
+    attribute 'scene_name'); an explanation of another timestep a bare ValueError."""
+    from affordnav.outputs.writeback import write_explained
+
+    result = affordnav.explain(SCENE)
+    out = tmp_path / "t0.explained.owl"
+    for args, message in [
+        ((result, SCENE, out), "scene: expected a Scene (affordnav.load_scene reads one), got "
+                               "an Explanation"),
+        ((SCENE, SCENE, out), "explanation: expected an Explanation, got a Scene"),
+        ((REL, result, out), f"scene: expected a Scene (affordnav.load_scene reads one), got "
+                             f"'{REL}' (str)"),
+        ((SCENE.step(), result, out), "explanation: the explanation of 'library' t=0 does not "
+                                      "belong to scene 'library' t=1"),
+        ((SCENE, result, 7), "out_path: expected the path of the file to write (str or "
+                             "pathlib.Path), got 7"),
+    ]:
+        with pytest.raises(ArgumentError) as caught:
+            write_explained(*args)  # type: ignore[arg-type]
+        assert str(caught.value) == message
+    assert not out.exists()
+    assert write_explained(SCENE, result, str(out)) == out
+
+
+def test_explain_rosbag_names_a_bag_or_read_options_of_the_wrong_kind() -> None:
+    """explain_rosbag(None) was a TypeError, explain_rosbag(bag, "topics.yaml") an
+    AttributeError ('str' object has no attribute 'name')."""
+    from affordnav.explanation.timeline import explain_rosbag
+
+    bag = ROOT / "examples" / "rosbag" / "library_run"
+    with pytest.raises(ArgumentError) as caught:
+        explain_rosbag(None)  # type: ignore[arg-type]
+    assert str(caught.value) == ("bag: expected the path of a rosbag2 folder or of its "
+                                 ".mcap/.db3 file (str or pathlib.Path), got None (NoneType)")
+    with pytest.raises(ArgumentError) as caught:
+        explain_rosbag(bag, "examples/rosbag/topics.yaml")  # type: ignore[arg-type]
+    assert str(caught.value) == (
+        "read: expected an affordnav.rosbag.scenes.ReadOptions (topics, every, ...), got "
+        "'examples/rosbag/topics.yaml' (str)")

@@ -10,7 +10,7 @@ import pytest
 from rdflib import RDF, RDFS, XSD, Graph, Literal
 
 from affordnav.cli import main
-from affordnav.errors import OutputError
+from affordnav.errors import ArgumentError, OutputError
 from affordnav.explanation.joint import JointExplanation, explain_joint
 from affordnav.knowledge import vocab
 from affordnav.outputs import query, writeback
@@ -210,7 +210,7 @@ def test_joint_graph_refuses_another_scene(example: Path) -> None:
     from dataclasses import replace
 
     scene, joint = _joint(example)
-    with pytest.raises(ValueError, match="does not belong"):
+    with pytest.raises(ArgumentError, match="^joint: the explanation of .* does not belong"):
         writeback.joint_explanation_graph(replace(scene, timestep=7), joint)
 
 

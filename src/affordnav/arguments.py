@@ -26,9 +26,14 @@ def shown(value: object) -> str:
         return text
     if len(text) > 40:
         if not isinstance(value, str | bytes):
-            return f"a {type(value).__name__}"
+            return a_or_an(type(value).__name__)
         text = f"{text[:37]}..."
     return f"{text} ({type(value).__name__})"
+
+
+def a_or_an(noun: str) -> str:
+    """``noun`` with its indefinite article: ``a Scene``, ``an Explanation``."""
+    return f"{'an' if noun[:1].lower() in 'aeiou' else 'a'} {noun}"
 
 
 def _digits(value: int) -> str:
@@ -107,4 +112,4 @@ def instance(name: str, value: object, kind: type[T], expected: str) -> T:
     return value
 
 
-__all__ = ["choice", "instance", "integer", "is_path", "number", "path", "shown"]
+__all__ = ["a_or_an", "choice", "instance", "integer", "is_path", "number", "path", "shown"]

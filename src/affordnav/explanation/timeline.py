@@ -14,9 +14,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
+from affordnav import arguments
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
@@ -141,9 +142,13 @@ def explain_rosbag(
     ``on_step`` sees each step as it is explained (e.g. to add it to a store). Bad bags raise
     a one-line :class:`affordnav.errors.SceneError` before any step is returned.
     """
-    from affordnav.rosbag.scenes import RunReader
+    from affordnav.rosbag.scenes import ReadOptions, RunReader
 
-    kb = kb or bundled()
+    bag = arguments.path("bag", bag, "the path of a rosbag2 folder or of its .mcap/.db3 file")
+    if read is not None:
+        arguments.instance("read", read, ReadOptions,
+                           "an affordnav.rosbag.scenes.ReadOptions (topics, every, ...)")
+    kb = or_bundled(kb)
     reader = RunReader(bag, read, kb)
     steps: list[TimelineStep] = []
     for step in explain_timeline(reader, kb=kb, **options):

@@ -27,7 +27,8 @@ from typing import TYPE_CHECKING
 from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, Namespace, URIRef
 from rdflib.term import Node
 
-from affordnav.errors import OutputError
+from affordnav import arguments
+from affordnav.errors import ArgumentError, OutputError
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
@@ -78,10 +79,11 @@ def explanation_graph(
 
     ``materialized`` adds :func:`materialize`'s triples (the default).
     """
+    _check_pair(scene, "explanation", explanation, Explanation)
     kb = kb or bundled()
     graph, ns = _explained_scene(
-        scene, explanation.scene_name, explanation.timestep, explanation.sentence,
-        EXPLAINED_SUFFIX, kb,
+        scene, "explanation", explanation.scene_name, explanation.timestep,
+        explanation.sentence, EXPLAINED_SUFFIX, kb,
     )
     node = _add_explanation(graph, ns, explanation.status.value, explanation.baseline_cost,
                             explanation.sentence)
@@ -99,10 +101,13 @@ def uncertain_explanation_graph(
     """Like :func:`explanation_graph` for ``explain --uncertain``: each factor's
     ``an:utility`` is its expected utility, with ``an:probabilityUnfulfilled`` and
     ``an:probabilityRestores``; the explanation has ``an:probabilityNoRoute``."""
+    from affordnav.explanation.uncertainty import UncertainExplanation
+
+    _check_pair(scene, "result", result, UncertainExplanation)
     kb = kb or bundled()
     explanation = result.explanation
     graph, ns = _explained_scene(
-        scene, explanation.scene_name, explanation.timestep, explanation.sentence,
+        scene, "result", explanation.scene_name, explanation.timestep, explanation.sentence,
         UNCERTAIN_SUFFIX, kb,
     )
     node = _add_explanation(graph, ns, explanation.status.value, explanation.baseline_cost,
@@ -120,18 +125,24 @@ def uncertain_explanation_graph(
     return graph
 
 
+def _check_pair(scene: object, argument: str, result: object, kind: type) -> None:
+    """``scene`` is a Scene and ``result`` (the parameter ``argument``) a ``kind``: an
+    ArgumentError naming the one that is not (two swapped arguments, a path for the scene)."""
+    arguments.instance("scene", scene, Scene, "a Scene (affordnav.load_scene reads one)")
+    arguments.instance(argument, result, kind, arguments.a_or_an(kind.__name__))
+
+
 def _explained_scene(
-    scene: Scene, scene_name: str, timestep: int, sentence: str, suffix: str,
+    scene: Scene, argument: str, scene_name: str, timestep: int, sentence: str, suffix: str,
     kb: KnowledgeBase,
 ) -> tuple[Graph, Namespace]:
-    """The scene ABox re-headed as ``<scene IRI><suffix>``, and the namespace for factors."""
+    """The scene ABox re-headed as ``<scene IRI><suffix>``, and the namespace for factors;
+    an ArgumentError naming ``argument`` if the explanation is of another scene or timestep."""
     from affordnav.scene.owl_io import scene_to_graph
 
     if (scene_name, timestep) != (scene.name, scene.timestep):
-        raise ValueError(
-            f"explanation of {scene_name!r} t={timestep} does not "
-            f"belong to scene {scene.name!r} t={scene.timestep}"
-        )
+        raise ArgumentError(argument, f"the explanation of {scene_name!r} t={timestep} does not "
+                                      f"belong to scene {scene.name!r} t={scene.timestep}")
     graph = scene_to_graph(scene, kb)
     source = scene_ontology_iri(graph)
     target = URIRef(str(source) + suffix)
@@ -195,11 +206,13 @@ def joint_explanation_graph(
     set's C0 and C as for a single factor and U(C0, C) as ``an:utility``. An empty set
     writes the explanation with no factor. See docs/joint.md.
     """
+    from affordnav.explanation.joint import JointExplanation
     from affordnav.explanation.ranking import utility
 
+    _check_pair(scene, "joint", joint, JointExplanation)
     kb = kb or bundled()
     graph, ns = _explained_scene(
-        scene, joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX, kb
+        scene, "joint", joint.scene_name, joint.timestep, joint.sentence, JOINT_SUFFIX, kb
     )
     explanation = _add_explanation(graph, ns, joint.status.value, joint.baseline_cost,
                                    joint.sentence)
@@ -445,13 +458,13 @@ def _write(
     from affordnav.outputs.atomic import atomic_write_bytes, refuse_inputs
     from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
 
-    source = Path(input_path) if input_path is not None else None
+    source = arguments.path("input_path", input_path) if input_path is not None else None
     if out_path is None:
         if source is None:
             raise OutputError("(no path)", "give an output path or the input scene's path")
         target = default(source)
     else:
-        target = Path(out_path)
+        target = arguments.path("out_path", out_path, "the path of the file to write")
     inputs = [source] if source is not None else []
     refuse_inputs(target, inputs)  # before any work: the input must survive a failed run
     if target.parent.is_dir():
