@@ -278,3 +278,33 @@ def test_scene_relation_uses_robot_pose() -> None:
     assert (rel.direction, rel.distance, rel.distance_cells) == ("front", "near", 1.0)
     closer = dataclasses.replace(relations, distances=(("near", 0.5), ("far", math.inf)))
     assert relation_in(s, "door_1", closer).distance == "far"
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: Task((1, 1), "x"), "a cell is a pair (x, y) of integers, got 'x'"),
+    (lambda: Robot((1, 1, 1)), "a cell is a pair (x, y) of integers, got (1, 1, 1)"),
+    (lambda: Robot(None), "a cell is a pair (x, y) of integers, got None"),  # type: ignore[arg-type]
+    (lambda: Robot((1, "a")), "a cell coordinate must be an integer, got 'a'"),
+    (lambda: Robot(("1", 2)), "a cell coordinate must be an integer, got '1'"),
+    (lambda: Robot((True, 2)), "a cell coordinate must be an integer, got True"),
+    (lambda: Robot((1, 1), "up"),  # type: ignore[arg-type]
+     "a heading must be north, east, south or west, got 'up'"),
+    (lambda: make_scene().with_robot(Robot((1, 1))),  # type: ignore[arg-type]
+     "a cell is a pair (x, y) of integers, got Robot(cell=(1, 1), heading=<Heading.EAST: "
+     "'east'>)"),
+    (lambda: dataclasses.replace(make_scene(), robot=(1, 1)),
+     "scene.robot must be a Robot, got (1, 1) (tuple)"),
+    (lambda: dataclasses.replace(make_scene(), map=["#.#"]),
+     "scene.map must be a GridMap (GridMap.from_rows builds one), got ['#.#'] (list)"),
+    (lambda: dataclasses.replace(make_scene(), task=None),
+     "scene.task must be a Task, got None (NoneType)"),
+    (lambda: dataclasses.replace(make_scene(), objects=("door_1",)),
+     "scene.objects[0] must be a SceneObject, got 'door_1' (str)"),
+], ids=lambda x: None)
+def test_content_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
+                                                                  message: str) -> None:
+    """Before: ValueError 'not enough values to unpack', TypeError 'cannot unpack
+    non-iterable', AttributeError later on, or (for '1' and True) a coordinate taken."""
+    with pytest.raises(InvalidScene) as caught:
+        make()  # type: ignore[operator]
+    assert caught.value.reason == message

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -33,15 +34,24 @@ def _invalid(reason: str) -> InvalidScene:
 
 
 def _cell(value: Iterable[object]) -> Cell:
-    """A cell as a pair of plain ints; numpy integers are accepted, fractions refused."""
-    x, y = value
+    """A cell as a pair of plain ints; numpy integers and integral floats are accepted,
+    anything else (a fraction, a string, a bool, a triple) refused."""
+    try:
+        x, y = value
+    except (TypeError, ValueError):  # not iterable, or not two items
+        raise _invalid(f"a cell is a pair (x, y) of integers, got {value!r}") from None
     return (_coord(x), _coord(y))
 
 
 def _coord(value: object) -> int:
-    if isinstance(value, float) and not value.is_integer():
-        raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
-    return int(value)  # type: ignore[call-overload]
+    if type(value) is int:  # the common case, without the ABC checks below
+        return value
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return int(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, bool) \
+            and float(value).is_integer():
+        return int(float(value))
+    raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
 
 
 class Heading(enum.Enum):
@@ -199,7 +209,13 @@ class Robot:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "cell", _cell(self.cell))
-        object.__setattr__(self, "heading", Heading(self.heading))
+        try:
+            heading = Heading(self.heading)
+        except ValueError:
+            names = ", ".join(h.value for h in Heading)
+            names = f"{names.rsplit(', ', 1)[0]} or {names.rsplit(', ', 1)[1]}"
+            raise _invalid(f"a heading must be {names}, got {self.heading!r}") from None
+        object.__setattr__(self, "heading", heading)
 
 
 @dataclass(frozen=True)
@@ -282,6 +298,11 @@ class _FrozenDict(dict[str, Any]):
         return (type(self), (dict(self),))
 
 
+def _quoted(value: object) -> str:
+    text = repr(value)
+    return f"{text[:60]}{'...' if len(text) > 60 else ''} ({type(value).__name__})"
+
+
 @dataclass(frozen=True)
 class Scene:
     """The local world O_t at one timestep."""
@@ -294,9 +315,16 @@ class Scene:
     name: str = "scene"
 
     def __post_init__(self) -> None:
+        for name, kind, how in _PARTS:
+            value = getattr(self, name)
+            if not isinstance(value, kind):
+                raise _invalid(f"scene.{name} must be a {kind.__name__}{how}, got "
+                               f"{_quoted(value)}")
         objects = tuple(self.objects)
         seen: set[str] = set()
-        for o in objects:  # one pass: a scan per id was quadratic in a file of duplicates
+        for i, o in enumerate(objects):  # one pass: a scan per id was quadratic
+            if not isinstance(o, SceneObject):
+                raise _invalid(f"scene.objects[{i}] must be a SceneObject, got {_quoted(o)}")
             if o.id in seen:
                 raise InvalidScene(self.name, f"two objects share the id {o.id!r}")
             seen.add(o.id)
@@ -341,3 +369,10 @@ class Scene:
         if "timestep" in changes:
             raise TypeError("step() sets the timestep itself; use dataclasses.replace instead")
         return replace(self, timestep=self.timestep + 1, **changes)
+
+
+#: the fields of a Scene and their types, checked when it is built (a tuple for a Robot was
+#: an AttributeError deep inside the explainer)
+_PARTS: tuple[tuple[str, type, str], ...] = (
+    ("map", GridMap, " (GridMap.from_rows builds one)"), ("robot", Robot, ""), ("task", Task, ""),
+)
