@@ -471,16 +471,24 @@ def test_ids_with_equal_natural_keys_tie_by_the_raw_id(order: tuple[str, str]) -
         assert names(solver(p, 1)) == [("chair_02", "movable")]
 
 
-def test_worked_example_is_what_its_script_builds(tmp_path: Any) -> None:
+def test_worked_example_is_what_its_script_builds(
+    tmp_path: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The files, and what the script prints: docs/joint.md §5 shows it (it once listed the
+    members in another order than the script prints them)."""
     import importlib.util
     from pathlib import Path
 
-    here = Path(__file__).resolve().parent.parent / "examples" / "joint"
+    root = Path(__file__).resolve().parent.parent
+    here = root / "examples" / "joint"
     spec = importlib.util.spec_from_file_location("build_joint", here / "build_joint.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     module.main(tmp_path)
+    doc = (root / "docs" / "joint.md").read_text(encoding="utf-8")
+    shown = doc.split("python3 examples/joint/build_joint.py", 1)[1].split("```\n", 2)[1]
+    assert capsys.readouterr().out == shown
     for name in ("scene.json", "scene.owl"):
         assert (tmp_path / name).read_bytes() == (here / name).read_bytes(), name
     e = explain_joint(here / "scene.owl")
