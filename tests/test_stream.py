@@ -13,7 +13,7 @@ import pytest
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import InvalidScene, ValidationFailed
+from affordnav.errors import ArgumentError, InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -191,6 +191,22 @@ def test_the_explainer_refuses_a_lambda_as_explain_does(lam: float) -> None:
         explain(SCENES[0], lam=lam)
     with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
         Explainer(SCENES[0], lam=lam)
+
+
+@pytest.mark.parametrize(("timestep", "message"), [
+    (-1, "timestep: must be at least 0, got -1"),
+    ("3", "timestep: expected an integer, got '3' (str)"),
+    (2.0, "timestep: expected an integer, got 2.0"),
+])
+def test_an_update_refuses_a_timestep_no_scene_file_can_hold(timestep: object,
+                                                             message: str) -> None:
+    """update(..., timestep=-1) or '3' was taken: the explainer then held a timestep that
+    explain() refuses (SHACL: a non-negative xsd:integer) and that a saved .json cannot be
+    read back with ('timestep: expected an integer, got a string "3"')."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(ArgumentError) as caught:
+        ex.update([], timestep=timestep)  # type: ignore[arg-type]
+    assert str(caught.value) == message and ex.scene == SCENES[0]
 
 
 def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:

@@ -270,6 +270,8 @@ class Explainer:
 
         The timestep becomes ``timestep``, else the given scene's, else the current one + 1.
         """
+        if timestep is not None:  # an integer >= 0, as in every scene file
+            timestep = arguments.integer("timestep", timestep, 0)
         if isinstance(changes, Scene):
             new = changes if timestep is None else replace(changes, timestep=timestep)
             delta = diff(self._scene, new)
