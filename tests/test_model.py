@@ -308,3 +308,21 @@ def test_content_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
     with pytest.raises(InvalidScene) as caught:
         make()  # type: ignore[operator]
     assert caught.value.reason == message
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: GridMap(np.zeros((2, 2)), base_costs=np.ones((3, 3))),
+     "base costs of shape (3, 3) for a map of (2, 2)"),
+    (lambda: GridMap(np.zeros((2, 2)), base_costs=np.full((2, 2), np.nan)),
+     "base costs must be finite and >= 1"),
+    (lambda: GridMap.empty(-1, 2), "a map width must be an integer >= 0, got -1"),
+    (lambda: GridMap.empty(3, "2"), "a map height must be an integer >= 0, got '2'"),
+    (lambda: GridMap.from_wall_cells(2.5, 2, []), "a map width must be an integer >= 0, got 2.5"),
+], ids=lambda x: None)
+def test_a_map_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
+                                                               message: str) -> None:
+    """Before: bare ValueErrors (base costs), numpy's 'negative dimensions are not allowed'
+    and a TypeError ('str' object cannot be interpreted as an integer)."""
+    with pytest.raises(InvalidScene) as caught:
+        make()  # type: ignore[operator]
+    assert caught.value.reason == message

@@ -54,6 +54,15 @@ def _coord(value: object) -> int:
     raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
 
 
+def _shape(width: object, height: object) -> tuple[int, int]:
+    """``(height, width)`` of a map built from its size; a size that is no integer >= 0 is
+    refused here rather than by numpy ('negative dimensions are not allowed')."""
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+            raise _invalid(f"a map {name} must be an integer >= 0, got {value!r}")
+    return (int(height), int(width))  # type: ignore[call-overload]
+
+
 class Heading(enum.Enum):
     """The robot's heading; ``vector`` is the unit step in ``(x, y)`` with y pointing down."""
 
@@ -102,9 +111,9 @@ class GridMap:
         if self.base_costs is not None:
             base = np.array(self.base_costs, dtype=np.float64, copy=True)
             if base.shape != walls.shape:
-                raise ValueError(f"base costs of shape {base.shape} for a map of {walls.shape}")
+                raise _invalid(f"base costs of shape {base.shape} for a map of {walls.shape}")
             if not (np.isfinite(base).all() and (base >= 1.0).all()):
-                raise ValueError("base costs must be finite and >= 1")
+                raise _invalid("base costs must be finite and >= 1")
             base.setflags(write=False)
             object.__setattr__(self, "base_costs", base)
 
@@ -155,11 +164,11 @@ class GridMap:
 
     @classmethod
     def empty(cls, width: int, height: int) -> GridMap:
-        return cls(np.zeros((height, width), dtype=bool))
+        return cls(np.zeros(_shape(width, height), dtype=bool))
 
     @classmethod
     def from_wall_cells(cls, width: int, height: int, walls: Iterable[Cell]) -> GridMap:
-        grid = np.zeros((height, width), dtype=bool)
+        grid = np.zeros(_shape(width, height), dtype=bool)
         for x, y in walls:
             # negative indices would silently wrap round to the far side of the map
             if not (0 <= x < width and 0 <= y < height):
