@@ -286,3 +286,22 @@ def test_explain_rosbag_names_a_bag_or_read_options_of_the_wrong_kind() -> None:
     assert str(caught.value) == (
         "read: expected an affordnav.rosbag.scenes.ReadOptions (topics, every, ...), got "
         "'examples/rosbag/topics.yaml' (str)")
+
+
+def test_the_store_api_names_its_parameters_not_the_commands_options(tmp_path: Path) -> None:
+    """store.serve(path, port=0) said '--port: ...', timeout_s=0 '--timeout: ...' and a bad
+    IRI among endpoint_text's bindings '--bind-iri: ...' (the command line still says so:
+    tests/test_store.py)."""
+    from rdflib import URIRef
+
+    from affordnav.outputs import store
+
+    missing = tmp_path / "none"
+    for kwargs, message in [({"port": 0}, "port: 0 is not a port number (1-65535)"),
+                            ({"timeout_s": 0}, "timeout_s: must be at least 1 second")]:
+        with pytest.raises(ArgumentError) as caught:
+            store.serve(missing, **kwargs)  # type: ignore[arg-type]
+        assert str(caught.value) == message
+    with pytest.raises(ArgumentError, match="^bindings: "):
+        store.values_clause({"objectId": URIRef("not an iri")})
+    assert not missing.exists()

@@ -182,7 +182,8 @@ def _refuse_empty_paths(args: object) -> None:
 #: API parameters the commands fill straight from an option without checking its value
 #: themselves: the API's ArgumentError naming one is reported as a usage error of the option
 #: (``--profile: unknown cost profile 'papr' ...``, not ``profile: ...``)
-OPTION_OF = {"profile": "--profile"}
+OPTION_OF = {"profile": "--profile", "port": "--port", "timeout_s": "--timeout",
+             "bindings": "--bind-iri"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -38,7 +38,7 @@ from typing import IO, Any
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import OutputError, QueryError, SceneError, UsageError
+from affordnav.errors import ArgumentError, OutputError, QueryError, SceneError, UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs.query import (
     BindingValue,
@@ -294,7 +294,7 @@ def values_clause(bindings: Mapping[str, Identifier]) -> str:
     try:
         terms = [str(_ox(bindings[n])) for n in names]
     except ValueError as exc:
-        raise UsageError("--bind-iri", str(exc)) from None
+        raise ArgumentError("bindings", str(exc)) from None
     return "\nVALUES (" + " ".join(f"?{n}" for n in names) + ") { (" + " ".join(terms) + ") }\n"
 
 
@@ -464,9 +464,9 @@ def serve(
     """
     path = Path(store_path)
     if not 0 < port < 65536:  # the options first, as every command checks them (docs/cli.md)
-        raise UsageError("--port", f"{port} is not a port number (1-65535)")
+        raise ArgumentError("port", f"{port} is not a port number (1-65535)")
     if timeout_s < 1:
-        raise UsageError("--timeout", "must be at least 1 second")
+        raise ArgumentError("timeout_s", "must be at least 1 second")
     _check_store_path(path, create=False)
     command = server_command(path, host, port, writable=writable, timeout_s=timeout_s)
     with _serve_lock(path, shared=not writable, purpose="serve it writable"), \
