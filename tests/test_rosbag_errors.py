@@ -385,6 +385,25 @@ def test_every_with_too_many_timesteps_is_refused_before_reading(tmp_path, capsy
         one_line(err))
 
 
+def test_every_with_too_many_timesteps_names_the_read_option_through_the_api(tmp_path):
+    """explain_rosbag(bag, ReadOptions(every=1e-5)) said '--every 1e-05 s gives ...', an option
+    the caller never used; the command line still says so (the test above)."""
+    import pickle
+
+    from affordnav.explanation.timeline import explain_rosbag
+    from affordnav.rosbag.scenes import ReadOptions, TooManyTicks
+
+    def tweak(w: BagWriter) -> None:
+        w.objects(10 * 1_000_000_000, [DOOR])
+
+    path = bag(tmp_path / "b", tweak=tweak)
+    with pytest.raises(TooManyTicks) as caught:
+        explain_rosbag(path, ReadOptions(every=1e-5))
+    assert caught.value.reason == ("ReadOptions.every = 1e-05 s gives 1000001 timesteps over "
+                                   "10.0 s of bag (limit 600000)")
+    assert str(pickle.loads(pickle.dumps(caught.value))) == str(caught.value)
+
+
 def test_a_failure_while_writing_leaves_the_previous_outputs_as_they_were(tmp_path):
     from affordnav.outputs.timeline import MARKER, write_directory
 

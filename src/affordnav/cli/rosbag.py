@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
-from affordnav.errors import UsageError
+from affordnav.errors import SceneError, UsageError
 
 if TYPE_CHECKING:
     from affordnav.explanation.timeline import TimelineStep
@@ -67,7 +67,12 @@ def run(args: argparse.Namespace) -> int:
         timeline_png,
         write_directory,
     )
-    from affordnav.rosbag.scenes import DEFAULT_COSTMAP_SCALE, NAV2_LETHAL, ReadOptions
+    from affordnav.rosbag.scenes import (
+        DEFAULT_COSTMAP_SCALE,
+        NAV2_LETHAL,
+        ReadOptions,
+        TooManyTicks,
+    )
 
     args.format = args.format or "text"  # -o names the output directory, not a format
     from affordnav.rosbag.topics import Topics, read_topics
@@ -99,10 +104,13 @@ def run(args: argparse.Namespace) -> int:
     out_dir = Path(args.output) if args.output else Path(f"{_stem(bag)}.timeline")
 
     progress = Progress(sys.stderr)
-    timeline = explain_rosbag(
-        bag, read, progress=progress, top_k=args.top, profile=args.profile,
-        connectivity=args.connectivity, lam=args.lam, ranking=args.ranking, beta=args.beta,
-    )
+    try:
+        timeline = explain_rosbag(
+            bag, read, progress=progress, top_k=args.top, profile=args.profile,
+            connectivity=args.connectivity, lam=args.lam, ranking=args.ranking, beta=args.beta,
+        )
+    except TooManyTicks as exc:  # worded with the option that set the period
+        raise SceneError(exc.source, exc.reason_naming("--every")) from None
     progress.done()
     table = rows(timeline.steps)
     meta: dict[str, Any] = {

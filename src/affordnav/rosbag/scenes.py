@@ -53,6 +53,24 @@ DEFAULT_COSTMAP_SCALE = 4.0
 MAX_TICKS = 600_000
 
 
+class TooManyTicks(SceneError):
+    """``every`` seconds over the bag would give more than :data:`MAX_TICKS` timesteps. The
+    message names the option as ``ReadOptions.every``; the command line words it with its
+    ``--every`` (:meth:`reason_naming`)."""
+
+    def __init__(self, source: str, every: float, ticks: int, seconds: float) -> None:
+        self.every, self.ticks, self.seconds = every, ticks, seconds
+        super().__init__(source, self.reason_naming("ReadOptions.every ="))
+
+    def reason_naming(self, option: str) -> str:
+        """The reason, ``option`` naming the period's setting (``--every`` on the CLI)."""
+        return (f"{option} {self.every:g} s gives {self.ticks} timesteps over "
+                f"{self.seconds:.1f} s of bag (limit {MAX_TICKS})")
+
+    def __reduce__(self) -> tuple[type[TooManyTicks], tuple[str, float, int, float]]:  # type: ignore[override]
+        return (type(self), (self.source, self.every, self.ticks, self.seconds))
+
+
 @dataclass(frozen=True)
 class ReadOptions:
     """How a bag becomes scenes (docs/rosbag.md)."""
@@ -124,10 +142,9 @@ class RunReader:
     def _run(self, bag: Bag) -> Iterator[TimedScene]:
         every = self.options.every
         period = None if every is None else max(1, round(every * 1e9))
-        if period is not None and bag.duration_ns // period > MAX_TICKS:
-            raise SceneError(str(self.path), f"--every {every:g} s gives "
-                             f"{bag.duration_ns // period + 1} timesteps over "
-                             f"{bag.duration_ns / 1e9:.1f} s of bag (limit {MAX_TICKS})")
+        if every is not None and period is not None and bag.duration_ns // period > MAX_TICKS:
+            raise TooManyTicks(str(self.path), every, bag.duration_ns // period + 1,
+                               bag.duration_ns / 1e9)
         next_tick = bag.start_ns
         last = bag.start_ns
         emitted = 0
