@@ -305,3 +305,23 @@ def test_the_store_api_names_its_parameters_not_the_commands_options(tmp_path: P
     with pytest.raises(ArgumentError, match="^bindings: "):
         store.values_clause({"objectId": URIRef("not an iri")})
     assert not missing.exists()
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"every": math.nan}, "every: must be a finite number in (0, inf), got nan"),
+    ({"every": "2"}, "every: expected a number, got '2' (str)"),
+    ({"lethal": 0}, "lethal: must lie in 1..100, got 0"),
+    ({"lethal": 99.5}, "lethal: expected an integer, got 99.5"),
+    ({"costmap_scale": -1.0}, "costmap_scale: must be a finite number in [0, inf), got -1.0"),
+    ({"topics": "examples/rosbag/topics.yaml"},
+     "topics: expected a Topics, got 'examples/rosbag/topics.yaml' (str)"),
+], ids=lambda x: None)
+def test_read_options_refuse_what_explain_rosbag_cannot_use(kwargs: dict[str, object],
+                                                            message: str) -> None:
+    """every='2' or lethal=99.5 were TypeErrors or taken; NaN and the ranges bare
+    ValueErrors."""
+    from affordnav.rosbag.scenes import ReadOptions
+
+    with pytest.raises(ArgumentError) as caught:
+        ReadOptions(**kwargs)  # type: ignore[arg-type]
+    assert str(caught.value) == message

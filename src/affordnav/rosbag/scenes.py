@@ -22,7 +22,6 @@ TBox does not know: a one-line :class:`SceneError` naming the bag, the topic and
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -30,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from affordnav import arguments
 from affordnav.errors import SceneError
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.rosbag.bag import Bag, GridMsg, Message, ObjectsMsg, PoseMsg, RawObject, TfMsg
@@ -83,12 +83,12 @@ class ReadOptions:
     name: str | None = None
 
     def __post_init__(self) -> None:
-        if self.every is not None and not (math.isfinite(self.every) and self.every > 0):
-            raise ValueError("every must be a positive number of seconds")
-        if not 1 <= self.lethal <= 100:
-            raise ValueError("lethal must lie in 1 … 100")
-        if not (math.isfinite(self.costmap_scale) and self.costmap_scale >= 0):
-            raise ValueError("costmap_scale must be a finite number >= 0")
+        """The ranges ``explain --rosbag`` checks for its options, as ArgumentErrors."""
+        arguments.instance("topics", self.topics, Topics, "a Topics")
+        if self.every is not None:
+            arguments.number("every", self.every, 0.0, low_open=True)
+        arguments.integer("lethal", self.lethal, 1, 100)
+        arguments.number("costmap_scale", self.costmap_scale, 0.0)
 
 
 @dataclass(frozen=True)
