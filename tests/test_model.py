@@ -326,3 +326,23 @@ def test_a_map_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
     with pytest.raises(InvalidScene) as caught:
         make()  # type: ignore[operator]
     assert caught.value.reason == message
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"id": 1}, "an object id must be a string, got 1"),
+    ({"type": None}, "an object type must be a string, got None"),
+    ({"affordances": ["openable"]},
+     "d: affordances must map affordance names to values, got ['openable']"),
+    ({"probabilities": {"openable": "x"}}, "d: P(openable) must lie in [0, 1], got 'x'"),
+    ({"probabilities": {"openable": True}}, "d: P(openable) must lie in [0, 1], got True"),
+], ids=lambda x: None)
+def test_an_object_the_model_cannot_hold_is_one_invalid_scene_line(kwargs: dict,
+                                                                   message: str) -> None:
+    """Before: an int id was taken and failed in the ABox writer (TypeError 'expected string
+    or bytes-like object'); a list of affordances and a string probability raised bare
+    ValueErrors of dict() and float()."""
+    args = {"id": "d", "type": "door", "cells": [(0, 0)], "affordances": {"openable": False}}
+    args.update(kwargs)
+    with pytest.raises(InvalidScene) as caught:
+        SceneObject(**args)
+    assert caught.value.reason == message

@@ -255,6 +255,14 @@ class SceneObject:
     probabilities: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        for what, value in (("id", self.id), ("type", self.type)):
+            if not isinstance(value, str):  # an int id failed deep in the ABox writer
+                raise _invalid(f"an object {what} must be a string, got {value!r}")
+        for what, mapping in (("affordances", self.affordances),
+                              ("probabilities", self.probabilities)):
+            if not isinstance(mapping, Mapping):
+                raise _invalid(f"{self.id}: {what} must map affordance names to values, got "
+                               f"{mapping!r}")
         cells = tuple(_cell(c) for c in self.cells)
         if not cells:
             raise _invalid(f"object {self.id!r} must cover at least one cell")
@@ -264,12 +272,13 @@ class SceneObject:
                 raise _invalid(f"{self.id}: state of {name!r} must be a boolean, got {state!r}")
             states[str(name)] = bool(state)
         probs = {}
-        for name, p in dict(self.probabilities).items():
+        for name, given in dict(self.probabilities).items():
             if name not in states:
                 raise _invalid(f"{self.id}: probability for unknown affordance {name!r}")
-            p = float(p)
+            p = float(given) if isinstance(given, numbers.Real) and \
+                not isinstance(given, bool) else math.nan
             if not (math.isfinite(p) and 0.0 <= p <= 1.0):
-                raise _invalid(f"{self.id}: P({name}) must lie in [0, 1], got {p!r}")
+                raise _invalid(f"{self.id}: P({name}) must lie in [0, 1], got {given!r}")
             probs[str(name)] = p
         object.__setattr__(self, "cells", cells)
         object.__setattr__(self, "affordances", _FrozenDict(states))
