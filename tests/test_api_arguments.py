@@ -325,3 +325,16 @@ def test_read_options_refuse_what_explain_rosbag_cannot_use(kwargs: dict[str, ob
     with pytest.raises(ArgumentError) as caught:
         ReadOptions(**kwargs)  # type: ignore[arg-type]
     assert str(caught.value) == message
+
+
+def test_every_error_class_the_api_page_names_is_exported() -> None:
+    """docs/api.md said load_knowledge raises 'TBoxError (or ShapesError)', but
+    affordnav.ShapesError did not exist (an AttributeError in the except clause)."""
+    import re
+
+    page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+    intro = page.split("\n\n", 2)[1]
+    named = set(re.findall(r"`(\w+(?:Error|Failed))`", intro))
+    assert {"ShapesError", "ArgumentError", "TBoxError"} <= named
+    for name in named:
+        assert name in affordnav.__all__ and issubclass(getattr(affordnav, name), AffordnavError)

@@ -12,9 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 from affordnav.errors import (
     AffordnavError,
+    ArgumentError,
     OutputError,
     ReasonerError,
     SceneError,
+    ShapesError,
     TBoxError,
     ValidationFailed,
 )
@@ -73,9 +75,11 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "__version__",
     "AffordnavError",
+    "ArgumentError",
     "OutputError",
     "ReasonerError",
     "SceneError",
+    "ShapesError",
     "TBoxError",
     "ValidationFailed",
     "Cell",
