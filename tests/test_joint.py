@@ -13,7 +13,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from affordnav.errors import ArgumentError
+from affordnav.errors import ArgumentError, UnknownName
 from affordnav.explanation.explainer import scene_cost_map
 from affordnav.explanation.joint import (
     apply_members,
@@ -522,3 +522,15 @@ def test_an_exhaustive_search_too_large_names_the_api_parameters() -> None:
         "method='layered'")
     assert caught.value.exit_code == 2 and isinstance(caught.value, ValueError)
     assert pickle.loads(pickle.dumps(caught.value)).args == caught.value.args
+
+
+def test_candidates_of_objects_not_in_the_scene_are_one_unknown_name_line() -> None:
+    """A KeyError before, printed with quotes round the message and a list's brackets."""
+    from rdflib import URIRef
+
+    scene = corridor(chair(1, 3))
+    with pytest.raises(UnknownName) as caught:
+        pair = CandidatePair("chair_9", "movable", URIRef("urn:chair_9"), URIRef("urn:chair_9:m"))
+        explain_joint_from(scene, [pair], VOCAB.profiles[
+            "affordnav"], bundled())
+    assert str(caught.value) == "pairs: candidates name objects not in scene 'corridor': chair_9"

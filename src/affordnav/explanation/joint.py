@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Protocol
 
 from affordnav import arguments
+from affordnav.errors import UnknownName
 from affordnav.explanation.explainer import (
     Clock,
     Reasoner,
@@ -146,7 +147,8 @@ def build_problem(
         objects.append(JointObject(obj.id, cells, table))
         interventions.extend(Intervention(obj.id, a, vocab.effort(obj.type, a)) for a in affs)
     if wanted:
-        raise KeyError(f"candidates name objects not in the scene: {sorted(wanted)}")
+        raise UnknownName("pairs", f"candidates name objects not in scene {scene.name!r}: "
+                                   f"{', '.join(sorted(wanted))}")
     return JointProblem(
         base.costs, scene.robot.cell, scene.task.goal, objects, interventions, connectivity
     )
