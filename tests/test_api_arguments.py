@@ -127,6 +127,9 @@ REL = "examples/library/scene_t000.owl"  # as a string (its repr is short enough
     (lambda: affordnav.validate(LIBRARY, engine="hermit"),
      "engine: must be 'native', 'pyshacl' or 'shacl', got 'hermit' (str)"),
     (lambda: affordnav.save_scene(SCENE, None), f"path: {NOT_A_PATH}, got None (NoneType)"),
+    (lambda: affordnav.save_scene(SCENE, "x.owl", kb="ontology/affordnav.owl"),
+     "kb: expected a KnowledgeBase (affordnav.load_knowledge(path) reads a TBox), got "
+     "'ontology/affordnav.owl' (str)"),
     (lambda: affordnav.save_scene(REL, "x.json"),
      f"scene: expected a Scene (affordnav.load_scene reads one), got '{REL}' (str)"),
     (lambda: affordnav.explain(None),

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from affordnav import arguments
 from affordnav.errors import InvalidScene, SceneError
-from affordnav.knowledge.base import KnowledgeBase
+from affordnav.knowledge.base import KnowledgeBase, or_bundled
 from affordnav.scene.model import Scene
 
 OWL_SUFFIXES = (".owl", ".rdf", ".xml")
@@ -36,7 +36,7 @@ def read(path: str | Path, kb: KnowledgeBase | None = None) -> Scene:
     if scene_format(path) == "owl":
         from affordnav.scene.owl_io import load_scene
 
-        return load_scene(path, kb)
+        return load_scene(path, kb if kb is None else or_bundled(kb))
     from affordnav.scene.json_io import load_json_scene
 
     return load_json_scene(path)
@@ -46,6 +46,7 @@ def save(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) -> Non
     """Write a scene atomically in the format of ``path``'s suffix."""
     arguments.instance("scene", scene, Scene, "a Scene (affordnav.load_scene reads one)")
     path = arguments.path("path", path)
+    kb = kb if kb is None else or_bundled(kb)  # checked; the JSON writer needs none
     fmt = scene_format(path)
     if fmt == "owl":
         from affordnav.scene.owl_io import save_scene
