@@ -85,7 +85,8 @@ class KnowledgeBase:
         return str(self.tbox_path)
 
     def profile(self, name: str | None = None) -> CostProfile:
-        """The named cost profile (the TBox's default one for None); KeyError names the known."""
+        """The named cost profile (the TBox's default one for None); an UnknownName (a
+        KeyError) names the known ones."""
         return self.vocabulary.profile(name)
 
     def query(self, name: str) -> str:
