@@ -341,3 +341,27 @@ def test_every_error_class_the_api_page_names_is_exported() -> None:
     assert {"ShapesError", "ArgumentError", "TBoxError"} <= named
     for name in named:
         assert name in affordnav.__all__ and issubclass(getattr(affordnav, name), AffordnavError)
+
+
+def test_render_names_a_swapped_argument_a_format_and_a_suffix(tmp_path: Path) -> None:
+    """render_bytes(result, scene) was an AttributeError ('Explanation' object has no
+    attribute 'map'), render_bytes(..., 'gif') wrote a GIF the docs do not promise, and
+    render(..., 'x.gif') a bare ValueError (the command line says '-o: ...': test_bad_inputs)."""
+    from affordnav.outputs.render import render, render_bytes
+
+    result = affordnav.explain(SCENE)
+    for call, message in [
+        (lambda: render_bytes(result, SCENE),  # type: ignore[arg-type]
+         "scene: expected a Scene (affordnav.load_scene reads one), got an Explanation"),
+        (lambda: render_bytes(SCENE, SCENE),  # type: ignore[arg-type]
+         "explanation: expected an Explanation or a JointExplanation, got a Scene"),
+        (lambda: render_bytes(SCENE, result, "gif"),
+         "fmt: must be 'png', 'svg', 'pdf' or 'jpeg', got 'gif' (str)"),
+        (lambda: render(SCENE, result, tmp_path / "x.gif"),
+         "out_path: a picture is written as .png, .svg, .pdf, .jpg, .jpeg; '.gif' is none of "
+         "them"),
+    ]:
+        with pytest.raises(ArgumentError) as caught:
+            call()
+        assert str(caught.value) == message
+    assert not (tmp_path / "x.gif").exists()

@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from affordnav.cli import joint, knowledge
-    from affordnav.errors import UsageError
+    from affordnav.errors import ArgumentError, UsageError
     from affordnav.explanation.explainer import explain
     from affordnav.explanation.joint import JointExplanation, explain_joint
     from affordnav.explanation.result import Explanation
@@ -56,8 +56,8 @@ def run(args: argparse.Namespace) -> int:
         refuse_inputs(target, [source])
         try:
             fmt = format_for(target)
-        except ValueError as exc:
-            raise UsageError("-o", str(exc)) from None
+        except ArgumentError as exc:
+            raise UsageError("-o", exc.reason) from None
         check_target(target, inputs=[source])
     kb = knowledge(args)
     loaded = load.load_input(source, kb=kb, engine="native")  # one parse, validated once

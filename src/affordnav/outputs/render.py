@@ -32,6 +32,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
+from affordnav import arguments
+from affordnav.errors import ArgumentError
 from affordnav.explanation.joint import JointExplanation
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge.base import KnowledgeBase, bundled
@@ -64,13 +66,14 @@ MAX_LABELS = 40
 FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf", ".jpg": "jpeg", ".jpeg": "jpeg"}
 
 
-def format_for(path: str | Path) -> str:
-    """The picture format a file name asks for; ValueError for a suffix we do not write."""
-    suffix = Path(path).suffix.lower()
+def format_for(path: str | Path, name: str = "path") -> str:
+    """The picture format a file name asks for; an ArgumentError naming the parameter
+    ``name`` (a ValueError) for a suffix we do not write."""
+    suffix = arguments.path(name, path, "the path of a picture").suffix.lower()
     if suffix not in FORMATS:
         known = ", ".join(FORMATS)
-        raise ValueError(f"a picture is written as {known}; {suffix or '(no suffix)'!r} is none "
-                         "of them")
+        raise ArgumentError(name, f"a picture is written as {known}; "
+                                  f"{suffix or '(no suffix)'!r} is none of them")
     return FORMATS[suffix]
 
 
@@ -92,7 +95,7 @@ def render(
     from affordnav.outputs.atomic import atomic_write_bytes, check_target
 
     check_target(out_path)  # a bad target is refused before the drawing
-    fmt = format_for(out_path)
+    fmt = format_for(out_path, "out_path")
     data = render_bytes(scene, explanation, fmt, kb=kb)
     return atomic_write_bytes(Path(out_path), data)
 
@@ -108,6 +111,11 @@ def render_png(
 def render_bytes(scene: Scene, explanation: Explanation | JointExplanation, fmt: str = "png",
                  dpi: int = 100, kb: KnowledgeBase | None = None) -> bytes:
     """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
+    arguments.instance("scene", scene, Scene, "a Scene (affordnav.load_scene reads one)")
+    if not isinstance(explanation, Explanation | JointExplanation):
+        raise ArgumentError("explanation", "expected an Explanation or a JointExplanation, got "
+                                           f"{arguments.shown(explanation)}")
+    arguments.choice("fmt", fmt, tuple(dict.fromkeys(FORMATS.values())))
     metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
     if fmt == "svg":
         metadata = {"Date": None}
