@@ -365,3 +365,14 @@ def test_render_names_a_swapped_argument_a_format_and_a_suffix(tmp_path: Path) -
             call()
         assert str(caught.value) == message
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_an_unknown_benchmark_profile_is_one_unknown_name_line() -> None:
+    """bench.profiles.get_profile('papr') raised a KeyError, printed with quotes round it."""
+    from affordnav.bench.profiles import get_profile
+
+    with pytest.raises(ArgumentError) as caught:
+        get_profile("papr")
+    assert str(caught.value).startswith("profile: unknown benchmark profile 'papr' (known: "
+                                        "paper, affordnav, ")
+    assert isinstance(caught.value, KeyError)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol
 
-from affordnav.errors import TBoxError
+from affordnav.errors import TBoxError, UnknownName
 from affordnav.explanation.ranking import DEFAULT_LAMBDA
 from affordnav.explanation.ranking import ranking_key as affordnav_ranking_key
 from affordnav.knowledge.base import KnowledgeBase, bundled
@@ -372,10 +372,11 @@ MAIN_PROFILES = (PAPER.name, AFFORDNAV.name)
 
 def get_profile(name: str, kb: KnowledgeBase | None = None) -> BenchProfile:
     """The profile called ``name``, bound to ``kb`` (default: the bundled knowledge base);
-    ``KeyError`` names the known ones."""
+    an UnknownName (a KeyError) names the known ones."""
     try:
         profile = PROFILES[name]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: a name that is not hashable
         known = ", ".join(PROFILES)
-        raise KeyError(f"unknown benchmark profile {name!r}; known: {known}") from None
+        raise UnknownName("profile", f"unknown benchmark profile {name!r} (known: "
+                                     f"{known})") from None
     return profile.bind(kb or bundled())
