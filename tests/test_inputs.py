@@ -226,7 +226,7 @@ def test_in_memory_content_raises_what_a_file_raises(obj: SceneObject, validated
 @pytest.mark.parametrize("lam", [float("nan"), float("inf"), -float("inf"), 0.0, -1000.0])
 def test_explain_refuses_a_lambda_that_would_give_wrong_answers(lam: float) -> None:
     scene = affordnav.load_scene(ROOT / "examples" / "library" / "scene_t000.json")
-    with pytest.raises(ValueError, match="lambda must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
         affordnav.explain(scene, lam=lam)
 
 
@@ -235,6 +235,7 @@ def test_errors_pickle_back_intact() -> None:
     for exc in (errors.SceneError("a.owl", "bad"), errors.InvalidScene("s", "x"),
                 errors.ValidationFailed("a.owl", ["a.owl: one", "a.owl: two"]),
                 errors.OutputError("o.txt", "full"), errors.UsageError("--top", "too big"),
+                errors.ArgumentError("top_k", "too big"),
                 errors.QueryTimeout("q.rq", "slow"), errors.QueryTooLarge("q.rq", "big")):
         back = pickle.loads(pickle.dumps(exc))
         assert type(back) is type(exc) and str(back) == str(exc)

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from affordnav.errors import InvalidScene
 from affordnav.knowledge.base import bundled
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_in
@@ -174,6 +175,16 @@ def test_object_with_state_and_unfulfilled() -> None:
         o.with_state("pushable", True)
 
 
+@pytest.mark.parametrize("state", ["false", "yes", "", None, 2, 0.5])
+def test_with_state_refuses_a_state_that_is_no_boolean(state: object) -> None:
+    """As the constructor does: ``with_state(..., "false")`` opened the door (bool("false"))."""
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        door().with_state("openable", state)  # type: ignore[arg-type]
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        make_scene().with_state("door_1", "openable", state)  # type: ignore[arg-type]
+    assert door().with_state("openable", np.bool_(True)).affordances["openable"] is True
+
+
 def test_object_equality_and_hash() -> None:
     assert door() == door() and hash(door()) == hash(door())
     assert door() != door(open_=True)
@@ -267,3 +278,71 @@ def test_scene_relation_uses_robot_pose() -> None:
     assert (rel.direction, rel.distance, rel.distance_cells) == ("front", "near", 1.0)
     closer = dataclasses.replace(relations, distances=(("near", 0.5), ("far", math.inf)))
     assert relation_in(s, "door_1", closer).distance == "far"
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: Task((1, 1), "x"), "a cell is a pair (x, y) of integers, got 'x'"),
+    (lambda: Robot((1, 1, 1)), "a cell is a pair (x, y) of integers, got (1, 1, 1)"),
+    (lambda: Robot(None), "a cell is a pair (x, y) of integers, got None"),  # type: ignore[arg-type]
+    (lambda: Robot((1, "a")), "a cell coordinate must be an integer, got 'a'"),
+    (lambda: Robot(("1", 2)), "a cell coordinate must be an integer, got '1'"),
+    (lambda: Robot((True, 2)), "a cell coordinate must be an integer, got True"),
+    (lambda: Robot((1, 1), "up"),  # type: ignore[arg-type]
+     "a heading must be north, east, south or west, got 'up'"),
+    (lambda: make_scene().with_robot(Robot((1, 1))),  # type: ignore[arg-type]
+     "a cell is a pair (x, y) of integers, got Robot(cell=(1, 1), heading=<Heading.EAST: "
+     "'east'>)"),
+    (lambda: dataclasses.replace(make_scene(), robot=(1, 1)),
+     "scene.robot must be a Robot, got (1, 1) (tuple)"),
+    (lambda: dataclasses.replace(make_scene(), map=["#.#"]),
+     "scene.map must be a GridMap (GridMap.from_rows builds one), got ['#.#'] (list)"),
+    (lambda: dataclasses.replace(make_scene(), task=None),
+     "scene.task must be a Task, got None (NoneType)"),
+    (lambda: dataclasses.replace(make_scene(), objects=("door_1",)),
+     "scene.objects[0] must be a SceneObject, got 'door_1' (str)"),
+], ids=lambda x: None)
+def test_content_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
+                                                                  message: str) -> None:
+    """Before: ValueError 'not enough values to unpack', TypeError 'cannot unpack
+    non-iterable', AttributeError later on, or (for '1' and True) a coordinate taken."""
+    with pytest.raises(InvalidScene) as caught:
+        make()  # type: ignore[operator]
+    assert caught.value.reason == message
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: GridMap(np.zeros((2, 2)), base_costs=np.ones((3, 3))),
+     "base costs of shape (3, 3) for a map of (2, 2)"),
+    (lambda: GridMap(np.zeros((2, 2)), base_costs=np.full((2, 2), np.nan)),
+     "base costs must be finite and >= 1"),
+    (lambda: GridMap.empty(-1, 2), "a map width must be an integer >= 0, got -1"),
+    (lambda: GridMap.empty(3, "2"), "a map height must be an integer >= 0, got '2'"),
+    (lambda: GridMap.from_wall_cells(2.5, 2, []), "a map width must be an integer >= 0, got 2.5"),
+], ids=lambda x: None)
+def test_a_map_the_model_cannot_hold_is_one_invalid_scene_line(make: object,
+                                                               message: str) -> None:
+    """Before: bare ValueErrors (base costs), numpy's 'negative dimensions are not allowed'
+    and a TypeError ('str' object cannot be interpreted as an integer)."""
+    with pytest.raises(InvalidScene) as caught:
+        make()  # type: ignore[operator]
+    assert caught.value.reason == message
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"id": 1}, "an object id must be a string, got 1"),
+    ({"type": None}, "an object type must be a string, got None"),
+    ({"affordances": ["openable"]},
+     "d: affordances must map affordance names to values, got ['openable']"),
+    ({"probabilities": {"openable": "x"}}, "d: P(openable) must lie in [0, 1], got 'x'"),
+    ({"probabilities": {"openable": True}}, "d: P(openable) must lie in [0, 1], got True"),
+], ids=lambda x: None)
+def test_an_object_the_model_cannot_hold_is_one_invalid_scene_line(kwargs: dict,
+                                                                   message: str) -> None:
+    """Before: an int id was taken and failed in the ABox writer (TypeError 'expected string
+    or bytes-like object'); a list of affordances and a string probability raised bare
+    ValueErrors of dict() and float()."""
+    args = {"id": "d", "type": "door", "cells": [(0, 0)], "affordances": {"openable": False}}
+    args.update(kwargs)
+    with pytest.raises(InvalidScene) as caught:
+        SceneObject(**args)
+    assert caught.value.reason == message

@@ -13,7 +13,7 @@ import pytest
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import ValidationFailed
+from affordnav.errors import ArgumentError, InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -202,6 +202,40 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> None:
+    """``SetState(..., "false")`` opened the cabinet (``bool("false")``) and explained that."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        ex.update([SetState("cabinet_1", "openable", "false")])  # type: ignore[arg-type]
+    assert ex.scene == SCENES[0] and ex.explanation == explain(SCENES[0])
+
+
+@pytest.mark.parametrize("lam", [float("nan"), float("inf"), 0.0, -5.0])
+def test_the_explainer_refuses_a_lambda_as_explain_does(lam: float) -> None:
+    """Unchecked, Λ = NaN (or ≤ 0) made every restoring change worthless: 'No single change
+    I know of would let me reach the bookshelf.' for the library at t0."""
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
+        explain(SCENES[0], lam=lam)
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
+        Explainer(SCENES[0], lam=lam)
+
+
+@pytest.mark.parametrize(("timestep", "message"), [
+    (-1, "timestep: must be at least 0, got -1"),
+    ("3", "timestep: expected an integer, got '3' (str)"),
+    (2.0, "timestep: expected an integer, got 2.0"),
+])
+def test_an_update_refuses_a_timestep_no_scene_file_can_hold(timestep: object,
+                                                             message: str) -> None:
+    """update(..., timestep=-1) or '3' was taken: the explainer then held a timestep that
+    explain() refuses (SHACL: a non-negative xsd:integer) and that a saved .json cannot be
+    read back with ('timestep: expected an integer, got a string "3"')."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(ArgumentError) as caught:
+        ex.update([], timestep=timestep)  # type: ignore[arg-type]
+    assert str(caught.value) == message and ex.scene == SCENES[0]
 
 
 def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:

@@ -11,6 +11,7 @@ reuse them rather than copy them.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -21,12 +22,13 @@ from typing import Literal
 import numpy as np
 from rdflib import Graph
 
-from affordnav.errors import AffordnavError, ValidationFailed
+from affordnav import arguments
+from affordnav.errors import ValidationFailed
 from affordnav.explanation import ranking, verbalize
 from affordnav.explanation.ranking import check_lambda
 from affordnav.explanation.ranking import check_mode as _check_mode
 from affordnav.explanation.result import Candidate, Explanation, Factor, Status
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.knowledge.model import CostProfile
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change, evaluate, evaluate_on, route_after
@@ -41,6 +43,21 @@ from affordnav.validation.load import load_input as load_scene_input
 
 Reasoner = Literal["native", "pellet"]
 Method = Literal["fast", "brute"]
+REASONERS: tuple[Reasoner, ...] = ("native", "pellet")
+METHODS: tuple[Method, ...] = ("fast", "brute")
+
+
+def check_connectivity(connectivity: int) -> int:
+    """4 or 8 (numpy integers taken as ints), else an ArgumentError naming ``connectivity``."""
+    if isinstance(connectivity, numbers.Integral) and not isinstance(connectivity, bool):
+        connectivity = int(connectivity)
+    return arguments.choice("connectivity", connectivity, (4, 8))
+
+
+def check_reasoner(reasoner: str) -> str:
+    """``native`` or ``pellet``, else an ArgumentError naming ``reasoner`` (checked before
+    anything runs, and not a ReasonerError: no reasoner failed)."""
+    return arguments.choice("reasoner", reasoner, REASONERS)
 
 
 @dataclass
@@ -89,13 +106,9 @@ class Evaluated:
 
 
 def resolve_profile(name: str | None, kb: KnowledgeBase | None = None) -> CostProfile:
-    """The named cost profile of the knowledge base (its default when ``name`` is None)."""
-    vocab = (kb or bundled()).vocabulary
-    profile_name = vocab.default_profile if name is None else name
-    if profile_name not in vocab.profiles:
-        known = ", ".join(sorted(vocab.profiles))
-        raise AffordnavError(f"unknown cost profile {profile_name!r} (known: {known})")
-    return vocab.profiles[profile_name]
+    """The named cost profile of the knowledge base (its default when ``name`` is None); an
+    UnknownName naming ``profile`` and the known ones for any other name."""
+    return (kb or bundled()).vocabulary.profile(name)
 
 
 def reason(
@@ -173,8 +186,8 @@ def evaluate_candidates(
     already has them (the stream explainer patches both); ``previous`` is the last timestep's
     baseline, whose field to the goal is reused when only the robot moved on the same map.
     """
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
+    connectivity = check_connectivity(connectivity)
+    arguments.choice("method", method, METHODS)
     kb = kb or bundled()
     clock = clock or Clock()
     vocab = kb.vocabulary
@@ -208,8 +221,6 @@ def evaluate_candidates(
         elif method == "brute":
             costs = evaluate(base.costs, start, goal, changes, connectivity, method="brute")
         else:
-            if method != "fast":
-                raise ValueError(f"method must be 'fast' or 'brute', not {method!r}")
             costs = evaluate_on(plan, changes)[0]
         objects = {o.id: o for o in scene.objects}  # Scene.object() is a linear scan
         relations: dict[str, Relation] = {}
@@ -296,8 +307,7 @@ def assemble(
 
     ``ranking_mode``/``beta`` choose the order (:func:`affordnav.explanation.ranking.rank_by`).
     """
-    if top_k < 1:
-        raise ValueError("top_k must be at least 1")
+    top_k = arguments.integer("top_k", top_k, 1)
     clock = clock or Clock()
     vocab = (kb or bundled()).vocabulary
     with clock.stage("ranking"):
@@ -343,6 +353,10 @@ def assemble(
     )
 
 
+#: what the ``scene`` argument of an entry point may be, as its ArgumentError says it
+_SCENE_OR_FILE_WHAT = "a Scene, a loaded SceneInput or the path of a scene file"
+
+
 def load_input(
     scene: Scene | SceneInput | str | Path, clock: Clock, kb: KnowledgeBase | None = None
 ) -> SceneInput:
@@ -354,8 +368,9 @@ def load_input(
             return SceneInput(scene, Graph(), scene.name, validated=False, built=True)
         if isinstance(scene, SceneInput):
             return scene
-        loaded = load_scene_input(scene, kb=kb, validate=False)
-        return replace(loaded, source=Path(scene).name)
+        path = arguments.path("scene", scene, _SCENE_OR_FILE_WHAT)
+        loaded = load_scene_input(path, kb=kb, validate=False)
+        return replace(loaded, source=path.name)
 
 
 def reason_input(
@@ -414,13 +429,13 @@ def explain(
     ``"effort"`` (U − β·effort) or ``"lexicographic"`` (kind of effect, then effort); see
     docs/effort.md.
     """
-    if top_k < 1:
-        raise ValueError("top_k must be at least 1")
+    top_k = arguments.integer("top_k", top_k, 1)
     _check_mode(ranking, beta)
     check_lambda(lam)
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
-    kb = kb or bundled()
+    connectivity = check_connectivity(connectivity)
+    check_reasoner(reasoner)
+    arguments.choice("method", method, METHODS)
+    kb = or_bundled(kb)
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
     reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,
@@ -441,7 +456,11 @@ __all__ = [
     "Clock",
     "Evaluated",
     "Reasoned",
+    "METHODS",
+    "REASONERS",
     "assemble",
+    "check_connectivity",
+    "check_reasoner",
     "evaluate_candidates",
     "explain",
     "hypothetical_path",

@@ -17,20 +17,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+from affordnav import arguments
+from affordnav.errors import UnknownName
 from affordnav.explanation.explainer import (
     Clock,
     Reasoner,
+    check_connectivity,
+    check_reasoner,
     reason_input,
     resolve_profile,
     status_of,
 )
 from affordnav.explanation.result import Status
 from affordnav.explanation.verbalize import goal_phrase, mid_sentence, steps, summary_sentence
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.knowledge.model import CostProfile, Vocabulary
 from affordnav.planning.grid import shortest_path
 from affordnav.planning.joint import (
     DEFAULT_MAX_CHANGES,
+    METHODS,
     Intervention,
     JointObject,
     JointProblem,
@@ -142,7 +147,8 @@ def build_problem(
         objects.append(JointObject(obj.id, cells, table))
         interventions.extend(Intervention(obj.id, a, vocab.effort(obj.type, a)) for a in affs)
     if wanted:
-        raise KeyError(f"candidates name objects not in the scene: {sorted(wanted)}")
+        raise UnknownName("pairs", f"candidates name objects not in scene {scene.name!r}: "
+                                   f"{', '.join(sorted(wanted))}")
     return JointProblem(
         base.costs, scene.robot.cell, scene.task.goal, objects, interventions, connectivity
     )
@@ -297,11 +303,11 @@ def explain_joint(
     a cost profile (default: the TBox's default). ``method`` picks the solver (docs/joint.md);
     ``auto`` is exact.
     """
-    if max_changes < 1:
-        raise ValueError("max_changes must be at least 1")
-    if connectivity not in (4, 8):
-        raise ValueError("connectivity must be 4 or 8")
-    kb = kb or bundled()
+    max_changes = arguments.integer("max_changes", max_changes, 1)
+    connectivity = check_connectivity(connectivity)
+    check_reasoner(reasoner)
+    arguments.choice("method", method, METHODS)
+    kb = or_bundled(kb)
     cost_profile = resolve_profile(profile, kb)
     clock = Clock()
     reasoned = reason_input(scene, cost_profile, kb=kb, reasoner=reasoner, validate=validate,

@@ -34,11 +34,13 @@ from rdflib.graph import ReadOnlyGraphAggregate
 from rdflib.namespace import RDF, RDFS, XSD
 from rdflib.term import Node
 
-from affordnav.errors import ValidationFailed
+from affordnav import arguments
+from affordnav.errors import ArgumentError, ValidationFailed
 from affordnav.explanation import ranking as ranking_
 from affordnav.explanation.explainer import (
     Clock,
     assemble,
+    check_connectivity,
     evaluate_candidates,
     reason,
     resolve_profile,
@@ -47,7 +49,7 @@ from affordnav.explanation.result import Explanation
 from affordnav.explanation.verbalize import goal_phrase
 from affordnav.graph_index import graph_of
 from affordnav.knowledge import vocab
-from affordnav.knowledge.base import KnowledgeBase, bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
 from affordnav.planning.baseline import Baseline
 from affordnav.planning.counterfactual import Change
 from affordnav.reasoning.candidates import CandidatePair, admissible_candidates
@@ -124,23 +126,33 @@ SceneChange = MoveRobot | PutObject | MoveObject | SetState | RemoveObject | Set
 
 def apply_changes(scene: Scene, changes: Iterable[SceneChange]) -> Scene:
     """The scene after ``changes`` (in order); the timestep is left as it is."""
-    for ch in changes:
-        if isinstance(ch, MoveRobot):
-            scene = scene.with_robot(ch.cell, ch.heading)
-        elif isinstance(ch, PutObject):
-            known = any(o.id == ch.obj.id for o in scene.objects)
-            scene = scene.replace_object(ch.obj) if known else scene.with_object(ch.obj)
-        elif isinstance(ch, MoveObject):
-            scene = scene.move_object(ch.object_id, ch.cells)
-        elif isinstance(ch, SetState):
-            scene = scene.with_state(ch.object_id, ch.affordance, ch.state)
-        elif isinstance(ch, RemoveObject):
-            scene = scene.without_object(ch.object_id)
-        elif isinstance(ch, SetTask):
-            scene = replace(scene, task=ch.task)
-        else:
-            raise TypeError(f"not a scene change: {ch!r}")
+    if isinstance(changes, str | bytes) or not isinstance(changes, Iterable):
+        raise ArgumentError("changes", f"expected a Scene or a list of scene changes, got "
+                                       f"{arguments.shown(changes)}; put one change in a list")
+    for i, ch in enumerate(changes):
+        try:
+            scene = _apply(scene, ch)
+        except ArgumentError as exc:  # named by the change, not by the method it called
+            raise type(exc)(f"changes[{i}]", exc.reason) from None
     return scene
+
+
+def _apply(scene: Scene, ch: SceneChange) -> Scene:
+    """The scene after one change."""
+    if isinstance(ch, MoveRobot):
+        return scene.with_robot(ch.cell, ch.heading)
+    if isinstance(ch, PutObject):
+        known = any(o.id == ch.obj.id for o in scene.objects)
+        return scene.replace_object(ch.obj) if known else scene.with_object(ch.obj)
+    if isinstance(ch, MoveObject):
+        return scene.move_object(ch.object_id, ch.cells)
+    if isinstance(ch, SetState):
+        return scene.with_state(ch.object_id, ch.affordance, ch.state)
+    if isinstance(ch, RemoveObject):
+        return scene.without_object(ch.object_id)
+    if isinstance(ch, SetTask):
+        return replace(scene, task=ch.task)
+    raise ArgumentError("change", f"not a scene change: {arguments.shown(ch)}")
 
 
 def diff(old: Scene, new: Scene) -> list[SceneChange] | None:
@@ -189,6 +201,10 @@ class _Chunk:
     cells: tuple[Cell, ...]
 
 
+#: what ``Explainer``'s ``scene`` must be, as its ArgumentError says
+_A_SCENE = "a Scene (affordnav.load_scene reads one)"
+
+
 class Explainer:
     """Explains one timestep after another, re-deriving only what changed.
 
@@ -214,15 +230,15 @@ class Explainer:
         base_dir: str | Path | None = None,
         kb: KnowledgeBase | None = None,
     ) -> None:
-        if top_k < 1:
-            raise ValueError("top_k must be at least 1")
-        if connectivity not in (4, 8):
-            raise ValueError("connectivity must be 4 or 8")
+        arguments.instance("scene", scene, Scene, _A_SCENE)
+        top_k = arguments.integer("top_k", top_k, 1)
+        connectivity = check_connectivity(connectivity)
         ranking_.check_mode(ranking, beta)
+        ranking_.check_lambda(lam)
         self.top_k, self.connectivity, self.lam = top_k, connectivity, lam
         self.ranking, self.beta = ranking, beta
         self.validate, self.base_dir = validate, base_dir
-        self.kb = kb or bundled()
+        self.kb = or_bundled(kb)
         self.profile = resolve_profile(profile, self.kb)
         self.semantics = object_semantics(self.kb)
         self.rebuilds = 0
@@ -254,6 +270,8 @@ class Explainer:
 
         The timestep becomes ``timestep``, else the given scene's, else the current one + 1.
         """
+        if timestep is not None:  # an integer >= 0, as in every scene file
+            timestep = arguments.integer("timestep", timestep, 0)
         if isinstance(changes, Scene):
             new = changes if timestep is None else replace(changes, timestep=timestep)
             delta = diff(self._scene, new)
@@ -870,8 +888,16 @@ def explain_series(
     sentence or factors differ from the previous step's.
     """
     explainer: Explainer | None = None
-    for item in scenes:
-        source, scene = item if isinstance(item, tuple) else (item.name, item)
+    for i, item in enumerate(scenes):
+        if isinstance(item, tuple) and len(item) == 2:
+            source, scene = item
+        else:
+            source, scene = "", item
+        if not isinstance(scene, Scene):
+            raise ArgumentError(f"scenes[{i}]", "expected a Scene or a (source, Scene) pair, "
+                                                f"got {arguments.shown(item)}")
+        if not isinstance(item, tuple):
+            source = scene.name
         if explainer is None:
             explainer = Explainer(scene, **options)  # type: ignore[arg-type]
             yield SeriesStep(scene.timestep, source, explainer.explanation, (), (), True, True)

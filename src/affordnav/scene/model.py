@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from affordnav.errors import InvalidScene
+from affordnav.errors import InvalidScene, UnknownName
 
 Cell = tuple[int, int]
 
@@ -33,15 +34,33 @@ def _invalid(reason: str) -> InvalidScene:
 
 
 def _cell(value: Iterable[object]) -> Cell:
-    """A cell as a pair of plain ints; numpy integers are accepted, fractions refused."""
-    x, y = value
+    """A cell as a pair of plain ints; numpy integers and integral floats are accepted,
+    anything else (a fraction, a string, a bool, a triple) refused."""
+    try:
+        x, y = value
+    except (TypeError, ValueError):  # not iterable, or not two items
+        raise _invalid(f"a cell is a pair (x, y) of integers, got {value!r}") from None
     return (_coord(x), _coord(y))
 
 
 def _coord(value: object) -> int:
-    if isinstance(value, float) and not value.is_integer():
-        raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
-    return int(value)  # type: ignore[call-overload]
+    if type(value) is int:  # the common case, without the ABC checks below
+        return value
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return int(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, bool) \
+            and float(value).is_integer():
+        return int(float(value))
+    raise _invalid(f"a cell coordinate must be an integer, got {value!r}")
+
+
+def _shape(width: object, height: object) -> tuple[int, int]:
+    """``(height, width)`` of a map built from its size; a size that is no integer >= 0 is
+    refused here rather than by numpy ('negative dimensions are not allowed')."""
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+            raise _invalid(f"a map {name} must be an integer >= 0, got {value!r}")
+    return (int(height), int(width))  # type: ignore[call-overload]
 
 
 class Heading(enum.Enum):
@@ -92,9 +111,9 @@ class GridMap:
         if self.base_costs is not None:
             base = np.array(self.base_costs, dtype=np.float64, copy=True)
             if base.shape != walls.shape:
-                raise ValueError(f"base costs of shape {base.shape} for a map of {walls.shape}")
+                raise _invalid(f"base costs of shape {base.shape} for a map of {walls.shape}")
             if not (np.isfinite(base).all() and (base >= 1.0).all()):
-                raise ValueError("base costs must be finite and >= 1")
+                raise _invalid("base costs must be finite and >= 1")
             base.setflags(write=False)
             object.__setattr__(self, "base_costs", base)
 
@@ -145,11 +164,11 @@ class GridMap:
 
     @classmethod
     def empty(cls, width: int, height: int) -> GridMap:
-        return cls(np.zeros((height, width), dtype=bool))
+        return cls(np.zeros(_shape(width, height), dtype=bool))
 
     @classmethod
     def from_wall_cells(cls, width: int, height: int, walls: Iterable[Cell]) -> GridMap:
-        grid = np.zeros((height, width), dtype=bool)
+        grid = np.zeros(_shape(width, height), dtype=bool)
         for x, y in walls:
             # negative indices would silently wrap round to the far side of the map
             if not (0 <= x < width and 0 <= y < height):
@@ -199,7 +218,13 @@ class Robot:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "cell", _cell(self.cell))
-        object.__setattr__(self, "heading", Heading(self.heading))
+        try:
+            heading = Heading(self.heading)
+        except ValueError:
+            names = ", ".join(h.value for h in Heading)
+            names = f"{names.rsplit(', ', 1)[0]} or {names.rsplit(', ', 1)[1]}"
+            raise _invalid(f"a heading must be {names}, got {self.heading!r}") from None
+        object.__setattr__(self, "heading", heading)
 
 
 @dataclass(frozen=True)
@@ -230,6 +255,14 @@ class SceneObject:
     probabilities: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        for what, value in (("id", self.id), ("type", self.type)):
+            if not isinstance(value, str):  # an int id failed deep in the ABox writer
+                raise _invalid(f"an object {what} must be a string, got {value!r}")
+        for what, mapping in (("affordances", self.affordances),
+                              ("probabilities", self.probabilities)):
+            if not isinstance(mapping, Mapping):
+                raise _invalid(f"{self.id}: {what} must map affordance names to values, got "
+                               f"{mapping!r}")
         cells = tuple(_cell(c) for c in self.cells)
         if not cells:
             raise _invalid(f"object {self.id!r} must cover at least one cell")
@@ -239,22 +272,26 @@ class SceneObject:
                 raise _invalid(f"{self.id}: state of {name!r} must be a boolean, got {state!r}")
             states[str(name)] = bool(state)
         probs = {}
-        for name, p in dict(self.probabilities).items():
+        for name, given in dict(self.probabilities).items():
             if name not in states:
                 raise _invalid(f"{self.id}: probability for unknown affordance {name!r}")
-            p = float(p)
+            p = float(given) if isinstance(given, numbers.Real) and \
+                not isinstance(given, bool) else math.nan
             if not (math.isfinite(p) and 0.0 <= p <= 1.0):
-                raise _invalid(f"{self.id}: P({name}) must lie in [0, 1], got {p!r}")
+                raise _invalid(f"{self.id}: P({name}) must lie in [0, 1], got {given!r}")
             probs[str(name)] = p
         object.__setattr__(self, "cells", cells)
         object.__setattr__(self, "affordances", _FrozenDict(states))
         object.__setattr__(self, "probabilities", _FrozenDict(probs))
 
     def with_state(self, affordance: str, state: bool) -> SceneObject:
+        """The object with ``affordance`` in ``state``, checked as the constructor checks it
+        (``bool("false")`` is True: a string read from a config file is refused, not taken)."""
         if affordance not in self.affordances:
-            raise KeyError(f"{self.id} has no affordance {affordance!r}")
+            raise UnknownName("affordance", f"{self.id} has no affordance {affordance!r} (it "
+                              f"has: {', '.join(self.affordances) or 'none'})")
         states = dict(self.affordances)
-        states[affordance] = bool(state)
+        states[affordance] = state
         return replace(self, affordances=states)
 
     def unfulfilled(self) -> list[str]:
@@ -279,6 +316,11 @@ class _FrozenDict(dict[str, Any]):
         return (type(self), (dict(self),))
 
 
+def _quoted(value: object) -> str:
+    text = repr(value)
+    return f"{text[:60]}{'...' if len(text) > 60 else ''} ({type(value).__name__})"
+
+
 @dataclass(frozen=True)
 class Scene:
     """The local world O_t at one timestep."""
@@ -291,9 +333,16 @@ class Scene:
     name: str = "scene"
 
     def __post_init__(self) -> None:
+        for name, kind, how in _PARTS:
+            value = getattr(self, name)
+            if not isinstance(value, kind):
+                raise _invalid(f"scene.{name} must be a {kind.__name__}{how}, got "
+                               f"{_quoted(value)}")
         objects = tuple(self.objects)
         seen: set[str] = set()
-        for o in objects:  # one pass: a scan per id was quadratic in a file of duplicates
+        for i, o in enumerate(objects):  # one pass: a scan per id was quadratic
+            if not isinstance(o, SceneObject):
+                raise _invalid(f"scene.objects[{i}] must be a SceneObject, got {_quoted(o)}")
             if o.id in seen:
                 raise InvalidScene(self.name, f"two objects share the id {o.id!r}")
             seen.add(o.id)
@@ -307,7 +356,7 @@ class Scene:
         for obj in self.objects:
             if obj.id == object_id:
                 return obj
-        raise KeyError(f"no object {object_id!r} in scene {self.name!r}")
+        raise UnknownName("object_id", f"no object {object_id!r} in scene {self.name!r}")
 
     # -- changes (each returns a new Scene) ------------------------------------------------
     def with_object(self, obj: SceneObject) -> Scene:
@@ -338,3 +387,10 @@ class Scene:
         if "timestep" in changes:
             raise TypeError("step() sets the timestep itself; use dataclasses.replace instead")
         return replace(self, timestep=self.timestep + 1, **changes)
+
+
+#: the fields of a Scene and their types, checked when it is built (a tuple for a Robot was
+#: an AttributeError deep inside the explainer)
+_PARTS: tuple[tuple[str, type, str], ...] = (
+    ("map", GridMap, " (GridMap.from_rows builds one)"), ("robot", Robot, ""), ("task", Task, ""),
+)
