@@ -379,6 +379,109 @@ def test_a_broken_relation_in_the_tbox_is_one_line_naming_it(tmp_path: Path) -> 
         assert len(lines) == 1 and str(bad) in lines[0] and term in lines[0], lines
 
 
+
+# -- 5b. the words of a type, and a new affordance ------------------------------------------
+
+CART_MOVABLE_ONLY = (
+    '<owl:allValuesFrom rdf:resource="&an;Movable"/>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <admitsAffordance rdf:resource="&an;Movable"/>\n'
+    '        <rdfs:label xml:lang="en">cart</rdfs:label>')
+#: the cart is called a trolley and may also be pushed (∃ and ∀ axioms, annotation)
+TROLLEY_PUSHABLE = (
+    '<owl:allValuesFrom>\n'
+    '                    <owl:Class>\n'
+    '                        <owl:unionOf rdf:parseType="Collection">\n'
+    '                            <rdf:Description rdf:about="&an;Movable"/>\n'
+    '                            <rdf:Description rdf:about="&an;Pushable"/>\n'
+    '                        </owl:unionOf>\n'
+    '                    </owl:Class>\n'
+    '                </owl:allValuesFrom>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <rdfs:subClassOf>\n'
+    '            <owl:Restriction>\n'
+    '                <owl:onProperty rdf:resource="&an;hasAffordance"/>\n'
+    '                <owl:someValuesFrom rdf:resource="&an;Pushable"/>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <admitsAffordance rdf:resource="&an;Movable"/>\n'
+    '        <admitsAffordance rdf:resource="&an;Pushable"/>\n'
+    '        <rdfs:label xml:lang="en">trolley</rdfs:label>')
+PUSHABLE = """
+    <owl:Class rdf:about="&an;Pushable">
+        <rdfs:subClassOf rdf:resource="&an;Affordance"/>
+        <rdfs:label xml:lang="en">pushable</rdfs:label>
+        <skos:definition xml:lang="en">Can be pushed aside a little.</skos:definition>
+        <verb>push</verb>
+        <pastParticiple>pushed</pastParticiple>
+        <fulfilledStateLabel>pushed</fulfilledStateLabel>
+        <unfulfilledStateLabel>not pushed</unfulfilledStateLabel>
+        <interventionEffort rdf:datatype="&xsd;double">0.5</interventionEffort>
+    </owl:Class>
+    <swrl:Imp>
+        <rdfs:label>R2d_passable_when_pushed</rdfs:label>
+        <rdfs:comment xml:lang="en">A pushed object is passable.</rdfs:comment>
+        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>
+        <swrl:body><swrl:AtomList>
+            <rdf:first><swrl:IndividualPropertyAtom>
+                <swrl:propertyPredicate rdf:resource="&an;hasAffordance"/>
+                <swrl:argument1 rdf:resource="&var;x"/><swrl:argument2 rdf:resource="&var;a"/>
+            </swrl:IndividualPropertyAtom></rdf:first>
+            <rdf:rest><swrl:AtomList>
+                <rdf:first><swrl:ClassAtom><swrl:classPredicate rdf:resource="&an;Pushable"/>
+                    <swrl:argument1 rdf:resource="&var;a"/></swrl:ClassAtom></rdf:first>
+                <rdf:rest><swrl:AtomList>
+                    <rdf:first><swrl:DatavaluedPropertyAtom>
+                        <swrl:propertyPredicate rdf:resource="&an;fulfilled"/>
+                        <swrl:argument1 rdf:resource="&var;a"/>
+                        <swrl:argument2 rdf:datatype="&xsd;boolean">true</swrl:argument2>
+                    </swrl:DatavaluedPropertyAtom></rdf:first>
+                    <rdf:rest rdf:resource="&rdf;nil"/>
+                </swrl:AtomList></rdf:rest>
+            </swrl:AtomList></rdf:rest>
+        </swrl:AtomList></swrl:body>
+        <swrl:head><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom><swrl:classPredicate rdf:resource="&an;PassableObject"/>
+                <swrl:argument1 rdf:resource="&var;x"/></swrl:ClassAtom></rdf:first>
+            <rdf:rest rdf:resource="&rdf;nil"/>
+        </swrl:AtomList></swrl:head>
+    </swrl:Imp>
+"""
+
+
+def test_a_renamed_type_and_a_new_affordance_reach_every_sentence_of_the_cli(
+        tmp_path: Path) -> None:
+    """The cart called "trolley" that may also be pushed: the text and JSON reports of
+    ``explain`` (plain, --uncertain, --series) say every sentence — the suggestion, the
+    descriptive and the counterfactual one — with the edited TBox's words. (They read the
+    descriptive and counterfactual words from the bundled TBox: "cart", and the new
+    affordance was an internal error, exit 70.)"""
+    kb = edited_kb(tmp_path / "tbox", [(CART_MOVABLE_ONLY, TROLLEY_PUSHABLE)], PUSHABLE)
+    assert kb.vocabulary.types["cart"].affordances == ("movable", "pushable")
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(SceneObject("cart_1", "cart", (BLOCKER,),
+                                 {"movable": False, "pushable": False}), "scene_t000")
+    path = save_json(scene, tmp_path / "scene")
+    words = ("Please push the trolley in front of me",
+             "because the trolley in front of me is not pushed",
+             "If the trolley in front of me were pushed")
+    for extra in ([], ["--uncertain"]):
+        done = cli(*tbox, "explain", path, *extra)
+        assert done.returncode == 0, done.stderr
+        assert all(w in done.stdout for w in words), done.stdout
+        assert "the cart" not in done.stdout, done.stdout  # ("(cart, front)" is its name)
+        done = cli(*tbox, "explain", path, "--format", "json", *extra)
+        assert done.returncode == 0, done.stderr
+        top = json.loads(done.stdout)["factors"][0]
+        said = (top["sentence"], top["descriptive"], top["counterfactual"])
+        assert [w in s for w, s in zip(words, said, strict=True)] == [True] * 3, said
+    done = cli(*tbox, "explain", "--series", path.parent, "--format", "json")
+    assert done.returncode == 0, done.stderr
+    top = json.loads(done.stdout)[0]["factors"][0]
+    assert words[1] in top["descriptive"] and words[2] in top["counterfactual"], top
+
 # -- 6. checking an edited TBox ------------------------------------------------------------
 
 

@@ -122,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
         from affordnav.outputs.writeback import explained_rdfxml, write_explained
 
         return report(
-            args, result, to_json, lambda r: to_text(r) + joint.hint(r, args.scene),
+            args, result, lambda r, label: to_json(r, label, kb.vocabulary),
+            lambda r: to_text(r, kb.vocabulary) + joint.hint(r, args.scene),
             lambda out, source: write_explained(scene, result, out, source, kb),
             lambda: explained_rdfxml(scene, result, kb),
         )

@@ -7,10 +7,12 @@ from typing import Any
 from affordnav.cli.output import cost_text, json_number
 from affordnav.explanation import verbalize
 from affordnav.explanation.result import Explanation
+from affordnav.explanation.verbalize import Labels
 
 
-def to_json(result: Explanation, scene_label: str) -> dict[str, Any]:
-    """The documented JSON shape (README, docs/api.md); ∞ is null."""
+def to_json(result: Explanation, scene_label: str, vocab: Labels | None = None) -> dict[str, Any]:
+    """The documented JSON shape (README, docs/api.md); ∞ is null. ``vocab``: the words of the
+    TBox the explanation was made with (``kb.vocabulary``; default the bundled TBox's)."""
     return {
         "scene": scene_label,
         "timestep": result.timestep,
@@ -26,8 +28,10 @@ def to_json(result: Explanation, scene_label: str) -> dict[str, Any]:
                 "utility": f.candidate.utility,
                 "restores_feasibility": f.candidate.restores_feasibility,
                 "sentence": f.sentence,
-                "descriptive": verbalize.descriptive(f.candidate, result.goal_label),
-                "counterfactual": verbalize.counterfactual(f.candidate, result.goal_label),
+                "descriptive": verbalize.descriptive(f.candidate, result.goal_label,
+                                                     vocab=vocab),
+                "counterfactual": verbalize.counterfactual(f.candidate, result.goal_label,
+                                                           vocab=vocab),
                 "distance": f.candidate.relation.distance,
                 "effort": f.candidate.effort,
                 "hypothetical_path": [list(c) for c in f.hypothetical_path],
@@ -43,7 +47,8 @@ def to_json(result: Explanation, scene_label: str) -> dict[str, Any]:
     }
 
 
-def to_text(result: Explanation) -> str:
+def to_text(result: Explanation, vocab: Labels | None = None) -> str:
+    """The text report; ``vocab`` as in :func:`to_json`."""
     lines = [result.sentence, "", f"baseline cost: {cost_text(result.baseline_cost)}  "
              f"(profile {result.profile}, "
              f"{result.connectivity}-connected, {len(result.candidates)} candidates)"]
@@ -56,6 +61,6 @@ def to_text(result: Explanation) -> str:
         )
         if f.sentence != result.sentence:
             lines.append(f"     {f.sentence}")
-        lines.append(f"     {verbalize.descriptive(c, result.goal_label)}")
-        lines.append(f"     {verbalize.counterfactual(c, result.goal_label)}")
+        lines.append(f"     {verbalize.descriptive(c, result.goal_label, vocab=vocab)}")
+        lines.append(f"     {verbalize.counterfactual(c, result.goal_label, vocab=vocab)}")
     return "\n".join(lines)

@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     if args.format == "json":
         out: list[dict[str, Any]] = []
         for step in steps:
-            entry = to_json(step.explanation, step.source)
+            entry = to_json(step.explanation, step.source, kb.vocabulary)
             entry.update(changed=step.changed, events=list(step.events), report=step.report)
             out.append(entry)
         text = json.dumps(out, indent=2, ensure_ascii=False, allow_nan=False) + "\n"

@@ -18,6 +18,7 @@ from affordnav.cli import knowledge
 from affordnav.cli.output import cost_text, emit, json_number
 from affordnav.errors import UsageError
 from affordnav.explanation.uncertainty import UncertainCandidate, UncertainExplanation
+from affordnav.explanation.verbalize import Labels
 from affordnav.validation import load
 
 
@@ -40,10 +41,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{args.scene} -> {write_explained_uncertain(scene, result, out, args.scene, kb)}")
         return 0
     if args.format == "json":
-        text = json.dumps(to_json(result, Path(args.scene).name), indent=2,
+        text = json.dumps(to_json(result, Path(args.scene).name, kb.vocabulary), indent=2,
                           ensure_ascii=False, allow_nan=False) + "\n"
     else:
-        text = to_text(result) + "\n"
+        text = to_text(result, kb.vocabulary) + "\n"
     emit(text, args.output, inputs=[args.scene])
     return 0
 
@@ -52,12 +53,13 @@ def _by_change(result: UncertainExplanation) -> dict[tuple[str, str], UncertainC
     return {(u.candidate.object_id, u.candidate.affordance): u for u in result.candidates}
 
 
-def to_json(result: UncertainExplanation, scene_label: str) -> dict[str, Any]:
+def to_json(result: UncertainExplanation, scene_label: str,
+            vocab: Labels | None = None) -> dict[str, Any]:
     """The single-change JSON shape (``baseline_cost`` of the modal world, ``utility`` = E[U]),
     each factor with its ``representative_world``, and an ``uncertainty`` object."""
     from affordnav.cli import formats
 
-    data = formats.to_json(result.explanation, scene_label)
+    data = formats.to_json(result.explanation, scene_label, vocab)
     by_change = _by_change(result)
     for factor in data["factors"]:
         u = by_change[(factor["object"], factor["affordance"])]
@@ -84,7 +86,7 @@ def to_json(result: UncertainExplanation, scene_label: str) -> dict[str, Any]:
     return data
 
 
-def to_text(result: UncertainExplanation) -> str:
+def to_text(result: UncertainExplanation, vocab: Labels | None = None) -> str:
     """The hedged sentence, each factor's E[U] and its representative world's costs, then the
     expected utility of every candidate."""
     from affordnav.explanation import verbalize
@@ -106,8 +108,8 @@ def to_text(result: UncertainExplanation) -> str:
                      + (", restores the route" if c.restores_feasibility else ""))
         if f.sentence != ex.sentence:
             lines.append(f"     {f.sentence}")
-        lines.append(f"     {verbalize.descriptive(c, ex.goal_label)}")
-        lines.append(f"     {verbalize.counterfactual(c, ex.goal_label)}")
+        lines.append(f"     {verbalize.descriptive(c, ex.goal_label, vocab=vocab)}")
+        lines.append(f"     {verbalize.counterfactual(c, ex.goal_label, vocab=vocab)}")
     lines += ["", f"expected utility, {result.method} over {result.worlds} worlds "
               f"({len(result.uncertain_states)} uncertain states); P(no route) = "
               f"{result.p_blocked:.3g}"
