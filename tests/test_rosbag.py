@@ -309,11 +309,8 @@ def test_cli_writes_the_timeline_directory_and_prints_the_changes(run_bag: Path,
     assert (out / "explanations.txt").is_file() and not (out / "explanations.json").exists()
 
 
-def test_cli_owl_format_writes_one_explained_abox_per_timestep(tmp_path: Path):
-    from affordnav.cli import main
-    from affordnav.scene.owl_io import load_scene
-
-    path = tmp_path / "short"
+def short_bag(path: Path) -> Path:
+    """A door on the way, closed at t0, opened at t1."""
     with BagWriter(path, "mcap") as w:
         values = np.flipud(np.array([[100 if ch == "#" else 0 for ch in r] for r in ROWS]))
         w.map(0, values.astype(np.int8).ravel(), W, H, RES, ORIGIN)
@@ -322,11 +319,49 @@ def test_cli_owl_format_writes_one_explained_abox_per_timestep(tmp_path: Path):
         for k, open_ in enumerate([False, True]):
             w.objects(30 + k, [ObjectRecord("door_1", "door", block(8, 3, 8, 3),
                                             {"openable": open_})])
+    return path
+
+
+def test_cli_owl_format_writes_one_explained_abox_per_timestep(tmp_path: Path):
+    from affordnav.cli import main
+    from affordnav.scene.owl_io import load_scene
+
+    path = short_bag(tmp_path / "short")
     out = tmp_path / "owl"
     assert main(["explain", "--rosbag", str(path), "-o", str(out), "--format", "owl"]) == 0
     files = sorted((out / "scenes").iterdir())
-    assert [f.name for f in files] == ["t000000.explained.owl", "t000001.explained.owl"]
-    assert load_scene(files[1]).object("door_1").affordances["openable"] is True
+    assert [f.name for f in files] == ["catalog-v001.xml", "t000000.explained.owl",
+                                       "t000001.explained.owl"]
+    assert load_scene(files[2]).object("door_1").affordances["openable"] is True
+
+
+def test_cli_follows_the_tbox_option_and_catalogs_the_aboxes_with_it(tmp_path: Path):
+    """``--tbox`` reaches the recorded run too: a door called "gate" in the edited TBox is
+    a gate in every sentence, and the catalog beside the written ABoxes maps the TBox import
+    to that TBox (Protégé opens them offline). Before, the run was explained with the bundled
+    TBox whatever --tbox said, and the ABoxes had no catalog."""
+    import xml.etree.ElementTree as ET
+
+    from affordnav.cli import main
+    from affordnav.knowledge import vocab
+    from kb_edits import edited_tbox
+
+    tbox = edited_tbox(tmp_path / "tbox", [('<rdfs:label xml:lang="en">door</rdfs:label>',
+                                            '<rdfs:label xml:lang="en">gate</rdfs:label>')])
+    path = short_bag(tmp_path / "short")
+    for form, name in (("text", "explanations.txt"), ("json", "explanations.json")):
+        out = tmp_path / form
+        assert main(["--tbox", str(tbox), "explain", "--rosbag", str(path), "-o", str(out),
+                     "--format", form]) == 0
+        said = (out / name).read_text(encoding="utf-8")
+        assert "the gate in front of me" in said and "the door" not in said, said
+    out = tmp_path / "owl"
+    assert main(["--tbox", str(tbox), "explain", "--rosbag", str(path), "-o", str(out),
+                 "--format", "owl"]) == 0
+    catalog = ET.parse(out / "scenes" / "catalog-v001.xml").getroot()
+    entries = {e.get("name"): e.get("uri") for e in catalog.iter(
+        "{urn:oasis:names:tc:entity:xmlns:xml:catalog}uri")}
+    assert (out / "scenes" / entries[vocab.ONTOLOGY_IRI]).resolve() == tbox.resolve()
 
 
 # -- random runs: the invariant behind the fixed scenario ----------------------------------

@@ -4,6 +4,8 @@ and the tracked example scenes.
 Imported by the tests beside it (pytest's default import mode puts this directory on the path).
 Every kind is produced through the command line a user types (``affordnav convert``,
 ``explain --format owl`` …), except the stream, which is a Python API (``Explainer.save``).
+The recorded run (``explain --rosbag examples/rosbag/library_run --format owl``) is explained
+one timestep every 5 s of the bag, to keep it short.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
-KINDS = ("convert", "explain", "joint", "series", "uncertain", "stream")
+KINDS = ("convert", "explain", "joint", "series", "uncertain", "stream", "rosbag")
 EXPLAINED_KINDS = ("explain", "joint", "series", "uncertain")
 
 
@@ -42,6 +44,13 @@ def write_kind(kind: str, folder: Path) -> list[Path]:
     elif kind == "uncertain":
         args = ["explain", str(EXAMPLES / "uncertain" / "library_uncertain.owl"), "--uncertain",
                 "--format", "owl", "-o", str(folder / "library_uncertain.explained.owl")]
+    elif kind == "rosbag":
+        run = EXAMPLES / "rosbag"
+        args = ["explain", "--rosbag", str(run / "library_run"), "--topics",
+                str(run / "topics.yaml"), "--every", "5", "--format", "owl",
+                "-o", str(folder / "timeline")]
+        assert main(args) == 0, args
+        return sorted((folder / "timeline" / "scenes").glob("*.owl"))
     elif kind == "stream":
         from affordnav.explanation.stream import Explainer
         from affordnav.scene import io

@@ -58,6 +58,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json, to_text
     from affordnav.explanation.timeline import explain_rosbag
     from affordnav.outputs.timeline import (
@@ -98,9 +99,10 @@ def run(args: argparse.Namespace) -> int:
                        costmap_costs=args.costmap_costs, costmap_scale=scale)
     out_dir = Path(args.output) if args.output else Path(f"{_stem(bag)}.timeline")
 
+    kb = knowledge(args)
     progress = Progress(sys.stderr)
     timeline = explain_rosbag(
-        bag, read, progress=progress, top_k=args.top, profile=args.profile,
+        bag, read, progress=progress, kb=kb, top_k=args.top, profile=args.profile,
         connectivity=args.connectivity, lam=args.lam, ranking=args.ranking, beta=args.beta,
     )
     progress.done()
@@ -123,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
     if args.format == "json":
         entries = []
         for step, r in zip(timeline.steps, table, strict=True):
-            entry = {"time": r["time"], **to_json(step.explanation, f"{bag.name}@{r['time']}"),
+            entry = {"time": r["time"],
+                     **to_json(step.explanation, f"{bag.name}@{r['time']}", kb.vocabulary),
                      "changed": step.changed, "events": list(step.events)}
             entries.append(entry)
         files["explanations.json"] = (json.dumps(entries, indent=1, ensure_ascii=False)
@@ -131,9 +134,10 @@ def run(args: argparse.Namespace) -> int:
     elif args.format == "text":
         parts = [f"== t={s.timestep} at {s.seconds:.3f} s"
                  + (f": {'; '.join(s.events)}" if s.events else "") + "\n"
-                 + to_text(s.explanation) + "\n" for s in timeline.steps]
+                 + to_text(s.explanation, kb.vocabulary) + "\n" for s in timeline.steps]
         files["explanations.txt"] = "\n".join(parts).encode("utf-8")
     else:
+        from affordnav.outputs.catalog import CATALOG_NAME, new_catalog
         from affordnav.outputs.writeback import explained_rdfxml
 
         total = len(timeline.steps)
@@ -141,12 +145,14 @@ def run(args: argparse.Namespace) -> int:
         def abox(k: int, s: TimelineStep) -> Callable[[], bytes]:
             def content() -> bytes:  # built as it is written: one ABox in memory at a time
                 progress.note(f"writing the explained ABoxes: {k + 1} of {total}")
-                return explained_rdfxml(s.scene, s.explanation)
+                return explained_rdfxml(s.scene, s.explanation, kb)
 
             return content
 
         for k, s in enumerate(timeline.steps):
             files[f"scenes/t{s.timestep:06d}.explained.owl"] = abox(k, s)
+        # beside them, the catalog Protégé resolves their TBox import with (docs/ontology.md)
+        files[f"scenes/{CATALOG_NAME}"] = new_catalog(out_dir / "scenes", kb)
     written = write_directory(out_dir, files, inputs=[bag])
     progress.done()
     for s in timeline.steps:

@@ -158,14 +158,10 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
     ``kb``: the knowledge base the files were written with (default: the bundled TBox).
     """
     path = folder / CATALOG_NAME
+    if not path.exists():
+        return new_catalog(folder, kb)
     reference = tbox_reference(folder, kb)
     names = _names(kb)
-    if not path.exists():
-        root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
-        for index, name in enumerate(names):
-            ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
-        ET.indent(root, space="    ")
-        return _serialise(root)
     root = _read(path)
     prolog, epilog = _outside_root(path.read_bytes())
     changed = False
@@ -187,6 +183,17 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
                 entry.set("uri", reference if here else _tbox_file(kb).as_uri())
                 changed = True
     return _serialise(root, prolog, epilog) if changed else None
+
+
+def new_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes:
+    """A catalog of affordnav's own entries only, for ``folder`` (which need not exist yet):
+    what :func:`merged_catalog` writes where there is none."""
+    reference = tbox_reference(folder, kb)
+    root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
+    for index, name in enumerate(_names(kb)):
+        ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
+    ET.indent(root, space="    ")
+    return _serialise(root)
 
 
 def ensure_catalog(folder: str | Path, kb: KnowledgeBase | None = None) -> Path | None:
