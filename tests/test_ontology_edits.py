@@ -498,6 +498,27 @@ def test_validate_without_scenes_checks_the_knowledge_base(tmp_path: Path) -> No
     assert done.returncode == 1
     assert f"{drifted}: admitted-affordance-without-only-axiom: an:Chair, an:Movable" in (
         done.stderr.splitlines())
+    # a cost or effort rule that applies to nothing (a typo of the type, an affordance its
+    # type does not admit) is never used: it was silently valid, its cost never took effect
+    dead = edited_tbox(tmp_path / "c", [(
+        '<appliesToAffordance rdf:resource="&an;Movable"/>',
+        '<appliesToAffordance rdf:resource="&an;Moveable"/>',
+    )], insert='''
+    <owl:NamedIndividual rdf:about="&an;paper_chiar">
+        <rdf:type rdf:resource="&an;CostRule"/>
+        <inProfile rdf:resource="&an;paper"/>
+        <appliesToType rdf:resource="&an;Chiar"/>
+        <blockedCost rdf:datatype="&xsd;double">2.0</blockedCost>
+        <clearedCost rdf:datatype="&xsd;double">1.0</clearedCost>
+        <rdfs:label xml:lang="en">paper: chair (typo)</rdfs:label>
+        <skos:definition xml:lang="en">Paper profile: an unmoved chair costs 2.</skos:definition>
+    </owl:NamedIndividual>''')
+    done = cli("--tbox", dead, "validate")
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.splitlines() == [
+        f"{dead}: rule-for-no-object-type: an:effort_cabinet_movable, an:Moveable",
+        f"{dead}: rule-for-no-object-type: an:paper_chiar, an:Chiar",
+    ]
     # a defect the compiler cannot work around: one line naming file, term and reason, exit 2
     two_defaults = edited_tbox(tmp_path / "b", [(
         '<isDefaultProfile rdf:datatype="&xsd;boolean">false</isDefaultProfile>',

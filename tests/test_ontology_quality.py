@@ -257,6 +257,7 @@ BREAKAGES: dict[str, Callable[[Graph], None]] = {
     "admitted-affordance-without-axiom": _add((AN.Door, vocab.admitsAffordance, AN.Movable)),
     "admitted-affordance-without-only-axiom": _drop(AN.Chair, vocab.admitsAffordance),
     "profile-without-passability": _drop(AN.allAffordancesFulfilled, vocab.passabilityQuery),
+    "rule-for-no-object-type": _add((AN.paper_door, vocab.appliesToType, AN.Bookshelf)),
 }
 
 
