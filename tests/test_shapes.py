@@ -11,7 +11,7 @@ from pathlib import Path
 import pyshacl
 import pytest
 from rdflib import Graph, Literal, URIRef
-from rdflib.namespace import RDF, RDFS, SH, XSD
+from rdflib.namespace import OWL, RDF, RDFS, SH, SKOS, XSD
 
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import bundled
@@ -206,6 +206,24 @@ def test_every_shape_is_named_documented_and_has_a_severity(shape: URIRef) -> No
     assert len(list(g.objects(shape, SH.name))) == 1
     assert len(list(g.objects(shape, SH.message))) == 1
     assert list(g.objects(shape, SH.severity)) == [SH.Violation]
+    # the ODK-style term checks the TBox passes: an English rdfs:label (its sh:name, which is
+    # what SHACL tools show; Protégé shows the label) and a skos:definition
+    (name,) = g.objects(shape, SH.name)
+    assert list(g.objects(shape, RDFS.label)) == [Literal(str(name), lang="en")]
+    definitions = list(g.objects(shape, SKOS.definition))
+    assert len(definitions) == 1 and definitions[0].language == "en", definitions
+
+
+def test_the_terms_a_shapes_report_names_have_a_label_and_a_definition() -> None:
+    """The shapes ontology and the geometry check's constraint component (ans:GeometryCheck,
+    what a report gives as sh:sourceConstraintComponent) are labelled and defined too."""
+    from affordnav.validation.shacl import GEOMETRY_CHECK
+
+    g = shapes_graph()
+    (ontology,) = g.subjects(RDF.type, OWL.Ontology)
+    for term in (ontology, GEOMETRY_CHECK):
+        assert list(g.objects(term, RDFS.label)), term
+        assert [d.language for d in g.objects(term, SKOS.definition)] == ["en"], term
 
 
 def test_every_shape_has_a_fixture_and_an_expected_message() -> None:
