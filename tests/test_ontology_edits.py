@@ -242,6 +242,30 @@ def test_a_disabled_rule_changes_every_path(tmp_path: Path) -> None:
     assert fast != bench_rows(None, "affordnav", "fast", 12)
 
 
+@pytest.mark.parametrize(("flag", "found"), [
+    ("<swrla:isRuleEnabled>false</swrla:isRuleEnabled>", "'false' (a plain string)"),
+    ('<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">yes</swrla:isRuleEnabled>',
+     "an ill-typed xsd:boolean"),
+    ('<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">false</swrla:isRuleEnabled>\n'
+     '        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>',
+     "'false'^^boolean, 'true'^^boolean"),
+])
+def test_a_rule_switch_that_is_not_one_boolean_is_one_line_naming_the_rule(
+        tmp_path: Path, flag: str, found: str) -> None:
+    """Typed by hand, the switch can be a plain string "false" (it was read as enabled), an
+    ill-typed "yes" (read as disabled) or two values (one chosen at random): each is a TBox
+    defect naming the file and the rule, exit 2."""
+    edited = edited_tbox(tmp_path / "tbox", [(
+        R2A_ON, R2A_ON.replace(
+            '<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>', flag))])
+    for args in (["validate"], ["explain", "examples/library/scene_t000.owl"]):
+        done = cli("--tbox", edited, *args, cwd=Path(__file__).resolve().parent.parent)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.splitlines() == [
+            f"affordnav: {edited}: SWRL: rule R2a_passable_when_opened: swrla:isRuleEnabled "
+            f"must be one xsd:boolean, true or false (found {found})"]
+
+
 @pytest.mark.java
 def test_pellet_skips_a_disabled_rule_too(tmp_path: Path) -> None:
     kb = edited_kb(tmp_path / "tbox", [(R2A_ON, R2A_OFF)])

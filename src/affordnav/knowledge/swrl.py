@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from rdflib import RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
+from rdflib import RDF, RDFS, XSD, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.term import Node
 
 from affordnav.errors import AffordnavError
@@ -310,9 +310,34 @@ def parse_rule(graph: Graph, node: Node) -> Rule:
 
 
 def is_enabled(graph: Graph, node: Node) -> bool:
-    """False for a rule switched off in Protégé's SWRLTab (``swrla:isRuleEnabled false``)."""
-    flag = graph.value(node, SWRLA.isRuleEnabled)
-    return not (isinstance(flag, Literal) and flag.toPython() is False)
+    """False for a rule switched off in Protégé's SWRLTab (``swrla:isRuleEnabled false``).
+
+    A rule without the annotation is enabled. Any value but one valid xsd:boolean is a
+    RuleError: a plain ``"false"`` was read as enabled and an ill-typed ``"yes"^^xsd:boolean``
+    as disabled, and the OWL API (Protégé) reads such values in its own way again.
+    """
+    flags = set(graph.objects(node, SWRLA.isRuleEnabled))
+    if not flags:
+        return True
+    flag = next(iter(flags))
+    if len(flags) > 1 or not (isinstance(flag, Literal) and flag.datatype == XSD.boolean
+                              and not flag.ill_typed):
+        label = graph.value(node, RDFS.label)
+        name = str(label) if label is not None else _node_label(node)
+        found = ", ".join(sorted(_flag_text(f) for f in flags))
+        raise RuleError(f"rule {name}: swrla:isRuleEnabled must be one xsd:boolean, true or "
+                        f"false (found {found[:120]})")
+    return flag.toPython() is True
+
+
+def _flag_text(flag: Node) -> str:
+    if isinstance(flag, Literal) and flag.datatype == XSD.boolean and flag.ill_typed:
+        return "an ill-typed xsd:boolean"  # rdflib keeps only its normalised lexical form
+    if isinstance(flag, Literal):
+        kind = f"^^{_local(flag.datatype)}" if flag.datatype else (
+            f"@{flag.language}" if flag.language else " (a plain string)")
+        return f"{str(flag)[:40]!r}{kind}"
+    return _node_label(flag)
 
 
 def without_disabled_rules(graph: Graph) -> Graph:
