@@ -351,6 +351,17 @@ def test_tbox_defects_name_the_term_and_the_reason(edit: str, term: str, reason:
     assert info.value.exit_code == 2 and "\n" not in str(info.value)
 
 
+def test_an_ill_typed_boolean_is_a_tbox_error_not_false() -> None:
+    """"yes"^^xsd:boolean is no xsd:boolean; rdflib reads it as False, so the chair's rule
+    silently lost its impassable flag (and then asked for a blockedCost)."""
+    graph = _edited_tbox("")
+    graph.set((AN.paper_chair, vocab.impassableWhileBlocked, Literal("yes", datatype=XSD.boolean)))
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value) == ("edited.owl: an:paper_chair: an:impassableWhileBlocked must be "
+                               "an xsd:boolean (true or false), found an ill-typed xsd:boolean")
+
+
 def test_two_default_profiles_are_rejected() -> None:
     graph = _edited_tbox('an:paper an:isDefaultProfile "true"^^xsd:boolean .')
     graph.remove((AN.paper, vocab.isDefaultProfile, Literal(False)))

@@ -132,9 +132,12 @@ class _Reader:
         if value is None:
             return None
         python = value.toPython() if isinstance(value, Literal) else value
-        if isinstance(python, bool):
-            return python
-        raise self.fail(subject, f"{_curie(prop)} must be an xsd:boolean, found {str(value)!r}")
+        if isinstance(python, bool) and not (isinstance(value, Literal) and value.ill_typed):
+            return python  # (rdflib reads an ill-typed "yes"^^xsd:boolean as False)
+        found = ("an ill-typed xsd:boolean" if isinstance(value, Literal) and value.ill_typed
+                 else repr(str(value)))
+        raise self.fail(subject, f"{_curie(prop)} must be an xsd:boolean (true or false), found "
+                                 f"{found}")
 
     @staticmethod
     def uris(nodes: Iterable[object]) -> list[URIRef]:
