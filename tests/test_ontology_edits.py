@@ -506,6 +506,41 @@ def test_a_renamed_type_and_a_new_affordance_reach_every_sentence_of_the_cli(
     top = json.loads(done.stdout)[0]["factors"][0]
     assert words[1] in top["descriptive"] and words[2] in top["counterfactual"], top
 
+
+def test_query_and_the_store_read_the_tbox_of_the_tbox_option(tmp_path: Path) -> None:
+    """``affordnav --tbox X query`` queries the scene with X, and converts a ``.json`` scene
+    with X; ``store add`` stores X as the TBox graph. (All three used the bundled TBox: the
+    trolley was a "cart", the new affordance had no row, a scene with it "unknown affordance".)"""
+    kb = edited_kb(tmp_path / "tbox", [(CART_MOVABLE_ONLY, TROLLEY_PUSHABLE)], PUSHABLE)
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(SceneObject("cart_1", "cart", (BLOCKER,),
+                                 {"movable": False, "pushable": False}), "scene_t000")
+    path = save_json(scene, tmp_path / "scene")
+    owl = tmp_path / "scene" / "scene_t000.owl"
+    assert cli(*tbox, "convert", path, owl).returncode == 0
+    label = tmp_path / "label.rq"
+    label.write_text("# Question: what is the cart called?\n"
+                     "PREFIX an: <https://w3id.org/affordnav/affordnav.owl#>\n"
+                     "PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n"
+                     "SELECT ?label WHERE { an:Cart rdfs:label ?label }\n", encoding="utf-8")
+    for scene_file in (owl, path):
+        done = cli(*tbox, "query", scene_file, "objects-and-states", "--format", "csv")
+        assert done.returncode == 0, done.stderr
+        classes = [row["affordanceClass"].rsplit("#", 1)[-1]
+                   for row in csv.DictReader(done.stdout.splitlines())]
+        assert classes == ["Movable", "Pushable"], done.stdout
+        done = cli(*tbox, "query", scene_file, label, "--format", "csv")
+        assert done.stdout.splitlines() == ["label", "trolley"], done.stderr
+    assert cli("query", owl, label, "--format", "csv").stdout.splitlines() == ["label", "cart"]
+    explained = tmp_path / "scene" / "scene_t000.explained.owl"
+    assert cli(*tbox, "explain", owl, "--format", "owl").returncode == 0
+    store = tmp_path / "store"
+    done = cli(*tbox, "store", "add", store, explained)
+    assert done.returncode == 0, done.stderr
+    done = cli("store", "query", store, label, "--format", "csv")
+    assert done.returncode == 0 and done.stdout.splitlines() == ["label", "trolley"], (
+        done.stdout + done.stderr)
+
 # -- 6. checking an edited TBox ------------------------------------------------------------
 
 

@@ -90,8 +90,13 @@ def run(args: argparse.Namespace) -> int:
     if args.scene is None or args.query is None:
         raise UsageError("query", "give SCENE and QUERY (or --list for the bundled queries)")
     limits = query_limits(args)
+    kb = None
+    if getattr(args, "tbox", None) is not None:  # else the bundled TBox, compiled on demand
+        from affordnav.cli import knowledge
+
+        kb = knowledge(args)
     result = run_query(args.scene, args.query, parse_bindings(args.bind, args.bind_iri),
-                       limits=limits)
+                       limits=limits, kb=kb)
     print(FORMATS[args.format](result), end="")
     return 0
 

@@ -64,9 +64,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run_add(args: argparse.Namespace) -> int:
+    from affordnav.cli import knowledge
     from affordnav.outputs.store import add
 
-    added = add(args.store, args.files)
+    added = add(args.store, args.files, kb=knowledge(args))
     for item in added:
         print(f"{item.path} -> {args.store}: t={item.timestep}, <{item.graph}> "
               f"({item.triples} triples), <{item.scene_graph}> ({item.scene_triples})")

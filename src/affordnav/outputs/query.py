@@ -22,7 +22,7 @@ from decimal import Decimal
 from functools import lru_cache
 from pathlib import Path
 from types import MethodType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import rdflib.plugins.sparql
 from pyparsing import ParseBaseException
@@ -44,6 +44,9 @@ from affordnav.outputs.query_limits import (
     QueryLimits,
     run_limited,
 )
+
+if TYPE_CHECKING:
+    from affordnav.knowledge.base import KnowledgeBase
 
 # Never let rdflib dereference a FROM / FROM NAMED IRI (it would download it).
 rdflib.plugins.sparql.SPARQL_LOAD_GRAPHS = False
@@ -188,10 +191,12 @@ def run_query(
     bindings: Mapping[str, BindingValue] | None = None,
     *,
     limits: QueryLimits | None = None,
+    kb: KnowledgeBase | None = None,
 ) -> QueryResult:
     """Run ``query`` (a ``.rq`` path or a bundled query name) on ``scene`` (a file or a graph).
 
-    A graph is queried together with the TBox if it imports it, like a file.
+    A graph is queried together with the TBox if it imports it, like a file: the TBox of
+    ``kb`` (``--tbox``), by default the bundled one.
 
     ``bindings`` maps variable names (without ``?``) to values; strings become plain literals,
     pass an ``rdflib.URIRef`` for an IRI. ``limits`` bounds time, rows, characters and memory
@@ -201,7 +206,7 @@ def run_query(
     unreadable scene.
     """
     source = query_file(query).name
-    graph = with_tbox(scene) if isinstance(scene, Graph) else scene_graph(scene)
+    graph = with_tbox(scene, kb) if isinstance(scene, Graph) else scene_graph(scene, kb)
 
     def work(budget: Budget) -> QueryResult:
         # parsed under the limits too: pyparsing took 67 s for a 400 KB FILTER of 30 000
@@ -560,8 +565,9 @@ def _literal(value: str | int | float | bool) -> Literal:
     return Literal(value)
 
 
-def scene_graph(path: str | Path) -> Graph:
-    """A scene file as one graph: the ABox as written (factors included) plus the TBox.
+def scene_graph(path: str | Path, kb: KnowledgeBase | None = None) -> Graph:
+    """A scene file as one graph: the ABox as written (factors included) plus the TBox (of
+    ``kb``, by default the bundled one).
 
     ``.owl``/``.rdf``/``.xml`` files are parsed as RDF/XML, ``.json`` scenes are converted.
     """
@@ -574,17 +580,18 @@ def scene_graph(path: str | Path) -> Graph:
         from affordnav.scene.io import read
         from affordnav.scene.owl_io import scene_to_graph
 
-        abox = scene_to_graph(read(path))
+        abox = scene_to_graph(read(path, kb=kb), kb)
     else:
         # the defensive reader: size limit, no DTD tricks, no fetching, one-line errors
         from affordnav.scene.owl_io import read_scene_graph
 
         abox = read_scene_graph(path)
-    return with_tbox(abox)
+    return with_tbox(abox, kb)
 
 
-def with_tbox(abox: Graph) -> Graph:
-    """A new graph holding ``abox`` and, if it imports the affordnav TBox, the TBox too."""
+def with_tbox(abox: Graph, kb: KnowledgeBase | None = None) -> Graph:
+    """A new graph holding ``abox`` and, if it imports the affordnav TBox, the TBox too (that
+    of ``kb``, by default the bundled one)."""
     merged = Graph()
     for prefix, ns in abox.namespaces():
         merged.bind(prefix, ns, override=False)
@@ -593,5 +600,5 @@ def with_tbox(abox: Graph) -> Graph:
     if (None, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in abox:
         from affordnav.knowledge.base import bundled
 
-        merged += bundled().tbox
+        merged += (kb or bundled()).tbox
     return merged

@@ -33,7 +33,7 @@ import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.term import Identifier, Node
@@ -48,6 +48,9 @@ from affordnav.outputs.query import (
     query_file,
 )
 from affordnav.outputs.query_limits import Budget, QueryLimits, run_limited
+
+if TYPE_CHECKING:
+    from affordnav.knowledge.base import KnowledgeBase
 
 TBOX_GRAPH = vocab.ONTOLOGY_IRI
 LOCK_NAME = "affordnav-serve.lock"
@@ -213,14 +216,15 @@ def read_explained(path: Path) -> Explained:
     return Explained(path, name, str(source), int(timestep.toPython()), own, scene_part)
 
 
-def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
+def add(store_path: str | Path, files: Sequence[str | Path],
+        kb: KnowledgeBase | None = None) -> list[Added]:
     """Write explained files into the store, one transaction for all of them.
 
     Each file's own triples go to the graph ``<ontology IRI>`` (``…/explained``,
     ``…/explained-joint``, ``…/explained-uncertain``), its scene's to the graph
     ``<scene IRI>`` (shared by every explanation of that timestep, so no triple is stored
-    twice), the TBox to ``<https://w3id.org/affordnav/affordnav.owl>``; each replaces the
-    graph of that name.
+    twice), the TBox (of ``kb``, ``--tbox``; by default the bundled one) to
+    ``<https://w3id.org/affordnav/affordnav.owl>``; each replaces the graph of that name.
     """
     from rdflib import OWL, RDF
 
@@ -242,7 +246,7 @@ def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
         read[item.graph] = item
         scenes[item.scene_graph] = item.scene  # the last file of a timestep gives its scene
     vocabulary = Graph()
-    vocabulary += bundled().tbox
+    vocabulary += (kb or bundled()).tbox
     vocabulary.add((PROV.wasDerivedFrom, RDF.type, OWL.AnnotationProperty))
     parts = [_replace_graph(TBOX_GRAPH, vocabulary)]
     parts += [_replace_graph(name, graph) for name, graph in scenes.items()]
