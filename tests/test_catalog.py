@@ -61,6 +61,25 @@ USER = """<?xml version="1.0" encoding="UTF-8"?>
 """
 
 
+def test_a_second_tbox_version_gets_an_id_of_its_own(tmp_path: Path) -> None:
+    """Written with the bundled TBox, then with an edited copy of another version IRI into the
+    same folder: the new version's entry is added under an id no other entry has (ids are
+    XML IDs; both were "affordnav TBox version")."""
+    from affordnav.knowledge.base import load as load_kb
+    from kb_edits import edited_tbox
+
+    _save(tmp_path)
+    copy = edited_tbox(tmp_path / "edited", [(
+        "https://w3id.org/affordnav/0.1.0/affordnav.owl\"/>",
+        "https://w3id.org/affordnav/0.2.0-mine/affordnav.owl\"/>")])
+    catalog.ensure_catalog(tmp_path, load_kb(copy))
+    entries = _entries(tmp_path / "catalog-v001.xml")
+    ids = [i for i, _, _ in entries]
+    assert len(ids) == 3 and len(set(ids)) == 3, ids
+    version = next(t for _, n, t in entries if "0.2.0-mine" in n)
+    assert version is not None and version.resolve() == copy.resolve()
+
+
 def test_a_user_catalog_is_merged_not_overwritten(tmp_path: Path) -> None:
     path = tmp_path / "catalog-v001.xml"
     path.write_text(USER)

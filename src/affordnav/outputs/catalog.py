@@ -19,6 +19,7 @@ written. The file is written atomically.
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import xml.etree.ElementTree as ET
@@ -167,11 +168,17 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
     changed = False
     bases = dict((id(e), base) for e, base in _entries_and_bases(root, path.parent))
     entries = catalog_entries(root, path.parent)
+    taken = {e.get("id") for e in root.iter() if e.get("id") is not None}
     for index, name in enumerate(names):
         mine = [(e, uri) for e, uri in entries if e.get("name") == name]
         if not mine:
-            _append(root, ET.Element(_URI, {"id": _entry_id(index), "name": name,
-                                            "uri": reference}))
+            # ids are XML IDs, unique in the catalog: another TBox's version (a --tbox copy
+            # written into the same folder) takes the next free one
+            candidates = itertools.chain([_entry_id(index)], (
+                f"{_entry_id(index)} {k}" for k in itertools.count(2)))
+            new_id = next(i for i in candidates if i not in taken)
+            taken.add(new_id)
+            _append(root, ET.Element(_URI, {"id": new_id, "name": name, "uri": reference}))
             changed = True
             continue
         for entry, uri in mine:
