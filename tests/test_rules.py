@@ -490,6 +490,25 @@ def test_pellet_inconsistent_ontology_is_reasoner_error() -> None:
     assert "\n" not in str(info.value)
 
 
+@pytest.mark.java
+def test_pellet_inconsistency_names_the_scene_and_the_tbox_file(tmp_path: Path) -> None:
+    """A TBox edit that makes a chair impossible (disjoint with SemanticObject): the one line
+    (exit 4) names what was reasoned over — the scene and the TBox file — not only "the
+    ontology is inconsistent"."""
+    from affordnav.knowledge.base import load as load_kb
+    from kb_edits import edited_tbox
+
+    copy = edited_tbox(tmp_path, insert='<owl:Class rdf:about="&an;Chair">'
+                       '<owl:disjointWith rdf:resource="&an;SemanticObject"/></owl:Class>')
+    abox = Graph().parse(EXAMPLES[0])
+    with pytest.raises(ReasonerError) as info:
+        infer(abox, load_kb(copy), reasoner="pellet", source="scene_t000.owl")
+    message = str(info.value)
+    assert message.startswith(f"scene_t000.owl with the TBox {copy}: Pellet: the ontology is "
+                              "inconsistent"), message
+    assert "\n" not in message and info.value.exit_code == 4
+
+
 def test_pellet_without_java_is_reasoner_error(monkeypatch: pytest.MonkeyPatch) -> None:
     import owlready2
 

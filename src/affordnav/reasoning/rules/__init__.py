@@ -59,17 +59,20 @@ def infer(abox: Graph, kb: KnowledgeBase | Graph | None = None, reasoner: Reason
     the reasoning cannot run or the ontology is inconsistent, a TBoxError for a bad rule.
     """
     if isinstance(kb, Graph):
-        tbox, base = kb, _tbox_program(kb)
+        tbox, base, tbox_source = kb, _tbox_program(kb), "<TBox graph>"
     else:
         kb = kb or bundled()
-        tbox, base = kb.tbox, kb.rules
+        tbox, base, tbox_source = kb.tbox, kb.rules, kb.source
     program = _program(abox, tbox, base, source)
     if reasoner == "native":
         result = evaluate([abox], program.rules, program.schema, program.vocab, fixed=[tbox])
     elif reasoner == "pellet":
         from affordnav.reasoning.rules.pellet import infer_pellet
 
-        result = infer_pellet(abox, tbox, program.vocab)
+        try:
+            result = infer_pellet(abox, tbox, program.vocab)
+        except ReasonerError as exc:  # name what was reasoned over: the scene and its TBox
+            raise ReasonerError(f"{source} with the TBox {tbox_source}: {exc}") from None
     else:
         raise ReasonerError(f"unknown reasoner {reasoner!r} (expected 'native' or 'pellet')")
     if in_place:
