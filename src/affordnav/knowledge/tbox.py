@@ -21,7 +21,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 
 from rdflib import Graph, Literal, URIRef
-from rdflib.namespace import RDF, RDFS, SKOS
+from rdflib.namespace import OWL, RDF, RDFS, SKOS
 
 from affordnav.errors import TBoxError
 from affordnav.knowledge import vocab
@@ -67,6 +67,13 @@ def parse_tbox(path: str | Path) -> Graph:
 
 def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:
     """Build the vocabulary from a parsed TBox graph; ``source`` names it in errors."""
+    if (None, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in g:
+        # an extension module or a scene given as --tbox: its defects would be reported as
+        # the TBox's missing data (no default profile, ...), so say what is wrong instead
+        raise TBoxError(source, "owl:imports",
+                        f"imports <{vocab.ONTOLOGY_IRI}>, which affordnav does not follow: give "
+                        "the whole TBox (a copy of ontology/affordnav.owl with your edits, or "
+                        "your ontology merged with it)")
     r = _Reader(g, source)
     affordance_iris = r.affordance_classes()
     affordances = {name_of(a): r.affordance_info(a) for a in affordance_iris}
