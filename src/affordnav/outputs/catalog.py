@@ -19,6 +19,7 @@ written. The file is written atomically.
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import xml.etree.ElementTree as ET
@@ -158,24 +159,26 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
     ``kb``: the knowledge base the files were written with (default: the bundled TBox).
     """
     path = folder / CATALOG_NAME
+    if not path.exists():
+        return new_catalog(folder, kb)
     reference = tbox_reference(folder, kb)
     names = _names(kb)
-    if not path.exists():
-        root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
-        for index, name in enumerate(names):
-            ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
-        ET.indent(root, space="    ")
-        return _serialise(root)
     root = _read(path)
     prolog, epilog = _outside_root(path.read_bytes())
     changed = False
     bases = dict((id(e), base) for e, base in _entries_and_bases(root, path.parent))
     entries = catalog_entries(root, path.parent)
+    taken = {e.get("id") for e in root.iter() if e.get("id") is not None}
     for index, name in enumerate(names):
         mine = [(e, uri) for e, uri in entries if e.get("name") == name]
         if not mine:
-            _append(root, ET.Element(_URI, {"id": _entry_id(index), "name": name,
-                                            "uri": reference}))
+            # ids are XML IDs, unique in the catalog: another TBox's version (a --tbox copy
+            # written into the same folder) takes the next free one
+            candidates = itertools.chain([_entry_id(index)], (
+                f"{_entry_id(index)} {k}" for k in itertools.count(2)))
+            new_id = next(i for i in candidates if i not in taken)
+            taken.add(new_id)
+            _append(root, ET.Element(_URI, {"id": new_id, "name": name, "uri": reference}))
             changed = True
             continue
         for entry, uri in mine:
@@ -187,6 +190,17 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
                 entry.set("uri", reference if here else _tbox_file(kb).as_uri())
                 changed = True
     return _serialise(root, prolog, epilog) if changed else None
+
+
+def new_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes:
+    """A catalog of affordnav's own entries only, for ``folder`` (which need not exist yet):
+    what :func:`merged_catalog` writes where there is none."""
+    reference = tbox_reference(folder, kb)
+    root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
+    for index, name in enumerate(_names(kb)):
+        ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
+    ET.indent(root, space="    ")
+    return _serialise(root)
 
 
 def ensure_catalog(folder: str | Path, kb: KnowledgeBase | None = None) -> Path | None:
