@@ -483,17 +483,20 @@ def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
      r"level\)$"),
 ])
 def test_what_rdflib_could_only_fail_on_deep_inside_is_refused_first(
-        tmp_path: Path, text: str, message: str | None) -> None:
+        tmp_path: Path, text: str, message: str | None,
+        monkeypatch: pytest.MonkeyPatch) -> None:
     """Deep nesting was "line ?: maximum recursion depth exceeded", and a UNION of 20 000
-    branches took ≈ 20 s of parsing to fail so; the screen refuses both at once."""
-    import time
-
+    branches took ≈ 20 s of parsing to fail so; the screen refuses both without parsing
+    (rdflib's parser is not called: the forked child inherits the patch)."""
     rq = _rq(tmp_path, text)
-    started = time.monotonic()
     if message is None:
         query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
         return
+    if message.startswith(r"^q\.rq: refused:"):
+        def not_called(*_args: object, **_kwargs: object) -> None:
+            raise AssertionError("the screen let rdflib's parser see the query")
+
+        monkeypatch.setattr(query, "parseQuery", not_called)
     with pytest.raises(SceneError, match=message) as info:
         query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
     assert "line ?" not in str(info.value) and "\n" not in str(info.value)
-    assert time.monotonic() - started < 5
