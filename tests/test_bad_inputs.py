@@ -534,6 +534,20 @@ def column_beyond_64_bits() -> bytes:
     return data.replace(marker, marker.replace(b">3<", b">9223372036854775808<"), 1)
 
 
+def column_python_reads(text: bytes) -> Callable[[], bytes]:
+    """chair_1's cell at a column written as Python reads integers but XSD does not
+    (``1_0``, Arabic-Indic digits): rdflib took it for 10, so validate and explain passed,
+    while Protégé's reasoners and pyoxigraph see an ill-typed literal."""
+
+    def make() -> bytes:
+        data = owl_text()
+        marker = b'<an:column rdf:datatype="http://www.w3.org/2001/XMLSchema#integer">3<'
+        assert marker in data
+        return data.replace(marker, marker.replace(b">3<", b">" + text + b"<"), 1)
+
+    return make
+
+
 def huge_literal() -> bytes:
     return owl_text().replace(LABEL, b"<rdfs:label>" + b"x" * 8_000_001 + b"</rdfs:label>", 1)
 
@@ -788,6 +802,14 @@ HOSTILE: list[Bad] = [
         lazy_file("scene.owl", column_beyond_64_bits), 2,
         r"{name}: refused: the integer literal 9223372036854775808 at line \d+ is outside "
         r"the 64-bit range"),
+    Bad("owl-integer-python-reads", "file", "a cell column 1_0 (rdflib read 10)", "explain",
+        lazy_file("scene.owl", column_python_reads(b"1_0")), 2,
+        r"{name}: refused: the xsd:integer literal '1_0' at line \d+ is not written as XSD "
+        r"writes numbers \(ASCII digits, an optional sign\); rdflib would read it as 10"),
+    Bad("owl-integer-other-digits", "file", "a cell column in Arabic-Indic digits", "validate",
+        lazy_file("scene.owl", column_python_reads("١٠".encode())), 2,
+        r"{name}: refused: the xsd:integer literal '١٠' at line \d+ is not written as XSD "
+        r"writes numbers"),
     Bad("owl-huge-literal", "file", "a literal of 8 000 001 characters", "validate",
         lazy_file("scene.owl", huge_literal), 2,
         r"{name}: refused: a text node at line \d+ is longer than 8000000 characters"),
@@ -806,9 +828,6 @@ HOSTILE: list[Bad] = [
     Bad("sparql-graph", "SPARQL", "SELECT ... { GRAPH ?g { ... } }", "query",
         _query("SELECT ?s WHERE { GRAPH ?g { ?s ?p ?o } }"), 2,
         r"q.rq: uses GRAPH, which needs a dataset of named graphs"),
-    Bad("sparql-bnode-aggregate", "SPARQL", "SUM over blank nodes", "query",
-        _query("SELECT (SUM(?b) AS ?x) WHERE { ?s ?p ?b . FILTER(isBlank(?b)) }"), 2,
-        r"q.rq: query failed: 'BNode' object has no attribute 'datatype'"),
     Bad("sparql-bad-regex", "SPARQL", 'REGEX(?o, "(")', "query",
         _query('SELECT ?s WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "(")) }'), 2,
         r"q.rq: query failed: missing \), unterminated subpattern at position 0"),
@@ -837,6 +856,10 @@ HOSTILE: list[Bad] = [
         r"q.rq: refused: more than 256 group patterns, UNION, OPTIONAL, MINUS and BIND \(the "
         r"next at line 1, column \d+\); rdflib nests each one a level deeper and fails near "
         r"500"),
+    Bad("sparql-many-triples", "SPARQL", "300 triple patterns in one group", "query",
+        _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(300)) + " }"), 2,
+        r"q.rq: refused: more than 256 triple patterns in one group; rdflib orders them in "
+        r"time that grows with their square"),
     Bad("sparql-long-triple-block", "SPARQL", "2 500 triples joined by '.' in one group",
         "query", _query("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500))
                         + " }"), 2,
@@ -1188,7 +1211,7 @@ CATALOGUE: list[Bad] = [
         lambda tmp: ["--out", "", "--seeds", "1"], 2,
         r"--out: is an empty path; name a directory", names="--out"),
     Bad("profile-empty", "usage", "explain --profile ''", "explain", _usage("--profile", ""), 2,
-        r"unknown cost profile '' \(known: affordnav, paper\)", names="profile"),
+        r"--profile: unknown cost profile '' \(known: affordnav, paper\)", names="--profile"),
     Bad("render-top-0", "usage", "render --top 0", "render",
         lambda tmp: [str(JSON), "--top", "0", "-o", str(tmp / "x.png")], 2,
         r"--top: must lie in 1..100, got 0"),
@@ -1521,6 +1544,9 @@ def markdown_table(tmp_root: Path) -> str:
                 shown = shown.replace(str(Path(a).parent) + os.sep, "")
         shown = shown.replace(str(ROOT) + os.sep, "")
         shown = shown.replace(str(tmp_root) + os.sep, "")  # a path inside a message
+        # the case's own directory, as a series names it ("152/scene_t001.owl"): DIR, as in
+        # the input column, so that the table does not change when a case is added
+        shown = re.sub(rf"(?<![\w/.]){tmp.name}(?=[/:' ]|$)", "DIR", shown)
         shown = shown.replace("|", "\\|")
         if len(shown) > 220:
             shown = shown[:217] + "..."

@@ -242,6 +242,30 @@ def test_a_disabled_rule_changes_every_path(tmp_path: Path) -> None:
     assert fast != bench_rows(None, "affordnav", "fast", 12)
 
 
+@pytest.mark.parametrize(("flag", "found"), [
+    ("<swrla:isRuleEnabled>false</swrla:isRuleEnabled>", "'false' (a plain string)"),
+    ('<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">yes</swrla:isRuleEnabled>',
+     "an ill-typed xsd:boolean"),
+    ('<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">false</swrla:isRuleEnabled>\n'
+     '        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>',
+     "'false'^^boolean, 'true'^^boolean"),
+])
+def test_a_rule_switch_that_is_not_one_boolean_is_one_line_naming_the_rule(
+        tmp_path: Path, flag: str, found: str) -> None:
+    """Typed by hand, the switch can be a plain string "false" (it was read as enabled), an
+    ill-typed "yes" (read as disabled) or two values (one chosen at random): each is a TBox
+    defect naming the file and the rule, exit 2."""
+    edited = edited_tbox(tmp_path / "tbox", [(
+        R2A_ON, R2A_ON.replace(
+            '<swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>', flag))])
+    for args in (["validate"], ["explain", "examples/library/scene_t000.owl"]):
+        done = cli("--tbox", edited, *args, cwd=Path(__file__).resolve().parent.parent)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.splitlines() == [
+            f"affordnav: {edited}: SWRL: rule R2a_passable_when_opened: swrla:isRuleEnabled "
+            f"must be one xsd:boolean, true or false (found {found})"]
+
+
 @pytest.mark.java
 def test_pellet_skips_a_disabled_rule_too(tmp_path: Path) -> None:
     kb = edited_kb(tmp_path / "tbox", [(R2A_ON, R2A_OFF)])
@@ -328,6 +352,23 @@ def test_a_new_object_type_added_only_in_the_tbox_works_everywhere(tmp_path: Pat
     assert "sofa" in cases
 
 
+def test_an_owl_scene_of_a_new_type_loads_unvalidated_with_its_knowledge_base(
+    tmp_path: Path,
+) -> None:
+    """``load(path, validate=False, kb=kb)`` and ``explain_uncertain(path, kb=kb)`` read the
+    file with the bundled TBox, which knows no sofa: 'sofa_1 <...>: needs exactly one object
+    type, found none'."""
+    from affordnav.scene.io import save
+    from affordnav.validation.load import load
+
+    kb = edited_kb(tmp_path / "tbox", insert=SOFA)
+    scene = corridor(SceneObject("sofa_1", "sofa", (BLOCKER,), {"movable": False}), "sofa")
+    path = tmp_path / "sofa.owl"
+    save(scene, path, kb)
+    assert load(path, validate=False, kb=kb) == scene
+    assert explain_uncertain(path, kb=kb).explanation == explain(scene, kb=kb)
+
+
 # -- 5. the spatial relations --------------------------------------------------------------
 
 NEAR_3 = '<maxDistanceToRobot rdf:datatype="&xsd;double">3.0</maxDistanceToRobot>'
@@ -379,6 +420,144 @@ def test_a_broken_relation_in_the_tbox_is_one_line_naming_it(tmp_path: Path) -> 
         assert len(lines) == 1 and str(bad) in lines[0] and term in lines[0], lines
 
 
+
+# -- 5b. the words of a type, and a new affordance ------------------------------------------
+
+CART_MOVABLE_ONLY = (
+    '<owl:allValuesFrom rdf:resource="&an;Movable"/>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <admitsAffordance rdf:resource="&an;Movable"/>\n'
+    '        <rdfs:label xml:lang="en">cart</rdfs:label>')
+#: the cart is called a trolley and may also be pushed (∃ and ∀ axioms, annotation)
+TROLLEY_PUSHABLE = (
+    '<owl:allValuesFrom>\n'
+    '                    <owl:Class>\n'
+    '                        <owl:unionOf rdf:parseType="Collection">\n'
+    '                            <rdf:Description rdf:about="&an;Movable"/>\n'
+    '                            <rdf:Description rdf:about="&an;Pushable"/>\n'
+    '                        </owl:unionOf>\n'
+    '                    </owl:Class>\n'
+    '                </owl:allValuesFrom>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <rdfs:subClassOf>\n'
+    '            <owl:Restriction>\n'
+    '                <owl:onProperty rdf:resource="&an;hasAffordance"/>\n'
+    '                <owl:someValuesFrom rdf:resource="&an;Pushable"/>\n'
+    '            </owl:Restriction>\n'
+    '        </rdfs:subClassOf>\n'
+    '        <admitsAffordance rdf:resource="&an;Movable"/>\n'
+    '        <admitsAffordance rdf:resource="&an;Pushable"/>\n'
+    '        <rdfs:label xml:lang="en">trolley</rdfs:label>')
+PUSHABLE = """
+    <owl:Class rdf:about="&an;Pushable">
+        <rdfs:subClassOf rdf:resource="&an;Affordance"/>
+        <rdfs:label xml:lang="en">pushable</rdfs:label>
+        <skos:definition xml:lang="en">Can be pushed aside a little.</skos:definition>
+        <verb>push</verb>
+        <pastParticiple>pushed</pastParticiple>
+        <fulfilledStateLabel>pushed</fulfilledStateLabel>
+        <unfulfilledStateLabel>not pushed</unfulfilledStateLabel>
+        <interventionEffort rdf:datatype="&xsd;double">0.5</interventionEffort>
+    </owl:Class>
+    <swrl:Imp>
+        <rdfs:label>R2d_passable_when_pushed</rdfs:label>
+        <rdfs:comment xml:lang="en">A pushed object is passable.</rdfs:comment>
+        <swrla:isRuleEnabled rdf:datatype="&xsd;boolean">true</swrla:isRuleEnabled>
+        <swrl:body><swrl:AtomList>
+            <rdf:first><swrl:IndividualPropertyAtom>
+                <swrl:propertyPredicate rdf:resource="&an;hasAffordance"/>
+                <swrl:argument1 rdf:resource="&var;x"/><swrl:argument2 rdf:resource="&var;a"/>
+            </swrl:IndividualPropertyAtom></rdf:first>
+            <rdf:rest><swrl:AtomList>
+                <rdf:first><swrl:ClassAtom><swrl:classPredicate rdf:resource="&an;Pushable"/>
+                    <swrl:argument1 rdf:resource="&var;a"/></swrl:ClassAtom></rdf:first>
+                <rdf:rest><swrl:AtomList>
+                    <rdf:first><swrl:DatavaluedPropertyAtom>
+                        <swrl:propertyPredicate rdf:resource="&an;fulfilled"/>
+                        <swrl:argument1 rdf:resource="&var;a"/>
+                        <swrl:argument2 rdf:datatype="&xsd;boolean">true</swrl:argument2>
+                    </swrl:DatavaluedPropertyAtom></rdf:first>
+                    <rdf:rest rdf:resource="&rdf;nil"/>
+                </swrl:AtomList></rdf:rest>
+            </swrl:AtomList></rdf:rest>
+        </swrl:AtomList></swrl:body>
+        <swrl:head><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom><swrl:classPredicate rdf:resource="&an;PassableObject"/>
+                <swrl:argument1 rdf:resource="&var;x"/></swrl:ClassAtom></rdf:first>
+            <rdf:rest rdf:resource="&rdf;nil"/>
+        </swrl:AtomList></swrl:head>
+    </swrl:Imp>
+"""
+
+
+def test_a_renamed_type_and_a_new_affordance_reach_every_sentence_of_the_cli(
+        tmp_path: Path) -> None:
+    """The cart called "trolley" that may also be pushed: the text and JSON reports of
+    ``explain`` (plain, --uncertain, --series) say every sentence — the suggestion, the
+    descriptive and the counterfactual one — with the edited TBox's words. (They read the
+    descriptive and counterfactual words from the bundled TBox: "cart", and the new
+    affordance was an internal error, exit 70.)"""
+    kb = edited_kb(tmp_path / "tbox", [(CART_MOVABLE_ONLY, TROLLEY_PUSHABLE)], PUSHABLE)
+    assert kb.vocabulary.types["cart"].affordances == ("movable", "pushable")
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(SceneObject("cart_1", "cart", (BLOCKER,),
+                                 {"movable": False, "pushable": False}), "scene_t000")
+    path = save_json(scene, tmp_path / "scene")
+    words = ("Please push the trolley in front of me",
+             "because the trolley in front of me is not pushed",
+             "If the trolley in front of me were pushed")
+    for extra in ([], ["--uncertain"]):
+        done = cli(*tbox, "explain", path, *extra)
+        assert done.returncode == 0, done.stderr
+        assert all(w in done.stdout for w in words), done.stdout
+        assert "the cart" not in done.stdout, done.stdout  # ("(cart, front)" is its name)
+        done = cli(*tbox, "explain", path, "--format", "json", *extra)
+        assert done.returncode == 0, done.stderr
+        top = json.loads(done.stdout)["factors"][0]
+        said = (top["sentence"], top["descriptive"], top["counterfactual"])
+        assert [w in s for w, s in zip(words, said, strict=True)] == [True] * 3, said
+    done = cli(*tbox, "explain", "--series", path.parent, "--format", "json")
+    assert done.returncode == 0, done.stderr
+    top = json.loads(done.stdout)[0]["factors"][0]
+    assert words[1] in top["descriptive"] and words[2] in top["counterfactual"], top
+
+
+def test_query_and_the_store_read_the_tbox_of_the_tbox_option(tmp_path: Path) -> None:
+    """``affordnav --tbox X query`` queries the scene with X, and converts a ``.json`` scene
+    with X; ``store add`` stores X as the TBox graph. (All three used the bundled TBox: the
+    trolley was a "cart", the new affordance had no row, a scene with it "unknown affordance".)"""
+    kb = edited_kb(tmp_path / "tbox", [(CART_MOVABLE_ONLY, TROLLEY_PUSHABLE)], PUSHABLE)
+    tbox = ["--tbox", str(kb.tbox_path)]
+    scene = corridor(SceneObject("cart_1", "cart", (BLOCKER,),
+                                 {"movable": False, "pushable": False}), "scene_t000")
+    path = save_json(scene, tmp_path / "scene")
+    owl = tmp_path / "scene" / "scene_t000.owl"
+    assert cli(*tbox, "convert", path, owl).returncode == 0
+    label = tmp_path / "label.rq"
+    label.write_text("# Question: what is the cart called?\n"
+                     "PREFIX an: <https://w3id.org/affordnav/affordnav.owl#>\n"
+                     "PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n"
+                     "SELECT ?label WHERE { an:Cart rdfs:label ?label }\n", encoding="utf-8")
+    for scene_file in (owl, path):
+        done = cli(*tbox, "query", scene_file, "objects-and-states", "--format", "csv")
+        assert done.returncode == 0, done.stderr
+        classes = [row["affordanceClass"].rsplit("#", 1)[-1]
+                   for row in csv.DictReader(done.stdout.splitlines())]
+        assert classes == ["Movable", "Pushable"], done.stdout
+        done = cli(*tbox, "query", scene_file, label, "--format", "csv")
+        assert done.stdout.splitlines() == ["label", "trolley"], done.stderr
+    assert cli("query", owl, label, "--format", "csv").stdout.splitlines() == ["label", "cart"]
+    explained = tmp_path / "scene" / "scene_t000.explained.owl"
+    assert cli(*tbox, "explain", owl, "--format", "owl").returncode == 0
+    store = tmp_path / "store"
+    done = cli(*tbox, "store", "add", store, explained)
+    assert done.returncode == 0, done.stderr
+    done = cli("store", "query", store, label, "--format", "csv")
+    assert done.returncode == 0 and done.stdout.splitlines() == ["label", "trolley"], (
+        done.stdout + done.stderr)
+
 # -- 6. checking an edited TBox ------------------------------------------------------------
 
 
@@ -395,6 +574,27 @@ def test_validate_without_scenes_checks_the_knowledge_base(tmp_path: Path) -> No
     assert done.returncode == 1
     assert f"{drifted}: admitted-affordance-without-only-axiom: an:Chair, an:Movable" in (
         done.stderr.splitlines())
+    # a cost or effort rule that applies to nothing (a typo of the type, an affordance its
+    # type does not admit) is never used: it was silently valid, its cost never took effect
+    dead = edited_tbox(tmp_path / "c", [(
+        '<appliesToAffordance rdf:resource="&an;Movable"/>',
+        '<appliesToAffordance rdf:resource="&an;Moveable"/>',
+    )], insert='''
+    <owl:NamedIndividual rdf:about="&an;paper_chiar">
+        <rdf:type rdf:resource="&an;CostRule"/>
+        <inProfile rdf:resource="&an;paper"/>
+        <appliesToType rdf:resource="&an;Chiar"/>
+        <blockedCost rdf:datatype="&xsd;double">2.0</blockedCost>
+        <clearedCost rdf:datatype="&xsd;double">1.0</clearedCost>
+        <rdfs:label xml:lang="en">paper: chair (typo)</rdfs:label>
+        <skos:definition xml:lang="en">Paper profile: an unmoved chair costs 2.</skos:definition>
+    </owl:NamedIndividual>''')
+    done = cli("--tbox", dead, "validate")
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.splitlines() == [
+        f"{dead}: rule-for-no-object-type: an:effort_cabinet_movable, an:Moveable",
+        f"{dead}: rule-for-no-object-type: an:paper_chiar, an:Chiar",
+    ]
     # a defect the compiler cannot work around: one line naming file, term and reason, exit 2
     two_defaults = edited_tbox(tmp_path / "b", [(
         '<isDefaultProfile rdf:datatype="&xsd;boolean">false</isDefaultProfile>',

@@ -283,20 +283,29 @@ def test_a_slow_parse_is_under_the_time_limit(tmp_path: Path,
     assert err == ["affordnav: wide.rq: stopped after 2 s (the time limit; --timeout raises it)"]
 
 
-def test_a_group_of_a_thousand_triples_runs(tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_group_of_256_triples_runs_and_257_are_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """rdflib's parser recurses about ten frames per triple of a group: at Python's default
     recursion limit a group of 100 could not be parsed; a query runs under
-    query_limits.RECURSION_LIMIT, which takes 1 000 (a group of 2 500 is still refused with
-    one clear line: the catalogue's sparql-long-triple-block)."""
+    query_limits.RECURSION_LIMIT. rdflib's algebra then orders a group's patterns in time
+    that grows with their square (1 000 took 5 to 12 s), so a query may hold at most
+    MAX_QUERY_TRIPLES; more are refused, in one line, before they are ordered."""
     import sys
+    import time
 
     rq = tmp_path / "long.rq"
-    triples = " .\n".join(f"  ?s <urn:x:p{i}> ?o{i}" for i in range(1000))
+    triples = " .\n".join(f"  ?s <urn:x:p{i}> ?o{i}" for i in range(query.MAX_QUERY_TRIPLES))
     rq.write_text(f"SELECT ?s WHERE {{\n{triples}\n}}\n")
     limit = sys.getrecursionlimit()
     assert main(["query", str(PLAIN), str(rq), "--format", "json"]) == 0
     assert json.loads(capsys.readouterr().out) == {"columns": ["s"], "rows": []}
+    rq.write_text(f"SELECT ?s WHERE {{\n{triples} ; <urn:x:q> ?last\n}}\n")
+    started = time.process_time()
+    assert main(["query", str(PLAIN), str(rq)]) == 2
+    assert capsys.readouterr().err == (
+        "affordnav: long.rq: refused: more than 256 triple patterns in one group; rdflib "
+        "orders them in time that grows with their square (1 000 took seconds)\n")
+    assert time.process_time() - started < 5  # refused before the ordering
     assert sys.getrecursionlimit() == limit  # the command's own limit is left as it was
 
 
@@ -324,6 +333,90 @@ def test_arithmetic_on_an_ill_typed_literal_is_a_type_error(tmp_path: Path) -> N
     rq = _rq(tmp_path, f'SELECT ?x WHERE {{ FILTER(STRDT("abc", {XSD_INT}) * 2 > 0) }}\n')
     assert len(query.run_query(PLAIN, rq)) == 0  # a FILTER error is false
 
+
+
+def test_an_ill_typed_literal_written_in_the_query_is_a_type_error_too(tmp_path: Path
+                                                                       ) -> None:
+    """``VALUES ?v { "abc"^^xsd:integer } BIND(?v + 1 AS ?x)``: rdflib's parser makes that
+    literal from another literal, so its ``ill_typed`` is None (not True) and the guard above
+    missed it; ``Literal.__add__`` then recursed into a segmentation fault of the query's
+    child (exit 6, "ran out of the 1024 MiB a query may use")."""
+    rq = _rq(tmp_path, "PREFIX xsd: <http://www.w3.org/2001/XMLSchema#>\n"
+             'SELECT ?v ?x ?y WHERE { VALUES ?v { "abc"^^xsd:integer }'
+             " BIND(?v + 1 AS ?x) BIND(ABS(?v) AS ?y) }\n")
+    for limits in (None, QueryLimits(seconds=20)):
+        result = query.run_query(PLAIN, rq, limits=limits)
+        assert [[query.lexical(v) if v is not None else None for v in row]
+                for row in result.rows] == [["abc", None, None]]
+
+
+def _oxigraph_values(text: str) -> list[tuple[object, ...]]:
+    """The answer pyoxigraph (the engine of ``store query``) gives on an empty store."""
+    import pyoxigraph as ox
+
+    from affordnav.outputs.store import from_oxigraph
+
+    return from_oxigraph(ox.Store().query(text)).values()
+
+
+@pytest.mark.parametrize("values", [
+    '1 2 2 2.5', '"abc"^^xsd:integer 1', '"abc" 1', '<urn:x:a> 1', "1e0 2", "1",
+    '"1"^^xsd:decimal "x"^^xsd:double', '"abc"^^xsd:integer "abc"^^xsd:integer',
+])
+def test_sum_and_avg_answer_as_pyoxigraph_does(tmp_path: Path, values: str) -> None:
+    """SUM and AVG over a value that is no well-typed number are unbound (SPARQL 1.1
+    §18.5.1, pyoxigraph, ``store query``): rdflib failed the query with "unsupported operand
+    type(s) for +: 'int' and 'Literal'" or "... does not have a numeric datatype!", or,
+    for AVG, skipped the value; a DISTINCT one over an unbound value failed with "Variable v
+    is not bound"."""
+    text = ("PREFIX xsd: <http://www.w3.org/2001/XMLSchema#>\n"
+            "SELECT (SUM(?v) AS ?s) (AVG(?v) AS ?a) (SUM(DISTINCT ?v) AS ?d) "
+            "(AVG(DISTINCT ?v) AS ?e) (COUNT(?v) AS ?n) (COUNT(DISTINCT ?v) AS ?m) "
+            f"WHERE {{ VALUES ?v {{ {values} }} }}\n")
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == _oxigraph_values(text)
+
+
+def test_numeric_aggregates_skip_an_unbound_value(tmp_path: Path) -> None:
+    """An unbound value is skipped by every aggregate, as rdflib's COUNT always did (where
+    pyoxigraph makes SUM and AVG unbound); DISTINCT ones failed with "Variable v is not
+    bound" in rdflib."""
+    text = ("SELECT (SUM(?v) AS ?s) (AVG(?v) AS ?a) (SUM(DISTINCT ?v) AS ?d) "
+            "(MIN(DISTINCT ?v) AS ?lo) (GROUP_CONCAT(DISTINCT ?v) AS ?all) (COUNT(?v) AS ?n) "
+            "WHERE { VALUES ?v { UNDEF 3 3 } }\n")
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == [(6, 3, 3, 3, "3", 2)]
+
+
+@pytest.mark.parametrize("text", [
+    "SELECT ?x WHERE { VALUES ?v { 1 2 } }",  # two rows that bind nothing selected
+    "SELECT ?x WHERE { VALUES ?v { 1 } OPTIONAL { ?v <urn:x:p> ?x } }",
+    "SELECT ?t (COUNT(*) AS ?n) WHERE { ?s <urn:x:none> ?t } GROUP BY ?t",  # no groups
+    "SELECT (COUNT(*) AS ?n) (SUM(?t) AS ?s) WHERE { ?s <urn:x:none> ?t }",  # one, of zero
+    "SELECT ?s WHERE { VALUES ?s { 1 2 } "
+    "{ SELECT ?t (COUNT(*) AS ?n) WHERE { ?u <urn:x:none> ?t } GROUP BY ?t } }",
+    "SELECT ?t (COUNT(*) AS ?n) WHERE { VALUES ?t { 1 1 2 } } GROUP BY ?t ORDER BY ?t",
+])
+def test_rows_that_bind_nothing_and_groups_of_nothing(tmp_path: Path, text: str) -> None:
+    """A solution that binds none of the selected variables is still a row (rdflib's
+    ``Result`` dropped it: the first two queries gave no rows); a GROUP BY over no solutions
+    has no groups, so no rows (rdflib yields one empty row, which a join above it took for
+    a match: the fifth query gave two rows)."""
+    assert query.run_query(PLAIN, _rq(tmp_path, text)).values() == _oxigraph_values(text)
+
+
+def test_a_query_runs_on_a_stack_that_holds_its_recursion_limit() -> None:
+    """A recursion through a C slot (``+`` calling ``__add__``) takes C stack for every
+    frame: on the main thread's 8 MiB it crashed with a segmentation fault before
+    reaching 20 000 frames. A query's thread has room for them: a RecursionError."""
+    import subprocess
+    import sys
+
+    code = ("from affordnav.outputs.query_limits import on_deep_stack\n"
+            "class A:\n    def __add__(self, other): return self + other\n"
+            "try:\n    on_deep_stack(lambda: A() + 1)\n"
+            "except RecursionError:\n    print('RecursionError')\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert (done.returncode, done.stdout.strip()) == (0, "RecursionError")
 
 def test_rdflib_itself_is_not_patched(tmp_path: Path) -> None:
     """Only affordnav's own parsed queries are guarded: a plain rdflib query keeps rdflib's
@@ -381,25 +474,29 @@ def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
      r"^q\.rq: refused: more than 256 group patterns"),
     ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(257)) + " }",
      None),
-    # past the screen, rdflib's parser still recurses once per '.'-joined triple: 1 000
-    # parse under query_limits.RECURSION_LIMIT (test_a_group_of_a_thousand_triples_runs)
+    # past the screen, rdflib's parser still recurses once per '.'-joined triple: 256
+    # parse under query_limits.RECURSION_LIMIT (test_a_group_of_256_triples_runs_...), more
+    # are refused once parsed, and 2 500 exhaust even that limit while parsing
     ("SELECT * WHERE { " + " . ".join(f"?s ?p{i} ?o" for i in range(2500)) + " }",
      r"^q\.rq: the query nests too deeply for rdflib's SPARQL parser \(Python's recursion "
      r"limit; nested brackets and the triples joined by '\.' in one group each count a "
      r"level\)$"),
 ])
 def test_what_rdflib_could_only_fail_on_deep_inside_is_refused_first(
-        tmp_path: Path, text: str, message: str | None) -> None:
+        tmp_path: Path, text: str, message: str | None,
+        monkeypatch: pytest.MonkeyPatch) -> None:
     """Deep nesting was "line ?: maximum recursion depth exceeded", and a UNION of 20 000
-    branches took ≈ 20 s of parsing to fail so; the screen refuses both at once."""
-    import time
-
+    branches took ≈ 20 s of parsing to fail so; the screen refuses both without parsing
+    (rdflib's parser is not called: the forked child inherits the patch)."""
     rq = _rq(tmp_path, text)
-    started = time.monotonic()
     if message is None:
         query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
         return
+    if message.startswith(r"^q\.rq: refused:"):
+        def not_called(*_args: object, **_kwargs: object) -> None:
+            raise AssertionError("the screen let rdflib's parser see the query")
+
+        monkeypatch.setattr(query, "parseQuery", not_called)
     with pytest.raises(SceneError, match=message) as info:
         query.run_query(PLAIN, rq, limits=QueryLimits(seconds=60))
     assert "line ?" not in str(info.value) and "\n" not in str(info.value)
-    assert time.monotonic() - started < 5

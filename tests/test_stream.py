@@ -13,7 +13,7 @@ import pytest
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import ValidationFailed
+from affordnav.errors import ArgumentError, InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -157,6 +157,35 @@ def test_random_changes_equal_from_scratch(seed: int, connectivity: int) -> None
     _check_equal(ex, ex.scene, connectivity=connectivity)
 
 
+@pytest.mark.parametrize("seed", [4, 5])
+def test_focused_validation_of_the_bundled_shapes_is_a_full_one(seed: int) -> None:
+    """The bundled shapes say ``ans:validatedPerObject true``, so an update validates the
+    changed objects alone: on random changes that land on walls, outside the map and on other
+    objects' cells, it refuses exactly the updates a from-scratch validation refuses."""
+    rng = random.Random(seed)
+    scene = _random_scene(rng)
+    anywhere = [(x, y) for x in range(-2, 17) for y in range(-2, 17)]
+    ex = Explainer(scene)
+    refused = 0
+    for step in range(30):
+        changes = _random_change(rng, ex.scene, anywhere, step)
+        try:
+            after = apply_changes(ex.scene, changes)
+        except ValueError:
+            continue  # the scene model refuses it before any validation
+        try:
+            explain(after)
+        except ValidationFailed:
+            refused += 1
+            before = ex.scene
+            with pytest.raises(ValidationFailed):
+                ex.update(changes)
+            assert ex.scene == before
+        else:
+            ex.update(changes)
+    assert refused >= 3
+
+
 def test_options_are_kept_across_updates() -> None:
     ex = Explainer(SCENES[0], validate=False, ranking="effort", beta=2.0, top_k=3,
                    profile="paper")
@@ -173,6 +202,40 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> None:
+    """``SetState(..., "false")`` opened the cabinet (``bool("false")``) and explained that."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(InvalidScene, match="must be a boolean"):
+        ex.update([SetState("cabinet_1", "openable", "false")])  # type: ignore[arg-type]
+    assert ex.scene == SCENES[0] and ex.explanation == explain(SCENES[0])
+
+
+@pytest.mark.parametrize("lam", [float("nan"), float("inf"), 0.0, -5.0])
+def test_the_explainer_refuses_a_lambda_as_explain_does(lam: float) -> None:
+    """Unchecked, Λ = NaN (or ≤ 0) made every restoring change worthless: 'No single change
+    I know of would let me reach the bookshelf.' for the library at t0."""
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
+        explain(SCENES[0], lam=lam)
+    with pytest.raises(ValueError, match=r"^lam: must be a finite number in \(0, inf\)"):
+        Explainer(SCENES[0], lam=lam)
+
+
+@pytest.mark.parametrize(("timestep", "message"), [
+    (-1, "timestep: must be at least 0, got -1"),
+    ("3", "timestep: expected an integer, got '3' (str)"),
+    (2.0, "timestep: expected an integer, got 2.0"),
+])
+def test_an_update_refuses_a_timestep_no_scene_file_can_hold(timestep: object,
+                                                             message: str) -> None:
+    """update(..., timestep=-1) or '3' was taken: the explainer then held a timestep that
+    explain() refuses (SHACL: a non-negative xsd:integer) and that a saved .json cannot be
+    read back with ('timestep: expected an integer, got a string "3"')."""
+    ex = Explainer(SCENES[0])
+    with pytest.raises(ArgumentError) as caught:
+        ex.update([], timestep=timestep)  # type: ignore[arg-type]
+    assert str(caught.value) == message and ex.scene == SCENES[0]
 
 
 def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path) -> None:
@@ -204,6 +267,21 @@ def test_a_shape_on_the_relations_is_checked_when_the_robot_moves(tmp_path: Path
     assert ex.update(near) == explain(near, kb=kb)
 
 
+JOINING_SHAPE = """
+    ans:OneObjectPerCellShape a sh:NodeShape ;
+        sh:targetClass an:SemanticObject ;
+        sh:sparql [ a sh:SPARQLConstraint ;
+            sh:message "shares a cell with {?other}" ;
+            sh:prefixes <https://w3id.org/affordnav/shapes> ;
+            sh:select \"\"\"
+                SELECT $this ?other WHERE {
+                    ?scene an:hasObject $this , ?other .
+                    $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
+                    FILTER ($this != ?other)
+                }\"\"\" ] .
+"""
+
+
 def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -211,19 +289,7 @@ def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     the user's own that joins two objects (one cell each) catches the step that puts an
     object onto another's cell, which a focused validation of the moved object alone could
     not see (docs/stream.md)."""
-    shapes = edited_shapes(tmp_path / "shapes", """
-        ans:OneObjectPerCellShape a sh:NodeShape ;
-            sh:targetClass an:SemanticObject ;
-            sh:sparql [ a sh:SPARQLConstraint ;
-                sh:message "shares a cell with {?other}" ;
-                sh:prefixes <https://w3id.org/affordnav/shapes> ;
-                sh:select \"\"\"
-                    SELECT $this ?other WHERE {
-                        ?scene an:hasObject $this , ?other .
-                        $this an:occupiesCell ?cell . ?other an:occupiesCell ?cell .
-                        FILTER ($this != ?other)
-                    }\"\"\" ] .
-    """)
+    shapes = edited_shapes(tmp_path / "shapes", JOINING_SHAPE)
     first = SCENES[0]
     a, b = first.objects[0], first.objects[1]
     onto = replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1)
@@ -238,6 +304,28 @@ def test_the_cli_series_checks_a_shape_joining_two_objects_in_full(
     assert capsys.readouterr().err == alone.replace(  # the series names a step by its file
         str(folder / "scene_t001.json"), "scene_t001.json")
     assert main(["explain", "--series", str(folder)]) == 0  # the bundled shapes allow it
+
+
+
+def test_an_update_checks_a_shape_joining_two_objects_in_full(tmp_path: Path) -> None:
+    """A shape of the user's own that does not say ``ans:validatedPerObject true`` may join
+    objects, so every update validates the whole scene: the change that puts an object onto
+    another's cell fails as a from-scratch explain fails (a focused validation of the moved
+    object alone passed it). The bundled shapes all say it, so their updates stay focused."""
+    kb = load_kb(None, edited_shapes(tmp_path, JOINING_SHAPE))
+    first = SCENES[0]
+    a, b = first.objects[0], first.objects[1]
+    ex = Explainer(first, kb=kb)
+    with pytest.raises(ValidationFailed, match="shares a cell with"):
+        explain(replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1), kb=kb)
+    with pytest.raises(ValidationFailed, match="shares a cell with"):
+        ex.update([MoveObject(a.id, b.cells)])
+    assert ex.scene == first  # left at the last good timestep
+    assert ex.update(SCENES[1]) == explain(SCENES[1], kb=kb)
+    from affordnav.validation.shacl import bundled_program, program_of
+
+    assert bundled_program().per_object and not program_of(kb).per_object
+    Explainer(first).update([MoveObject(a.id, b.cells)])  # the bundled shapes allow it
 
 
 def test_a_new_task_is_patched_not_rebuilt() -> None:

@@ -338,6 +338,10 @@ def test_costs_come_from_the_tbox_not_python() -> None:
     ('an:Sofa a owl:Class ; rdfs:subClassOf an:SemanticObject ; rdfs:label "sofa"@en ; '
      "an:admitsAffordance an:Movable .", "an:Sofa", "has no cost rule in profile"),
     ("an:Chair an:admitsAffordance an:Cell .", "an:Chair", "not an affordance class"),
+    # an extension module that imports the TBox (or a scene) given as --tbox: it was reported
+    # as "exactly one cost profile must be the default, found 0"
+    ("<https://example.org/my-ext.owl> owl:imports <https://w3id.org/affordnav/affordnav.owl> .",
+     "owl:imports", "which affordnav does not follow: give the whole TBox"),
 ])
 def test_tbox_defects_name_the_term_and_the_reason(edit: str, term: str, reason: str) -> None:
     graph = _edited_tbox(edit)
@@ -349,6 +353,17 @@ def test_tbox_defects_name_the_term_and_the_reason(edit: str, term: str, reason:
     assert str(info.value).startswith(f"edited.owl: {term}: ")
     assert reason in str(info.value)
     assert info.value.exit_code == 2 and "\n" not in str(info.value)
+
+
+def test_an_ill_typed_boolean_is_a_tbox_error_not_false() -> None:
+    """"yes"^^xsd:boolean is no xsd:boolean; rdflib reads it as False, so the chair's rule
+    silently lost its impassable flag (and then asked for a blockedCost)."""
+    graph = _edited_tbox("")
+    graph.set((AN.paper_chair, vocab.impassableWhileBlocked, Literal("yes", datatype=XSD.boolean)))
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value) == ("edited.owl: an:paper_chair: an:impassableWhileBlocked must be "
+                               "an xsd:boolean (true or false), found an ill-typed xsd:boolean")
 
 
 def test_two_default_profiles_are_rejected() -> None:

@@ -108,7 +108,8 @@ class ShapesError(KnowledgeError):
 
 
 class UsageError(AffordnavError):
-    """A command-line option has a value the command cannot use (exit code 2)."""
+    """A command-line option has a value the command cannot use (exit code 2); ``option``
+    names it."""
 
     exit_code = 2
 
@@ -121,9 +122,26 @@ class UsageError(AffordnavError):
         return (type(self), (self.option, self.reason))
 
 
+class ArgumentError(UsageError, ValueError):
+    """An argument of a Python API call has a value the call cannot use (exit code 2).
+
+    ``option`` names the parameter as the caller wrote it (``max_changes: must be at least 1,
+    got 0``), never a command-line option. It is also a ``ValueError``, which the API raised
+    for such values before.
+    """
+
+
+class UnknownName(ArgumentError, KeyError):
+    """An argument names something that is not there: an object id the scene lacks, a cost
+    profile the TBox lacks (exit code 2). Also a ``KeyError``, which these lookups raised
+    before, but printed without KeyError's quotes."""
+
+    __str__ = Exception.__str__
+
+
 class QueryError(SceneError):
     """A SPARQL query cannot be run on this data: refused, malformed, or failed while it was
-    evaluated (an invalid regular expression, an aggregate over a blank node) (exit code 2).
+    evaluated (an invalid regular expression in REGEX or REPLACE) (exit code 2).
     ``source`` names the query."""
 
     exit_code = 2

@@ -32,21 +32,15 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrow, Patch, Rectangle
 
+from affordnav import arguments
+from affordnav.errors import ArgumentError
 from affordnav.explanation.joint import JointExplanation
 from affordnav.explanation.result import Explanation
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import AffordanceInfo
 from affordnav.scene.model import Cell, Scene, SceneObject
 
-# Known types keep their colour whatever else is in the scene; others take the spare ones
-# in name order, so a picture never depends on the order objects were listed.
-_TYPE_STYLE: dict[str, tuple[str, str]] = {
-    "door": ("#8c564b", "s"),
-    "cabinet": ("#9467bd", "D"),
-    "chair": ("#2ca02c", "^"),
-    "person": ("#d62728", "o"),
-    "cart": ("#17becf", "P"),
-}
+#: colours and markers for the types the TBox gives none (an:displayColour, an:displayMarker)
 _SPARE = [("#bcbd22", "v"), ("#e377c2", "X"), ("#7f7f7f", "h"), ("#ff7f0e", "p")]
 BASELINE_COLOUR = "#1f77b4"
 HYPOTHETICAL_COLOUR = "#ff7f0e"
@@ -64,21 +58,32 @@ MAX_LABELS = 40
 FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf", ".jpg": "jpeg", ".jpeg": "jpeg"}
 
 
-def format_for(path: str | Path) -> str:
-    """The picture format a file name asks for; ValueError for a suffix we do not write."""
-    suffix = Path(path).suffix.lower()
+def format_for(path: str | Path, name: str = "path") -> str:
+    """The picture format a file name asks for; an ArgumentError naming the parameter
+    ``name`` (a ValueError) for a suffix we do not write."""
+    suffix = arguments.path(name, path, "the path of a picture").suffix.lower()
     if suffix not in FORMATS:
         known = ", ".join(FORMATS)
-        raise ValueError(f"a picture is written as {known}; {suffix or '(no suffix)'!r} is none "
-                         "of them")
+        raise ArgumentError(name, f"a picture is written as {known}; "
+                                  f"{suffix or '(no suffix)'!r} is none of them")
     return FORMATS[suffix]
 
 
-def type_styles(types: set[str]) -> dict[str, tuple[str, str]]:
-    """Colour and marker per object type, deterministic."""
-    styles = {t: _TYPE_STYLE[t] for t in types if t in _TYPE_STYLE}
-    for i, t in enumerate(sorted(types - set(styles))):
-        styles[t] = _SPARE[i % len(_SPARE)]
+def type_styles(types: set[str], kb: KnowledgeBase | None = None) -> dict[str, tuple[str, str]]:
+    """Colour and marker per object type: the TBox's (an:displayColour, an:displayMarker)
+    whatever else is in the scene; the spare ones, in name order, for a type it gives none,
+    so a picture never depends on the order objects were listed."""
+    known = (kb or bundled()).vocabulary.types
+    styles: dict[str, tuple[str, str]] = {}
+    spares = 0
+    for t in sorted(types):
+        info = known.get(t)
+        colour, marker = (info.colour, info.marker) if info else (None, None)
+        if colour is None or marker is None:
+            spare_colour, spare_marker = _SPARE[spares % len(_SPARE)]
+            spares += 1
+            colour, marker = colour or spare_colour, marker or spare_marker
+        styles[t] = (colour, marker)
     return styles
 
 
@@ -92,7 +97,7 @@ def render(
     from affordnav.outputs.atomic import atomic_write_bytes, check_target
 
     check_target(out_path)  # a bad target is refused before the drawing
-    fmt = format_for(out_path)
+    fmt = format_for(out_path, "out_path")
     data = render_bytes(scene, explanation, fmt, kb=kb)
     return atomic_write_bytes(Path(out_path), data)
 
@@ -108,6 +113,11 @@ def render_png(
 def render_bytes(scene: Scene, explanation: Explanation | JointExplanation, fmt: str = "png",
                  dpi: int = 100, kb: KnowledgeBase | None = None) -> bytes:
     """The picture as bytes of ``fmt`` ("png", "svg", "pdf" or "jpeg"); deterministic."""
+    arguments.instance("scene", scene, Scene, "a Scene (affordnav.load_scene reads one)")
+    if not isinstance(explanation, Explanation | JointExplanation):
+        raise ArgumentError("explanation", "expected an Explanation or a JointExplanation, got "
+                                           f"{arguments.shown(explanation)}")
+    arguments.choice("fmt", fmt, tuple(dict.fromkeys(FORMATS.values())))
     metadata: dict[str, object] = {"Software": None} if fmt == "png" else {}
     if fmt == "svg":
         metadata = {"Date": None}
@@ -133,13 +143,14 @@ def figure(
 ) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it) of a single-change
     or a joint explanation."""
-    labels = (kb or bundled()).vocabulary.affordances
+    kb = kb or bundled()
+    labels = kb.vocabulary.affordances
     w, h = scene.map.width, scene.map.height
     cell_in = cell_inches(w, h)
     fig = Figure(figsize=(w * cell_in + 3.6, h * cell_in + 1.6), layout="constrained")
     ax = fig.add_subplot()
     _draw_map(ax, scene)
-    handles = _draw_objects(ax, scene, explanation, labels)
+    handles = _draw_objects(ax, scene, explanation, kb)
     handles += _draw_paths(ax, scene, explanation, labels)
     handles += _draw_poses(ax, scene)
     ax.set_xlim(-0.5, w - 0.5)
@@ -204,10 +215,11 @@ def _labelled(scene: Scene, explanation: Explanation | JointExplanation) -> set[
 
 
 def _draw_objects(
-    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation,
-    labels: Mapping[str, AffordanceInfo],
+    ax: Axes, scene: Scene, explanation: Explanation | JointExplanation, kb: KnowledgeBase,
 ) -> list[Patch | Line2D]:
-    styles = type_styles({o.type for o in scene.objects})
+    labels = kb.vocabulary.affordances
+    types = kb.vocabulary.types
+    styles = type_styles({o.type for o in scene.objects}, kb)
     detailed = sum(len(o.cells) for o in scene.objects) <= DETAIL_CELLS
     labelled = _labelled(scene, explanation)
     layer = None if detailed else np.zeros((scene.map.height, scene.map.width, 4))
@@ -244,7 +256,7 @@ def _draw_objects(
                   interpolation="nearest", zorder=1)
     handles: list[Patch | Line2D] = [
         Line2D([], [], marker=styles[t][1], color=styles[t][0], markeredgecolor="black",
-               linestyle="none", label=t.replace("_", " "))
+               linestyle="none", label=types[t].label if t in types else t.replace("_", " "))
         for t in sorted(styles)
     ]
     if scene.objects:

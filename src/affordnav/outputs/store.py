@@ -33,12 +33,12 @@ import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import OutputError, QueryError, SceneError, UsageError
+from affordnav.errors import ArgumentError, OutputError, QueryError, SceneError, UsageError
 from affordnav.knowledge import vocab
 from affordnav.outputs.query import (
     BindingValue,
@@ -48,6 +48,9 @@ from affordnav.outputs.query import (
     query_file,
 )
 from affordnav.outputs.query_limits import Budget, QueryLimits, run_limited
+
+if TYPE_CHECKING:
+    from affordnav.knowledge.base import KnowledgeBase
 
 TBOX_GRAPH = vocab.ONTOLOGY_IRI
 LOCK_NAME = "affordnav-serve.lock"
@@ -213,14 +216,15 @@ def read_explained(path: Path) -> Explained:
     return Explained(path, name, str(source), int(timestep.toPython()), own, scene_part)
 
 
-def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
+def add(store_path: str | Path, files: Sequence[str | Path],
+        kb: KnowledgeBase | None = None) -> list[Added]:
     """Write explained files into the store, one transaction for all of them.
 
     Each file's own triples go to the graph ``<ontology IRI>`` (``…/explained``,
     ``…/explained-joint``, ``…/explained-uncertain``), its scene's to the graph
     ``<scene IRI>`` (shared by every explanation of that timestep, so no triple is stored
-    twice), the TBox to ``<https://w3id.org/affordnav/affordnav.owl>``; each replaces the
-    graph of that name.
+    twice), the TBox (of ``kb``, ``--tbox``; by default the bundled one) to
+    ``<https://w3id.org/affordnav/affordnav.owl>``; each replaces the graph of that name.
     """
     from rdflib import OWL, RDF
 
@@ -242,7 +246,7 @@ def add(store_path: str | Path, files: Sequence[str | Path]) -> list[Added]:
         read[item.graph] = item
         scenes[item.scene_graph] = item.scene  # the last file of a timestep gives its scene
     vocabulary = Graph()
-    vocabulary += bundled().tbox
+    vocabulary += (kb or bundled()).tbox
     vocabulary.add((PROV.wasDerivedFrom, RDF.type, OWL.AnnotationProperty))
     parts = [_replace_graph(TBOX_GRAPH, vocabulary)]
     parts += [_replace_graph(name, graph) for name, graph in scenes.items()]
@@ -294,7 +298,7 @@ def values_clause(bindings: Mapping[str, Identifier]) -> str:
     try:
         terms = [str(_ox(bindings[n])) for n in names]
     except ValueError as exc:
-        raise UsageError("--bind-iri", str(exc)) from None
+        raise ArgumentError("bindings", str(exc)) from None
     return "\nVALUES (" + " ".join(f"?{n}" for n in names) + ") { (" + " ".join(terms) + ") }\n"
 
 
@@ -464,9 +468,9 @@ def serve(
     """
     path = Path(store_path)
     if not 0 < port < 65536:  # the options first, as every command checks them (docs/cli.md)
-        raise UsageError("--port", f"{port} is not a port number (1-65535)")
+        raise ArgumentError("port", f"{port} is not a port number (1-65535)")
     if timeout_s < 1:
-        raise UsageError("--timeout", "must be at least 1 second")
+        raise ArgumentError("timeout_s", "must be at least 1 second")
     _check_store_path(path, create=False)
     command = server_command(path, host, port, writable=writable, timeout_s=timeout_s)
     with _serve_lock(path, shared=not writable, purpose="serve it writable"), \

@@ -22,7 +22,6 @@ TBox does not know: a one-line :class:`SceneError` naming the bag, the topic and
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -30,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from affordnav import arguments
 from affordnav.errors import SceneError
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.rosbag.bag import Bag, GridMsg, Message, ObjectsMsg, PoseMsg, RawObject, TfMsg
@@ -53,6 +53,24 @@ DEFAULT_COSTMAP_SCALE = 4.0
 MAX_TICKS = 600_000
 
 
+class TooManyTicks(SceneError):
+    """``every`` seconds over the bag would give more than :data:`MAX_TICKS` timesteps. The
+    message names the option as ``ReadOptions.every``; the command line words it with its
+    ``--every`` (:meth:`reason_naming`)."""
+
+    def __init__(self, source: str, every: float, ticks: int, seconds: float) -> None:
+        self.every, self.ticks, self.seconds = every, ticks, seconds
+        super().__init__(source, self.reason_naming("ReadOptions.every ="))
+
+    def reason_naming(self, option: str) -> str:
+        """The reason, ``option`` naming the period's setting (``--every`` on the CLI)."""
+        return (f"{option} {self.every:g} s gives {self.ticks} timesteps over "
+                f"{self.seconds:.1f} s of bag (limit {MAX_TICKS})")
+
+    def __reduce__(self) -> tuple[type[TooManyTicks], tuple[str, float, int, float]]:  # type: ignore[override]
+        return (type(self), (self.source, self.every, self.ticks, self.seconds))
+
+
 @dataclass(frozen=True)
 class ReadOptions:
     """How a bag becomes scenes (docs/rosbag.md)."""
@@ -65,12 +83,12 @@ class ReadOptions:
     name: str | None = None
 
     def __post_init__(self) -> None:
-        if self.every is not None and not (math.isfinite(self.every) and self.every > 0):
-            raise ValueError("every must be a positive number of seconds")
-        if not 1 <= self.lethal <= 100:
-            raise ValueError("lethal must lie in 1 … 100")
-        if not (math.isfinite(self.costmap_scale) and self.costmap_scale >= 0):
-            raise ValueError("costmap_scale must be a finite number >= 0")
+        """The ranges ``explain --rosbag`` checks for its options, as ArgumentErrors."""
+        arguments.instance("topics", self.topics, Topics, "a Topics")
+        if self.every is not None:
+            arguments.number("every", self.every, 0.0, low_open=True)
+        arguments.integer("lethal", self.lethal, 1, 100)
+        arguments.number("costmap_scale", self.costmap_scale, 0.0)
 
 
 @dataclass(frozen=True)
@@ -124,10 +142,9 @@ class RunReader:
     def _run(self, bag: Bag) -> Iterator[TimedScene]:
         every = self.options.every
         period = None if every is None else max(1, round(every * 1e9))
-        if period is not None and bag.duration_ns // period > MAX_TICKS:
-            raise SceneError(str(self.path), f"--every {every:g} s gives "
-                             f"{bag.duration_ns // period + 1} timesteps over "
-                             f"{bag.duration_ns / 1e9:.1f} s of bag (limit {MAX_TICKS})")
+        if every is not None and period is not None and bag.duration_ns // period > MAX_TICKS:
+            raise TooManyTicks(str(self.path), every, bag.duration_ns // period + 1,
+                               bag.duration_ns / 1e9)
         next_tick = bag.start_ns
         last = bag.start_ns
         emitted = 0
