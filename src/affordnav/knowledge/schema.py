@@ -33,6 +33,8 @@ from rdflib import OWL, RDF, RDFS, Graph, URIRef
 from rdflib.collection import Collection
 from rdflib.term import Node
 
+from affordnav.errors import AffordnavError
+
 #: predicates whose presence in an ABox means it carries schema the engine must read
 SCHEMA_PREDICATES: tuple[URIRef, ...] = (
     RDFS.subClassOf, OWL.equivalentClass, RDFS.subPropertyOf, OWL.equivalentProperty,
@@ -53,10 +55,33 @@ def is_restriction_key(cls: Node) -> bool:
     return str(cls).startswith(_KEY)
 
 
+#: at most this many (class, superclass) pairs, (property, superproperty) pairs or disjoint
+#: pairs: the tables are closed, so a chain of n subclasses holds n²/2 pairs (a chain of
+#: 8 000 classes took 60 s and 4.9 GB); the bundled TBox has 78 and 840
+MAX_PAIRS = 1_000_000
+
+
+class SchemaTooLarge(AffordnavError):
+    """The closed tables of an ontology's axioms would exceed :data:`MAX_PAIRS` (exit code 2;
+    :func:`affordnav.knowledge.rules.compile_rules` reports it as a TBoxError)."""
+
+    exit_code = 2
+
+    def __init__(self, what: str, found: int) -> None:
+        self.what, self.found = what, found
+        super().__init__(f"more than {MAX_PAIRS} {what} once closed transitively (a chain "
+                         "of n subclasses has n²/2); affordnav refuses such a hierarchy")
+
+    def __reduce__(self) -> tuple[type[SchemaTooLarge], tuple[str, int]]:
+        return (type(self), (self.what, self.found))
+
+
 def _closure(edges: Mapping[URIRef, set[URIRef]],
-             nodes: Iterable[URIRef]) -> dict[URIRef, frozenset[URIRef]]:
-    """Reflexive-transitive closure of ``edges`` for every node."""
+             nodes: Iterable[URIRef], what: str) -> dict[URIRef, frozenset[URIRef]]:
+    """Reflexive-transitive closure of ``edges`` for every node, refused (SchemaTooLarge)
+    as soon as it holds more than MAX_PAIRS pairs, so the work stops within the limit."""
     out: dict[URIRef, frozenset[URIRef]] = {}
+    total = 0
     for start in nodes:
         seen = {start}
         stack = [start]
@@ -65,8 +90,43 @@ def _closure(edges: Mapping[URIRef, set[URIRef]],
                 if nxt not in seen:
                     seen.add(nxt)
                     stack.append(nxt)
+            if total + len(seen) > MAX_PAIRS:
+                raise SchemaTooLarge(what, total + len(seen))
+        total += len(seen)
         out[start] = frozenset(seen)
     return out
+
+
+def _reclose(edges: Mapping[URIRef, set[URIRef]], affected: set[URIRef],
+             supers: dict[URIRef, frozenset[URIRef]], total: int) -> int:
+    """Close ``affected`` again in ``supers`` (in place), reusing the closures of the classes
+    outside it, which reach no new edge and so are still whole; the new total of pairs,
+    refused (SchemaTooLarge) past MAX_PAIRS."""
+    total -= sum(len(supers[x]) for x in affected)
+    for x in affected:
+        seen = {x}
+        stack = [x]
+        while stack:
+            for nxt in edges.get(stack.pop(), ()):
+                if nxt in seen:
+                    continue
+                if nxt in affected:
+                    seen.add(nxt)
+                    stack.append(nxt)
+                else:
+                    seen |= supers[nxt]
+        if total + len(seen) > MAX_PAIRS:
+            raise SchemaTooLarge("class-superclass pairs", total + len(seen))
+        total += len(seen)
+        supers[x] = frozenset(seen)
+    return total
+
+
+def _check_pairs(count: int) -> None:
+    """Refuse a table of disjoint pairs before it grows past MAX_PAIRS (an upper bound:
+    pairs already present are counted again)."""
+    if count > MAX_PAIRS:
+        raise SchemaTooLarge("pairs of disjoint classes", count)
 
 
 def _invert(table: Mapping[URIRef, frozenset[URIRef]]) -> dict[URIRef, frozenset[URIRef]]:
@@ -216,6 +276,7 @@ class _Reader:
         for node in g.subjects(RDF.type, OWL.AllDisjointClasses):
             for lst in g.objects(node, OWL.members):
                 dm = [m for m in _list(g, lst) if isinstance(m, URIRef)]
+                _check_pairs(len(self.disjoint) + len(dm) * (len(dm) - 1))
                 self.disjoint.update((a, b) for a in dm for b in dm if a != b)
 
 
@@ -226,7 +287,7 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
         r.read(g)
 
     props: set[URIRef] = set(r.sub_p) | {q for qs in r.sub_p.values() for q in qs}
-    superprops = _closure(r.sub_p, props)
+    superprops = _closure(r.sub_p, props, "property-superproperty pairs")
     subprops = _invert(superprops)
 
     def sp(p: URIRef) -> frozenset[URIRef]:
@@ -239,30 +300,79 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
     restrictions = [(k, p, d, "some") for k, p, d in r.some] + [
         (k, p, d, "all") for k, p, d in r.only]
     classes |= {k for k, *_ in restrictions} | {d for _, _, d, _ in restrictions}
+    # the restrictions by kind and filler: restriction subsumption pairs k1 with the k2 whose
+    # filler is among d1's superclasses (each restriction against every other was quadratic:
+    # a scene of 4 000 restriction classes took 22 s, x4.2 per doubling)
+    by_filler: dict[tuple[str, URIRef], list[tuple[URIRef, URIRef]]] = defaultdict(list)
+    of_filler: dict[URIRef, list[tuple[URIRef, URIRef, str]]] = defaultdict(list)
+    for k, p, d, kind in restrictions:
+        by_filler[(kind, d)].append((k, p))
+        of_filler[d].append((k, p, kind))
+    # the definitions C = D1 and ... and Dn by one of their conjuncts: a class holding all
+    # conjuncts holds that one, so only the definitions under its superclasses are tried
+    by_conjunct: dict[URIRef, list[tuple[URIRef, frozenset[URIRef]]]] = defaultdict(list)
+    for c, conj in r.intersections:
+        by_conjunct[min(conj)].append((c, conj))
+    below: dict[URIRef, set[URIRef]] = defaultdict(set)  # the edges reversed
+    for x, ds in edges.items():
+        for d in ds:
+            below[d].add(x)
     # classify to a fixpoint: restriction subsumption (scm-svf1/2, scm-avf1/2) and
-    # membership of every class whose supers contain all conjuncts of a definition
+    # membership of every class whose supers contain all conjuncts of a definition. The
+    # rules are monotone, so the fixpoint is reached semi-naively: after the first round
+    # only the classes that reach a new edge are closed again and tried again (recomputing
+    # every closure in every round was cubic: a chain of 800 nested definitions took 25 s)
+    supers = _closure(edges, classes, "class-superclass pairs")
+    total = sum(len(v) for v in supers.values())
+    changed: Iterable[URIRef] = classes
+    sources: set[URIRef] = set()  # the classes given a new edge this round
+
+    def add(x: URIRef, c: URIRef) -> None:
+        # an edge to a class x already reaches changes no closure: it is left out (the edges
+        # serve only the closures), else nested definitions made them dense, n² edges that
+        # every closure walked again (n³: 800 nested definitions took 25 s)
+        if c not in supers[x] and c not in edges[x]:
+            edges[x].add(c)
+            below[c].add(x)
+            sources.add(x)
+
     while True:
-        supers = _closure(edges, classes)
-        size = sum(len(v) for v in edges.values())
-        for k1, p1, d1, kind1 in restrictions:
-            for k2, p2, d2, kind2 in restrictions:
-                if k1 == k2 or kind1 != kind2:
-                    continue
-                if kind1 == "some" and p2 in sp(p1) and d2 in supers[d1]:
-                    edges[k1].add(k2)
-                if kind1 == "all" and p1 in sp(p2) and d2 in supers[d1]:
-                    edges[k1].add(k2)
-        for c, conj in r.intersections:
-            for x in classes:
-                if x != c and conj <= supers[x]:
-                    edges[x].add(c)
-        if sum(len(v) for v in edges.values()) == size:
+        sources.clear()
+        for d1 in changed:
+            for k1, p1, kind1 in of_filler.get(d1, ()):
+                for d2 in supers[d1]:
+                    for k2, p2 in by_filler.get((kind1, d2), ()):
+                        if k1 == k2:
+                            continue
+                        if kind1 == "some" and p2 in sp(p1):
+                            add(k1, k2)
+                        if kind1 == "all" and p1 in sp(p2):
+                            add(k1, k2)
+            if by_conjunct:
+                held = supers[d1]
+                for d in held:
+                    for c, conj in by_conjunct.get(d, ()):
+                        if d1 != c and conj <= held:
+                            add(d1, c)
+        if not sources:
             break
+        # the classes whose closure can change: those that reach a source of a new edge
+        affected = set(sources)
+        stack = list(sources)
+        while stack:
+            for x in below.get(stack.pop(), ()):
+                if x not in affected:
+                    affected.add(x)
+                    stack.append(x)
+        total = _reclose(edges, affected, supers, total)
+        changed = affected
     subs = _invert(supers)
     disjoint: set[tuple[URIRef, URIRef]] = set()
     for c, d in r.disjoint:
-        for c2 in subs.get(c, frozenset((c,))):
-            for d2 in subs.get(d, frozenset((d,))):
+        below_c, below_d = subs.get(c, frozenset((c,))), subs.get(d, frozenset((d,)))
+        _check_pairs(len(disjoint) + 2 * len(below_c) * len(below_d))
+        for c2 in below_c:
+            for d2 in below_d:
                 disjoint.add((c2, d2))
                 disjoint.add((d2, c2))
     return Schema(
