@@ -474,6 +474,12 @@ def test_a_huge_limit_still_stops_at_max_rows(tmp_path: Path,
      r"^q\.rq: refused: more than 256 group patterns"),
     ("SELECT ?s WHERE { " + " UNION ".join(f"{{ ?s ?p {i} }}" for i in range(257)) + " }",
      None),
+    # rdflib binds each PREFIX in time growing with those before it (4 000 took 2 s)
+    ("".join(f"PREFIX p{i}: <urn:x:{i}#>\n" for i in range(1025)) + "SELECT ?s WHERE {}",
+     r"^q\.rq: refused: more than 1024 PREFIX declarations \(the next at line 1025, column "
+     r"1\); rdflib binds each one in time that grows with the number bound before it$"),
+    ("".join(f"PREFIX p{i}: <urn:x:{i}#>\n" for i in range(1024))
+     + "# PREFIX a: <urn:a#>\nSELECT ?s WHERE { ?s ?p 'PREFIX b: <urn:b#>' }", None),
     # past the screen, rdflib's parser still recurses once per '.'-joined triple: 256
     # parse under query_limits.RECURSION_LIMIT (test_a_group_of_256_triples_runs_...), more
     # are refused once parsed, and 2 500 exhaust even that limit while parsing

@@ -63,6 +63,9 @@ MAX_QUERY_DEPTH = 16
 #: level deeper than the last, and 500 to 1000 of them ran out of Python's recursion limit
 #: (a UNION of 20 000 branches after 20 s of parsing)
 MAX_QUERY_PATTERNS = 256
+#: PREFIX declarations in one query: rdflib binds each into a namespace table it scans, so n
+#: of them cost n² (4 000 took 2 s, 20 000 more than the 30 s time limit)
+MAX_QUERY_PREFIXES = 1024
 #: triple patterns in one group (the bundled queries have at most a dozen): rdflib's algebra
 #: orders a group's patterns in quadratic time, 0.3 s for 256 and 5 to 12 s for 1 000
 MAX_QUERY_TRIPLES = 256
@@ -322,7 +325,7 @@ NESTS_TOO_DEEPLY_TO_PARSE = (
 # what the screen looks at: strings, comments and IRIs (skipped whole), brackets, and the
 # keywords that put rdflib's algebra one level deeper
 _SCREEN_TOKEN = re.compile(
-    r'"""|' r"'''|" r"""[#<{}()\[\]"']|(?<![?$:\w])(?:UNION|OPTIONAL|MINUS|BIND)(?![\w:])""",
+    r'"""|' r"'''|" r"""[#<{}()\[\]"']|(?<![?$:\w])(?:UNION|OPTIONAL|MINUS|BIND|PREFIX)(?![\w:])""",
     re.IGNORECASE)
 _SHORT_STRING = {'"': re.compile(r'(?:[^"\\\n\r]|\\.)*"'),
                  "'": re.compile(r"(?:[^'\\\n\r]|\\.)*'")}
@@ -331,13 +334,22 @@ _IRIREF = re.compile(r'<[^<>"{}|^`\\\x00-\x20]*>')
 
 def _screen(text: str, source: str) -> None:
     """Refuse, before pyparsing sees it, a query whose brackets nest deeper than
-    :data:`MAX_QUERY_DEPTH` or that holds more than :data:`MAX_QUERY_PATTERNS` patterns:
-    rdflib could only fail on it with a ``RecursionError``, after up to 20 s of parsing.
+    :data:`MAX_QUERY_DEPTH` or that holds more than :data:`MAX_QUERY_PATTERNS` patterns
+    (rdflib could only fail on it with a ``RecursionError``, after up to 20 s of parsing)
+    or more than :data:`MAX_QUERY_PREFIXES` PREFIX declarations.
     One linear scan; a string, comment or IRI is skipped whole."""
-    depth = patterns = pos = 0
+    depth = patterns = prefixes = pos = 0
     previous = ""  # the last bracket or keyword
     while (m := _SCREEN_TOKEN.search(text, pos)) is not None:
         token, pos = m.group(0), m.end()
+        if token.upper() == "PREFIX":
+            prefixes += 1
+            if prefixes > MAX_QUERY_PREFIXES:
+                raise QueryError(
+                    source, f"refused: more than {MAX_QUERY_PREFIXES} PREFIX declarations "
+                    f"(the next at {_where(text, m.start())}); rdflib binds each one in time "
+                    "that grows with the number bound before it")
+            continue
         if token in ('"""', "'''"):
             end = text.find(token, pos)
             if end < 0:
