@@ -17,6 +17,7 @@ from affordnav.errors import AffordnavError, ArgumentError, UsageError
 from affordnav.explanation.joint import explain_joint
 from affordnav.explanation.stream import Explainer
 from affordnav.explanation.uncertainty import explain_uncertain
+from affordnav.outputs.query import run_query
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = affordnav.load_scene(ROOT / "examples" / "library" / "scene_t000.owl")
@@ -153,6 +154,14 @@ REL = "examples/library/scene_t000.owl"  # as a string (its repr is short enough
     (lambda: affordnav.load_knowledge(shapes=b"shapes.ttl"),
      "shapes: expected the path of a shapes file (str or pathlib.Path), got b'shapes.ttl' "
      "(bytes)"),
+    (lambda: run_query(None, "all-factors"), "scene: expected the path of a scene file or an "
+     "rdflib Graph (str or pathlib.Path), got None (NoneType)"),
+    (lambda: run_query(LIBRARY, None),
+     "query: expected a .rq path or the name of a bundled query, got None (NoneType)"),
+    (lambda: run_query(LIBRARY, "objects-and-states", ["cabinet_1"]),
+     "bindings: expected a mapping of variable names to values, got ['cabinet_1'] (list)"),
+    (lambda: run_query(LIBRARY, "objects-and-states", limits=30),
+     "limits: expected a QueryLimits, got 30"),
 ], ids=lambda x: None)
 def test_what_a_call_works_on_is_checked_first(call: Callable[[], object], message: str) -> None:
     with pytest.raises(ArgumentError) as caught:

@@ -35,7 +35,7 @@ from rdflib.plugins.sparql.parserutils import CompValue, Expr
 from rdflib.plugins.sparql.sparql import NotBoundError, Query, SPARQLError, SPARQLTypeError
 from rdflib.term import Identifier, Node
 
-from affordnav.errors import AffordnavError, QueryError, SceneError, UsageError
+from affordnav.errors import AffordnavError, ArgumentError, QueryError, SceneError, UsageError
 from affordnav.inputs import ledger as input_ledger
 from affordnav.inputs.files import read_input_text
 from affordnav.knowledge import vocab
@@ -209,9 +209,21 @@ def run_query(
     pass an ``rdflib.URIRef`` for an IRI. ``limits`` bounds time, rows, characters and memory
     (:mod:`affordnav.outputs.query_limits`; the CLI always passes them). Raises ``QueryError``
     (a ``SceneError``) naming the query file for a query it refuses, cannot parse or cannot
-    evaluate, ``QueryTimeout``/``QueryTooLarge`` past a limit, and ``SceneError`` for an
-    unreadable scene.
+    evaluate, ``QueryTimeout``/``QueryTooLarge`` past a limit, ``SceneError`` for an
+    unreadable scene, and ``ArgumentError`` for an argument of the wrong kind.
     """
+    from affordnav import arguments
+
+    if not isinstance(scene, Graph):
+        arguments.path("scene", scene, "the path of a scene file or an rdflib Graph")
+    if not arguments.is_path(query):
+        raise ArgumentError("query", "expected a .rq path or the name of a bundled query, got "
+                                     f"{arguments.shown(query)}")
+    if bindings is not None and not isinstance(bindings, Mapping):
+        raise ArgumentError("bindings", "expected a mapping of variable names to values, got "
+                                        f"{arguments.shown(bindings)}")
+    if limits is not None:
+        arguments.instance("limits", limits, QueryLimits, "a QueryLimits")
     source = query_file(query).name
     graph = with_tbox(scene, kb) if isinstance(scene, Graph) else scene_graph(scene, kb)
 
