@@ -369,11 +369,15 @@ def test_render_names_a_swapped_argument_a_format_and_a_suffix(tmp_path: Path) -
         (lambda: render(SCENE, result, tmp_path / "x.gif"),
          "out_path: a picture is written as .png, .svg, .pdf, .jpg, .jpeg; '.gif' is none of "
          "them"),
+        # another timestep's explanation: drawn over this scene without a word before, while
+        # the write-back refused it
+        (lambda: render(SCENE.step(), result, tmp_path / "x.png"),
+         "explanation: the explanation of 'library' t=0 does not belong to scene 'library' t=1"),
     ]:
         with pytest.raises(ArgumentError) as caught:
             call()
         assert str(caught.value) == message
-    assert not (tmp_path / "x.gif").exists()
+    assert not (tmp_path / "x.gif").exists() and not (tmp_path / "x.png").exists()
 
 
 def test_an_unknown_benchmark_profile_is_one_unknown_name_line() -> None:

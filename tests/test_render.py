@@ -203,7 +203,7 @@ def _big(scene_side: int, objects: int = 0) -> tuple[object, Explanation]:
     objs = tuple(SceneObject(f"chair_{i}", "chair", ((i % scene_side, 5 + i // scene_side),),
                              {"movable": i % 2 == 0}) for i in range(objects))
     scene = Scene(GridMap.empty(scene_side, scene_side), small.robot, small.task,
-                  small.objects + objs, 3, "big")
+                  small.objects + objs, small.timestep, small.name)  # the explanation's scene
     del Robot, Task
     return scene, exp
 

@@ -10,7 +10,8 @@ import enum
 import math
 from dataclasses import dataclass, field
 
-from affordnav.scene.model import Cell
+from affordnav.errors import ArgumentError
+from affordnav.scene.model import Cell, Scene
 from affordnav.scene.relations import Relation
 
 
@@ -100,3 +101,13 @@ class Explanation:
     @property
     def feasible(self) -> bool:
         return not math.isinf(self.baseline_cost)
+
+
+def check_belongs(argument: str, scene_name: str, timestep: int, scene: Scene) -> None:
+    """An ArgumentError naming ``argument`` if the explanation of ``scene_name`` at
+    ``timestep`` is not that of ``scene`` (a picture or a write-back of one timestep's scene
+    with another's explanation would mix the two)."""
+    if (scene_name, timestep) != (scene.name, scene.timestep):
+        raise ArgumentError(argument, f"the explanation of {scene_name!r} t={timestep} does not "
+                                      f"belong to scene {scene.name!r} t={scene.timestep}")
+

@@ -35,7 +35,7 @@ from matplotlib.patches import FancyArrow, Patch, Rectangle
 from affordnav import arguments
 from affordnav.errors import ArgumentError
 from affordnav.explanation.joint import JointExplanation
-from affordnav.explanation.result import Explanation
+from affordnav.explanation.result import Explanation, check_belongs
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.knowledge.model import AffordanceInfo
 from affordnav.scene.model import Cell, Scene, SceneObject
@@ -142,7 +142,8 @@ def figure(
     scene: Scene, explanation: Explanation | JointExplanation, kb: KnowledgeBase | None = None
 ) -> Figure:
     """The matplotlib figure (for callers that want to embed or restyle it) of a single-change
-    or a joint explanation."""
+    or a joint explanation of ``scene`` (an ArgumentError for another scene's or timestep's)."""
+    check_belongs("explanation", explanation.scene_name, explanation.timestep, scene)
     kb = kb or bundled()
     labels = kb.vocabulary.affordances
     w, h = scene.map.width, scene.map.height

@@ -28,8 +28,8 @@ from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, Namespace, URIRef
 from rdflib.term import Node
 
 from affordnav import arguments
-from affordnav.errors import ArgumentError, OutputError
-from affordnav.explanation.result import Explanation, Factor
+from affordnav.errors import OutputError
+from affordnav.explanation.result import Explanation, Factor, check_belongs
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.scene.model import Scene
@@ -140,9 +140,7 @@ def _explained_scene(
     an ArgumentError naming ``argument`` if the explanation is of another scene or timestep."""
     from affordnav.scene.owl_io import scene_to_graph
 
-    if (scene_name, timestep) != (scene.name, scene.timestep):
-        raise ArgumentError(argument, f"the explanation of {scene_name!r} t={timestep} does not "
-                                      f"belong to scene {scene.name!r} t={scene.timestep}")
+    check_belongs(argument, scene_name, timestep, scene)
     graph = scene_to_graph(scene, kb)
     source = scene_ontology_iri(graph)
     target = URIRef(str(source) + suffix)
