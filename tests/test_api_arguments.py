@@ -18,6 +18,7 @@ from affordnav.explanation.joint import explain_joint
 from affordnav.explanation.stream import Explainer
 from affordnav.explanation.uncertainty import explain_uncertain
 from affordnav.outputs.query import run_query
+from affordnav.outputs.query_limits import QueryLimits
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = affordnav.load_scene(ROOT / "examples" / "library" / "scene_t000.owl")
@@ -167,6 +168,66 @@ def test_what_a_call_works_on_is_checked_first(call: Callable[[], object], messa
     with pytest.raises(ArgumentError) as caught:
         call()
     assert str(caught.value) == message
+
+
+@pytest.mark.parametrize(("bindings", "message"), [
+    ({"objectId": None}, "bindings: ?objectId: expected a str, int, float, bool, rdflib URIRef "
+                         "or Literal, got NoneType None"),
+    ({"objectId": [1, 2]}, "bindings: ?objectId: expected a str, int, float, bool, rdflib "
+                           "URIRef or Literal, got list [1, 2]"),
+    ({"objectId": b"cabinet_1"}, "bindings: ?objectId: expected a str, int, float, bool, "
+                                 "rdflib URIRef or Literal, got bytes b'cabinet_1'"),
+    ({"objectId": math.inf}, "bindings: ?objectId: inf is not a finite number"),
+    ({1: "cabinet_1"}, "bindings: each key must be a variable name such as 'objectId', got 1"),
+    ({"?": "cabinet_1"}, "bindings: each key must be a variable name such as 'objectId', "
+                         "got '?'"),
+], ids=lambda x: None)
+def test_a_binding_no_values_block_can_hold_is_named(bindings: dict[Any, Any],
+                                                     message: str) -> None:
+    """None, bytes and lists became literals that matched nothing (an empty answer), an int
+    key was a TypeError (exit 70), a non-finite float was blamed on '--bind'."""
+    for limits in (None, QueryLimits()):
+        with pytest.raises(ArgumentError) as caught:
+            run_query(LIBRARY, "factors-about-object", bindings, limits=limits)
+        assert str(caught.value) == message
+
+
+def test_a_blank_node_or_a_variable_is_no_binding() -> None:
+    """Both are strings to Python (rdflib terms subclass str): they were taken as literals."""
+    from rdflib import BNode, Variable
+
+    for value in (BNode("b0"), Variable("x")):
+        with pytest.raises(ArgumentError, match=r"^bindings: \?objectId: expected a str, .*, "
+                                                f"got {type(value).__name__} "):
+            run_query(LIBRARY, "factors-about-object", {"objectId": value})
+
+
+def test_a_parameter_left_unbound_is_worded_for_the_caller(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """The API's error told a Python caller to 'give --bind objectId=VALUE'; the command line
+    still says so, from ``affordnav query`` and ``affordnav store query`` alike."""
+    from affordnav.cli import main
+    from affordnav.outputs import store
+
+    needs = ("factors-about-object.rq: needs ?objectId (the object's id as a string, e.g. "
+             "cabinet_1): ")
+    for limits in (None, QueryLimits()):
+        with pytest.raises(UsageError) as caught:
+            run_query(LIBRARY, "factors-about-object", limits=limits)
+        assert str(caught.value) == needs + "pass bindings={'objectId': VALUE}"
+    explained, path = tmp_path / "t000.explained.owl", tmp_path / "s.store"
+    assert main(["explain", str(LIBRARY), "--format", "owl", "-o", str(explained)]) == 0
+    store.add(path, [explained])
+    capsys.readouterr()
+    with pytest.raises(UsageError) as caught:
+        store.query(path, "factors-about-object", limits=QueryLimits())
+    assert str(caught.value) == needs + "pass bindings={'objectId': VALUE}"
+    for argv in (["query", str(LIBRARY), "factors-about-object"],
+                 ["store", "query", str(path), "factors-about-object"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err == f"affordnav: {needs}give --bind objectId=VALUE\n", argv
 
 
 def test_explain_series_names_the_item_that_is_no_scene() -> None:

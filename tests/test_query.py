@@ -120,7 +120,8 @@ def test_unknown_binding_is_named(tmp_path: Path) -> None:
 
 
 def test_a_missing_parameter_is_named() -> None:
-    with pytest.raises(UsageError, match=r"needs \?objectId .*--bind objectId=VALUE"):
+    with pytest.raises(UsageError,
+                       match=r"needs \?objectId .*: pass bindings=\{'objectId': VALUE\}$"):
         query.run_query(BLOCKED, "factors-about-object")
 
 

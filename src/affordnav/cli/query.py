@@ -20,6 +20,7 @@ from affordnav.knowledge import vocab
 from affordnav.outputs import query_limits as limits_
 from affordnav.outputs import table
 from affordnav.outputs.query import (
+    MissingBindings,
     QueryResult,
     bundled_queries,
     lexical,
@@ -96,8 +97,11 @@ def run(args: argparse.Namespace) -> int:
         from affordnav.cli import knowledge
 
         kb = knowledge(args)
-    result = run_query(args.scene, args.query, parse_bindings(args.bind, args.bind_iri),
-                       limits=limits, kb=kb)
+    try:
+        result = run_query(args.scene, args.query, parse_bindings(args.bind, args.bind_iri),
+                           limits=limits, kb=kb)
+    except MissingBindings as exc:
+        raise exc.on_command_line() from None
     print(FORMATS[args.format](result), end="")
     return 0
 

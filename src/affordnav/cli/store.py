@@ -76,10 +76,14 @@ def run_add(args: argparse.Namespace) -> int:
 
 def run_query(args: argparse.Namespace) -> int:
     from affordnav.cli.query import FORMATS, parse_bindings, query_limits
+    from affordnav.outputs.query import MissingBindings
     from affordnav.outputs.store import query
 
-    result = query(args.store, args.query, parse_bindings(args.bind, args.bind_iri),
-                   limits=query_limits(args))
+    try:
+        result = query(args.store, args.query, parse_bindings(args.bind, args.bind_iri),
+                       limits=query_limits(args))
+    except MissingBindings as exc:
+        raise exc.on_command_line() from None
     print(FORMATS[args.format](result), end="")
     return 0
 

@@ -687,26 +687,67 @@ def _check(query: Query, source: str, text: str, info: QueryInfo,
     return _Prepared(query, source, text, frozenset(names), info, slices)
 
 
+class MissingBindings(UsageError):
+    """A query's declared parameters left unbound (exit code 2). ``needs`` names them with
+    their descriptions and ``names`` is their names, space-separated (an error's arguments
+    cross from a query's child process as strings); the message says how to bind them from
+    Python, and :meth:`on_command_line` is the same error worded for ``--bind``."""
+
+    def __init__(self, source: str, needs: str, names: str) -> None:
+        self.needs, self.names = needs, names
+        keys = ", ".join(f"{n!r}: VALUE" for n in names.split())
+        super().__init__(source, f"needs {needs}: pass bindings={{{keys}}}")
+        self.source = source
+
+    def on_command_line(self) -> UsageError:
+        flags = " ".join(f"--bind {n}=VALUE" for n in self.names.split())
+        return UsageError(self.source, f"needs {self.needs}: give {flags}")
+
+    def __reduce__(self) -> tuple[type[MissingBindings], tuple[str, str, str]]:  # type: ignore[override]
+        return (type(self), (self.source, self.needs, self.names))
+
+
 def check_bindings(
     prepared: _Prepared, bindings: Mapping[str, BindingValue]
 ) -> dict[str, Identifier]:
-    """The bindings as RDF terms keyed by variable name; a UsageError for a variable the query
-    does not have and for a declared parameter left unbound."""
+    """The bindings as RDF terms keyed by variable name: a UsageError for a variable the query
+    does not have, MissingBindings for a declared parameter left unbound, an ArgumentError
+    (naming ``bindings``) for a name or value no SPARQL ``VALUES`` block can hold."""
+    if not isinstance(bindings, Mapping):
+        raise ArgumentError("bindings", "expected a mapping of variable names to values, got "
+                                        f"{type(bindings).__name__} {bindings!r:.60}")
     init: dict[str, Identifier] = {}
     for name, value in bindings.items():
+        if not isinstance(name, str) or not name.lstrip("?$"):
+            raise ArgumentError("bindings", "each key must be a variable name such as "
+                                            f"'objectId', got {name!r:.60}")
         key = name[1:] if name[:1] in ("?", "$") else name
         if key not in prepared.variables:
             known = ", ".join(f"?{v}" for v in sorted(prepared.variables)) or "none"
             raise UsageError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
-        init[key] = value if isinstance(value, Identifier) else _literal(value)
+        init[key] = _term(key, value)
     missing = [p for p in prepared.info.parameters if p.name not in init]
     if missing:
         needs = "; ".join(
             f"?{p.name}" + (f" ({p.description})" if p.description else "") for p in missing
         )
-        flags = " ".join(f"--bind {p.name}=VALUE" for p in missing)
-        raise UsageError(prepared.source, f"needs {needs}: give {flags}")
+        raise MissingBindings(prepared.source, needs, " ".join(p.name for p in missing))
     return init
+
+
+def _term(key: str, value: object) -> Identifier:
+    """A binding's value as the IRI or literal a ``VALUES`` block holds: an rdflib ``URIRef``
+    or ``Literal`` as given, a str, int, finite float or bool as a literal. Anything else
+    (None, bytes, a list, a blank node, a variable) is refused: rdflib would have made a
+    literal of it that matches nothing, an empty answer with no word of why."""
+    if isinstance(value, (URIRef, Literal)):
+        return value
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ArgumentError("bindings", f"?{key}: {value!r} is not a finite number")
+    if isinstance(value, (str, int, float, bool)) and not isinstance(value, Identifier):
+        return Literal(value)
+    raise ArgumentError("bindings", f"?{key}: expected a str, int, float, bool, rdflib URIRef "
+                                    f"or Literal, got {type(value).__name__} {value!r:.60}")
 
 
 def bound_query(prepared: _Prepared, bindings: Mapping[str, BindingValue]) -> Query:
@@ -725,12 +766,6 @@ def bound_query(prepared: _Prepared, bindings: Mapping[str, BindingValue]) -> Qu
         "ValuesClause", var=[Variable(n) for n in names], value=[[init[n] for n in names]]
     )
     return _harden(translateQuery(parsed))
-
-
-def _literal(value: str | int | float | bool) -> Literal:
-    if isinstance(value, float) and not math.isfinite(value):
-        raise UsageError("--bind", f"{value!r} is not a finite number")
-    return Literal(value)
 
 
 def scene_graph(path: str | Path, kb: KnowledgeBase | None = None) -> Graph:
