@@ -338,10 +338,6 @@ def test_costs_come_from_the_tbox_not_python() -> None:
     ('an:Sofa a owl:Class ; rdfs:subClassOf an:SemanticObject ; rdfs:label "sofa"@en ; '
      "an:admitsAffordance an:Movable .", "an:Sofa", "has no cost rule in profile"),
     ("an:Chair an:admitsAffordance an:Cell .", "an:Chair", "not an affordance class"),
-    # an extension module that imports the TBox (or a scene) given as --tbox: it was reported
-    # as "exactly one cost profile must be the default, found 0"
-    ("<https://example.org/my-ext.owl> owl:imports <https://w3id.org/affordnav/affordnav.owl> .",
-     "owl:imports", "which affordnav does not follow: give the whole TBox"),
 ])
 def test_tbox_defects_name_the_term_and_the_reason(edit: str, term: str, reason: str) -> None:
     graph = _edited_tbox(edit)

@@ -32,11 +32,13 @@ from affordnav import arguments, resources
 from affordnav.errors import ShapesError, TBoxError
 from affordnav.knowledge import cache as disk
 from affordnav.knowledge.frozen import FrozenDict
+from affordnav.knowledge.imports import Dependency
 from affordnav.knowledge.model import CostProfile, Vocabulary
 
 if TYPE_CHECKING:
     from rdflib import Graph
 
+    from affordnav.knowledge.imports import Closure
     from affordnav.knowledge.rules import RuleProgram
 
 T = TypeVar("T")
@@ -72,6 +74,8 @@ class KnowledgeBase:
     queries: FrozenDict[str, str]
     _tbox_bytes: bytes = field(repr=False)
     _shapes_bytes: bytes = field(repr=False)
+    #: the modules the TBox imports and the catalogs that resolved them (in ``digest``)
+    imports: tuple[Dependency, ...] = field(default=(), repr=False)
     _lazy: _Lazy = field(default_factory=_Lazy, repr=False)
 
     def __reduce__(self) -> tuple[object, ...]:
@@ -158,12 +162,21 @@ class KnowledgeBase:
             else:
                 from affordnav.knowledge.rules import compile_rules
 
-                tbox = lazy.tbox if lazy.tbox is not None else _parse_tbox(
-                    self._tbox_bytes, self.tbox_path)
+                tbox = lazy.tbox if lazy.tbox is not None else self._read_tbox()
                 shapes = _parse_shapes(self._shapes_bytes, self.shapes_path)
                 rules = compile_rules(tbox, source=self.source)
                 disk.write(name, (list(tbox), list(shapes), rules))
             lazy.tbox, lazy.shapes, lazy.rules = tbox, shapes, rules
+
+
+    def _read_tbox(self) -> Graph:
+        """The TBox with its imported modules, parsed again; a TBoxError if a module or a
+        catalog changed since the digest was taken (what is built now is kept under it)."""
+        closure = _read_closure(self._tbox_bytes, self.tbox_path)
+        if closure.dependencies != self.imports:
+            raise TBoxError(self.source, "owl:imports", "a module it imports changed while "
+                            "affordnav was running; run again")
+        return closure.graph
 
 
 def _slug(key: str) -> str:
@@ -195,6 +208,20 @@ def _parse_tbox(data: bytes, path: Path) -> Graph:
         raise TBoxError(str(path), "file", f"is not RDF/XML ({reason[:200]})") from None
     _bind_prefixes(graph)
     return graph
+
+
+def _read_closure(data: bytes, path: Path) -> Closure:
+    """The TBox file's graph merged with every module it imports (``knowledge/imports.py``),
+    each module screened and parsed like the TBox."""
+    from affordnav.knowledge.imports import read_closure
+    from affordnav.knowledge.tbox import check_not_an_extension
+
+    root = _parse_tbox(data, path)
+    check_not_an_extension(root, str(path))
+    closure = read_closure(root, path, MAX_TBOX_BYTES - len(data), _parse_tbox)
+    if closure.graph is not root:
+        _bind_prefixes(closure.graph)
+    return closure
 
 
 #: ``@prefix`` / ``PREFIX`` tokens anywhere in a shapes file (an upper bound on its prefix
@@ -268,7 +295,7 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
     if stamp is not None:
         with _memo_lock:
             hit = _by_stamp.get(stamp)
-        if hit is not None:
+        if hit is not None and _imports_hold(hit.imports):
             return hit
     kb = _load(tbox_path, shapes_path)
     if stamp is not None:
@@ -301,19 +328,36 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
     h.update(_compiler_fingerprint())
     for part in (tbox_bytes, shapes_bytes, *(n.encode() + b"\0" + q for n, q in queries.items())):
         h.update(hashlib.sha256(part).digest())
+    files = f"{tbox_path.resolve()}\0{shapes_path.resolve()}"
+    # which modules the TBox imports depends on its bytes and on the files it names: kept
+    # under the files' digest, used only while every module and catalog is as recorded
+    imports_name = "imports-" + hashlib.sha256(f"{h.hexdigest()}\0{files}".encode()).hexdigest()
+    graph = None
+    imported = disk.read(imports_name)
+    if not (isinstance(imported, tuple) and all(isinstance(d, Dependency) for d in imported)
+            and _imports_hold(imported)):
+        closure = _read_closure(tbox_bytes, tbox_path)
+        graph, imported = closure.graph, closure.dependencies
+        disk.write(imports_name, imported)
+    for dep in imported:
+        h.update(f"{dep.path}\0{dep.sha256}\0".encode())
     digest = h.hexdigest()
-    key = f"{digest}\0{tbox_path.resolve()}\0{shapes_path.resolve()}"
+    key = f"{digest}\0{files}"
     with _memo_lock:
         hit = _memo.get(key)
     if hit is not None:
         return hit
     name = f"kb-{digest}"
     vocabulary = disk.read(name)
-    graph = None
     if not isinstance(vocabulary, Vocabulary):
         from affordnav.knowledge.tbox import vocabulary_from_graph
 
-        graph = _parse_tbox(tbox_bytes, tbox_path)
+        if graph is None:
+            closure = _read_closure(tbox_bytes, tbox_path)
+            if closure.dependencies != imported:
+                raise TBoxError(str(tbox_path), "owl:imports", "a module it imports changed "
+                                "while affordnav was reading it; run again")
+            graph = closure.graph
         vocabulary = vocabulary_from_graph(graph, source=str(tbox_path))
         disk.write(name, vocabulary)
     kb = KnowledgeBase(
@@ -324,6 +368,7 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
         queries=FrozenDict({n: q.decode("utf-8") for n, q in queries.items()}),
         _tbox_bytes=tbox_bytes,
         _shapes_bytes=shapes_bytes,
+        imports=imported,
     )
     kb._lazy.tbox = graph  # parsed already: the programs need not parse it again
     for profile in vocabulary.profiles.values():  # a criterion naming a missing query
@@ -332,6 +377,12 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
     with _memo_lock:
         _memo[key] = kb
     return kb
+
+
+def _imports_hold(imported: tuple[Dependency, ...]) -> bool:
+    from affordnav.knowledge.imports import unchanged
+
+    return not imported or unchanged(imported)
 
 
 def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:

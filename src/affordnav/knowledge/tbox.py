@@ -70,15 +70,23 @@ def parse_tbox(path: str | Path) -> Graph:
         raise TBoxError(str(p), "file", exc.reason) from None
 
 
+def check_not_an_extension(g: Graph, source: str) -> None:
+    """Refuse a graph that imports the affordnav ontology without being it: an extension
+    module or a scene given as the TBox. Its defects would be reported as the TBox's missing
+    data (no default profile, ...), and the files written with it would name it as the TBox,
+    so say what is wrong instead. (A TBox that imports modules is read with them:
+    ``knowledge/imports.py``; a module may import the TBox it extends.)"""
+    iri = URIRef(vocab.ONTOLOGY_IRI)
+    if (None, OWL.imports, iri) in g and (iri, RDF.type, OWL.Ontology) not in g:
+        raise TBoxError(source, "owl:imports",
+                        f"imports <{vocab.ONTOLOGY_IRI}> without being it: give the TBox itself "
+                        "(a copy of ontology/affordnav.owl with your edits, which may import "
+                        "your modules, or your ontology merged with it)")
+
+
 def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:
     """Build the vocabulary from a parsed TBox graph; ``source`` names it in errors."""
-    if (None, OWL.imports, URIRef(vocab.ONTOLOGY_IRI)) in g:
-        # an extension module or a scene given as --tbox: its defects would be reported as
-        # the TBox's missing data (no default profile, ...), so say what is wrong instead
-        raise TBoxError(source, "owl:imports",
-                        f"imports <{vocab.ONTOLOGY_IRI}>, which affordnav does not follow: give "
-                        "the whole TBox (a copy of ontology/affordnav.owl with your edits, or "
-                        "your ontology merged with it)")
+    check_not_an_extension(g, source)
     r = _Reader(g, source)
     affordance_iris = r.affordance_classes()
     affordances = {name_of(a): r.affordance_info(a) for a in affordance_iris}

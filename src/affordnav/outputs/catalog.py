@@ -7,7 +7,8 @@ named ``catalog-v001.xml`` in the folder of the file being opened and resolve ``
 attributes relative to that catalog. :func:`ensure_catalog` makes that catalog map the TBox's
 ontology IRI and version IRI (the names the bundled ``ontology/catalog-v001.xml`` maps to the
 TBox) to the TBox affordnav uses, by a relative path (an absolute ``file:`` URI where no
-relative path exists, e.g. another drive).
+relative path exists, e.g. another drive), and each module that TBox imports
+(``knowledge/imports.py``) under the IRIs it imports it by, so that the whole closure opens.
 
 A catalog already there is merged, never replaced: entries for other ontologies and every
 comment stay; an entry for the TBox IRI that resolves to an existing file stays as it is
@@ -26,20 +27,26 @@ import xml.etree.ElementTree as ET
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
-from urllib.parse import quote, urljoin, urlsplit
-from urllib.request import url2pathname
+from urllib.parse import quote
 
 from affordnav.errors import OutputError
+from affordnav.inputs.catalog import (
+    CATALOG_NAME,
+    CATALOG_NS,
+    MAX_CATALOG_BYTES,
+    URI,
+    CatalogUnreadable,
+    catalog_entries,
+    entries_and_bases,
+    local_file,
+    parse_catalog,
+)
 
 if TYPE_CHECKING:
     from affordnav.knowledge.base import KnowledgeBase
 
-CATALOG_NAME = "catalog-v001.xml"
-CATALOG_NS = "urn:oasis:names:tc:entity:xmlns:xml:catalog"
-MAX_CATALOG_BYTES = 1024 * 1024
 _OUR_ID = "affordnav"  # ids of the entries affordnav writes start with this word
-_URI = f"{{{CATALOG_NS}}}uri"
-_XML_BASE = "{http://www.w3.org/XML/1998/namespace}base"
+_URI = URI
 
 
 @cache
@@ -66,8 +73,8 @@ def _tbox_file(kb: KnowledgeBase | None) -> Path:
 
 
 def _names(kb: KnowledgeBase | None) -> tuple[str, ...]:
-    """The IRIs to map: the bundled catalog's for the bundled TBox; for another TBox (``--tbox``)
-    the affordnav ontology IRI the scenes import and that TBox's own version IRI."""
+    """The IRIs to map to the TBox: the bundled catalog's for the bundled TBox; for another TBox
+    (``--tbox``) the affordnav ontology IRI the scenes import and that TBox's own version IRI."""
     from affordnav.resources import tbox_path
 
     if kb is None or kb.tbox_path.resolve() == tbox_path().resolve():
@@ -80,41 +87,33 @@ def _names(kb: KnowledgeBase | None) -> tuple[str, ...]:
     return (vocab.ONTOLOGY_IRI, *([str(version)] if version is not None else []))
 
 
-def tbox_reference(folder: Path, kb: KnowledgeBase | None = None) -> str:
-    """The ``uri`` attribute that reaches the TBox from a catalog in ``folder``."""
+def _targets(kb: KnowledgeBase | None) -> list[tuple[str, str, Path]]:
+    """(entry id, IRI, file) of every entry affordnav writes: the TBox's names, then the
+    modules the TBox imports (``knowledge/imports.py``) under the IRIs it imports them by, so
+    that Protégé, opening a written scene, finds them too."""
     tbox = _tbox_file(kb)
+    out = [(_entry_id(i), name, tbox) for i, name in enumerate(_names(kb))]
+    modules = [d for d in (kb.imports if kb is not None else ()) if d.names]
+    for number, dep in enumerate(modules, start=1):
+        for k, name in enumerate(dep.names):
+            out.append((f"{_OUR_ID} TBox module {number}" + (f".{k + 1}" if k else ""), name,
+                        Path(dep.path)))
+    return out
+
+
+def reference(target: Path, folder: Path) -> str:
+    """The ``uri`` attribute that reaches ``target`` from a catalog in ``folder``."""
+    target = target.resolve()
     try:
-        relative = os.path.relpath(tbox, folder.resolve())
+        relative = os.path.relpath(target, folder.resolve())
     except ValueError:  # no relative path (another drive on Windows)
-        return tbox.as_uri()
+        return target.as_uri()
     return quote(Path(relative).as_posix())
 
 
-def catalog_entries(root: ET.Element, folder: Path) -> list[tuple[ET.Element, str]]:
-    """Every ``uri`` entry with the absolute URI it maps to (``xml:base`` on the way applied,
-    relative to the catalog's folder, as OASIS catalogs resolve them)."""
-    return [(e, urljoin(base, e.get("uri", ""))) for e, base in _entries_and_bases(root, folder)]
-
-
-def _entries_and_bases(root: ET.Element, folder: Path) -> list[tuple[ET.Element, str]]:
-    """Every ``uri`` entry with the base URI its ``uri`` attribute is resolved against."""
-    found: list[tuple[ET.Element, str]] = []
-
-    def walk(element: ET.Element, base: str) -> None:
-        base = urljoin(base, element.get(_XML_BASE, ""))
-        if element.tag == _URI:
-            found.append((element, base))
-        for child in element:
-            walk(child, base)
-
-    walk(root, folder.resolve().as_uri() + "/")
-    return found
-
-
-def local_file(uri: str) -> Path | None:
-    """The local path of a ``file:`` URI, else None."""
-    parts = urlsplit(uri)
-    return Path(url2pathname(parts.path)) if parts.scheme == "file" else None
+def tbox_reference(folder: Path, kb: KnowledgeBase | None = None) -> str:
+    """The ``uri`` attribute that reaches the TBox from a catalog in ``folder``."""
+    return reference(_tbox_file(kb), folder)
 
 
 def _read(path: Path) -> ET.Element:
@@ -128,20 +127,15 @@ def _read(path: Path) -> ET.Element:
         data = path.read_bytes()
     except OSError as exc:
         raise OutputError(name, f"cannot read the catalog ({exc.strerror or exc})") from None
-    if b"<!DOCTYPE" in data or b"<!ENTITY" in data:
-        raise OutputError(name, "holds a DOCTYPE or ENTITY declaration; affordnav merges only "
-                          "plain OASIS catalogs (remove the declaration or the file)")
-    parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True, insert_pis=True))
     try:
-        parser.feed(data)
-        root = parser.close()
-    except ET.ParseError as exc:
-        raise OutputError(name, f"is not well-formed XML ({exc}); affordnav will not merge "
-                          "its TBox entry into it: fix or remove the file") from None
-    if root.tag != f"{{{CATALOG_NS}}}catalog":
-        raise OutputError(name, f"is not an OASIS XML catalog (root element {root.tag!r}); "
-                          "affordnav will not merge its TBox entry into it")
-    return root
+        return parse_catalog(data)
+    except CatalogUnreadable as exc:
+        remedy = {"declaration": "; affordnav merges only plain OASIS catalogs (remove the "
+                                 "declaration or the file)",
+                  "xml": "; affordnav will not merge its TBox entry into it: fix or remove "
+                         "the file"}.get(exc.kind, "; affordnav will not merge its TBox entry "
+                                                   "into it")
+        raise OutputError(name, f"{exc}{remedy}") from None
 
 
 def check_catalog(folder: str | Path) -> None:
@@ -161,33 +155,33 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
     path = folder / CATALOG_NAME
     if not path.exists():
         return new_catalog(folder, kb)
-    reference = tbox_reference(folder, kb)
-    names = _names(kb)
     root = _read(path)
     prolog, epilog = _outside_root(path.read_bytes())
     changed = False
-    bases = dict((id(e), base) for e, base in _entries_and_bases(root, path.parent))
+    bases = dict((id(e), base) for e, base in entries_and_bases(root, path.parent))
     entries = catalog_entries(root, path.parent)
     taken = {e.get("id") for e in root.iter() if e.get("id") is not None}
-    for index, name in enumerate(names):
+    for entry_id, name, target in _targets(kb):
         mine = [(e, uri) for e, uri in entries if e.get("name") == name]
         if not mine:
             # ids are XML IDs, unique in the catalog: another TBox's version (a --tbox copy
             # written into the same folder) takes the next free one
-            candidates = itertools.chain([_entry_id(index)], (
-                f"{_entry_id(index)} {k}" for k in itertools.count(2)))
+            candidates = itertools.chain([entry_id], (
+                f"{entry_id} {k}" for k in itertools.count(2)))
             new_id = next(i for i in candidates if i not in taken)
             taken.add(new_id)
-            _append(root, ET.Element(_URI, {"id": new_id, "name": name, "uri": reference}))
+            _append(root, ET.Element(_URI, {"id": new_id, "name": name,
+                                            "uri": reference(target, folder)}))
             changed = True
             continue
         for entry, uri in mine:
-            target = local_file(uri)
-            reachable = target is not None and target.is_file()
+            found = local_file(uri)
+            reachable = found is not None and found.is_file()
             if not reachable and entry.get("id", "").startswith(_OUR_ID):
                 # relative to the folder, unless an xml:base around the entry says otherwise
                 here = bases[id(entry)] == path.parent.resolve().as_uri() + "/"
-                entry.set("uri", reference if here else _tbox_file(kb).as_uri())
+                entry.set("uri", reference(target, folder) if here else
+                          target.resolve().as_uri())
                 changed = True
     return _serialise(root, prolog, epilog) if changed else None
 
@@ -195,10 +189,10 @@ def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | Non
 def new_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes:
     """A catalog of affordnav's own entries only, for ``folder`` (which need not exist yet):
     what :func:`merged_catalog` writes where there is none."""
-    reference = tbox_reference(folder, kb)
     root = ET.Element(f"{{{CATALOG_NS}}}catalog", {"prefer": "public"})
-    for index, name in enumerate(_names(kb)):
-        ET.SubElement(root, _URI, {"id": _entry_id(index), "name": name, "uri": reference})
+    for entry_id, name, target in _targets(kb):
+        ET.SubElement(root, _URI, {"id": entry_id, "name": name,
+                                   "uri": reference(target, folder)})
     ET.indent(root, space="    ")
     return _serialise(root)
 
