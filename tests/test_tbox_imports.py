@@ -217,3 +217,21 @@ def test_a_scene_written_with_a_modular_tbox_opens_offline_as_protege_opens_it(
     assert result.returncode == 0, result.stdout + result.stderr
     line = next(x for x in result.stdout.splitlines() if x.startswith(f"{written}: "))
     assert ": OK (" in line and "missing import" not in result.stdout, result.stdout
+
+
+def test_a_module_replaced_by_a_fifo_is_read_again_and_refused(tmp_path: Path) -> None:
+    """A cached closure whose module became a FIFO is not waited on (a FIFO blocks a read
+    forever): the check that the closure still holds reads regular files only, bounded, and
+    the module read again is refused."""
+    tbox = tbox_with_module(tmp_path / "tbox")
+    load(tbox)
+    module = tmp_path / "tbox" / "sofa.owl"
+    module.unlink()
+    os.mkfifo(module)
+    with pytest.raises(TBoxError, match=r"sofa.owl: .*not a regular file"):
+        load(tbox)
+    module.unlink()
+    with open(module, "wb") as f:  # sparse: past the TBox limit without writing it
+        f.truncate(64 * 1024 * 1024)
+    with pytest.raises(TBoxError, match=r"exceeds the limit of \d+ bytes for a TBox module"):
+        load(tbox)

@@ -382,7 +382,7 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
 def _imports_hold(imported: tuple[Dependency, ...]) -> bool:
     from affordnav.knowledge.imports import unchanged
 
-    return not imported or unchanged(imported)
+    return not imported or unchanged(imported, MAX_TBOX_BYTES)
 
 
 def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:

@@ -98,9 +98,10 @@ def read_closure(root: Graph, root_path: Path, limit: int,
     return Closure(merged, tuple(read[k] for k in sorted(read)))
 
 
-def unchanged(dependencies: Iterable[Dependency]) -> bool:
+def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
     """Whether every recorded file still has the bytes it had (and an absent one is still
-    absent); reading one that cannot be read counts as changed."""
+    absent). A file that cannot be read, is no longer a regular file or has grown past
+    ``limit`` bytes counts as changed, unread: reading it again reports why."""
     for dep in dependencies:
         path = Path(dep.path)
         if dep.sha256 is None:
@@ -108,10 +109,13 @@ def unchanged(dependencies: Iterable[Dependency]) -> bool:
                 return False
             continue
         try:
-            data = path.read_bytes() if path.is_file() else None
+            if not path.is_file() or path.stat().st_size > limit:
+                return False
+            with path.open("rb") as f:
+                data = f.read(limit + 1)
         except OSError:
             return False
-        if data is None or hashlib.sha256(data).hexdigest() != dep.sha256:
+        if len(data) > limit or hashlib.sha256(data).hexdigest() != dep.sha256:
             return False
     return True
 
