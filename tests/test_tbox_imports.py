@@ -235,3 +235,54 @@ def test_a_module_replaced_by_a_fifo_is_read_again_and_refused(tmp_path: Path) -
         f.truncate(64 * 1024 * 1024)
     with pytest.raises(TBoxError, match=r"exceeds the limit of \d+ bytes for a TBox module"):
         load(tbox)
+
+
+# -- shapes that import the bundled shapes -------------------------------------------------
+
+MY_SHAPES = """\
+@prefix sh:   <http://www.w3.org/ns/shacl#> .
+@prefix owl:  <http://www.w3.org/2002/07/owl#> .
+@prefix an:   <https://w3id.org/affordnav/affordnav.owl#> .
+@prefix ex:   <https://example.org/my-shapes#> .
+
+<https://example.org/my-shapes> a owl:Ontology ;
+    owl:imports <https://w3id.org/affordnav/shapes> .
+
+ex:NoCabinetShape a sh:NodeShape ;
+    sh:targetClass an:Cabinet ;
+    sh:property [ sh:path an:objectId ; sh:pattern "^never$" ;
+                  sh:message "is a cabinet, which these shapes forbid" ] .
+"""
+
+
+@pytest.mark.parametrize("engine", ["native", "pyshacl"])
+def test_shapes_that_import_the_bundled_shapes_check_both(tmp_path: Path, engine: str) -> None:
+    """The file's own shape and every bundled shape apply, in both engines; before, the
+    import was ignored and a scene the bundled shapes refuse passed."""
+    from affordnav.validation.shacl import validate
+
+    shapes = tmp_path / "my.shapes.ttl"
+    shapes.write_text(MY_SHAPES, encoding="utf-8")
+    kb = load(None, shapes)
+    root = Path(__file__).resolve().parent.parent
+    library = validate(root / "examples" / "library" / "scene_t000.owl", source="t0",
+                       engine=engine, kb=kb)
+    assert not library.conforms
+    assert any("cabinet_1" in m and "which these shapes forbid" in m for m in library.messages)
+    bad = validate(root / "tests" / "data" / "bad_scenes" / "MapWidthShape.owl", source="bad",
+                   engine=engine, kb=kb)  # a bundled shape's violation
+    assert not bad.conforms
+    assert kb.shapes_imports and Path(kb.shapes_imports[-1].path) == \
+        Path(load().shapes_path).resolve()
+
+
+def test_a_shapes_import_that_cannot_be_read_is_a_shapes_error(tmp_path: Path) -> None:
+    from affordnav.errors import ShapesError
+
+    shapes = tmp_path / "my.shapes.ttl"
+    shapes.write_text(MY_SHAPES.replace("https://w3id.org/affordnav/shapes",
+                                        "https://example.org/elsewhere"), encoding="utf-8")
+    with pytest.raises(ShapesError, match=r"my.shapes.ttl: owl:imports: imports "
+                                          r"<https://example.org/elsewhere>, which no "
+                                          r"catalog-v001.xml beside it maps"):
+        load(None, shapes)

@@ -76,6 +76,8 @@ class KnowledgeBase:
     _shapes_bytes: bytes = field(repr=False)
     #: the modules the TBox imports and the catalogs that resolved them (in ``digest``)
     imports: tuple[Dependency, ...] = field(default=(), repr=False)
+    #: the same for the shapes
+    shapes_imports: tuple[Dependency, ...] = field(default=(), repr=False)
     _lazy: _Lazy = field(default_factory=_Lazy, repr=False)
 
     def __reduce__(self) -> tuple[object, ...]:
@@ -163,7 +165,7 @@ class KnowledgeBase:
                 from affordnav.knowledge.rules import compile_rules
 
                 tbox = lazy.tbox if lazy.tbox is not None else self._read_tbox()
-                shapes = _parse_shapes(self._shapes_bytes, self.shapes_path)
+                shapes = self._read_shapes()
                 rules = compile_rules(tbox, source=self.source)
                 disk.write(name, (list(tbox), list(shapes), rules))
             lazy.tbox, lazy.shapes, lazy.rules = tbox, shapes, rules
@@ -176,6 +178,14 @@ class KnowledgeBase:
         if closure.dependencies != self.imports:
             raise TBoxError(self.source, "owl:imports", "a module it imports changed while "
                             "affordnav was running; run again")
+        return closure.graph
+
+    def _read_shapes(self) -> Graph:
+        """The shapes with their imported modules, as :meth:`_read_tbox` reads the TBox."""
+        closure = _read_shapes_closure(self._shapes_bytes, self.shapes_path)
+        if closure.dependencies != self.shapes_imports:
+            raise ShapesError(str(self.shapes_path), "owl:imports", "a module it imports "
+                              "changed while affordnav was running; run again")
         return closure.graph
 
 
@@ -223,6 +233,27 @@ def _read_closure(data: bytes, path: Path) -> Closure:
         _bind_prefixes(closure.graph)
     return closure
 
+
+def _read_shapes_closure(data: bytes, path: Path) -> Closure:
+    """The shapes file's graph merged with every module it imports, each a Turtle file read
+    like the shapes; the bundled shapes' IRI resolves to the bundled file."""
+    from affordnav.knowledge.imports import read_closure
+
+    return read_closure(_parse_shapes(data, path), path, MAX_SHAPES_BYTES - len(data),
+                        _parse_shapes, error=ShapesError, what="shapes module",
+                        bundled={BUNDLED_SHAPES_IRI: resources.shapes_path()})
+
+
+def _may_import(turtle: bytes) -> bool:
+    """Whether a Turtle file may state an ``owl:imports`` (else it need not be parsed to know
+    it imports nothing): Turtle is UTF-8, and the predicate is written with the letters
+    ``imports`` unless an IRI spells them with ``\\u`` escapes."""
+    return b"imports" in turtle or b"\\u" in turtle or b"\\U" in turtle
+
+
+#: the ontology IRI of the bundled shapes (``shapes/scene.shapes.ttl``): shapes that extend
+#: them import it, and it resolves to the bundled file with no catalog
+BUNDLED_SHAPES_IRI = "https://w3id.org/affordnav/shapes"
 
 #: ``@prefix`` / ``PREFIX`` tokens anywhere in a shapes file (an upper bound on its prefix
 #: declarations): rdflib binds each in time linear in those before it, so 16 000 took 44 s
@@ -295,7 +326,7 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
     if stamp is not None:
         with _memo_lock:
             hit = _by_stamp.get(stamp)
-        if hit is not None and _imports_hold(hit.imports):
+        if hit is not None and _imports_hold(hit.imports) and _imports_hold(hit.shapes_imports):
             return hit
     kb = _load(tbox_path, shapes_path)
     if stamp is not None:
@@ -333,13 +364,18 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
     # under the files' digest, used only while every module and catalog is as recorded
     imports_name = "imports-" + hashlib.sha256(f"{h.hexdigest()}\0{files}".encode()).hexdigest()
     graph = None
-    imported = disk.read(imports_name)
-    if not (isinstance(imported, tuple) and all(isinstance(d, Dependency) for d in imported)
-            and _imports_hold(imported)):
+    recorded = disk.read(imports_name)
+    if (isinstance(recorded, tuple) and len(recorded) == 2
+            and all(isinstance(d, Dependency) for deps in recorded for d in deps)
+            and all(_imports_hold(deps) for deps in recorded)):
+        imported, shapes_imported = recorded
+    else:
         closure = _read_closure(tbox_bytes, tbox_path)
         graph, imported = closure.graph, closure.dependencies
-        disk.write(imports_name, imported)
-    for dep in imported:
+        shapes_imported = (_read_shapes_closure(shapes_bytes, shapes_path).dependencies
+                           if _may_import(shapes_bytes) else ())
+        disk.write(imports_name, (imported, shapes_imported))
+    for dep in (*imported, *shapes_imported):
         h.update(f"{dep.path}\0{dep.sha256}\0".encode())
     digest = h.hexdigest()
     key = f"{digest}\0{files}"
@@ -369,6 +405,7 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
         _tbox_bytes=tbox_bytes,
         _shapes_bytes=shapes_bytes,
         imports=imported,
+        shapes_imports=shapes_imported,
     )
     kb._lazy.tbox = graph  # parsed already: the programs need not parse it again
     for profile in vocabulary.profiles.values():  # a criterion naming a missing query

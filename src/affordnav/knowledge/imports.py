@@ -1,18 +1,20 @@
-"""A TBox's ``owl:imports``, followed to local files only: the closure a TBox is read as.
+"""``owl:imports`` of the TBox and of the shapes, followed to local files only: the closure
+each is read as.
 
-A knowledge engineer may keep part of a TBox in modules the TBox imports (Protégé writes them
-so, with a ``catalog-v001.xml`` beside the files mapping each module's IRI to its file).
-affordnav reads the TBox file and every module it imports, transitively, into one graph, and
+A knowledge engineer may keep part of a TBox (or of the shapes) in modules it imports (Protégé
+writes them so, with a ``catalog-v001.xml`` beside the files mapping each module's IRI to its
+file). affordnav reads the file and every module it imports, transitively, into one graph, and
 fetches nothing: an imported IRI is resolved, in this order, by
 
-1. an ontology already read (the TBox itself, a module, or one of their version IRIs): a
+1. an ontology already read (the file itself, a module, or one of their version IRIs): a
    module that imports the TBox it extends, or two modules importing each other;
 2. the first ``uri`` entry naming it in the ``catalog-v001.xml`` beside the importing file;
-3. a ``file:`` IRI, as the file it names.
+3. a bundled file the caller names for it (the bundled shapes, for shapes that extend them);
+4. a ``file:`` IRI, as the file it names.
 
-Anything else is a one-line TBoxError naming the importing file, ``owl:imports`` and the IRI:
-the module's axioms would otherwise be missing without a word. At most :data:`MAX_MODULES`
-files are read, together no more than the TBox size limit.
+Anything else is a one-line TBoxError (ShapesError) naming the importing file, ``owl:imports``
+and the IRI: the module's axioms would otherwise be missing without a word. At most
+:data:`MAX_MODULES` files are read, together no more than the caller's size limit.
 
 The result records every file it read or looked for (:class:`Dependency`), with a SHA-256 of
 its bytes (None for a catalog that was not there): the knowledge base's cache key includes
@@ -22,12 +24,12 @@ them, and :func:`unchanged` tells whether a recorded closure still holds without
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from affordnav.errors import SceneError, TBoxError
+from affordnav.errors import KnowledgeError, SceneError, TBoxError
 
 if TYPE_CHECKING:  # rdflib and the readers load with the first TBox that imports anything
     from rdflib import Graph
@@ -56,13 +58,17 @@ class Closure:
 
 
 def read_closure(root: Graph, root_path: Path, limit: int,
-                 parse: Callable[[bytes, Path], Graph]) -> Closure:
-    """``root`` (the parsed TBox file ``root_path``) merged with every module it imports;
-    ``parse`` reads a module's bytes (screened like the TBox), ``limit`` bounds all of them."""
+                 parse: Callable[[bytes, Path], Graph], *,
+                 error: type[KnowledgeError] = TBoxError, what: str = "TBox module",
+                 bundled: Mapping[str, Path] | None = None) -> Closure:
+    """``root`` (the parsed file ``root_path``) merged with every module it imports;
+    ``parse`` reads a module's bytes (screened like the root), ``limit`` bounds all of them,
+    ``error`` and ``what`` say what failed, ``bundled`` maps IRIs to bundled files."""
     from rdflib import OWL, Graph
 
     if not any(True for _ in root.triples((None, OWL.imports, None))):
         return Closure(root, ())
+    fail = _Failure(error, what)
     merged = Graph()
     for prefix, namespace in root.namespaces():
         merged.bind(prefix, namespace, override=False)
@@ -70,13 +76,13 @@ def read_closure(root: Graph, root_path: Path, limit: int,
     known = _ontologies(root)
     read: dict[str, Dependency] = {}
     budget = limit
-    pending = [(root_path, iri) for iri in _imported(root, root_path)]
+    pending = [(root_path, iri) for iri in _imported(root, root_path, fail)]
     seen_files = {str(root_path.resolve())}
     while pending:
         importer, iri = pending.pop(0)
         if iri in known:
             continue
-        path = _resolve(importer, iri, read)
+        path = _resolve(importer, iri, read, bundled or {}, fail)
         resolved = str(path.resolve())
         if resolved in seen_files:  # the same file under another IRI: read once
             known.add(iri)
@@ -85,17 +91,37 @@ def read_closure(root: Graph, root_path: Path, limit: int,
                 read[resolved] = Dependency(dep.path, dep.sha256, (*dep.names, iri))
             continue
         if len(seen_files) > MAX_MODULES:
-            raise TBoxError(str(importer), "owl:imports", f"imports more than {MAX_MODULES} "
-                            "modules in all; affordnav reads at most that many")
-        data = _read(path, budget, importer, iri)
+            raise error(str(importer), "owl:imports", f"imports more than {MAX_MODULES} "
+                        "modules in all; affordnav reads at most that many")
+        data = fail.read(path, budget, importer, iri)
         budget -= len(data)
         seen_files.add(resolved)
         read[resolved] = Dependency(resolved, hashlib.sha256(data).hexdigest(), (iri,))
         module = parse(data, path)
         known |= _ontologies(module) | {iri}
         merged += module
-        pending.extend((path, i) for i in _imported(module, path))
+        pending.extend((path, i) for i in _imported(module, path, fail))
     return Closure(merged, tuple(read[k] for k in sorted(read)))
+
+
+@dataclass(frozen=True)
+class _Failure:
+    """How a closure's errors are raised: the error class and the kind of module."""
+
+    error: type[KnowledgeError]
+    what: str
+
+    def read(self, path: Path, limit: int, importer: Path, iri: str,
+             what: str | None = None) -> bytes:
+        """A module's or catalog's bytes, read bounded; an error naming the importing file."""
+        from affordnav.inputs.files import read_input
+
+        try:
+            return read_input(path, limit=max(limit, 0), what=what or self.what,
+                              source=str(path))
+        except SceneError as exc:
+            raise self.error(str(importer), "owl:imports",
+                             f"imports <{iri}> from {path}: {exc.reason}") from None
 
 
 def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
@@ -132,20 +158,21 @@ def _ontologies(graph: Graph) -> set[str]:
     return out
 
 
-def _imported(graph: Graph, path: Path) -> list[str]:
+def _imported(graph: Graph, path: Path, fail: _Failure) -> list[str]:
     """The IRIs a graph imports, sorted (a literal or blank node is refused)."""
     from rdflib import OWL, URIRef
 
     out: set[str] = set()
     for value in graph.objects(None, OWL.imports):
         if not isinstance(value, URIRef):
-            raise TBoxError(str(path), "owl:imports", f"imports {value.n3()}, which is not an "
-                            "IRI")
+            raise fail.error(str(path), "owl:imports", f"imports {value.n3()}, which is not "
+                             "an IRI")
         out.add(str(value))
     return sorted(out)
 
 
-def _resolve(importer: Path, iri: str, read: dict[str, Dependency]) -> Path:
+def _resolve(importer: Path, iri: str, read: dict[str, Dependency],
+             bundled: Mapping[str, Path], fail: _Failure) -> Path:
     """The local file ``iri`` names for ``importer`` (see the module docstring)."""
     from affordnav.inputs.catalog import (
         CATALOG_NAME,
@@ -158,33 +185,22 @@ def _resolve(importer: Path, iri: str, read: dict[str, Dependency]) -> Path:
 
     catalog = importer.resolve().parent / CATALOG_NAME
     if catalog.is_file():
-        data = _read(catalog, MAX_CATALOG_BYTES, importer, iri, what="catalog")
+        data = fail.read(catalog, MAX_CATALOG_BYTES, importer, iri, what="catalog")
         read[str(catalog)] = Dependency(str(catalog), hashlib.sha256(data).hexdigest())
         try:
             root = parse_catalog(data)
         except CatalogUnreadable as exc:
-            raise TBoxError(str(catalog), "catalog", f"{exc}; affordnav resolves the "
-                            f"owl:imports of {importer.name} through it") from None
+            raise fail.error(str(catalog), "catalog", f"{exc}; affordnav resolves the "
+                             f"owl:imports of {importer.name} through it") from None
         target = mapped_file(root, catalog.parent, iri)
         if target is not None:
             return target
     else:
         read[str(catalog)] = Dependency(str(catalog), None)
-    target = local_file(iri)
+    target = bundled.get(iri) or local_file(iri)
     if target is not None:
         return target
-    raise TBoxError(str(importer), "owl:imports",
-                    f"imports <{iri}>, which no {CATALOG_NAME} beside it maps to a local file; "
-                    "affordnav fetches nothing from the network: add a <uri name=\"...\" "
-                    "uri=\"FILE\"/> entry for it, or merge the module into the TBox")
-
-
-def _read(path: Path, limit: int, importer: Path, iri: str, what: str = "TBox module") -> bytes:
-    """A module's or catalog's bytes, read bounded; a TBoxError naming the importing file."""
-    from affordnav.inputs.files import read_input
-
-    try:
-        return read_input(path, limit=max(limit, 0), what=what, source=str(path))
-    except SceneError as exc:
-        raise TBoxError(str(importer), "owl:imports",
-                        f"imports <{iri}> from {path}: {exc.reason}") from None
+    raise fail.error(str(importer), "owl:imports",
+                     f"imports <{iri}>, which no {CATALOG_NAME} beside it maps to a local file; "
+                     "affordnav fetches nothing from the network: add a <uri name=\"...\" "
+                     "uri=\"FILE\"/> entry for it, or merge the module into the file")
