@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 from hypothesis import given
@@ -13,6 +14,8 @@ from affordnav.explanation import verbalize
 from affordnav.explanation.result import Candidate, Factor, Status
 from affordnav.knowledge.base import bundled
 from affordnav.scene.relations import Relation
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True)
@@ -26,6 +29,7 @@ class _Aff:
     verb: str
     past_participle: str
     unfulfilled_label: str
+    performed_by_object: bool = False
 
 
 @dataclass(frozen=True)
@@ -39,7 +43,8 @@ VOCAB = _Vocab(
     affordances={
         "openable": _Aff("openable", "open", "opened", "closed"),
         "movable": _Aff("movable", "move", "moved", "not moved"),
-        "can_step_aside": _Aff("can step aside", "step aside", "stepped aside", "in the way"),
+        "can_step_aside": _Aff("can step aside", "step aside", "stepped aside", "in the way",
+                               performed_by_object=True),
     },
 )
 
@@ -93,6 +98,32 @@ def test_person_is_asked_to_act_itself() -> None:
     assert verbalize.descriptive(PERSON, "bookshelf", vocab=VOCAB) == (
         "I cannot continue because the person in front of me is in the way."
     )
+
+
+def test_who_acts_is_the_tboxs_word_not_the_labels(tmp_path: Path) -> None:
+    """The mood came from the English label starting "can ": a label edit turned the person's
+    request into "Please step aside the person …", and no other affordance could be asked of
+    its object. It is ``an:performedByObject`` on the affordance class now."""
+    from affordnav.explanation.explainer import explain
+    from affordnav.validation.load import load
+    from kb_edits import edited_kb
+
+    person = "<performedByObject rdf:datatype=\"&xsd;boolean\">true</performedByObject>"
+    relabelled = edited_kb(tmp_path / "relabelled", [(
+        '<rdfs:label xml:lang="en">can step aside</rdfs:label>',
+        '<rdfs:label xml:lang="en">stepping aside</rdfs:label>')])
+    assert relabelled.vocabulary.affordances["can_step_aside"].performed_by_object
+    assert verbalize.suggestive(PERSON, "bookshelf", vocab=relabelled.vocabulary).startswith(
+        "Could the person in front of me please step aside")
+    movable = edited_kb(tmp_path / "movable", [(
+        "<unfulfilledStateLabel>not moved</unfulfilledStateLabel>",
+        f"<unfulfilledStateLabel>not moved</unfulfilledStateLabel>{person}")])
+    scene = load(ROOT / "examples" / "library" / "scene_t000.owl", kb=movable)
+    sentences = [f.sentence for f in explain(scene, kb=movable).factors]
+    assert "Could the cabinet in front of me please move so I can continue to the bookshelf?" \
+        in sentences, sentences
+    assert "Please open the cabinet in front of me so I can continue to the bookshelf." \
+        in sentences
 
 
 @pytest.mark.parametrize(

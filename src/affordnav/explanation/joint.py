@@ -221,8 +221,8 @@ def joint_request(
 
     "Please move the chair and the cart in front of me so I can continue to the bookshelf."
     "Please move and open the cabinet in front of me …". An affordance the object exercises
-    itself ("can step aside") is asked of it: "Could the person in front of me please step
-    aside …?".
+    itself (``an:performedByObject true``: "can step aside") is asked of it: "Could the person
+    in front of me please step aside …?".
     """
     if not members:
         raise ValueError("a joint request needs at least one member")
@@ -233,8 +233,8 @@ def joint_request(
     first: dict[str, JointMember] = {}
     for m in ordered:
         aff = vocab.affordances[m.affordance]
-        agentive = mid_sentence(aff.label).startswith("can ")
-        (asks if agentive else verbs).setdefault(m.object_id, []).append(aff.verb.strip())
+        asked_of = asks if aff.performed_by_object else verbs
+        asked_of.setdefault(m.object_id, []).append(aff.verb.strip())
         first.setdefault(m.object_id, m)
     done = [f"{_and(vs)} {_things(ms, names)}" for vs, ms in _by_verbs(verbs, first)]
     asked = [f"{_things(ms, names)} please {_and(vs)}" for vs, ms in _by_verbs(asks, first)]

@@ -858,7 +858,7 @@ def describe(
         thing = f"the {label(after, change.object_id)}"
         if not change.state:
             return f"{thing} is {aff.unfulfilled_label} again"
-        if aff.label.startswith("can "):
+        if aff.performed_by_object:  # "the person stepped aside", not "was stepped aside"
             return f"{thing} {aff.past_participle}"
         return f"{thing} was {aff.past_participle}"
     if isinstance(change, PutObject):

@@ -9,9 +9,9 @@ relation phrase seen from the robot ("in front of me") and the affordance's anno
 - counterfactual: "If the chair on my left were moved, my route would be 12 steps shorter."
 
 A *restoring* candidate (C0 = ∞, C < ∞) gives a route back; a *shortening* one (both finite,
-C < C0) saves cost. An affordance whose label reads "can <verb>" ("can step aside") is an
-ability of the object itself, so the object is asked to act ("Could the person in front of
-me please step aside …?") instead of being acted upon. See docs/sentences.md.
+C < C0) saves cost. An affordance the TBox marks ``an:performedByObject true`` ("can step
+aside") is an ability of the object itself, so the object is asked to act ("Could the person
+in front of me please step aside …?") instead of being acted upon. See docs/sentences.md.
 """
 
 from __future__ import annotations
@@ -38,6 +38,8 @@ class AffordanceLabels(Protocol):
     def past_participle(self) -> str: ...
     @property
     def unfulfilled_label(self) -> str: ...
+    @property
+    def performed_by_object(self) -> bool: ...
 
 
 class Labels(Protocol):
@@ -132,7 +134,7 @@ class _Parts:
         self.verb = aff.verb.strip()
         self.participle = aff.past_participle.strip()
         self.state = aff.unfulfilled_label.strip()
-        self.agentive = mid_sentence(aff.label).startswith("can ")
+        self.agentive = aff.performed_by_object
 
 
 def _saving(candidate: Candidate) -> str:

@@ -47,6 +47,9 @@ class AffordanceInfo:
     fulfilled_label: str
     unfulfilled_label: str
     effort: float
+    #: the object acts itself (``an:performedByObject true``): it is asked to ("Could the
+    #: person … please step aside?"), not acted upon
+    performed_by_object: bool = False
 
     def state_label(self, fulfilled: bool) -> str:
         """The name of the state: ``"open"`` / ``"closed"`` for openable."""

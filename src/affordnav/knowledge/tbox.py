@@ -205,6 +205,7 @@ class _Reader:
             fulfilled_label=self.text(iri, vocab.fulfilledStateLabel),
             unfulfilled_label=self.text(iri, vocab.unfulfilledStateLabel),
             effort=effort,
+            performed_by_object=bool(self.boolean(iri, vocab.performedByObject)),
         )
 
     def admitted(self, cls: URIRef, affordance_iris: Iterable[URIRef]) -> tuple[str, ...]:

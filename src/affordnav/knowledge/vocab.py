@@ -93,6 +93,7 @@ verb = AN.verb
 pastParticiple = AN.pastParticiple
 fulfilledStateLabel = AN.fulfilledStateLabel
 unfulfilledStateLabel = AN.unfulfilledStateLabel
+performedByObject = AN.performedByObject
 isDefaultProfile = AN.isDefaultProfile
 phrase = AN.phrase
 
