@@ -119,3 +119,29 @@ def test_unreadable_knowledge_files_are_one_line_errors(
 def test_the_knowledge_base_pickles_as_its_files(tmp_path: Path) -> None:
     kb = load(edited_tbox(tmp_path / "tbox"))
     assert pickle.loads(pickle.dumps(kb)) is kb  # same files, same process: the same object
+
+
+def test_the_compiled_schema_does_not_depend_on_the_hash_seed() -> None:
+    """Two class definitions of one class were ordered by frozenset inclusion, a partial
+    order: the compiled schema (and so the cached knowledge base's bytes) changed with
+    PYTHONHASHSEED."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from rdflib import Graph\n"
+        "from affordnav.knowledge.schema import build_schema\n"
+        "ttl = '''@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix ex: <urn:ex#> .\n"
+        "ex:C owl:equivalentClass [ owl:intersectionOf (ex:A ex:B) ],\n"
+        "    [ owl:intersectionOf (ex:D ex:E) ], [ owl:intersectionOf (ex:F ex:G) ] .'''\n"
+        "schema = build_schema([Graph().parse(data=ttl, format='turtle')])\n"
+        "print([sorted(map(str, c)) for _, c in schema.intersections])\n"
+    )
+    seen = set()
+    for seed in range(6):
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              timeout=120, env={**os.environ, "PYTHONHASHSEED": str(seed)})
+        assert done.returncode == 0, done.stderr
+        seen.add(done.stdout)
+    assert len(seen) == 1, seen

@@ -385,7 +385,7 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
         transitive=frozenset(r.transitive),
         domains={k: frozenset(v) for k, v in r.domain.items() if v},
         ranges={k: frozenset(v) for k, v in r.range.items() if v},
-        intersections=tuple(sorted(r.intersections)),
+        intersections=tuple(sorted(r.intersections, key=_intersection_key)),
         some=tuple(sorted(r.some)),
         only=tuple(sorted(r.only)),
         enumerations=tuple(sorted(r.enumerations)),
@@ -398,3 +398,10 @@ def has_schema(graph: Graph) -> bool:
     return any((None, p, None) in graph for p in SCHEMA_PREDICATES) or any(
         (None, RDF.type, t) in graph for t in SCHEMA_TYPES
     )
+
+
+def _intersection_key(entry: tuple[URIRef, frozenset[URIRef]]) -> tuple[str, list[str]]:
+    """A total order on (class, conjuncts): frozensets compare by inclusion, a partial order
+    under which ``sorted`` gave an order that changed with the hash seed."""
+    named, conjuncts = entry
+    return str(named), sorted(map(str, conjuncts))
