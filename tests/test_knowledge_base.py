@@ -134,9 +134,11 @@ def test_the_compiled_schema_does_not_depend_on_the_hash_seed() -> None:
         "from affordnav.knowledge.schema import build_schema\n"
         "ttl = '''@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix ex: <urn:ex#> .\n"
         "ex:C owl:equivalentClass [ owl:intersectionOf (ex:A ex:B) ],\n"
-        "    [ owl:intersectionOf (ex:D ex:E) ], [ owl:intersectionOf (ex:F ex:G) ] .'''\n"
+        "    [ owl:intersectionOf (ex:D ex:E) ], [ owl:intersectionOf (ex:F ex:G) ] ,\n"
+        "    [ owl:oneOf (ex:a ex:b) ], [ owl:oneOf (ex:c ex:d) ], [ owl:oneOf (ex:e) ] .'''\n"
         "schema = build_schema([Graph().parse(data=ttl, format='turtle')])\n"
         "print([sorted(map(str, c)) for _, c in schema.intersections])\n"
+        "print([sorted(map(str, c)) for _, c in schema.enumerations])\n"
     )
     seen = set()
     for seed in range(6):

@@ -388,7 +388,7 @@ def build_schema(graphs: Iterable[Graph]) -> Schema:
         intersections=tuple(sorted(r.intersections, key=_intersection_key)),
         some=tuple(sorted(r.some)),
         only=tuple(sorted(r.only)),
-        enumerations=tuple(sorted(r.enumerations)),
+        enumerations=tuple(sorted(r.enumerations, key=_intersection_key)),
         disjoint=frozenset(disjoint),
     )
 
@@ -401,7 +401,7 @@ def has_schema(graph: Graph) -> bool:
 
 
 def _intersection_key(entry: tuple[URIRef, frozenset[URIRef]]) -> tuple[str, list[str]]:
-    """A total order on (class, conjuncts): frozensets compare by inclusion, a partial order
-    under which ``sorted`` gave an order that changed with the hash seed."""
+    """A total order on (class, conjuncts or members): frozensets compare by inclusion, a
+    partial order under which ``sorted`` gave an order that changed with the hash seed."""
     named, conjuncts = entry
     return str(named), sorted(map(str, conjuncts))
