@@ -389,6 +389,29 @@ def _tbox_without(text: str) -> Callable[[Path], list[str]]:
     return case
 
 
+def _tbox_importing(iri: str) -> Callable[[Path], list[str]]:
+    """``info`` with a TBox copy whose ontology header imports ``iri`` (no catalog maps it)."""
+    def case(tmp: Path) -> list[str]:
+        data = (ROOT / "ontology" / "affordnav.owl").read_text(encoding="utf-8")
+        end = data.rindex("</rdf:RDF>")
+        path = tmp / "tbox.owl"
+        path.write_text(data[:end] + f'<owl:Ontology rdf:about="&an;"><owl:imports '
+                        f'rdf:resource="{iri}"/></owl:Ontology>\n' + data[end:], encoding="utf-8")
+        return ["--tbox", str(path), str(JSON)]
+    return case
+
+
+def _shapes_importing(iri: str) -> Callable[[Path], list[str]]:
+    """``info`` with shapes of their own that import ``iri`` (no catalog maps it)."""
+    def case(tmp: Path) -> list[str]:
+        path = tmp / "shapes.ttl"
+        path.write_text(f"<urn:my-shapes> a <http://www.w3.org/2002/07/owl#Ontology> ;\n"
+                        f"    <http://www.w3.org/2002/07/owl#imports> <{iri}> .\n",
+                        encoding="utf-8")
+        return ["--shapes", str(path), str(JSON)]
+    return case
+
+
 def _class_chain(n: int) -> bytes:
     """n owl:Class elements, each rdfs:subClassOf the one before (n²/2 pairs once closed)."""
     return b"".join(b'<owl:Class rdf:about="urn:x:c%d"><rdfs:subClassOf rdf:resource="urn:x:c%d"/>'
@@ -732,6 +755,15 @@ HOSTILE: list[Bad] = [
         _tbox_with_chain(2000), 2,
         r"\S*tbox.owl: class hierarchy: more than 1000000 class-superclass pairs once closed "
         r"transitively", names="tbox.owl"),
+    Bad("tbox-import-not-local", "TBox", "--tbox importing a module no catalog maps", "info",
+        _tbox_importing("https://example.org/my-module.owl"), 2,
+        r"\S*tbox.owl: owl:imports: imports <https://example.org/my-module.owl>, which no "
+        r"catalog-v001.xml beside it maps to a local file; affordnav fetches nothing from the "
+        r"network", names="tbox.owl"),
+    Bad("shapes-import-not-local", "file", "--shapes importing shapes no catalog maps", "info",
+        _shapes_importing("https://example.org/more.shapes.ttl"), 2,
+        r"\S*shapes.ttl: owl:imports: imports <https://example.org/more.shapes.ttl>, which no "
+        r"catalog-v001.xml beside it maps to a local file", names="shapes.ttl"),
     Bad("shapes-many-prefixes", "file", "--shapes declaring 1 025 more prefixes", "info",
         _shapes_with_prefixes(1025), 2,
         r"\S*shapes.ttl: file: refused: more than 1024 prefix declarations; the bundled shapes "
