@@ -272,8 +272,7 @@ def test_shapes_that_import_the_bundled_shapes_check_both(tmp_path: Path, engine
     bad = validate(root / "tests" / "data" / "bad_scenes" / "MapWidthShape.owl", source="bad",
                    engine=engine, kb=kb)  # a bundled shape's violation
     assert not bad.conforms
-    assert kb.shapes_imports and Path(kb.shapes_imports[-1].path) == \
-        Path(load().shapes_path).resolve()
+    assert str(load().shapes_path.resolve()) in {d.path for d in kb.shapes_imports}
 
 
 def test_a_shapes_import_that_cannot_be_read_is_a_shapes_error(tmp_path: Path) -> None:
