@@ -1,0 +1,285 @@
+"""Seeded random SWRL rule sets, class hierarchies and ABoxes, for comparing the engines.
+
+Each :class:`Block` is one independent problem — a small TBox (class and property axioms
+inside the native engine's fragment, docs/rules.md), a few rules and an ABox — over a
+vocabulary of its own (``http://example.org/r<i>#``). Blocks share no class, property or
+individual, so many of them merged into one ontology have exactly the entailments each has
+alone: one Pellet run (one JVM start) answers them all.
+
+What is generated, on purpose: class, object- and data-property atoms, ``sameAs`` and
+``differentFrom`` atoms, IRI and literal constants of several datatypes (integers in several
+lexical forms and derived types, decimals, doubles, floats, strings with and without
+``xsd:string``, language tags, booleans), rules whose heads feed other bodies (chains that need
+a fixpoint). What is not: anything the native engine refuses (built-ins, data ranges, class
+expressions as predicates) or leaves to Pellet by design (unions, cardinalities, functional
+properties, ``hasValue``): those are documented gaps, not divergences.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+
+from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, Namespace, URIRef
+from rdflib.collection import Collection
+from rdflib.term import Node
+
+from affordnav.knowledge.swrl import SWRL
+
+#: data values: equal values in different forms (the engines must compare by value), and
+#: values that look alike but are not equal in OWL 2 (double vs decimal, string vs tag)
+LITERALS: tuple[Literal, ...] = (
+    Literal("1", datatype=XSD.integer),
+    Literal("01", datatype=XSD.integer, normalize=False),
+    Literal("1", datatype=XSD.int),
+    Literal("1", datatype=XSD.nonNegativeInteger),
+    Literal("1.0", datatype=XSD.decimal, normalize=False),
+    Literal("1", datatype=XSD.decimal, normalize=False),
+    Literal("1.0E0", datatype=XSD.double, normalize=False),
+    Literal("1", datatype=XSD.double, normalize=False),
+    Literal("1", datatype=XSD.float, normalize=False),
+    Literal("2", datatype=XSD.integer),
+    Literal("2.5", datatype=XSD.decimal),
+    Literal("2.50", datatype=XSD.decimal, normalize=False),
+    Literal("2.5", datatype=XSD.double),
+    Literal("abc"),
+    Literal("abc", datatype=XSD.string),
+    Literal("abc", lang="en"),
+    Literal("true", datatype=XSD.boolean),
+    Literal("1", datatype=XSD.boolean, normalize=False),
+    Literal("false", datatype=XSD.boolean),
+)
+
+
+@dataclass
+class Block:
+    """One independent problem: TBox and rules in ``tbox``, facts in ``abox``."""
+
+    index: int
+    ns: Namespace
+    tbox: Graph = field(default_factory=Graph)
+    abox: Graph = field(default_factory=Graph)
+    rules: list[str] = field(default_factory=list)
+
+
+class RuleWriter:
+    """Writes rules in the OWL API's SWRL serialisation (what ``swrl.py`` parses)."""
+
+    def __init__(self, g: Graph, ns: Namespace) -> None:
+        self.g, self.ns = g, ns
+
+    def var(self, name: str) -> URIRef:
+        v = self.ns[f"v_{name}"]
+        self.g.add((v, RDF.type, SWRL.Variable))
+        return v
+
+    def atom(self, kind: str, pred: URIRef | None, *args: Node) -> BNode:
+        g, a = self.g, BNode()
+        types = {"class": SWRL.ClassAtom, "object": SWRL.IndividualPropertyAtom,
+                 "data": SWRL.DatavaluedPropertyAtom, "same": SWRL.SameIndividualAtom,
+                 "different": SWRL.DifferentIndividualsAtom}
+        g.add((a, RDF.type, types[kind]))
+        if kind == "class":
+            assert pred is not None
+            g.add((a, SWRL.classPredicate, pred))
+        elif pred is not None:
+            g.add((a, SWRL.propertyPredicate, pred))
+        for i, arg in enumerate(args, 1):
+            g.add((a, SWRL[f"argument{i}"], arg))
+        return a
+
+    def rule(self, label: str, body: list[BNode], head: list[BNode]) -> None:
+        g, imp = self.g, self.ns[label]
+        g.add((imp, RDF.type, SWRL.Imp))
+        g.add((imp, RDFS.label, Literal(label)))
+        for pred, atoms in ((SWRL.body, body), (SWRL.head, head)):
+            lst = BNode()
+            Collection(g, lst, list(atoms))
+            node = lst
+            while node != RDF.nil:
+                g.add((node, RDF.type, SWRL.AtomList))
+                node = g.value(node, RDF.rest)
+            g.add((imp, pred, lst))
+
+
+def block(rng: random.Random, index: int, literals: tuple[Literal, ...] = LITERALS) -> Block:
+    """A random problem over ``http://example.org/r<index>#``."""
+    ns = Namespace(f"http://example.org/r{index}#")
+    b = Block(index, ns)
+    t, a = b.tbox, b.abox
+    classes = [ns[f"C{i}"] for i in range(rng.randint(3, 6))]
+    oprops = [ns[f"p{i}"] for i in range(rng.randint(2, 4))]
+    dprops = [ns[f"d{i}"] for i in range(rng.randint(1, 3))]
+    people = [ns[f"a{i}"] for i in range(rng.randint(3, 6))]
+    lits = rng.sample(literals, rng.randint(2, 5))
+    for c in classes:
+        t.add((c, RDF.type, OWL.Class))
+    for p in oprops:
+        t.add((p, RDF.type, OWL.ObjectProperty))
+    for p in dprops:
+        t.add((p, RDF.type, OWL.DatatypeProperty))
+    # the class and property axioms of the fragment
+    for _ in range(rng.randint(0, 4)):
+        c, d = sorted(rng.sample(classes, 2))  # subclass edges upwards: no cycle
+        kind = rng.random()
+        if kind < 0.35:
+            t.add((c, RDFS.subClassOf, d))
+        elif kind < 0.45:
+            t.add((c, OWL.equivalentClass, d))
+        elif kind < 0.7:
+            r = BNode()
+            t.add((r, RDF.type, OWL.Restriction))
+            t.add((r, OWL.onProperty, rng.choice(oprops)))
+            t.add((r, OWL.someValuesFrom if rng.random() < 0.6 else OWL.allValuesFrom, d))
+            t.add((c, OWL.equivalentClass if rng.random() < 0.5 else RDFS.subClassOf, r))
+        else:
+            e = rng.choice([x for x in classes if x not in (c, d)])
+            inter = BNode()
+            Collection(t, lst := BNode(), [d, e])
+            t.add((inter, RDF.type, OWL.Class))
+            t.add((inter, OWL.intersectionOf, lst))
+            t.add((c, OWL.equivalentClass, inter))
+    for _ in range(rng.randint(0, 3)):
+        p, q = sorted(rng.sample(oprops, 2))
+        kind = rng.random()
+        if kind < 0.3:
+            t.add((p, RDFS.subPropertyOf, q))
+        elif kind < 0.5:
+            t.add((p, OWL.inverseOf, q))
+        elif kind < 0.65:
+            t.add((p, RDF.type, OWL.SymmetricProperty))
+        elif kind < 0.8:
+            t.add((p, RDF.type, OWL.TransitiveProperty))
+        else:
+            t.add((p, RDFS.domain if rng.random() < 0.5 else RDFS.range, rng.choice(classes)))
+    if len(dprops) > 1 and rng.random() < 0.3:
+        t.add((dprops[0], RDFS.subPropertyOf, dprops[1]))
+    if rng.random() < 0.2:
+        t.add((rng.choice(dprops), RDFS.domain, rng.choice(classes)))
+    if rng.random() < 0.25:
+        c, d = rng.sample(classes, 2)
+        t.add((c, OWL.disjointWith, d))
+    # the rules
+    w = RuleWriter(t, ns)
+    for r in range(rng.randint(1, 4)):
+        body, head, bound = _rule_atoms(rng, w, classes, oprops, dprops, people, lits)
+        if bound:
+            w.rule(f"rule{r}", body, head)
+            b.rules.append(f"rule{r}")
+    # the facts
+    for _ in range(rng.randint(2, 10)):
+        kind = rng.random()
+        x = rng.choice(people)
+        if kind < 0.3:
+            a.add((x, RDF.type, rng.choice(classes)))
+        elif kind < 0.65:
+            a.add((x, rng.choice(oprops), rng.choice(people)))
+        elif kind < 0.9:
+            a.add((x, rng.choice(dprops), rng.choice(lits)))
+        elif kind < 0.95:
+            a.add((x, OWL.sameAs, rng.choice(people)))
+        else:
+            y = rng.choice(people)
+            if y != x:
+                a.add((x, OWL.differentFrom, y))
+    for x in people:
+        a.add((x, RDF.type, OWL.NamedIndividual))
+    return b
+
+
+def _rule_atoms(rng: random.Random, w: RuleWriter, classes: list[URIRef], oprops: list[URIRef],
+                dprops: list[URIRef], people: list[URIRef], lits: list[Literal],
+                ) -> tuple[list[BNode], list[BNode], bool]:
+    """A DL-safe body and head; ``False`` when the body binds no variable."""
+    xs = [w.var(n) for n in ("x", "y", "z")]
+    vs = [w.var(n) for n in ("v", "u")]
+    body: list[BNode] = []
+    bound: set[URIRef] = set()
+    data_bound: set[URIRef] = set()
+
+    def ind() -> Node:
+        if bound and rng.random() < 0.5:
+            return rng.choice(sorted(bound))
+        if rng.random() < 0.15:
+            return rng.choice(people)
+        return rng.choice(xs)
+
+    for _ in range(rng.randint(1, 3)):
+        kind = rng.random()
+        if kind < 0.35:
+            x = ind()
+            body.append(w.atom("class", rng.choice(classes), x))
+            bound |= {x} & set(xs)
+        elif kind < 0.7:
+            x, y = ind(), ind()
+            body.append(w.atom("object", rng.choice(oprops), x, y))
+            bound |= {x, y} & set(xs)
+        else:
+            x = ind()
+            value: Node = rng.choice(vs) if rng.random() < 0.5 else rng.choice(lits)
+            body.append(w.atom("data", rng.choice(dprops), x, value))
+            bound |= {x} & set(xs)
+            data_bound |= {value} & set(vs)
+    if bound and rng.random() < 0.3:
+        x = rng.choice(sorted(bound))
+        other = rng.choice(sorted(bound) + people)
+        body.append(w.atom("same" if rng.random() < 0.5 else "different", None, x, other))
+    if not bound:
+        return body, [], False
+    head: list[BNode] = []
+    for _ in range(rng.randint(1, 2)):
+        kind = rng.random()
+        x = rng.choice(sorted(bound) + ([rng.choice(people)] if rng.random() < 0.1 else []))
+        if kind < 0.45:
+            head.append(w.atom("class", rng.choice(classes), x))
+        elif kind < 0.75:
+            head.append(w.atom("object", rng.choice(oprops), x, rng.choice(sorted(bound))))
+        elif kind < 0.95:
+            value = rng.choice(sorted(data_bound)) if data_bound and rng.random() < 0.6 \
+                else rng.choice(lits)
+            head.append(w.atom("data", rng.choice(dprops), x, value))
+        else:  # not sameAs(?x, ?x): Pellet 2 fails on it ("Could not remove fact")
+            others = sorted(bound - {x})
+            if others:
+                head.append(w.atom("same", None, x, rng.choice(others)))
+    return body, head, bool(head)
+
+
+def merged(blocks: list[Block]) -> tuple[Graph, Graph]:
+    """The blocks' TBoxes and ABoxes merged: (tbox, abox)."""
+    tbox, abox = Graph(), Graph()
+    tbox.add((URIRef("http://example.org/random-tbox"), RDF.type, OWL.Ontology))
+    for b in blocks:
+        tbox += b.tbox
+        abox += b.abox
+    return tbox, abox
+
+
+def in_block(fact: tuple[Node, Node, Node], b: Block) -> bool:
+    return str(fact[0]).startswith(str(b.ns))
+
+
+def clashes(b: Block) -> bool:
+    """Whether the native engine, saturating *every* class and property of the block (not
+    only the rules' vocabulary), finds a clash: an individual in two disjoint classes, or both
+    sameAs and differentFrom another. Such a block is inconsistent, and one inconsistent block
+    would make Pellet's answer for the whole merged batch an error."""
+    from affordnav.errors import ReasonerError
+    from affordnav.knowledge.rules import RuleVocabulary, compile_rules
+    from affordnav.reasoning.rules.native import FactStore, run_rules
+
+    program = compile_rules(b.tbox, b.abox)
+    schema = program.schema
+    classes = set(schema.superclasses) | {c for c, _ in schema.intersections}
+    props = {p for p in set(b.tbox.subjects()) | set(b.abox.predicates())
+             if isinstance(p, URIRef) and str(p).startswith(str(b.ns))}
+    props |= {OWL.sameAs, OWL.differentFrom}
+    vocab = RuleVocabulary(frozenset(classes), frozenset(props), frozenset(), frozenset())
+    store = FactStore(schema, vocab)
+    try:
+        store.load([b.abox], [b.tbox])
+        run_rules(store, program.rules)
+    except ReasonerError:
+        return True
+    return any((c, d) in schema.disjoint for types in store.types_of.values()
+               for c in types for d in types)
