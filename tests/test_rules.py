@@ -522,3 +522,87 @@ def test_pellet_without_java_is_reasoner_error(monkeypatch: pytest.MonkeyPatch) 
     with pytest.raises(ReasonerError, match="Java") as info:
         infer(basic_abox(), fixture("basic"), reasoner="pellet")
     assert "\n" not in str(info.value)
+
+
+# --- data values: literals compared as OWL 2 values ------------------------------------------
+
+INT = Literal("1", datatype=XSD.integer)
+VALUE_CASES = [
+    # (the ABox's value, the rule's constant, equal as OWL 2 data values)
+    (Literal("01", datatype=XSD.integer, normalize=False), Literal("1", datatype=XSD.int), True),
+    (Literal("1", datatype=XSD.nonNegativeInteger), INT, True),
+    (Literal("1.0", datatype=XSD.decimal, normalize=False),
+     Literal("1", datatype=XSD.decimal, normalize=False), True),
+    (Literal("2.50", datatype=XSD.decimal, normalize=False), Literal("2.5", datatype=XSD.decimal),
+     True),
+    (Literal("1.0", datatype=XSD.decimal, normalize=False), INT, True),  # Pellet: False
+    (Literal("abc", datatype=XSD.string), Literal("abc"), True),
+    (Literal("abc", lang="EN"), Literal("abc", lang="en"), True),  # Pellet: False
+    (Literal("1", datatype=XSD.boolean, normalize=False), Literal(True), True),
+    (Literal("1", datatype=XSD.double), INT, False),
+    (Literal("1", datatype=XSD.float), Literal("1", datatype=XSD.double), False),
+    (Literal("abc", lang="en"), Literal("abc"), False),
+    (Literal("2", datatype=XSD.integer), INT, False),
+]
+
+
+def value_rule_graphs(cases: list[tuple[Literal, Literal, bool]]) -> tuple[Graph, Graph]:
+    """One block per case: ``d(?x, constant) -> C(?x)`` and ``a d value``."""
+    from swrl_random import Block, RuleWriter, merged
+
+    blocks = []
+    for k, (stated, constant, _) in enumerate(cases):
+        ns = Namespace(f"http://example.org/value{k}#")
+        b = Block(k, ns)
+        b.tbox.add((ns.d, RDF.type, OWL.DatatypeProperty))
+        b.tbox.add((ns.C, RDF.type, OWL.Class))
+        w = RuleWriter(b.tbox, ns)
+        x = w.var("x")
+        w.rule("r", [w.atom("data", ns.d, x, constant)], [w.atom("class", ns.C, x)])
+        b.abox.add((ns.a, ns.d, stated))
+        blocks.append(b)
+    return merged(blocks)
+
+
+def matched(inferred: Graph, k: int) -> bool:
+    ns = Namespace(f"http://example.org/value{k}#")
+    return (ns.a, RDF.type, ns.C) in inferred
+
+
+def test_native_compares_literals_as_owl_values() -> None:
+    """A rule constant matches a stated value of the same OWL 2 data value in any lexical form
+    or datatype of its value space (``"1"^^xsd:int`` matched ``"01"^^xsd:integer`` only after
+    the fix; ``"abc"^^xsd:string`` the plain ``"abc"``); doubles, floats and decimals stay
+    apart, and a language tag is part of the value."""
+    tbox, abox = value_rule_graphs(VALUE_CASES)
+    got = infer(abox, tbox)
+    assert [matched(got, k) for k in range(len(VALUE_CASES))] == [e for *_, e in VALUE_CASES]
+
+
+def test_native_reports_a_derived_value_in_one_form() -> None:
+    """A head value equal to a stated one is not new, whatever its lexical form; a new one is
+    reported as the canonical term of its value (an integral decimal as an xsd:integer)."""
+    g = Graph()
+    g.add((S.d, RDF.type, EX.Door))
+    g.add((S.d, EX.hasAff, S.a))
+    g.add((S.a, RDF.type, EX.Openable))
+    g.add((S.a, EX.fulfilled, Literal(False)))
+    g.add((S.a, EX.priority, Literal("1.0", datatype=XSD.decimal, normalize=False)))
+    assert (S.a, EX.priority, INT) not in infer(g, fixture("basic"))
+    g.remove((S.a, EX.priority, None))
+    assert (S.a, EX.priority, INT) in infer(g, fixture("basic"))
+
+
+@pytest.mark.java
+def test_pellet_compares_rule_literals_as_values_but_two_cases() -> None:
+    """Pellet agrees with every case but two. In a SWRL atom it does not match an integer
+    constant against a decimal of the same value (its DL reasoning does:
+    ``∃d.{"1"^^xsd:integer}`` holds of ``a d "1.0"^^xsd:decimal``), nor language tags that
+    differ in case. OWL 2 makes each pair one value (xsd:integer ⊂ xsd:decimal; the value
+    space of rdf:PlainLiteral has lower-case tags), so the native engine matches them;
+    docs/rules.md."""
+    tbox, abox = value_rule_graphs(VALUE_CASES)
+    got = infer(abox, tbox, reasoner="pellet")
+    expected = [e for *_, e in VALUE_CASES]
+    expected[4] = expected[6] = False
+    assert [matched(got, k) for k in range(len(VALUE_CASES))] == expected

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Sequence
-from functools import lru_cache
 from math import inf
 
 from rdflib import OWL, RDF, Graph, Literal, URIRef
@@ -43,6 +42,7 @@ from affordnav.knowledge.swrl import (
     Term,
     Var,
 )
+from affordnav.reasoning.rules.values import canonical
 
 TYPE = RDF.type
 SAME = OWL.sameAs
@@ -54,26 +54,6 @@ _TYPE, _SAME, _DIFFERENT = str(TYPE), str(SAME), str(DIFFERENT)
 
 Fact = tuple[Node, URIRef, Node]
 Binding = dict[Var, Node]
-
-
-def canonical(value: Node) -> Node:
-    """A literal in rdflib's canonical lexical form of its value (``"0"^^xsd:boolean`` →
-    ``"false"``), so that facts are compared by value; other terms unchanged."""
-    if isinstance(value, Literal) and value.datatype is not None:
-        return _canonical_literal(value)
-    return value
-
-
-@lru_cache(maxsize=1 << 16)
-def _canonical_literal(value: Literal) -> Node:
-    if not value.ill_typed:
-        py = value.toPython()
-        if py is not value:
-            try:
-                return Literal(py, datatype=value.datatype)
-            except Exception:  # a value rdflib cannot re-serialise: keep the original form
-                return value
-    return value
 
 
 class FactStore:

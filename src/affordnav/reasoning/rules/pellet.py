@@ -22,15 +22,15 @@ import contextlib
 import io
 from collections import defaultdict
 from collections.abc import Iterator
-from decimal import Decimal
 
-from rdflib import OWL, RDF, RDFS, XSD, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 from rdflib.term import Node
 
 from affordnav.errors import ReasonerError
 from affordnav.knowledge.rules import RuleVocabulary as Vocabulary
 from affordnav.knowledge.swrl import without_disabled_rules
-from affordnav.reasoning.rules.native import Fact, canonical
+from affordnav.reasoning.rules.native import Fact
+from affordnav.reasoning.rules.values import canonical
 
 _ABOX_FALLBACK_IRI = "urn:x-affordnav-rules:abox"
 
@@ -85,18 +85,6 @@ def _stated(graphs: list[Graph], vocab: Vocabulary) -> set[Fact]:
     return out
 
 
-def _from_pellet(value: Node, declared_range: set[Node]) -> Node:
-    """Undo Pellet's numeric canonicalisation: it reports every owl:real value as
-    xsd:decimal (``1`` for ``"1"^^xsd:integer``). An integral decimal is the same value as the
-    integer; report it as xsd:integer unless the property's declared range is xsd:decimal."""
-    if (isinstance(value, Literal) and value.datatype == XSD.decimal
-            and XSD.decimal not in declared_range):
-        py = value.toPython()
-        if isinstance(py, (Decimal, float, int)) and float(py).is_integer():
-            return Literal(int(py), datatype=XSD.integer)
-    return value
-
-
 def _entailed(world_graph: Graph, vocab: Vocabulary) -> set[Fact]:
     """Facts over the head vocabulary in a reasoned world's rdflib view."""
     parents: dict[Node, set[Node]] = defaultdict(set)
@@ -141,9 +129,8 @@ def _entailed(world_graph: Graph, vocab: Vocabulary) -> set[Fact]:
             if not isinstance(s, URIRef) or not isinstance(o, (URIRef, Literal)):
                 continue
             if p in wanted:
-                if isinstance(o, Literal):
-                    rng = set(world_graph.objects(p, RDFS.range))
-                    facts.add((s, p, canonical(_from_pellet(o, rng))))
+                if isinstance(o, Literal):  # Pellet writes every owl:real value as a decimal
+                    facts.add((s, p, canonical(o)))
                     continue
                 facts.add((s, p, o))
                 if p in symmetric and isinstance(o, URIRef):
