@@ -606,3 +606,31 @@ def test_pellet_compares_rule_literals_as_values_but_two_cases() -> None:
     expected = [e for *_, e in VALUE_CASES]
     expected[4] = expected[6] = False
     assert [matched(got, k) for k in range(len(VALUE_CASES))] == expected
+
+
+def test_native_carries_a_universal_restriction_along_a_transitive_property() -> None:
+    """``a ∈ ∀p.D``, ``a p b`` and p transitive: ``b ∈ ∀p.D`` too (every p-successor of b
+    is one of a), so ``b`` is a ``C ≡ ∀p.D``, and so is c. Pellet concluded it, the native
+    engine did not (found by random rule sets)."""
+    from swrl_random import Block, RuleWriter
+
+    ns = Namespace("http://example.org/forall#")
+    b = Block(0, ns)
+    t = b.tbox
+    restriction = BNode()
+    t.add((ns.p, RDF.type, OWL.TransitiveProperty))
+    t.add((restriction, RDF.type, OWL.Restriction))
+    t.add((restriction, OWL.onProperty, ns.p))
+    t.add((restriction, OWL.allValuesFrom, ns.D))
+    t.add((ns.C, OWL.equivalentClass, restriction))
+    w = RuleWriter(t, ns)
+    x = w.var("x")
+    w.rule("mark", [w.atom("class", ns.C, x)], [w.atom("class", ns.Marked, x)])
+    b.abox.add((ns.a, RDF.type, ns.C))
+    b.abox.add((ns.a, ns.p, ns.b))
+    b.abox.add((ns.b, ns.p, ns.c))
+    got = values(infer(b.abox, t))
+    assert got == {(n, RDF.type, ns.Marked) for n in (ns.a, ns.b, ns.c)}
+    b.abox.remove((ns.a, RDF.type, ns.C))
+    b.abox.add((ns.b, RDF.type, ns.C))  # not backwards: a is not ∀p.D
+    assert values(infer(b.abox, t)) == {(n, RDF.type, ns.Marked) for n in (ns.b, ns.c)}

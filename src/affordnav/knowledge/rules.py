@@ -115,7 +115,7 @@ def rule_vocabulary(rules: Sequence[Rule], schema: Schema) -> RuleVocabulary:
                 classes.add(d)
                 props.add(p)
         for k, p, d in schema.only:
-            if d in classes:
+            if d in classes or (k in classes and p in schema.transitive):
                 classes.add(k)
                 props.add(p)
         for p in list(props):

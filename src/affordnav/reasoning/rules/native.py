@@ -87,7 +87,8 @@ class FactStore:
         self._only_by_prop: dict[URIRef, pairs] = defaultdict(list)
         self._only_by_key: dict[URIRef, pairs] = defaultdict(list)
         for k, p, d in schema.only:
-            if d in vocab.classes:
+            # ∀p.D feeds D (cls-avf) and, along a transitive p, ∀p.D itself
+            if d in vocab.classes or (k in vocab.classes and p in schema.transitive):
                 self._only_by_prop[p].append((k, d))
                 self._only_by_key[k].append((p, d))
 
@@ -218,8 +219,12 @@ class FactStore:
                     for x in list(self.subjects[p].get(s, ())):
                         push((x, TYPE, k))
                 for p, d in self._only_by_key.get(o, ()):  # type: ignore[call-overload]
+                    along = p in schema.transitive and o in classes
                     for y in list(self.objects[p].get(s, ())):
-                        push((y, TYPE, d))
+                        if d in classes:
+                            push((y, TYPE, d))
+                        if along:  # ∀p.D ⊑ ∀p.∀p.D for a transitive p
+                            push((y, TYPE, o))
                 for s2 in self.others(s):
                     push((s2, TYPE, o))
                 continue
@@ -241,7 +246,10 @@ class FactStore:
                         push((s, TYPE, k))
                 for k, d in self._only_by_prop.get(p, ()):
                     if s in self.instances.get(k, ()):
-                        push((o, TYPE, d))
+                        if d in classes:
+                            push((o, TYPE, d))
+                        if k in classes and p in schema.transitive:
+                            push((o, TYPE, k))
             for d in schema.domains.get(p, ()):
                 if d in classes and s not in instances[d]:
                     push((s, TYPE, d))
