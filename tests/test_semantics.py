@@ -133,3 +133,61 @@ def test_the_compiled_rules_follow_a_disabled_rule(tmp_path: Path) -> None:
     compiled = set(infer_scene(scene, abox, kb))
     assert compiled == set(infer(abox, kb))
     assert not any("InterventionCandidate" in str(o) for _s, _p, o in compiled)
+
+
+NAMED_INDIVIDUAL = '''
+    <swrl:Variable rdf:about="&var;y"/>
+    <swrl:Imp>
+        <rdfs:label>X_flag_when_one_is_passable</rdfs:label>
+        <swrl:body><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom>
+                <swrl:classPredicate rdf:resource="&an;PassableObject"/>
+                <swrl:argument1 rdf:resource="&var;x"/>
+            </swrl:ClassAtom></rdf:first>
+            <rdf:rest rdf:resource="&rdf;nil"/>
+        </swrl:AtomList></swrl:body>
+        <swrl:head><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom>
+                <swrl:classPredicate rdf:resource="&an;Flagged"/>
+                <swrl:argument1 rdf:resource="&an;front"/>
+            </swrl:ClassAtom></rdf:first>
+            <rdf:rest rdf:resource="&rdf;nil"/>
+        </swrl:AtomList></swrl:head>
+    </swrl:Imp>
+    <swrl:Imp>
+        <rdfs:label>X_all_passable_when_flagged</rdfs:label>
+        <swrl:body><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom>
+                <swrl:classPredicate rdf:resource="&an;Flagged"/>
+                <swrl:argument1 rdf:resource="&an;front"/>
+            </swrl:ClassAtom></rdf:first>
+            <rdf:rest><swrl:AtomList>
+                <rdf:first><swrl:ClassAtom>
+                    <swrl:classPredicate rdf:resource="&an;SemanticObject"/>
+                    <swrl:argument1 rdf:resource="&var;y"/>
+                </swrl:ClassAtom></rdf:first>
+                <rdf:rest rdf:resource="&rdf;nil"/>
+            </swrl:AtomList></rdf:rest>
+        </swrl:AtomList></swrl:body>
+        <swrl:head><swrl:AtomList>
+            <rdf:first><swrl:ClassAtom>
+                <swrl:classPredicate rdf:resource="&an;PassableObject"/>
+                <swrl:argument1 rdf:resource="&var;y"/>
+            </swrl:ClassAtom></rdf:first>
+            <rdf:rest rdf:resource="&rdf;nil"/>
+        </swrl:AtomList></swrl:head>
+    </swrl:Imp>
+'''
+
+
+def test_a_rule_naming_an_individual_is_refused(tmp_path: Path) -> None:
+    """``PassableObject(?x) -> Flagged(an:front)`` and ``Flagged(an:front) ^
+    SemanticObject(?y) -> PassableObject(?y)``: one passable object makes every object
+    passable. The table, computed over all patterns in one ABox, called a closed door passable
+    that the engine, on a scene with that door alone, did not; such rules are refused."""
+    kb = edited_kb(tmp_path, insert=NAMED_INDIVIDUAL)
+    with pytest.raises(TBoxError) as info:
+        object_semantics(kb)
+    message = str(info.value)
+    assert "X_all_passable_when_flagged" in message and "names the individual" in message
+    assert str(kb.source) in message and "\n" not in message

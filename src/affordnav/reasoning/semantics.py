@@ -41,6 +41,7 @@ if TYPE_CHECKING:
     from rdflib.term import Node
 
     from affordnav.knowledge.rules import RuleProgram
+    from affordnav.knowledge.swrl import Rule
     from affordnav.scene.model import Scene, SceneObject
 
 #: patterns per type computed ahead of use; a type with more (many affordances) is tabulated
@@ -94,6 +95,7 @@ def check_object_local(program: RuleProgram, source: str) -> None:
     local_links = frozenset({vocab.hasAffordance, vocab.affordanceOf, vocab.hasObject})
     local_data = frozenset({vocab.fulfilled})
     for rule in program.rules:
+        _check_no_named_individual(rule, source)
         objects: set[Var] = set()
         scenes: set[Var] = set()
         edges: dict[Var, set[Var]] = {}
@@ -146,6 +148,26 @@ def check_object_local(program: RuleProgram, source: str) -> None:
         if scenes & rule.head_variables():
             raise TBoxError(source, f"SWRL rule {rule.name}",
                             "concludes about the scene individual, not an object")
+
+
+def _check_no_named_individual(rule: Rule, source: str) -> None:
+    """A TBoxError if an atom of ``rule`` names an individual: ``Flagged(an:front)`` is one
+    fact shared by every object, so a rule concluding it from one object and another reading
+    it would pass a conclusion from object to object (the table, computed over all patterns
+    at once, made a closed door passable that the engine left closed)."""
+    from rdflib import URIRef
+
+    from affordnav.knowledge.swrl import atom_terms
+
+    for atom in rule.body + rule.head:
+        named = [t for t in atom_terms(atom) if isinstance(t, URIRef)]
+        if named:
+            raise TBoxError(
+                source, f"SWRL rule {rule.name}",
+                f"names the individual <{named[0]}> in {_describe(atom)}: a fact about a named "
+                "individual is shared by every object, so a rule may only use variables for "
+                "the object, its affordances and the scene (docs/rules.md)",
+            )
 
 
 def _describe(atom: object) -> str:
