@@ -126,6 +126,21 @@ def test_rejects_class_expression_and_data_range() -> None:
         parse_rules(g)
 
 
+def test_rejects_an_undeclared_variable() -> None:
+    """``?y`` written without its ``swrl:Variable`` declaration was read as the individual
+    <urn:swrl:var#y>, so the rule silently never fired (or concluded about that individual)."""
+    g = Graph()
+    atom = BNode()
+    g.add((atom, RDF.type, SWRL.ClassAtom))
+    g.add((atom, SWRL.classPredicate, EX.Door))
+    g.add((atom, SWRL.argument1, URIRef("urn:swrl:var#y")))
+    _one_atom_rule(g, atom, EX.Flagged)
+    g.add((next(g.subjects(RDF.type, SWRL.Imp)), RDFS.label, Literal("undeclared")))
+    with pytest.raises(RuleError, match=r"rule undeclared: <urn:swrl:var#y> is named as a rule "
+                                        "variable but not declared a swrl:Variable"):
+        parse_rules(g)
+
+
 def test_native_rejects_variable_bound_only_by_sameas() -> None:
     g = Graph()
     atom = BNode()

@@ -198,11 +198,19 @@ def _list_items(graph: Graph, head: Node, where: str) -> list[Node]:
     return items
 
 
-def _term(graph: Graph, node: Node, variables: set[Node]) -> Term:
+#: the namespace Protégé (the OWL API) names rule variables in
+VARIABLE_NAMESPACE = "urn:swrl:var#"
+
+
+def _term(graph: Graph, node: Node, variables: set[Node], where: str) -> Term:
     if isinstance(node, Literal):
         return node
     if node in variables or (node, RDF.type, SWRL.Variable) in graph:
         return Var(_node_label(node))
+    if isinstance(node, URIRef) and str(node).startswith(VARIABLE_NAMESPACE):
+        # an undeclared ?y was read as the individual <urn:swrl:var#y>: the rule never fired
+        raise RuleError(f"{where}: <{node}> is named as a rule variable but not declared a "
+                        "swrl:Variable, so it would be read as a named individual")
     if isinstance(node, URIRef):
         return node
     raise RuleError(f"atom argument {_node_label(node)} is neither a variable, an IRI nor a "
@@ -235,7 +243,7 @@ def _atom(graph: Graph, node: Node, variables: set[Node], where: str) -> Atom:
             raise RuleError(f"{where}: {message}")
 
     def arg(n: int) -> Term:
-        return _term(graph, _one(graph, node, SWRL[f"argument{n}"], where), variables)
+        return _term(graph, _one(graph, node, SWRL[f"argument{n}"], where), variables, where)
 
     if SWRL.ClassAtom in kinds:
         cls = _named(_one(graph, node, SWRL.classPredicate, where), "class predicate", where)
