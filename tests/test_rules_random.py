@@ -165,3 +165,33 @@ def test_a_rule_outside_the_table_is_refused_in_one_line(tmp_path: Path, atom: t
     assert "\n" not in message
     assert message.startswith(f"{kb.source}: SWRL rule X_outside: "), message
     assert reason_text in message, message
+
+
+@pytest.mark.java
+def test_documented_gap_reasoning_by_cases_over_equality() -> None:
+    """``C1(?z) ^ p(?x, ?y) ^ differentFrom(?z, ?x) -> C0(?z)``, ``a : C1``, ``b q c`` with
+    ``q ⊑ p`` and domain(q) = C0: either a = b, and a is C0 by the domain, or a ≠ b, and the
+    rule makes it C0. Pellet reasons by these cases; the native engine, which binds
+    differentFrom only to what is known different, does not (found by random rule sets; the
+    same gap as reasoning by cases over a union, docs/rules.md)."""
+    from rdflib import RDF, RDFS, Namespace
+
+    ns = Namespace("http://example.org/cases#")
+    b = sr.Block(0, ns)
+    w = sr.RuleWriter(b.tbox, ns)
+    for c in (ns.C0, ns.C1):
+        b.tbox.add((c, RDF.type, OWL.Class))
+    for p in (ns.p, ns.q):
+        b.tbox.add((p, RDF.type, OWL.ObjectProperty))
+    b.tbox.add((ns.q, RDFS.subPropertyOf, ns.p))
+    b.tbox.add((ns.q, RDFS.domain, ns.C0))
+    z, x, y = w.var("z"), w.var("x"), w.var("y")
+    w.rule("r", [w.atom("class", ns.C1, z), w.atom("object", ns.p, x, y),
+                 w.atom("different", None, z, x)], [w.atom("class", ns.C0, z)])
+    b.abox.add((ns.a, RDF.type, ns.C1))
+    b.abox.add((ns.b, ns.q, ns.c))
+    fact = (ns.a, RDF.type, ns.C0)
+    assert fact in values(infer(b.abox, b.tbox, reasoner="pellet"))
+    assert fact not in values(infer(b.abox, b.tbox))
+    b.abox.add((ns.a, OWL.differentFrom, ns.b))  # the case stated: the native engine follows
+    assert fact in values(infer(b.abox, b.tbox))
