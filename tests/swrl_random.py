@@ -52,7 +52,8 @@ LITERALS: tuple[Literal, ...] = (
 
 #: the values compared with Pellet: without integral decimals (Pellet's SWRL atoms keep them
 #: apart from integers, docs/rules.md "Data values") and without doubles and floats (Pellet
-#: 2 fails on some rules over them, "InternalReasonerException: Could not remove fact")
+#: 2 failed on some rules over them, "InternalReasonerException: Could not remove fact", and
+#: in one merged batch missed a conclusion it drew on the problem alone)
 PELLET_LITERALS: tuple[Literal, ...] = tuple(
     lit for lit in LITERALS
     if lit.datatype not in (XSD.double, XSD.float)
