@@ -405,18 +405,26 @@ def _ordered(a: Node, b: Node, strict: bool) -> bool:
     """``a < b`` (``a <= b``) as sh:lessThan compares; False where they cannot be compared."""
     if isinstance(a, BNode) or isinstance(b, BNode):
         return False
-    x: object = str(a) if isinstance(a, URIRef) else a
-    y: object = str(b) if isinstance(b, URIRef) else b
-    if isinstance(a, Literal) and isinstance(a.value, str):
-        x = a.value
-    if isinstance(b, Literal) and isinstance(b.value, str):
-        y = b.value
-    if isinstance(x, str) != isinstance(y, str):
+    x, x_text = _comparable(a)
+    y, y_text = _comparable(b)
+    if x_text != y_text:  # an IRI or string against a number, date, ...: not comparable
         return False
     try:
         return bool(x < y) if strict else bool(x <= y)  # type: ignore[operator]
     except TypeError:
         return False
+
+
+def _comparable(node: Node) -> tuple[object, bool]:
+    """What sh:lessThan compares for ``node`` and whether that is text: an IRI and a literal
+    with a string value compare as Python strings, any other literal by rdflib's ordering.
+    (Every rdflib term is a ``str``, so "is text" cannot be asked of the term itself: a
+    number against an IRI once compared as two strings and passed.)"""
+    if isinstance(node, URIRef):
+        return str(node), True
+    if isinstance(node, Literal) and isinstance(node.value, str):
+        return node.value, True
+    return node, False
 
 
 # -- other ---------------------------------------------------------------------------------

@@ -1,0 +1,91 @@
+"""The generic engine on random shapes graphs (not only random data), compared with pyshacl.
+
+``random_shapes.py`` draws a shapes graph using every SHACL Core target, path and component
+(and a few SPARQL-based constraints) and small data for it; both engines must give the same
+report (conforms, every result's focus node, path, value, source shape, component, severity
+and messages). Then one regression test per divergence the random graphs found, each on
+the smallest shapes and data that showed it.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+from pyshacl.errors import ReportableRuntimeError
+from rdflib import BNode, Graph
+from rdflib.namespace import SH
+
+from affordnav.validation import shacl
+from affordnav.validation.program import compile_shapes
+from affordnav.validation.shacl import ValidationResult, validate
+from random_shapes import ONTOLOGY, PREFIXES
+
+EX = "http://example.org/ns#"
+
+
+def _graph(text: str) -> Graph:
+    return Graph().parse(data=PREFIXES + text, format="turtle")
+
+
+def _key(node: object) -> str:
+    """Blank nodes compare by kind only (pyshacl clones them into its report)."""
+    return "_:b" if isinstance(node, BNode) else str(node)
+
+
+def _results(result: ValidationResult) -> Counter[tuple[str, ...]]:
+    g = result.report_graph
+    out: Counter[tuple[str, ...]] = Counter()
+    for r in g.objects(None, SH.result):
+        out[(
+            _key(g.value(r, SH.focusNode)),
+            _key(g.value(r, SH.sourceShape)),
+            str(g.value(r, SH.sourceConstraintComponent)),
+            str(g.value(r, SH.resultSeverity)),
+            _key(g.value(r, SH.value)),
+            "|".join(sorted(str(m) for m in g.objects(r, SH.resultMessage))),
+            _key(g.value(r, SH.resultPath)),
+        )] += 1
+    return out
+
+
+def _pyshacl(shapes: Graph, data: Graph, ontology: Graph) -> ValidationResult:
+    """Plain pyshacl, with no fallback: ``validate(engine="pyshacl")`` answers with the
+    generic engine where rdflib breaks, which would hide a divergence."""
+    program = compile_shapes(shapes, ontology, source="s.ttl")
+    return shacl._validate_pyshacl(program, shapes, ontology, data, "d.ttl", Path("."), None,
+                                   False)
+
+
+def agree(shapes_text: str, data_text: str) -> ValidationResult:
+    shapes, data, ontology = _graph(shapes_text), _graph(data_text), _graph(ONTOLOGY)
+    native = validate(data, source="d.ttl", shapes=shapes, ontology=ontology)
+    try:
+        reference = _pyshacl(shapes, data, ontology)
+    except (ReportableRuntimeError, TypeError) as exc:
+        # pyshacl stops at sh:lessThan on a blank node or an ill-typed literal (perhaps in a
+        # nested shape); SHACL calls it a violation, and so does the generic engine
+        # (docs/shapes.md)
+        assert "sh:lessThan" in shapes_text, exc
+        assert "to compare a BlankNode" in str(exc) or "not supported between" in str(exc)
+        return native
+    assert native.conforms == reference.conforms
+    assert _results(native) == _results(reference)
+    assert native.messages == reference.messages
+    return native
+
+
+# -- the divergences the random shapes found -----------------------------------------------
+
+
+def test_less_than_between_a_number_and_an_iri_is_a_violation() -> None:
+    """sh:lessThan(OrEquals) of a number against an IRI: the values cannot be compared, a
+    violation (SHACL 1.0 §4.5.3; pyshacl too). The engine took every rdflib term for text,
+    since each is a ``str``, and compared the number with the IRI's characters: no result."""
+    shapes = "ex:S a sh:PropertyShape ; sh:targetNode ex:n4 ; sh:path ex:q ; " \
+             "sh:lessThanOrEquals ex:q ."
+    result = agree(shapes, 'ex:n4 ex:q "7"^^xsd:decimal, ex:n4 .')
+    values = sorted(f[4] for f in _results(result))
+    assert values == ["7", EX + "n4"]
+    result = agree(shapes.replace("OrEquals", ""), "ex:n4 ex:q 1 ; ex:r ex:n0 .")
+    assert not result.conforms
