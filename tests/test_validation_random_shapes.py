@@ -13,10 +13,10 @@ from collections import Counter
 from pathlib import Path
 
 from pyshacl.errors import ReportableRuntimeError
-from rdflib import BNode, Graph
+from rdflib import BNode, Graph, URIRef
 from rdflib.namespace import SH
 
-from affordnav.validation import shacl
+from affordnav.validation import paths, shacl
 from affordnav.validation.program import compile_shapes
 from affordnav.validation.shacl import ValidationResult, validate
 from random_shapes import ONTOLOGY, PREFIXES
@@ -89,3 +89,31 @@ def test_less_than_between_a_number_and_an_iri_is_a_violation() -> None:
     assert values == ["7", EX + "n4"]
     result = agree(shapes.replace("OrEquals", ""), "ex:n4 ex:q 1 ; ex:r ex:n0 .")
     assert not result.conforms
+
+
+def test_a_modifier_of_a_modifier_is_valid_sparql_for_path() -> None:
+    """``$PATH`` of ``[ sh:zeroOrOnePath [ sh:oneOrMorePath ex:p ] ]`` was written ``<p>+?``,
+    which is no SPARQL: the shape was refused ("sh:select cannot be read"); pyshacl's own
+    rendering fails to parse too. It is ``(<p>+)?``, and gives the path's value nodes."""
+    nested = {
+        "[ sh:zeroOrOnePath [ sh:oneOrMorePath ex:p ] ]": "(<http://example.org/ns#p>+)?",
+        "[ sh:zeroOrMorePath [ sh:inversePath ex:p ] ]": "(^<http://example.org/ns#p>)*",
+        "[ sh:inversePath [ sh:inversePath ex:p ] ]": "^(^<http://example.org/ns#p>)",
+        "[ sh:inversePath ( ex:p ex:q ) ]":
+            "^(<http://example.org/ns#p> / <http://example.org/ns#q>)",
+    }
+    data = _graph("ex:a ex:p ex:b . ex:b ex:p ex:c . ex:c ex:q ex:d . ex:d ex:p ex:e .")
+    a = URIRef(EX + "a")
+    for text, sparql in nested.items():
+        shapes = _graph(f"""
+            ex:S a sh:PropertyShape ; sh:targetNode ex:a, ex:b, ex:d ; sh:path {text} ;
+                sh:sparql [ sh:select "SELECT $this ?value WHERE {{ $this $PATH ?value }}" ] .
+        """)
+        program = compile_shapes(shapes, Graph(), source="s.ttl")
+        shape = program.shapes[URIRef(EX + "S")]
+        assert shape.path is not None and paths.sparql(shape.path) == sparql
+        found = {(f.focus, f.value) for f in program.validate(data)}
+        expected = {(f, v) for f in (a, URIRef(EX + "b"), URIRef(EX + "d"))
+                    for v in paths.values(shape.path, f, lambda s, p: set(data.objects(s, p)),
+                                          lambda o, p: set(data.subjects(p, o)))}
+        assert found == expected and found

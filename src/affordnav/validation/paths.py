@@ -165,15 +165,25 @@ def _step(
 
 
 def sparql(path: Path, top: bool = True) -> str:
-    """The path in SPARQL 1.1 syntax, with full IRIs (for ``$PATH``)."""
+    """The path in SPARQL 1.1 syntax, with full IRIs (for ``$PATH``).
+
+    The operand of ``^`` and of a modifier is bracketed unless it is an IRI: the grammar
+    allows one modifier per primary (``<p>*?`` does not parse; ``(<p>*)?`` does) and no
+    ``^^``."""
     if isinstance(path, Predicate):
         return f"<{path.iri}>"
     if isinstance(path, Inverse):
-        return "^" + sparql(path.path, top=False)
+        return "^" + _primary(path.path)
     if isinstance(path, Repeat):
         mod = "*" if path.unbounded and path.least == 0 else "+" if path.unbounded else "?"
-        return sparql(path.path, top=False) + mod
+        return _primary(path.path) + mod
     joiner = " / " if isinstance(path, Sequence) else " | "
     parts = path.steps if isinstance(path, Sequence) else path.options
     text = joiner.join(sparql(p, top=False) for p in parts)
     return text if top else f"({text})"
+
+
+def _primary(path: Path) -> str:
+    """``path`` as a SPARQL PathPrimary: an IRI, or any other path in brackets."""
+    text = sparql(path, top=True)
+    return text if isinstance(path, Predicate) else f"({text})"
