@@ -117,3 +117,25 @@ def test_a_modifier_of_a_modifier_is_valid_sparql_for_path() -> None:
                     for v in paths.values(shape.path, f, lambda s, p: set(data.objects(s, p)),
                                           lambda o, p: set(data.subjects(p, o)))}
         assert found == expected and found
+
+
+def test_a_zero_length_path_in_sparql_reaches_a_literal_focus_node() -> None:
+    """``$this ex:p? ?value`` for a focus node that is a literal (the object of ex:r): the
+    literal itself is a value (pre-bound, SHACL 1.0 §5.6). The engine loaded only the
+    statements whose predicates the query names, so the literal was no node of the graph
+    pyoxigraph walks zero steps from: no result, where pyshacl reports one."""
+    shapes = """
+        ex:S a sh:PropertyShape ; sh:targetObjectsOf ex:r ; sh:path [ sh:zeroOrOnePath ex:p ] ;
+            sh:sparql [ sh:message "{?value}" ; sh:select '''SELECT $this ?value WHERE {
+                $this $PATH ?value . FILTER NOT EXISTS { ?value a ?t } }''' ] .
+    """
+    result = agree(shapes, "ex:a ex:r 5, ex:b . ex:b a ex:C .")
+    assert sorted(f[0] for f in _results(result)) == ["5"]
+    # the free query too (a node shape, its own path; a full validation runs it once)
+    node_shape = """
+        ex:S a sh:NodeShape ; sh:targetObjectsOf ex:r ; sh:sparql [ sh:message "{?value}" ;
+            sh:select '''SELECT $this ?value WHERE {
+                $this <http://example.org/ns#p>* ?value . }''' ] .
+    """
+    result = agree(node_shape, 'ex:a ex:r "x" . ex:x ex:p ex:y .')
+    assert [f[4] for f in _results(result)] == ["x"]

@@ -99,6 +99,23 @@ def test_the_predicates_a_query_reads() -> None:
         .predicates is None
 
 
+def test_a_path_of_zero_steps_from_this_or_a_constant_reads_every_predicate() -> None:
+    """pyoxigraph walks zero steps only from nodes of the graph it reads: a focus node (or a
+    constant) that occurs only in statements of other predicates must still be there."""
+    def reads(where: str) -> frozenset[str] | None:
+        return syntax.analyse(syntax.parse(f"SELECT $this WHERE {{ {where} }}", PREFIXES)) \
+            .predicates
+
+    for where in ("$this ex:p? ?x", "$this ex:p* ?x", "?x ex:p* $this", "?x (ex:p|ex:q?) ex:c",
+                  "$this ex:q/(ex:p*) ?x . ex:a ex:p* ?x", "$this (ex:p/ex:q?)? ?x",
+                  "$this ^(ex:p*) ?x", '"a" ex:p* ?x . $this ex:q ?x'):
+        assert reads(where) is None, where
+    for where in ("$this ex:p+ ?x", "$this ex:p/ex:q* ?x", "?t ex:p* ?x . $this a ?t",
+                  "$this a ?t . ?t ex:p* [ ex:q ?x ]", "$this (ex:p|ex:q)/ex:p? ex:c",
+                  "?x (ex:p|ex:q+) ex:c"):
+        assert reads(where) is not None, where
+
+
 def test_injection_never_touches_strings_comments_or_iris() -> None:
     text = 'SELECT $this WHERE { $this ex:p "{ $this }" . # { $this }\n ?x <urn:x?this> $this }'
     injected = syntax.inject_focus(syntax.parse(text, PREFIXES))

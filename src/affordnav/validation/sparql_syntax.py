@@ -134,6 +134,9 @@ class Triple:
     vars: set[str]
     predicates: set[str]  #: full IRIs of the predicates its path can follow
     any_predicate: bool  #: a variable predicate or a negated property set
+    #: its path may take zero steps from ``$this`` or a constant term: pyoxigraph then
+    #: matches only if that term is a node of the graph it reads (``analyse``)
+    zero_length: bool = False
 
 
 @dataclass
@@ -479,28 +482,47 @@ class _Parser:
     def triples(self, group: Group) -> None:
         """``TriplesSameSubjectPath ('.' TriplesSameSubjectPath?)*`` into ``group``."""
         while True:
+            fixed = self._constant_ahead()
             subject_vars, subject_triples = self.graph_node()
             group.elements.extend(subject_triples)
             if not self.at("}", ".", "{") and not self._at_pattern_keyword():
-                self.property_list(group, subject_vars)
+                self.property_list(group, subject_vars, fixed)
             if self.at("."):
                 self.next()
             if self.at("}", "{") or self._at_pattern_keyword() or self.peek() is None:
                 return
 
-    def property_list(self, group: Group, subject_vars: set[str]) -> None:
+    def _constant_ahead(self) -> bool:
+        """Whether the next graph node is an IRI or a literal (a blank node, ``[...]`` and a
+        collection stand for variables)."""
+        tok, after = self.peek(), self.peek(1)
+        if tok is None:
+            return False
+        return (tok.kind in ("iri", "pname", "string", "number")
+                or tok.word in ("TRUE", "FALSE")
+                or (tok.text == "(" and after is not None and after.text == ")")
+                or (tok.text in ("+", "-") and after is not None and after.kind == "number"))
+
+    def property_list(self, group: Group, subject_vars: set[str],
+                      subject_fixed: bool = False) -> None:
         while True:
             triple = Triple(set(subject_vars), set(), False)
             tok = self.peek()
+            zero_steps = False
             if tok is not None and tok.kind == "var":
                 triple.vars.add(self.next().var)
                 triple.any_predicate = True
             else:
-                self.path(triple)
+                zero_steps = self.path(triple)
             while True:
+                object_fixed = self._constant_ahead()
                 object_vars, object_triples = self.graph_node()
+                # an end that is $this (pre-bound) or a constant term, not a variable bound
+                # by the graph's own statements
+                fixed_end = (subject_fixed or object_fixed or THIS in subject_vars
+                             or THIS in object_vars)
                 group.elements.append(Triple(triple.vars | object_vars, set(triple.predicates),
-                                             triple.any_predicate))
+                                             triple.any_predicate, zero_steps and fixed_end))
                 group.elements.extend(object_triples)
                 if not self.at(","):
                     break
@@ -553,25 +575,29 @@ class _Parser:
             return set(), found
         raise SparqlSyntaxError(f"unexpected {tok.text!r} at offset {tok.start}")
 
-    def path(self, triple: Triple) -> None:
-        """A property path (alternatives, sequences, inverse, modifiers, negated sets)."""
-        self.path_sequence(triple)
+    def path(self, triple: Triple) -> bool:
+        """A property path (alternatives, sequences, inverse, modifiers, negated sets), and
+        whether it may take zero steps."""
+        zero = self.path_sequence(triple)
         while self.at("|"):
             self.next()
-            self.path_sequence(triple)
+            zero = self.path_sequence(triple) or zero
+        return zero
 
-    def path_sequence(self, triple: Triple) -> None:
-        self.path_element(triple)
+    def path_sequence(self, triple: Triple) -> bool:
+        zero = self.path_element(triple)
         while self.at("/"):
             self.next()
-            self.path_element(triple)
+            zero = self.path_element(triple) and zero
+        return zero
 
-    def path_element(self, triple: Triple) -> None:
+    def path_element(self, triple: Triple) -> bool:
+        zero = False
         if self.at("^"):
             self.next()
         tok = self.next()
         if tok.text == "(":
-            self.path(triple)
+            zero = self.path(triple)
             self.expect(")")
         elif tok.text == "!":
             triple.any_predicate = True
@@ -589,6 +615,8 @@ class _Parser:
         tok2 = self.peek()
         if tok2 is not None and tok2.text in ("*", "+", "?") and tok2.kind == "punct":
             self.next()
+            zero = zero or tok2.text != "+"
+        return zero
 
     # expressions
     def _starts_call(self) -> bool:
@@ -826,7 +854,10 @@ def analyse(query: Query) -> Analysis:
     any_predicate = False
     for triple in _triples(where):
         predicates |= triple.predicates
-        any_predicate = any_predicate or triple.any_predicate
+        # a path that may take zero steps from $this or a constant matches only if that
+        # term is a node of the graph pyoxigraph reads: every statement of the data is
+        # loaded (a literal focus node may be only the object of ex:r)
+        any_predicate = any_predicate or triple.any_predicate or triple.zero_length
     return Analysis(free, injectable, projects_this,
                     None if any_predicate else frozenset(predicates), forbidden)
 
