@@ -5,6 +5,12 @@ and constraint component (nested shapes, qualified value shapes with siblings, c
 severities, messages, deactivation) and a few SPARQL-based constraints; ``data_graph(rnd)``
 writes small data of several datatypes, language tags, ill-typed literals, blank nodes and a
 subclass chain in the data. Both draw on one small vocabulary so the shapes meet the data.
+
+Left out on purpose, where the engines differ for reasons docs/shapes.md gives: the inverse
+of a sequence, cycles of blank nodes (pyshacl's rendering of them depends on the order it
+met them in), one literal in two cases of language tag (``"Rex"@en``, ``"Rex"@EN``: one
+term to rdflib, rendered as either), ``LANG() = "en"`` and ``DATATYPE()`` of an integer
+subtype in SPARQL (pyoxigraph lower-cases tags and stores ``xsd:byte`` as ``xsd:integer``).
 """
 
 from __future__ import annotations
@@ -32,24 +38,39 @@ NODES = [f"ex:n{i}" for i in range(5)]
 LITERALS = [
     "1", "2", "5", '"x"^^xsd:integer', "2.5", '"7"^^xsd:decimal', "1.5e0", '"a"', '"b"',
     '"Rex"@en', '"rex"@en-GB', '"Rex"@fr', '"2019-05-01"^^xsd:date', '"2020-13-45"^^xsd:date',
-    "true", '"yes"^^xsd:boolean', '"12"', '"a\\nb"',
+    "true", '"yes"^^xsd:boolean', '"12"', '"a\\nb"', '"01"^^xsd:integer', '"Bello"@EN',
+    '"Rex"^^xsd:string', '"2019-05-01T10:00:00"^^xsd:dateTime', '"10:00:00"^^xsd:time',
+    "-3", '"NaN"^^xsd:double', '"INF"^^xsd:double', '"abc"^^ex:custom', '"1"^^xsd:boolean',
+    '"1.0"^^xsd:decimal', '"255"^^xsd:unsignedByte', '"300"^^xsd:byte', '""',
 ]
-BOUNDS = ["1", "2", "2.5", '"b"', '"2019-06-01"^^xsd:date', '"3"^^xsd:decimal', "1.0e0"]
+BOUNDS = ["1", "2", "2.5", '"b"', '"2019-06-01"^^xsd:date', '"3"^^xsd:decimal', "1.0e0",
+          '"2019-05-01T12:00:00"^^xsd:dateTime', '"09:00:00"^^xsd:time', '"x"^^xsd:integer']
 PATTERNS = ["^R", "x$", "ex", "^[0-9]+$", "rex", "^a|b$", "^a$", "N"]
 FLAGS = ["i", "m", "s", "x", "im", "q"]
 LANGUAGES = ['( "en" )', '( "en" "fr-CA" )', '( "EN" )', '( "*" )', '( "en-gb" )', '( "fr" )']
 DATATYPES = ["xsd:integer", "xsd:string", "xsd:boolean", "xsd:date", "rdf:langString",
-             "xsd:decimal", "rdfs:Literal", "xsd:double"]
+             "xsd:decimal", "rdfs:Literal", "xsd:double", "xsd:dateTime", "xsd:time",
+             "xsd:byte", "xsd:unsignedByte", "ex:custom", "xsd:anyURI"]
 KINDS = ["sh:IRI", "sh:BlankNode", "sh:Literal", "sh:BlankNodeOrIRI", "sh:BlankNodeOrLiteral",
          "sh:IRIOrLiteral"]
 SPARQL_NODE = [
     '''SELECT $this ?value WHERE { $this ex:p ?value . FILTER (isLiteral(?value)) }''',
     '''SELECT $this WHERE { $this a ex:B . FILTER NOT EXISTS { $this ex:q ?x } }''',
     '''SELECT $this ?path ?value WHERE { $this ?path ?value . FILTER (?path = ex:r) }''',
+    '''SELECT $this ?value WHERE { $this ex:q ?value .
+        FILTER (langMatches(lang(?value), "en")) }''',
+    '''SELECT $this (COUNT(?v) AS ?n) WHERE { $this ex:p ?v } GROUP BY $this
+        HAVING (COUNT(?v) > 1)''',
+    '''SELECT ?this WHERE { ?this a/rdfs:subClassOf* ex:A .
+        FILTER NOT EXISTS { ?this ex:p ?x } }''',
+    '''SELECT $this WHERE { OPTIONAL { $this ex:r ?x } FILTER (!BOUND(?x)) }''',
 ]
 SPARQL_PROPERTY = [
     '''SELECT $this ?value WHERE { $this $PATH ?value . FILTER (isIRI(?value)) }''',
     '''SELECT $this ?value WHERE { $this $PATH ?value . FILTER NOT EXISTS { ?value a ?t } }''',
+    '''SELECT $this ?value WHERE { $this $PATH ?value .
+        FILTER (isLiteral(?value) && datatype(?value) = xsd:string) }''',
+    '''SELECT $this WHERE { $this a ?t . FILTER NOT EXISTS { $this $PATH ?any } }''',
 ]
 
 
@@ -97,6 +118,8 @@ class _Shapes:
             kinds += ["minCount", "maxCount", "uniqueLang", "lessThan", "qualified", "minCount"]
         if depth < 2:
             kinds += ["not", "logic", "node", "property", "property"]
+            if not is_property:
+                kinds.append("siblings")
         for kind in rnd.sample(sorted(set(kinds)), rnd.randint(1, 3)):
             if kind == "class":
                 out.append("sh:class " + ", ".join(rnd.sample(CLASSES, rnd.randint(1, 2))))
@@ -146,6 +169,12 @@ class _Shapes:
                 out.append(f"sh:node {self.ref(depth, prop=False)}")
             elif kind == "property":
                 out.append(f"sh:property {self.ref(depth, prop=True)}")
+            elif kind == "siblings":  # qualified value shapes that must be disjoint
+                path = rnd.choice(PREDICATES)
+                for count in ("qualifiedMinCount", "qualifiedMaxCount"):
+                    out.append(f"sh:property [ sh:path {path} ; sh:qualifiedValueShape "
+                               f"{self.ref(depth + 1, prop=False)} ; sh:{count} "
+                               f"{rnd.randint(0, 2)} ; sh:qualifiedValueShapesDisjoint true ]")
             elif kind == "qualified":
                 out.append(f"sh:qualifiedValueShape {self.ref(depth + 1, prop=False)}")
                 if rnd.random() < 0.7:
@@ -162,12 +191,13 @@ class _Shapes:
         rnd = self.rnd
         out = []
         if rnd.random() < 0.2:
-            out.append(f"sh:severity {rnd.choice(['sh:Warning', 'sh:Info', 'sh:Violation'])}")
+            severity = rnd.choice(["sh:Warning", "sh:Info", "sh:Violation", "ex:Severe"])
+            out.append(f"sh:severity {severity}")
         if rnd.random() < 0.1:
             out.append(f"sh:deactivated {rnd.choice(['true', 'false'])}")
         if rnd.random() < 0.25:
             out.append(rnd.choice(['sh:message "bad {$this}"', 'sh:message "no"@en, "non"@fr',
-                                   'sh:message "value {?value}"']))
+                                   'sh:message "value {?value}"', 'sh:message "at {?path}"']))
         return out
 
     def body(self, is_property: bool, depth: int, path_depth: int = 0) -> str:
@@ -194,7 +224,8 @@ class _Shapes:
     def sparql(self, is_property: bool) -> str:
         rnd = self.rnd
         query = rnd.choice(SPARQL_PROPERTY if is_property else SPARQL_NODE)
-        message = rnd.choice(["", ' ; sh:message "sparql {?value}"'])
+        message = rnd.choice(["", ' ; sh:message "sparql {?value}"',
+                              ' ; sh:message "{$this} has {?n}"'])
         return f"sh:sparql [ sh:prefixes ex:onto ; sh:select '''{query}'''{message} ]"
 
     def top(self) -> str:
@@ -224,13 +255,16 @@ def shapes_graph(rnd: random.Random) -> str:
     gen = _Shapes(rnd)
     tops = [gen.top() for _ in range(rnd.randint(1, 3))]
     onto = ('ex:onto a owl:Ontology ; sh:declare [ sh:prefix "ex" ; '
-            'sh:namespace "http://example.org/ns#"^^xsd:anyURI ] .')
+            'sh:namespace "http://example.org/ns#"^^xsd:anyURI ] , [ sh:prefix "xsd" ; '
+            'sh:namespace "http://www.w3.org/2001/XMLSchema#"^^xsd:anyURI ] .')
     return "\n".join([onto, *tops, *gen.defs])
 
 
 def data_graph(rnd: random.Random) -> str:
     """Random small data: typed and untyped nodes, every kind of literal, blank nodes."""
     lines = ["ex:D rdfs:subClassOf ex:C ."]
+    if rnd.random() < 0.3:  # more of the hierarchy in the data, perhaps a cycle
+        lines.append(f"{rnd.choice(CLASSES)} rdfs:subClassOf {rnd.choice(CLASSES)} .")
     subjects = NODES + ["_:b0", "_:b1"]
     for node in subjects:
         for _ in range(rnd.choice([0, 1, 1, 2])):

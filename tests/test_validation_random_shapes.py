@@ -69,6 +69,9 @@ def agree(shapes_text: str, data_text: str) -> ValidationResult:
         assert "sh:lessThan" in shapes_text, exc
         assert "to compare a BlankNode" in str(exc) or "not supported between" in str(exc)
         return native
+    except ArithmeticError:  # pyshacl: a NaN against a decimal (the engine: a violation)
+        assert "NaN" in data_text
+        return native
     assert native.conforms == reference.conforms
     assert _results(native) == _results(reference)
     assert native.messages == reference.messages
@@ -139,3 +142,24 @@ def test_a_zero_length_path_in_sparql_reaches_a_literal_focus_node() -> None:
     """
     result = agree(node_shape, 'ex:a ex:r "x" . ex:x ex:p ex:y .')
     assert [f[4] for f in _results(result)] == ["x"]
+
+
+
+
+def test_a_nan_against_a_decimal_bound_is_a_violation_not_a_crash() -> None:
+    """``"NaN"^^xsd:double`` under ``sh:minInclusive 2.5`` (or sh:lessThan a decimal): rdflib
+    compares the float with a Decimal, which raises ``decimal.InvalidOperation``; the engine
+    stopped with that traceback (pyshacl too). No order holds for NaN: a violation (SHACL
+    1.0 §4.3: a value that cannot be compared fails), and ``engine="pyshacl"`` answers with
+    the generic engine's report, as for rdflib's other breakdowns."""
+    shapes, data, ontology = (_graph(
+        "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; sh:minInclusive 2.5 ."),
+        _graph('ex:a ex:p "NaN"^^xsd:double, 3 ; ex:q 2.5 .'), _graph(ONTOLOGY))
+    for engine in ("native", "pyshacl"):
+        result = validate(data, source="d.ttl", shapes=shapes, ontology=ontology,
+                          engine=engine)  # type: ignore[arg-type]
+        assert [f[4].lower() for f in _results(result)] == ["nan"], engine
+    pair = _graph("ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; "
+                  "sh:lessThan ex:q .")
+    result = validate(data, source="d.ttl", shapes=pair, ontology=ontology)
+    assert sorted(f[4].lower() for f in _results(result)) == ["3", "nan"]

@@ -411,7 +411,7 @@ def _ordered(a: Node, b: Node, strict: bool) -> bool:
         return False
     try:
         return bool(x < y) if strict else bool(x <= y)  # type: ignore[operator]
-    except TypeError:
+    except (TypeError, ArithmeticError):  # ArithmeticError: a NaN against a decimal
         return False
 
 

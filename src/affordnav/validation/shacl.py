@@ -180,9 +180,10 @@ def validate(
     try:
         return _validate_pyshacl(compiled, shapes_graph, ontology_graph, scene_graph, name,
                                  directory, focus, bulk_sparql)
-    except (RecursionError, OverflowError, TypeError, ValueError):
+    except (RecursionError, ArithmeticError, TypeError, ValueError):
         # rdflib's SPARQL evaluation breaks inside pyshacl on a few ill-formed literals
-        # (an "abc"^^xsd:integer coordinate, an integer of 5000 digits; docs/shapes.md):
+        # (an "abc"^^xsd:integer coordinate, an integer of 5000 digits; docs/shapes.md), and
+        # pyshacl's value ranges on a NaN against a decimal (decimal.InvalidOperation):
         # report what SPARQL defines there, which the generic engine computes, rather than
         # crash.
         return _validate_native(compiled, scene_graph, scene_graph, name, directory, focus)

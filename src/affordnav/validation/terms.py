@@ -6,7 +6,8 @@ Both engines must agree term by term, so the fiddly rules live in one place:
   types rdflib parses, the literal is well-typed (``"yes"^^xsd:boolean`` is not) and its
   Python value has the expected type;
 - ``compare``: the value-range and ``sh:lessThan`` comparisons, through rdflib's literal
-  ordering (``Literal.eq``, ``>``), which raises ``TypeError`` for incomparable values;
+  ordering (``Literal.eq``, ``>``), which raises ``TypeError`` for incomparable values (and
+  ``decimal.InvalidOperation`` for a NaN against a decimal);
 - ``string_value``: the string ``sh:pattern`` and the length constraints test;
 - ``Renderer``: pyshacl's ``stringify_node``, used in the default messages of shapes that
   have no ``sh:message`` (``Less than 1 values on <x>->ex:p``), with the namespace bindings
@@ -92,7 +93,9 @@ def in_range(v: Node, bound: Literal, accept: Callable[[int], bool]) -> bool:
         return False
     try:
         return accept(compare(v, bound))
-    except (TypeError, NotImplementedError):
+    except (TypeError, NotImplementedError, ArithmeticError):
+        # ArithmeticError: a NaN against an xsd:decimal (decimal.InvalidOperation), which
+        # no order holds for: a violation, as SHACL says of values that cannot be compared
         return False
 
 
