@@ -9,17 +9,22 @@ the smallest shapes and data that showed it.
 
 from __future__ import annotations
 
+import random
 from collections import Counter
 from pathlib import Path
 
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from pyshacl.errors import ReportableRuntimeError
 from rdflib import BNode, Graph, URIRef
 from rdflib.namespace import SH
 
+from affordnav.errors import AffordnavError, ShapesError
 from affordnav.validation import paths, shacl
 from affordnav.validation.program import compile_shapes
 from affordnav.validation.shacl import ValidationResult, validate
-from random_shapes import ONTOLOGY, PREFIXES
+from random_shapes import ONTOLOGY, PREFIXES, data_graph, shapes_graph
 
 EX = "http://example.org/ns#"
 
@@ -76,6 +81,36 @@ def agree(shapes_text: str, data_text: str) -> ValidationResult:
     assert _results(native) == _results(reference)
     assert native.messages == reference.messages
     return native
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1))
+def test_random_shapes_on_random_data_agree_with_pyshacl(seed: int) -> None:
+    rnd = random.Random(seed)
+    shapes = shapes_graph(rnd)
+    try:
+        compile_shapes(_graph(shapes), _graph(ONTOLOGY), source="s.ttl")
+    except ShapesError as exc:  # a shapes graph pyshacl refuses too (two sh:minCount, ...)
+        assert "\n" not in str(exc) and str(exc).startswith("s.ttl: ")
+        return
+    agree(shapes, data_graph(rnd))
+
+
+def test_the_generator_reaches_every_component() -> None:
+    """A fixed run of the generator uses every SHACL Core constraint and target it claims."""
+    text = "\n".join(shapes_graph(random.Random(seed)) for seed in range(150))
+    for word in ("targetClass", "targetNode", "targetSubjectsOf", "targetObjectsOf",
+                 "rdfs:Class, sh:NodeShape", "inversePath", "alternativePath", "zeroOrMorePath",
+                 "oneOrMorePath", "zeroOrOnePath", "sh:path (", "sh:class", "sh:datatype",
+                 "sh:nodeKind", "sh:minCount", "sh:maxCount", "sh:minInclusive",
+                 "sh:maxExclusive", "sh:minLength", "sh:maxLength", "sh:pattern", "sh:flags",
+                 "sh:languageIn", "sh:uniqueLang", "sh:equals", "sh:disjoint", "sh:lessThan ",
+                 "sh:lessThanOrEquals", "sh:not", "sh:and", "sh:or", "sh:xone", "sh:node ",
+                 "sh:property", "sh:qualifiedValueShape", "sh:qualifiedMinCount",
+                 "sh:qualifiedMaxCount", "sh:qualifiedValueShapesDisjoint", "sh:closed",
+                 "sh:ignoredProperties", "sh:hasValue", "sh:in", "sh:deactivated",
+                 "sh:severity", "sh:message", "sh:sparql", "$PATH"):
+        assert word in text, word
 
 
 # -- the divergences the random shapes found -----------------------------------------------
@@ -163,3 +198,39 @@ def test_a_nan_against_a_decimal_bound_is_a_violation_not_a_crash() -> None:
                   "sh:lessThan ex:q .")
     result = validate(data, source="d.ttl", shapes=pair, ontology=ontology)
     assert sorted(f[4].lower() for f in _results(result)) == ["3", "nan"]
+# -- what the engine refuses, it refuses in one line ---------------------------------------
+
+_REFUSED = {
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:rule [ a sh:TripleRule ] .": "SHACL rules",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:js [ sh:jsFunctionName 'f' ] .": "JavaScript",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:datatype xsd:integer, xsd:string .":
+        "at most one sh:datatype",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; sh:maxCount 1.5 .":
+        "non-negative",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; sh:minLength -2 .":
+        "non-negative",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path 'p' .": "literal",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ( ex:p ) .": "at least two",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:not ex:Missing ; sh:and ( ) .":
+        "non-empty RDF list",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:languageIn ( ex:en ) .": "string literals",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:ignoredProperties ( ex:p ) .":
+        "sh:closed must be",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; "
+    "sh:qualifiedMinCount 1 .": "need a sh:qualifiedValueShape",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:uniqueLang true .": "property shape",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select "
+    "'SELECT $this WHERE { $this ex:p ?x }' ] .": "undeclared prefix",
+}
+
+
+@pytest.mark.parametrize("text", sorted(_REFUSED))
+def test_a_shape_the_engine_cannot_run_is_refused_in_one_line(text: str) -> None:
+    with pytest.raises(ShapesError) as caught:
+        compile_shapes(_graph(text), Graph(), source="my.shapes.ttl")
+    message = str(caught.value)
+    assert isinstance(caught.value, AffordnavError)
+    assert message.startswith("my.shapes.ttl: ") and "\n" not in message
+    assert _REFUSED[text] in message
+    # the shape is named, unless the error is about the shapes graph as a whole
+    assert f"{EX}S" in message or message.startswith("my.shapes.ttl: shapes: ")
