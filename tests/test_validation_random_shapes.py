@@ -219,6 +219,9 @@ _REFUSED = {
     "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ex:p ; "
     "sh:qualifiedMinCount 1 .": "need a sh:qualifiedValueShape",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:uniqueLang true .": "property shape",
+    # found by fuzzing the random shapes: a TypeError from compiling (pyshacl has one too)
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern true .": "string literal",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern 1.5, \"^a\" .": "string literal",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select "
     "'SELECT $this WHERE { $this ex:p ?x }' ] .": "undeclared prefix",
 }

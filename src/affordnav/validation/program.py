@@ -804,6 +804,10 @@ class _Compiler:
             patterns = values(SH.pattern)
             if not all(isinstance(p, Literal) for p in patterns):
                 raise ValueError("sh:pattern must be a literal")
+            values_of = [getattr(p, "value", None) for p in patterns]
+            if any(v is not None and not isinstance(v, str) for v in values_of):
+                # sh:pattern true, 1.5: pyshacl stops with a TypeError
+                raise ValueError("sh:pattern must be a string literal (a regular expression)")
             flags_values = values(SH.flags)
             flags = 0
             if flags_values:
