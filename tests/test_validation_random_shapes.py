@@ -222,6 +222,8 @@ _REFUSED = {
     # found by fuzzing the random shapes: a TypeError from compiling (pyshacl has one too)
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern true .": "string literal",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern 1.5, \"^a\" .": "string literal",
+    'ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:pattern "([" .':
+        "sh:pattern '([' is not a regular expression: unterminated character set",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:sparql [ sh:select "
     "'SELECT $this WHERE { $this ex:p ?x }' ] .": "undeclared prefix",
 }

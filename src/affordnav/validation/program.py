@@ -819,7 +819,11 @@ class _Compiler:
                 assert isinstance(pattern, Literal)
                 value = pattern.value
                 source = str(value) if value is not None and len(value) > 1 else str(pattern)
-                compiled.append(re.compile(source, flags))
+                try:
+                    compiled.append(re.compile(source, flags))
+                except re.error as exc:  # say which parameter: "missing ), ..." alone did not
+                    raise ValueError(
+                        f"sh:pattern {source!r} is not a regular expression: {exc}") from None
             yield cc.PatternConstraint(tuple(patterns), tuple(compiled))  # type: ignore[arg-type]
         if SH.languageIn in predicates:
             found = values(SH.languageIn)
