@@ -233,7 +233,8 @@ class _Shapes:
         is_property = rnd.random() < 0.5
         if not is_property and rnd.random() < 0.15:  # an implicit class target
             cls = rnd.choice(["ex:B", "ex:C", "ex:D"])
-            return f"{cls} a rdfs:Class, sh:NodeShape ; {self.body(False, 0)} ."
+            kind = rnd.choice(["rdfs:Class", "owl:Class"])
+            return f"{cls} a {kind}, sh:NodeShape ; {self.body(False, 0)} ."
         name = self.name()
         kind = "sh:PropertyShape" if is_property else "sh:NodeShape"
         sparql = rnd.random() < 0.2

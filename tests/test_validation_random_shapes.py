@@ -100,7 +100,8 @@ def test_the_generator_reaches_every_component() -> None:
     """A fixed run of the generator uses every SHACL Core constraint and target it claims."""
     text = "\n".join(shapes_graph(random.Random(seed)) for seed in range(150))
     for word in ("targetClass", "targetNode", "targetSubjectsOf", "targetObjectsOf",
-                 "rdfs:Class, sh:NodeShape", "inversePath", "alternativePath", "zeroOrMorePath",
+                 "rdfs:Class, sh:NodeShape",
+                 "owl:Class, sh:NodeShape", "inversePath", "alternativePath", "zeroOrMorePath",
                  "oneOrMorePath", "zeroOrOnePath", "sh:path (", "sh:class", "sh:datatype",
                  "sh:nodeKind", "sh:minCount", "sh:maxCount", "sh:minInclusive",
                  "sh:maxExclusive", "sh:minLength", "sh:maxLength", "sh:pattern", "sh:flags",
@@ -198,6 +199,21 @@ def test_a_nan_against_a_decimal_bound_is_a_violation_not_a_crash() -> None:
                   "sh:lessThan ex:q .")
     result = validate(data, source="d.ttl", shapes=pair, ontology=ontology)
     assert sorted(f[4].lower() for f in _results(result)) == ["3", "nan"]
+def test_a_shape_that_is_an_owl_class_has_an_implicit_class_target() -> None:
+    """``ex:B a owl:Class, sh:NodeShape`` targets the instances of ex:B in pyshacl, which adds
+    ``owl:Class rdfs:subClassOf rdfs:Class`` to every shapes graph it reads; the engine took
+    only rdfs:Class (and its direct subclasses) and checked nothing. (It agreed with pyshacl
+    only after pyshacl had run on the same graph object, which the fixed-shapes tests do.)"""
+    shapes = "ex:B a owl:Class, sh:NodeShape ; sh:nodeKind sh:BlankNode ."
+    result = agree(shapes, "ex:x a ex:C . ex:y a ex:A .")  # ex:C is below ex:B
+    assert [f[0] for f in _results(result)] == [EX + "x"]
+    # a class of classes is one only by a direct rdfs:subClassOf rdfs:Class, as in pyshacl
+    deeper = """ex:Kind rdfs:subClassOf rdfs:Class . ex:K2 rdfs:subClassOf ex:Kind .
+                ex:B a ex:K2, sh:NodeShape ; sh:nodeKind sh:BlankNode ."""
+    assert agree(deeper, "ex:x a ex:C .").conforms
+    assert not agree(deeper.replace("ex:B a ex:K2", "ex:B a ex:Kind"), "ex:x a ex:C .").conforms
+
+
 # -- what the engine refuses, it refuses in one line ---------------------------------------
 
 _REFUSED = {

@@ -33,7 +33,7 @@ from typing import Any, TypeVar
 
 import pyoxigraph as ox
 from rdflib import BNode, Graph, Literal, URIRef
-from rdflib.namespace import RDF, RDFS, SH, XSD
+from rdflib.namespace import OWL, RDF, RDFS, SH, XSD
 from rdflib.term import Node
 
 from affordnav.errors import ShapesError
@@ -633,7 +633,10 @@ class _Compiler:
             node_shapes, property_paths = _shape_nodes(g)
         except ValueError as exc:
             raise self.error("shapes", str(exc)) from None
-        class_types = {RDFS.Class, *g.subjects(RDFS.subClassOf, RDFS.Class)}
+        # pyshacl adds owl:Class rdfs:subClassOf rdfs:Class to every shapes graph it reads
+        # (its "system triples"), so a shape that is an owl:Class has an implicit class
+        # target too (docs/shapes.md)
+        class_types = {RDFS.Class, OWL.Class, *g.subjects(RDFS.subClassOf, RDFS.Class)}
         shapes: dict[Node, Shape] = {}
         for node in sorted(node_shapes | set(property_paths), key=_order):
             shapes[node] = self.shape(node, property_paths.get(node), class_types)
