@@ -30,9 +30,13 @@ ONTOLOGY = """
 ex:A a owl:Class .
 ex:B a owl:Class ; rdfs:subClassOf ex:A .
 ex:C a owl:Class ; rdfs:subClassOf ex:B .
-ex:E a owl:Class .
+ex:E a owl:Class ; rdfs:label "E"@en .
+ex:p a owl:ObjectProperty ; rdfs:label "p" .
+ex:n0 a owl:NamedIndividual, ex:A ; ex:q "from the ontology" .
 """
 PREDICATES = ["ex:p", "ex:q", "ex:r"]
+#: paths and targets may also read the ontology's statements (inoculated, as pyshacl does)
+SCHEMA = ["rdf:type", "rdfs:subClassOf", "rdfs:label"]
 CLASSES = ["ex:A", "ex:B", "ex:C", "ex:D", "ex:E"]
 NODES = [f"ex:n{i}" for i in range(5)]
 LITERALS = [
@@ -87,7 +91,7 @@ class _Shapes:
     def path(self, depth: int = 0) -> str:
         rnd = self.rnd
         if depth > 1 or rnd.random() < 0.55:
-            return rnd.choice(PREDICATES)
+            return rnd.choice(SCHEMA if rnd.random() < 0.1 else PREDICATES)
         kind = rnd.choice(["inverse", "sequence", "alternative", "star", "plus", "optional"])
         if kind == "inverse":  # of a predicate: pyshacl walks ^(a/b) as ^a/^b (docs/shapes.md)
             return f"[ sh:inversePath {rnd.choice(PREDICATES)} ]"
@@ -106,7 +110,9 @@ class _Shapes:
             return f"[ {body} ]"
         name = self.name()
         kind = "sh:PropertyShape" if is_property else "sh:NodeShape"
-        self.defs.append(f"{name} a {kind} ; {body} .")
+        # a named nested shape may have targets of its own: it is top-level as well
+        targets = "".join(f" ; {t}" for t in self.targets()) if rnd.random() < 0.15 else ""
+        self.defs.append(f"{name} a {kind}{targets} ; {body} .")
         return name
 
     def constraints(self, is_property: bool, depth: int) -> list[str]:
@@ -216,9 +222,11 @@ class _Shapes:
             elif kind == "node":
                 out.append(f"sh:targetNode {', '.join(rnd.sample(NODES + ['1'], 2))}")
             elif kind == "subjects":
-                out.append(f"sh:targetSubjectsOf {rnd.choice(PREDICATES)}")
+                pool = SCHEMA if rnd.random() < 0.1 else PREDICATES
+                out.append(f"sh:targetSubjectsOf {rnd.choice(pool)}")
             else:
-                out.append(f"sh:targetObjectsOf {rnd.choice(PREDICATES)}")
+                pool = SCHEMA if rnd.random() < 0.1 else PREDICATES
+                out.append(f"sh:targetObjectsOf {rnd.choice(pool)}")
         return out
 
     def sparql(self, is_property: bool) -> str:
