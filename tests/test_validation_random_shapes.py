@@ -227,8 +227,13 @@ _REFUSED = {
         "non-negative",
     "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path 'p' .": "literal",
     "ex:S a sh:PropertyShape ; sh:targetNode ex:a ; sh:path ( ex:p ) .": "at least two",
-    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:not ex:Missing ; sh:and ( ) .":
-        "non-empty RDF list",
+    # these named a list's blank node, or no shape ("shapes: ..."), until 2026-12-18
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:and ( ) .": "non-empty RDF list",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:or _:l . _:l rdf:first ex:T ; rdf:rest _:l .":
+        "not a well-formed RDF list",
+    "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:path ex:p .": "cannot have a sh:path",
+    "ex:S a sh:PropertyShape ; sh:targetNode ex:a .": "exactly one sh:path (has 0)",
+    "ex:S sh:targetNode ex:a ; sh:path ex:p, ex:q .": "more than one sh:path",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:languageIn ( ex:en ) .": "string literals",
     "ex:S a sh:NodeShape ; sh:targetNode ex:a ; sh:ignoredProperties ( ex:p ) .":
         "sh:closed must be",
@@ -253,5 +258,4 @@ def test_a_shape_the_engine_cannot_run_is_refused_in_one_line(text: str) -> None
     assert isinstance(caught.value, AffordnavError)
     assert message.startswith("my.shapes.ttl: ") and "\n" not in message
     assert _REFUSED[text] in message
-    # the shape is named, unless the error is about the shapes graph as a whole
-    assert f"{EX}S" in message or message.startswith("my.shapes.ttl: shapes: ")
+    assert message.startswith(f"my.shapes.ttl: {EX}S: ")  # the shape, then the reason

@@ -563,6 +563,15 @@ def compile_shapes(shapes: Graph, ontology: Graph, *, source: str = "<shapes>") 
     return _Compiler(shapes, source).compile(ontology)
 
 
+class _ShapeProblem(ValueError):
+    """A shape the discovery cannot take: ``term`` names it (a ``ShapesError`` names it too)."""
+
+    def __init__(self, term: Node, reason: str) -> None:
+        super().__init__(reason)
+        self.term = term
+        self.reason = reason
+
+
 def _shape_nodes(g: Graph) -> tuple[set[Node], dict[Node, Node]]:
     """pyshacl's shape discovery: (node shapes, property shapes → their sh:path)."""
     declared_node = set(g.subjects(RDF.type, SH.NodeShape))
@@ -570,14 +579,14 @@ def _shape_nodes(g: Graph) -> tuple[set[Node], dict[Node, Node]]:
     property_paths: dict[Node, Node] = {}
     for s in declared_node:
         if (s, SH.path, None) in g:
-            raise ValueError(f"{s}: a sh:NodeShape cannot have a sh:path")
+            raise _ShapeProblem(s, "a sh:NodeShape cannot have a sh:path")
     for s in declared_property:
         if s in declared_node:
-            raise ValueError(f"{s}: a shape cannot be both a sh:NodeShape and a sh:PropertyShape")
+            raise _ShapeProblem(s, "a shape cannot be both a sh:NodeShape and a sh:PropertyShape")
         values = list(g.objects(s, SH.path))
         if len(values) != 1:
-            raise ValueError(
-                f"{s}: a sh:PropertyShape needs exactly one sh:path (has {len(values)})")
+            raise _ShapeProblem(
+                s, f"a sh:PropertyShape needs exactly one sh:path (has {len(values)})")
         property_paths[s] = values[0]
     subjects: set[Node] = set()
     for p in (SH.targetClass, SH.targetNode, SH.targetObjectsOf, SH.targetSubjectsOf, SH.property,
@@ -587,10 +596,13 @@ def _shape_nodes(g: Graph) -> tuple[set[Node], dict[Node, Node]]:
     for p in _SHAPE_EXPECTING:
         expected.update(g.objects(None, p))
     for p in _LIST_EXPECTING:
-        for head in g.objects(None, p):
-            members = _items(g, head)
+        for owner, head in g.subject_objects(p):
+            try:
+                members = _items(g, head)
+            except ValueError as exc:
+                raise _ShapeProblem(owner, f"{p}: {exc}") from None
             if not members:
-                raise ValueError(f"{head}: {p} needs a non-empty RDF list of shapes")
+                raise _ShapeProblem(owner, f"{p} needs a non-empty RDF list of shapes")
             expected.update(members)
     node_shapes = set(declared_node)
     for s in [*subjects, *expected]:
@@ -600,7 +612,7 @@ def _shape_nodes(g: Graph) -> tuple[set[Node], dict[Node, Node]]:
         if not values:
             node_shapes.add(s)
         elif len(values) > 1:
-            raise ValueError(f"{s}: a property shape cannot have more than one sh:path")
+            raise _ShapeProblem(s, "a property shape cannot have more than one sh:path")
         else:
             property_paths[s] = values[0]
     return node_shapes, property_paths
@@ -631,8 +643,8 @@ class _Compiler:
                 raise self.error(s, f"{what} are not supported")
         try:
             node_shapes, property_paths = _shape_nodes(g)
-        except ValueError as exc:
-            raise self.error("shapes", str(exc)) from None
+        except _ShapeProblem as exc:
+            raise self.error(exc.term, exc.reason) from None
         # pyshacl adds owl:Class rdfs:subClassOf rdfs:Class to every shapes graph it reads
         # (its "system triples"), so a shape that is an owl:Class has an implicit class
         # target too (docs/shapes.md)
