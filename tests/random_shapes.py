@@ -105,7 +105,12 @@ class _Shapes:
         """A nested shape: inline (a blank node) or named."""
         rnd = self.rnd
         is_property = rnd.random() < 0.4 if prop is None else prop
-        body = self.body(is_property, depth + 1)
+        # a nested SPARQL constraint may meet a literal focus node: its $PATH is a predicate
+        # (rdflib walks a path from a literal whose value is false as from any node)
+        sparql = rnd.random() < 0.2
+        body = self.body(is_property, depth + 1, path_depth=2 if sparql else 0)
+        if sparql:
+            body += " ; " + self.sparql(is_property)
         if rnd.random() < 0.5:
             return f"[ {body} ]"
         name = self.name()

@@ -214,6 +214,29 @@ def test_a_shape_that_is_an_owl_class_has_an_implicit_class_target() -> None:
     assert not agree(deeper.replace("ex:B a ex:K2", "ex:B a ex:Kind"), "ex:x a ex:C .").conforms
 
 
+def test_a_literal_focus_node_converted_late_is_still_the_data_term() -> None:
+    """A literal the SPARQL store first meets as a focus node (here a value node of an
+    ``sh:not``, a literal of the ontology whose statement the query does not read): its row
+    named pyoxigraph's ``"…"^^xsd:string``, not the plain literal it was, so the row was lost
+    and the nested shape "conformed" (the canonical forms were learnt once, on the first
+    lookup). pyshacl: the OPTIONAL row makes the nested shape fail, so sh:not passes."""
+    shapes = """
+        ex:onto a owl:Ontology ; sh:declare [ sh:prefix "ex" ;
+            sh:namespace "http://example.org/ns#"^^xsd:anyURI ] .
+        ex:S a sh:NodeShape ; sh:targetObjectsOf ex:q ; sh:not [ sh:sparql [
+            sh:prefixes ex:onto ; sh:select '''SELECT $this WHERE {
+                OPTIONAL { $this ex:r ?x } FILTER (!BOUND(?x)) }''' ] ] .
+    """
+    ontology = ONTOLOGY + 'ex:n1 a owl:NamedIndividual ; ex:q "from the ontology" .'
+    og = _graph(ontology)
+    for data in ('ex:a ex:q "lit" .', 'ex:a ex:q "lit" ; ex:r 1 . ex:b ex:q 2 .'):
+        dg = _graph(data)
+        native = validate(dg, source="d.ttl", shapes=_graph(shapes), ontology=og)
+        reference = _pyshacl(_graph(shapes), dg, og)
+        assert native.conforms and reference.conforms
+        assert _results(native) == _results(reference)
+
+
 # -- what the engine refuses, it refuses in one line ---------------------------------------
 
 _REFUSED = {

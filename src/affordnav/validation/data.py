@@ -321,7 +321,7 @@ class Converter:
         self.back: dict[OxTerm, Node] = {}
         self._blank = 0
         self._keep = keep_blank_ids
-        self._canonical = False
+        self._learned = 0  #: how many of ``_converted`` ``back`` knows the canonical form of
 
     def __len__(self) -> int:
         """How many terms it remembers (callers that keep one bound it)."""
@@ -430,7 +430,7 @@ class Converter:
         found = self.back.get(term)
         if found is not None:
             return found
-        if isinstance(term, ox.Literal) and not self._canonical:
+        if isinstance(term, ox.Literal) and self._learned < len(self._converted):
             self._learn_canonical_forms()
             found = self.back.get(term)
             if found is not None:
@@ -438,11 +438,14 @@ class Converter:
         return to_rdflib(term)
 
     def _learn_canonical_forms(self) -> None:
-        self._canonical = True
-        literals = self._converted
+        """The canonical forms of the literals converted since the last call: once was not
+        enough, a focus node converted after the first lookup (a literal of the ontology,
+        met as a value node) came back as pyoxigraph's term, not as the one it was."""
+        literals, start = self._converted, self._learned
+        self._learned = len(literals)
         scratch = ox.Store()
         scratch.load("".join(f"<urn:x-affordnav:{i}> <urn:x-affordnav:p> {text} .\n"
-                             for i, (text, _t) in enumerate(literals)),
+                             for i, (text, _t) in enumerate(literals[start:], start)),
                      format=ox.RdfFormat.N_TRIPLES, lenient=True)
         for q in scratch:
             i = int(q.subject.value.rsplit(":", 1)[1])
