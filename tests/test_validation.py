@@ -273,3 +273,22 @@ def test_pyshacl_runs_shapes_the_generic_engine_refuses() -> None:
         validate(data, shapes=shapes)
     result = validate(data, source="d.ttl", shapes=shapes, engine="pyshacl")
     assert result.messages == ["d.ttl: a <urn:ex#a> has ex:p"]
+
+
+def test_pyshacl_is_given_a_copy_of_the_shapes() -> None:
+    """pyshacl adds its system triples (owl:Class rdfs:subClassOf rdfs:Class, ...) to the
+    shapes graph it reads: it was the knowledge base's shared graph, which a later compile
+    (and the disk cache of the compiled programs) then read with them, and a caller's own."""
+    from affordnav.knowledge.base import bundled
+
+    kb = bundled()
+    before = set(kb.shapes)
+    scene = BAD.parent.parent.parent / "examples" / "library" / "scene_t000.owl"
+    cabinet = URIRef("https://w3id.org/affordnav/scene/library/t000#cabinet_1")
+    validate(scene, source="t0", engine="pyshacl", kb=kb, bulk_sparql=False)
+    validate(scene, source="t0", engine="pyshacl", kb=kb, focus_nodes=[cabinet])
+    assert set(kb.shapes) == before
+    mine = Graph()
+    mine += kb.shapes
+    validate(scene, source="t0", engine="pyshacl", kb=kb, shapes=mine, bulk_sparql=False)
+    assert set(mine) == before

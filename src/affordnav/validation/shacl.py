@@ -397,6 +397,8 @@ def _validate_pyshacl(
         core, bulk = _bulk_shapes(program, shapes)
     else:
         core, bulk = shapes, []
+    if core is shapes:  # pyshacl adds its "system triples" to the shapes graph it is given
+        core = _private_copy(shapes)
     conforms, report, _text = pyshacl.validate(
         combined,
         shacl_graph=core,
@@ -430,6 +432,21 @@ def _validate_pyshacl(
         conforms = False
     messages = sorted(set(_message_lines(report, scene_graph, name)))  # each line once
     return ValidationResult(bool(conforms), messages, report)
+
+
+def _private_copy(shapes: Graph) -> Graph:
+    """A copy of a shapes graph for pyshacl, which adds ``owl:Class rdfs:subClassOf
+    rdfs:Class`` and the like to the graph it reads: it was the knowledge base's shared graph
+    (or the caller's). Prefixes and the order of every node's values are kept, so that the
+    messages pyshacl writes are the ones it wrote on the original."""
+    copy = Graph()
+    for prefix, namespace in shapes.namespace_manager.namespaces():
+        copy.bind(prefix, namespace, override=True, replace=True)
+    # node by node and property by property: a whole-graph iteration is in hash order, and
+    # the values of a multi-valued parameter would come out in another order
+    copy.addN((s, p, o, copy) for s in dict.fromkeys(shapes.subjects())
+              for p in dict.fromkeys(shapes.predicates(s)) for o in shapes.objects(s, p))
+    return copy
 
 
 def _add_results(
