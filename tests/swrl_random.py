@@ -300,7 +300,8 @@ def clashes(b: Block) -> bool:
     if any((c, d) in schema.disjoint for ups in schema.superclasses.values()
            for c in ups for d in ups):
         return True  # an unsatisfiable class: Pellet may find the ontology inconsistent
-    classes = set(schema.superclasses) | {c for c, _ in schema.intersections}
+    classes = (set(schema.superclasses) | {c for c, _ in schema.intersections}
+               | set(program.vocab.classes))  # a class only the rules name, too
     props = {p for p in set(b.tbox.subjects()) | set(b.abox.predicates())
              if isinstance(p, URIRef) and str(p).startswith(str(b.ns))}
     props |= {OWL.sameAs, OWL.differentFrom}

@@ -195,3 +195,29 @@ def test_documented_gap_reasoning_by_cases_over_equality() -> None:
     assert fact not in values(infer(b.abox, b.tbox))
     b.abox.add((ns.a, OWL.differentFrom, ns.b))  # the case stated: the native engine follows
     assert fact in values(infer(b.abox, b.tbox))
+
+
+def test_a_rule_concluding_sameas_against_a_stated_differentfrom_is_inconsistent() -> None:
+    """C(?x) ^ d(?y, ?v) -> sameAs(?x, ?y) makes a = b while the ABox says a ≠ b. The engine
+    loaded differentFrom only when a rule named it, so it answered this inconsistent ontology
+    (Pellet: inconsistent); it showed when another problem's rule named differentFrom in a
+    merged batch (seed 438 of the merge test)."""
+    from rdflib import OWL, RDF, Graph, Literal, Namespace
+
+    from affordnav.errors import ReasonerError
+
+    ns = Namespace("http://example.org/eq#")
+    tbox, abox = Graph(), Graph()
+    w = sr.RuleWriter(tbox, ns)
+    x, y, v = w.var("x"), w.var("y"), w.var("v")
+    tbox.add((ns.C, RDF.type, OWL.Class))
+    tbox.add((ns.d, RDF.type, OWL.DatatypeProperty))
+    w.rule("r", [w.atom("class", ns.C, x), w.atom("data", ns.d, y, v)],
+           [w.atom("same", None, x, y)])
+    abox.add((ns.a, RDF.type, ns.C))
+    abox.add((ns.b, ns.d, Literal(1)))
+    assert (ns.a, OWL.sameAs, ns.b) in infer(abox, tbox)  # consistent without the ≠
+    abox.add((ns.a, OWL.differentFrom, ns.b))
+    with pytest.raises(ReasonerError, match="inconsistent ontology: .* is both owl:sameAs and "
+                                            "owl:differentFrom"):
+        infer(abox, tbox)

@@ -99,7 +99,9 @@ def rule_vocabulary(rules: Sequence[Rule], schema: Schema) -> RuleVocabulary:
                     if is_head:
                         head_p.add(DIFFERENT)
     props |= head_p
-    if uses_different:
+    if uses_different or SAME in head_p:
+        # a rule that concludes sameAs can contradict a stated or disjointness-given
+        # differentFrom: without them the engine answered an inconsistent ontology
         props.add(DIFFERENT)
         for c, d in schema.disjoint:
             classes.update((c, d))
