@@ -22,15 +22,8 @@ from rdflib.namespace import RDF, SH
 from affordnav.validation.data import RdflibSource
 from affordnav.validation.program import compile_shapes
 from affordnav.validation.shacl import ValidationResult, validate
+from random_shapes import PREFIXES
 
-PREFIXES = """
-@prefix sh:   <http://www.w3.org/ns/shacl#> .
-@prefix rdf:  <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
-@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
-@prefix owl:  <http://www.w3.org/2002/07/owl#> .
-@prefix xsd:  <http://www.w3.org/2001/XMLSchema#> .
-@prefix ex:   <http://example.org/ns#> .
-"""
 EX = "http://example.org/ns#"
 ONTOLOGY = """
 ex:Animal a owl:Class .

@@ -10,48 +10,26 @@ the smallest shapes and data that showed it.
 from __future__ import annotations
 
 import random
-from collections import Counter
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pyshacl.errors import ReportableRuntimeError
-from rdflib import BNode, Graph, URIRef
-from rdflib.namespace import SH
+from rdflib import Graph, URIRef
 
 from affordnav.errors import AffordnavError, ShapesError
 from affordnav.validation import paths, shacl
 from affordnav.validation.program import compile_shapes
 from affordnav.validation.shacl import ValidationResult, validate
 from random_shapes import ONTOLOGY, PREFIXES, data_graph, shapes_graph
+from test_validation_engine import _results  # the one report comparison
 
 EX = "http://example.org/ns#"
 
 
 def _graph(text: str) -> Graph:
     return Graph().parse(data=PREFIXES + text, format="turtle")
-
-
-def _key(node: object) -> str:
-    """Blank nodes compare by kind only (pyshacl clones them into its report)."""
-    return "_:b" if isinstance(node, BNode) else str(node)
-
-
-def _results(result: ValidationResult) -> Counter[tuple[str, ...]]:
-    g = result.report_graph
-    out: Counter[tuple[str, ...]] = Counter()
-    for r in g.objects(None, SH.result):
-        out[(
-            _key(g.value(r, SH.focusNode)),
-            _key(g.value(r, SH.sourceShape)),
-            str(g.value(r, SH.sourceConstraintComponent)),
-            str(g.value(r, SH.resultSeverity)),
-            _key(g.value(r, SH.value)),
-            "|".join(sorted(str(m) for m in g.objects(r, SH.resultMessage))),
-            _key(g.value(r, SH.resultPath)),
-        )] += 1
-    return out
 
 
 def _pyshacl(shapes: Graph, data: Graph, ontology: Graph) -> ValidationResult:
