@@ -170,23 +170,25 @@ class KnowledgeBase:
                 disk.write(name, (list(tbox), list(shapes), rules))
             lazy.tbox, lazy.shapes, lazy.rules = tbox, shapes, rules
 
-
     def _read_tbox(self) -> Graph:
-        """The TBox with its imported modules, parsed again; a TBoxError if a module or a
-        catalog changed since the digest was taken (what is built now is kept under it)."""
-        closure = _read_closure(self._tbox_bytes, self.tbox_path)
-        if closure.dependencies != self.imports:
-            raise TBoxError(self.source, "owl:imports", "a module it imports changed while "
-                            "affordnav was running; run again")
-        return closure.graph
+        """The TBox with its imported modules, parsed again (see :func:`_as_recorded`)."""
+        return _as_recorded(_read_closure(self._tbox_bytes, self.tbox_path), self.imports,
+                            TBoxError, self.tbox_path)
 
     def _read_shapes(self) -> Graph:
-        """The shapes with their imported modules, as :meth:`_read_tbox` reads the TBox."""
-        closure = _read_shapes_closure(self._shapes_bytes, self.shapes_path)
-        if closure.dependencies != self.shapes_imports:
-            raise ShapesError(str(self.shapes_path), "owl:imports", "a module it imports "
-                              "changed while affordnav was running; run again")
-        return closure.graph
+        """The shapes with their imported modules, parsed again (see :func:`_as_recorded`)."""
+        return _as_recorded(_read_shapes_closure(self._shapes_bytes, self.shapes_path),
+                            self.shapes_imports, ShapesError, self.shapes_path)
+
+
+def _as_recorded(closure: Closure, recorded: tuple[Dependency, ...],
+                 error: type[TBoxError] | type[ShapesError], path: Path) -> Graph:
+    """The closure's graph, if it read the very files the digest was taken over; else an
+    error (what is built now would be kept under that digest)."""
+    if closure.dependencies != recorded:
+        raise error(str(path), "owl:imports", "a module it imports changed while affordnav "
+                    "was running; run again")
+    return closure.graph
 
 
 def _slug(key: str) -> str:
@@ -326,7 +328,8 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
     if stamp is not None:
         with _memo_lock:
             hit = _by_stamp.get(stamp)
-        if hit is not None and _imports_hold(hit.imports) and _imports_hold(hit.shapes_imports):
+        if hit is not None and _imports_hold(hit.imports) and _imports_hold(
+                hit.shapes_imports, MAX_SHAPES_BYTES):
             return hit
     kb = _load(tbox_path, shapes_path)
     if stamp is not None:
@@ -367,7 +370,7 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
     recorded = disk.read(imports_name)
     if (isinstance(recorded, tuple) and len(recorded) == 2
             and all(isinstance(d, Dependency) for deps in recorded for d in deps)
-            and all(_imports_hold(deps) for deps in recorded)):
+            and _imports_hold(recorded[0]) and _imports_hold(recorded[1], MAX_SHAPES_BYTES)):
         imported, shapes_imported = recorded
     else:
         closure = _read_closure(tbox_bytes, tbox_path)
@@ -389,11 +392,8 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
         from affordnav.knowledge.tbox import vocabulary_from_graph
 
         if graph is None:
-            closure = _read_closure(tbox_bytes, tbox_path)
-            if closure.dependencies != imported:
-                raise TBoxError(str(tbox_path), "owl:imports", "a module it imports changed "
-                                "while affordnav was reading it; run again")
-            graph = closure.graph
+            graph = _as_recorded(_read_closure(tbox_bytes, tbox_path), imported, TBoxError,
+                                 tbox_path)
         vocabulary = vocabulary_from_graph(graph, source=str(tbox_path))
         disk.write(name, vocabulary)
     kb = KnowledgeBase(
@@ -416,10 +416,11 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
     return kb
 
 
-def _imports_hold(imported: tuple[Dependency, ...]) -> bool:
+def _imports_hold(imported: tuple[Dependency, ...], limit: int = MAX_TBOX_BYTES) -> bool:
+    """Whether every module and catalog a closure read is still as recorded (bounded)."""
     from affordnav.knowledge.imports import unchanged
 
-    return not imported or unchanged(imported, MAX_TBOX_BYTES)
+    return not imported or unchanged(imported, limit)
 
 
 def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:
