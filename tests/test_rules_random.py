@@ -20,14 +20,14 @@ from rdflib import OWL, Graph
 
 import swrl_random as sr
 from affordnav.errors import TBoxError
-from affordnav.explanation.explainer import reason
 from affordnav.knowledge.base import KnowledgeBase
 from affordnav.reasoning.rules import infer
 from affordnav.reasoning.rules.values import canonical
-from affordnav.reasoning.semantics import Pattern, infer_scene, object_semantics
+from affordnav.reasoning.semantics import infer_scene, object_semantics
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import scene_to_graph
 from kb_edits import edited_kb
+from test_semantics import assert_table_equals_the_engines
 
 EQUALITY = (OWL.sameAs, OWL.differentFrom)
 
@@ -131,20 +131,11 @@ def test_the_table_equals_the_engine_under_random_local_rules(tmp_path: Path, se
     rng = random.Random(seed)
     insert, _ = sr.local_rules(rng, rng.randint(1, 4))
     kb = edited_kb(tmp_path / str(seed), insert=insert)
-    semantics = object_semantics(kb)
     for _ in range(3):
         scene = random_scene(rng, kb)
         abox = scene_to_graph(scene, kb)
         assert set(infer_scene(scene, abox, kb)) == set(infer(abox, kb))
-        for profile in kb.vocabulary.profiles.values():
-            reasoned = reason(scene, profile, kb=kb, validate=False)
-            by_object: dict[str, list[str]] = {}
-            for pair in reasoned.pairs:
-                by_object.setdefault(pair.object_id, []).append(pair.affordance)
-            for obj in scene.objects:
-                said = semantics.conclusions(Pattern.of(obj.type, obj.affordances))
-                assert said.passable[profile.name] == (obj.id in reasoned.passable), obj
-                assert said.candidates == tuple(sorted(by_object.get(obj.id, ()))), obj
+        assert_table_equals_the_engines(scene, kb)
 
 
 @pytest.mark.parametrize("atom, reason_text", sr.NON_LOCAL_ATOMS,

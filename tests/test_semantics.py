@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from affordnav.errors import TBoxError
 from affordnav.explanation.explainer import reason
-from affordnav.knowledge.base import bundled
+from affordnav.knowledge.base import KnowledgeBase, bundled
 from affordnav.reasoning.semantics import Pattern, object_semantics
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from kb_edits import edited_kb
@@ -44,9 +44,15 @@ def scenes(draw: st.DrawFn) -> Scene:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenes())
 def test_the_table_equals_the_engines_on_whole_scenes(scene: Scene) -> None:
-    semantics = object_semantics(KB)
-    for profile in KB.vocabulary.profiles.values():
-        reasoned = reason(scene, profile, kb=KB, validate=False)
+    assert_table_equals_the_engines(scene, KB)
+
+
+def assert_table_equals_the_engines(scene: Scene, kb: KnowledgeBase) -> None:
+    """For every profile, each object's tabulated candidates and passability are what the
+    rules and queries conclude on the whole scene."""
+    semantics = object_semantics(kb)
+    for profile in kb.vocabulary.profiles.values():
+        reasoned = reason(scene, profile, kb=kb, validate=False)
         by_object: dict[str, list[str]] = {}
         for pair in reasoned.pairs:
             by_object.setdefault(pair.object_id, []).append(pair.affordance)
