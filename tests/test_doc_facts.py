@@ -1,0 +1,285 @@
+"""Statements of the docs that the code or the ontology can check, checked.
+
+Each test reads one table or list of a document and compares it with what it describes, so an
+edit on either side that is not made on the other fails here:
+
+- docs/api.md's list of exports is ``affordnav.__all__``;
+- docs/architecture.md's package table names modules that exist, every package and top-level
+  module is in it, and the imports follow its order (with the one exception it states);
+- docs/queries.md's table of bundled queries is ``ontology/queries/*.rq`` (internal queries and
+  parameters as the files' headers declare them);
+- docs/shapes.md's table is the shapes file (IRI, kind, message) and its counts of shapes are
+  the file's;
+- docs/cost-semantics.md's cost table is the TBox's cost rules, in both profiles;
+- docs/ontology.md's rule table is the TBox's SWRL rules, and its counts of rules are theirs.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import math
+import re
+from pathlib import Path
+
+import affordnav
+from affordnav.errors import AffordnavError
+from tracked import ROOT, tracked
+
+DOCS = ROOT / "docs"
+SRC = ROOT / "src" / "affordnav"
+
+
+def _read(name: str) -> str:
+    return (ROOT / name).read_text(encoding="utf-8")
+
+
+def _table(text: str, header: str) -> list[list[str]]:
+    """The body rows of the Markdown table whose header row starts with ``header``, as cells."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip().strip("|").split("|")])
+    assert rows, f"no rows under {header!r}"
+    return rows
+
+
+def _section(text: str, heading: str) -> str:
+    """The text of the section under ``heading`` (a whole heading line), up to the next one of
+    the same or a higher level."""
+    level = heading.split(" ")[0]
+    match = re.search(rf"^{re.escape(heading)}\n(.*?)(?=^#{{1,{len(level)}}} |\Z)", text,
+                      re.S | re.M)
+    assert match, f"no section {heading!r}"
+    return match.group(1)
+
+
+# -- docs/api.md ------------------------------------------------------------------------------
+
+
+def api_exports(page: str) -> set[str]:
+    """The names the first paragraph of docs/api.md says ``affordnav`` exports."""
+    intro = page.split("\n\n", 2)[1].split("Everything else", 1)[0]
+    return set(re.findall(r"`(\w+)`", intro))
+
+
+def test_the_api_page_lists_exactly_affordnav_all() -> None:
+    named = api_exports(_read("docs/api.md"))
+    assert named == set(affordnav.__all__), (
+        "docs/api.md's exports differ from affordnav.__all__: "
+        f"only in the page {sorted(named - set(affordnav.__all__))}, "
+        f"only in __all__ {sorted(set(affordnav.__all__) - named)}")
+    for name in named:
+        assert getattr(affordnav, name) is not None
+    errors = [n for n in named if n.endswith(("Error", "Failed"))]
+    assert all(issubclass(getattr(affordnav, n), AffordnavError) for n in errors)
+
+
+# -- docs/architecture.md ---------------------------------------------------------------------
+
+
+def architecture_layers(page: str) -> list[tuple[list[str], str]]:
+    """``[(names in the package column, the row's description)]`` of the package table, in
+    the order of the data flow."""
+    return [(re.findall(r"`([^`]+)`", row[0]), row[1])
+            for row in _table(page, "| package | stage |")]
+
+
+def _module_of(path: Path) -> str:
+    parts = path.relative_to(SRC.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _row_of(module: str, layers: list[tuple[list[str], str]]) -> int | None:
+    """The table row a module ``affordnav.x...`` belongs to (None: the package itself, or a
+    module in no row, which the check reports by itself)."""
+    parts = module.split(".")
+    if len(parts) == 1:
+        return None
+    for index, (names, _) in enumerate(layers):
+        if f"{parts[1]}/" in names or f"{parts[1]}.py" in names:
+            return index
+    return None
+
+
+@functools.cache
+def _imports(path: Path, module: str) -> frozenset[str]:
+    """The affordnav modules a file imports, at any depth (in functions too)."""
+    found: set[str] = set()
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*anchor, *([node.module] if node.module else [])])
+            found.add(base)
+            found |= {f"{base}.{a.name}" for a in node.names}
+    return frozenset(name for name in found if name.startswith("affordnav."))
+
+
+def _known_module(name: str) -> str | None:
+    """``name`` if it is a module or package of the source tree, else None (an attribute)."""
+    path = SRC.parent / Path(*name.split("."))
+    return name if path.with_suffix(".py").is_file() or (path / "__init__.py").is_file() else None
+
+
+def check_architecture(page: str, sources: list[Path]) -> list[str]:
+    """What docs/architecture.md's package table says that the source tree does not do."""
+    problems = []
+    layers = architecture_layers(page)
+    for names, description in layers:
+        packages = [n for n in names if n.endswith("/")]
+        for name in names:
+            if not (SRC / name).exists():
+                problems.append(f"the table names {name}, which src/affordnav/ lacks")
+        for module in re.findall(r"`([\w/]+\.py|\w+/)`", description):
+            places = [SRC / p / module for p in packages] or [SRC / module]
+            if not any(place.exists() for place in places):
+                problems.append(f"the row of {', '.join(names)} names {module}, "
+                                "which is not there")
+    listed = {n.rstrip("/").removesuffix(".py") for names, _ in layers for n in names}
+    present = {p.relative_to(SRC).parts[0].removesuffix(".py") for p in sources} - {
+        "__init__", "__main__"}
+    for name in sorted(present - listed):
+        problems.append(f"src/affordnav/{name} is in no row of the package table")
+    # the one exception the page states: `pkg/` writes its files through `a.py` and `b.py`
+    exception = re.search(r"one exception: `(\w+)/`[^.]*?`([\w/]+)\.py`\s+and\s+`([\w/]+)\.py`",
+                          page)
+    assert exception, "docs/architecture.md no longer states the one exception to the order"
+    allowed = {("affordnav." + exception.group(1), "affordnav." + m.replace("/", "."))
+               for m in exception.group(2, 3)}
+    for path in sources:
+        module = _module_of(path)
+        if path.name == "__main__.py" or module == "affordnav":
+            continue  # the package's front door and `python -m affordnav`
+        mine = _row_of(module, layers)
+        for name in sorted(_imports(path, module)):
+            target = _known_module(name)
+            if target is None:
+                continue
+            theirs = _row_of(target, layers)
+            if theirs is None or mine is None or theirs <= mine:
+                continue
+            if any(module.startswith(p) and target == t for p, t in allowed):
+                continue
+            problems.append(f"{module} imports {target}, which the table puts below it")
+    return problems
+
+
+def test_architecture_package_table_is_the_source_tree() -> None:
+    sources = tracked(SRC, "*.py", recursive=True)
+    assert len(sources) > 50
+    assert check_architecture(_read("docs/architecture.md"), sources) == []
+
+
+def test_architecture_check_finds_a_broken_table() -> None:
+    """The check above can fail: on the page with rows swapped or removed, or a module renamed."""
+    page = _read("docs/architecture.md")
+    sources = tracked(SRC, "*.py", recursive=True)
+    rows = page.splitlines()
+    knowledge = next(i for i, r in enumerate(rows) if r.startswith("| `knowledge/`"))
+    scene = next(i for i, r in enumerate(rows) if r.startswith("| `scene/`"))
+    rows[knowledge], rows[scene] = rows[scene], rows[knowledge]
+    assert any("imports affordnav.knowledge" in p
+               for p in check_architecture("\n".join(rows), sources))
+    assert any("src/affordnav/rosbag is in no row" in p for p in check_architecture(
+        "\n".join(r for r in page.splitlines() if not r.startswith("| `rosbag/`")), sources))
+    assert any("yaml_sure.py, which is not there" in p for p in check_architecture(
+        page.replace("`yaml_safe.py`", "`yaml_sure.py`"), sources))
+
+
+# -- docs/queries.md --------------------------------------------------------------------------
+
+
+def test_the_queries_table_is_the_bundled_queries() -> None:
+    from affordnav.outputs.query import query_info
+
+    rows = _table(_read("docs/queries.md"), "| name | question |")
+    documented = {row[0].strip("`"): row[1] for row in rows}
+    bundled = {p.stem for p in tracked(ROOT / "ontology" / "queries", "*.rq")}
+    assert set(documented) == bundled, set(documented) ^ bundled
+    for name, question in documented.items():
+        info = query_info(name)
+        assert question.startswith("*internal*") == info.internal, name
+        needs = set(re.findall(r"needs `\?(\w+)`", question))
+        assert needs == {p.name for p in info.parameters}, name
+
+
+# -- docs/shapes.md ---------------------------------------------------------------------------
+
+NUMBERS = {"ten": 10, "nineteen": 19, "twenty-nine": 29}
+
+
+def test_the_shapes_table_is_the_shapes_file() -> None:
+    from rdflib import RDF, URIRef
+    from rdflib.namespace import SH
+
+    from affordnav.knowledge.base import bundled
+
+    text = _read("docs/shapes.md")
+    rows = _table(text, "| shape | kind | rejects | message")
+    graph = bundled().shapes
+    ans = "https://w3id.org/affordnav/shapes#"
+    shapes = {s for kind in (SH.NodeShape, SH.PropertyShape)
+              for s in graph.subjects(RDF.type, kind)
+              if isinstance(s, URIRef) and str(s).startswith(ans)}
+    documented = {row[0].strip("`").removeprefix("ans:"): row for row in rows}
+    assert set(documented) == {str(s)[len(ans):] for s in shapes}
+    sparql = 0
+    for name, (_, kind, _, message) in documented.items():
+        shape = URIRef(ans + name)
+        constraints = list(graph.objects(shape, SH.sparql))
+        sparql += bool(constraints)
+        assert kind.startswith("SPARQL" if constraints else "core"), (name, kind)
+        messages = {str(m) for node in [shape, *constraints]
+                    for m in graph.objects(node, SH.message)}
+        assert message in messages, (name, message, messages)
+    counts = {"shapes": len(shapes), "SPARQL shapes": sparql, "core shapes": len(shapes) - sparql}
+    for number, what in re.findall(r"\b(\d+|ten|nineteen|twenty-nine) (?:bundled )?"
+                                   r"(shapes|SPARQL shapes|core shapes)\b", text):
+        value = NUMBERS.get(number) or int(number)
+        assert value == counts[what], f"docs/shapes.md says {number} {what}: {counts[what]}"
+
+
+# -- docs/cost-semantics.md -------------------------------------------------------------------
+
+
+def test_the_cost_table_is_the_tboxs_cost_rules() -> None:
+    from affordnav.knowledge.base import bundled
+
+    vocabulary = bundled().vocabulary
+    text = _read("docs/cost-semantics.md")
+    rows = _table(text, "| type | blocked cost | cleared cost | affordances |")
+    assert {row[0] for row in rows} == set(vocabulary.types)
+    assert "Both profiles use these numbers" in text
+    for name, blocked, cleared, affordances in rows:
+        expected = {"blocked": math.inf if blocked.startswith("∞") else float(blocked),
+                    "cleared": float(cleared)}
+        for profile in vocabulary.profiles.values():
+            rule = profile.rules[name]
+            assert (rule.blocked_cost, rule.cleared_cost) == (
+                expected["blocked"], expected["cleared"]), (profile.name, name)
+        labels = [vocabulary.affordances[a].label for a in vocabulary.types[name].affordances]
+        assert sorted(affordances.split(", ")) == sorted(labels), name
+
+
+# -- docs/ontology.md -------------------------------------------------------------------------
+
+
+def test_the_rule_table_is_the_tboxs_swrl_rules() -> None:
+    from affordnav.knowledge.base import bundled
+
+    text = _read("docs/ontology.md")
+    rows = _table(text, "| name | rule |")
+    rules = {rule.name: re.sub(r'"(\w+)"\^\^<[^>]+>', r"\1", str(rule))
+             for rule in bundled().rules.rules}
+    assert {row[0]: row[1].strip("`") for row in rows} == rules
+    for number in re.findall(r"\b(\d+) SWRL rules?\b|SWRL rule axioms \((\d+)", text):
+        number = "".join(number)
+        assert int(number) == len(rules), f"docs/ontology.md says {number} SWRL rules"
