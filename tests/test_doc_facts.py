@@ -3,6 +3,7 @@
 Each test reads one table or list of a document and compares it with what it describes, so an
 edit on either side that is not made on the other fails here:
 
+- the README's list of documentation is docs/*.md;
 - docs/api.md's list of exports is ``affordnav.__all__``;
 - docs/architecture.md's package table names modules that exist, every package and top-level
   module is in it, and the imports follow its order (with the one exception it states);
@@ -55,6 +56,18 @@ def _section(text: str, heading: str) -> str:
                       re.S | re.M)
     assert match, f"no section {heading!r}"
     return match.group(1)
+
+
+# -- README.md ------------------------------------------------------------------------------
+
+
+def test_the_readme_lists_every_document() -> None:
+    listed = re.findall(r"^- (docs/[\w.-]+\.md)|, (docs/[\w.-]+\.md)",
+                        _section(_read("README.md"), "## Documentation"), re.M)
+    names = {name for pair in listed for name in pair if name}
+    present = {f"docs/{p.name}" for p in tracked(DOCS, "*.md")}
+    assert names == present, (f"the README lists {sorted(names - present)}, which do not exist; "
+                              f"it does not list {sorted(present - names)}")
 
 
 # -- docs/api.md ------------------------------------------------------------------------------
