@@ -12,13 +12,17 @@ edit on either side that is not made on the other fails here:
 - docs/shapes.md's table is the shapes file (IRI, kind, message) and its counts of shapes are
   the file's;
 - docs/cost-semantics.md's cost table is the TBox's cost rules, in both profiles;
-- docs/ontology.md's rule table is the TBox's SWRL rules, and its counts of rules are theirs.
+- docs/ontology.md's rule table is the TBox's SWRL rules, and its counts of rules are theirs;
+- a call written in the prose (``affordnav.x.f(a, b=None)``, ``reasoning.x.f(...)``) names a
+  function that exists and parameters it has.
 """
 
 from __future__ import annotations
 
 import ast
 import functools
+import importlib
+import inspect
 import math
 import re
 from pathlib import Path
@@ -296,3 +300,100 @@ def test_the_rule_table_is_the_tboxs_swrl_rules() -> None:
     for number in re.findall(r"\b(\d+) SWRL rules?\b|SWRL rule axioms \((\d+)", text):
         number = "".join(number)
         assert int(number) == len(rules), f"docs/ontology.md says {number} SWRL rules"
+
+
+# -- calls written in the prose ---------------------------------------------------------------
+
+#: the documents whose prose names functions with their parameters
+SIGNATURE_DOCS = ["README.md", *(f"docs/{name}.md" for name in (
+    "api", "architecture", "cli", "cost-semantics", "json-format", "ontology", "queries",
+    "rules", "sentences", "shapes", "store"))]
+PACKAGES = ("bench", "cli", "explanation", "inputs", "knowledge", "outputs", "planning",
+            "reasoning", "rosbag", "scene", "validation")
+CALL = re.compile(r"(?<![\w.])((?:affordnav\.)?[A-Za-z_]+(?:\.\w+)*)\(([^()]*)\)")
+
+
+def _resolve(dotted: str) -> object:
+    parts = dotted.split(".")
+    parts = parts if parts[0] == "affordnav" else ["affordnav", *parts]
+    for end in range(len(parts), 0, -1):
+        try:
+            found: object = importlib.import_module(".".join(parts[:end]))
+        except ImportError:
+            continue
+        for name in parts[end:]:
+            found = getattr(found, name, None)
+        return found
+    return None
+
+
+def prose_calls(text: str) -> list[tuple[str, list[tuple[str, str | None]]]]:
+    """``(dotted name, [(parameter, default as written or None)])`` of the calls in the inline
+    code of ``text`` to a module of the package (``affordnav.x.f``, ``reasoning.x.f``), or
+    signatures (with a ``*``) of a bare name, found in ``affordnav`` or a module the document
+    names (``explain(scene, *, kb=None)``; a bare name without ``*``, such as
+    ``validate(graph, engine="pyshacl")``, is a call with example values, and a signature
+    whose function is in no named module is left out): code blocks left out (their calls pass
+    values), alternatives kept as written (``reasoner="native"|"pellet"``)."""
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("    "))
+    modules = ["affordnav", *sorted({m for m in re.findall(r"`(affordnav(?:\.\w+)+)", text)
+                                     if _known_module(m)})]
+    calls = []
+    for code in re.findall(r"`([^`]+)`", re.sub(r"\n\s*", " ", text)):
+        for dotted, arguments in CALL.findall(code):
+            first = dotted.split(".")[0]
+            signature = re.search(r"(^|,)\s*\*\s*(,|$)", arguments)  # `f(a, *, b=1)`
+            if "." not in dotted and signature:
+                dotted = next((f"{m}.{dotted}" for m in modules if hasattr(
+                    importlib.import_module(m), dotted)), "")
+                if not dotted:
+                    continue
+            elif first not in ("affordnav", *PACKAGES):
+                continue
+            found = []
+            for argument in arguments.split(","):
+                name, _, default = argument.partition("=")
+                if name.strip().isidentifier():
+                    found.append((name.strip(), default.strip() or None))
+            calls.append((dotted, found))
+    return calls
+
+
+def check_prose_calls(text: str) -> list[str]:
+    problems = []
+    for dotted, arguments in prose_calls(text):
+        target = _resolve(dotted)
+        if target is None:
+            problems.append(f"{dotted}: no such function")
+            continue
+        parameters = inspect.signature(target).parameters  # type: ignore[arg-type]
+        for name, written in arguments:
+            if name not in parameters:
+                problems.append(f"{dotted}: no parameter {name!r} (it has "
+                                f"{', '.join(parameters)})")
+                continue
+            try:
+                value = ast.literal_eval(written) if written else inspect.Parameter.empty
+            except (ValueError, SyntaxError):  # "native"|"pellet", host=: not one value
+                continue
+            default = parameters[name].default
+            if value is not inspect.Parameter.empty and default != value:
+                problems.append(f"{dotted}: {name} defaults to {default!r}, not {written}")
+    return problems
+
+
+def test_calls_in_the_prose_name_real_parameters() -> None:
+    seen = 0
+    for doc in SIGNATURE_DOCS:
+        text = _read(doc)
+        seen += len(prose_calls(text))
+        assert check_prose_calls(text) == [], doc
+    assert seen > 10
+    broken = ("`affordnav.validation.shacl.validate(graph_or_path, kb=None)`, "
+              "`reasoning.nope.f()`, `explain(scene, *, top_k=3)`")
+    assert check_prose_calls(broken) == [
+        "affordnav.validation.shacl.validate: no parameter 'graph_or_path' (it has data, source, "
+        "base_dir, focus_nodes, changed_predicates, bulk_sparql, engine, kb, shapes, ontology, "
+        "program)", "reasoning.nope.f: no such function",
+        "affordnav.explain: top_k defaults to 2, not 3"]
