@@ -475,7 +475,8 @@ def test_worked_example_is_what_its_script_builds(
     tmp_path: Any, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """The files, and what the script prints: docs/joint.md §5 shows it (it once listed the
-    members in another order than the script prints them)."""
+    members in another order than the script prints them). ``build_joint.py [OUT_DIR]`` makes
+    OUT_DIR (it was a traceback: 'directory ... does not exist')."""
     import importlib.util
     from pathlib import Path
 
@@ -485,12 +486,13 @@ def test_worked_example_is_what_its_script_builds(
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    module.main(tmp_path)
+    out = tmp_path / "new" / "folder"
+    module.main(out)
     doc = (root / "docs" / "joint.md").read_text(encoding="utf-8")
     shown = doc.split("python3 examples/joint/build_joint.py", 1)[1].split("```\n", 2)[1]
     assert capsys.readouterr().out == shown
     for name in ("scene.json", "scene.owl"):
-        assert (tmp_path / name).read_bytes() == (here / name).read_bytes(), name
+        assert (out / name).read_bytes() == (here / name).read_bytes(), name
     e = explain_joint(here / "scene.owl")
     assert e.sentence == (
         "Please move the chair and the cart in front of me so I can continue to the bookshelf."

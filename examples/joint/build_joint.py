@@ -47,6 +47,7 @@ def main(out_dir: Path) -> None:
     from affordnav.explanation.joint import explain_joint
 
     s = scene()
+    out_dir.mkdir(parents=True, exist_ok=True)
     io.save(s, out_dir / "scene.json")
     io.save(s, out_dir / "scene.owl")
     single = explain(s)
