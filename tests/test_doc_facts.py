@@ -13,6 +13,7 @@ edit on either side that is not made on the other fails here:
   the file's;
 - docs/cost-semantics.md's cost table is the TBox's cost rules, in both profiles;
 - docs/ontology.md's rule table is the TBox's SWRL rules, and its counts of rules are theirs;
+- docs/cli.md's ``--format json`` example is what the command prints, key for key;
 - a call written in the prose (``affordnav.x.f(a, b=None)``, ``reasoning.x.f(...)``) names a
   function that exists and parameters it has.
 """
@@ -23,9 +24,12 @@ import ast
 import functools
 import importlib
 import inspect
+import json
 import math
 import re
 from pathlib import Path
+
+import pytest
 
 import affordnav
 from affordnav.errors import AffordnavError
@@ -231,6 +235,7 @@ def test_the_queries_table_is_the_bundled_queries() -> None:
 # -- docs/shapes.md ---------------------------------------------------------------------------
 
 NUMBERS = {"ten": 10, "nineteen": 19, "twenty-nine": 29}
+WORDS = {"four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10}
 
 
 def test_the_shapes_table_is_the_shapes_file() -> None:
@@ -300,6 +305,44 @@ def test_the_rule_table_is_the_tboxs_swrl_rules() -> None:
     for number in re.findall(r"\b(\d+) SWRL rules?\b|SWRL rule axioms \((\d+)", text):
         number = "".join(number)
         assert int(number) == len(rules), f"docs/ontology.md says {number} SWRL rules"
+
+
+# -- docs/cli.md ------------------------------------------------------------------------------
+
+
+def _like(shown: object, printed: object) -> bool:
+    """Whether a value of the docs' JSON example is the printed one: a list whose last item is
+    ``"..."`` shows a prefix of the printed list, an object its keys in the printed order."""
+    if isinstance(shown, dict) and isinstance(printed, dict):
+        return list(shown) == list(printed) and all(_like(v, printed[k]) for k, v in shown.items())
+    if isinstance(shown, list) and isinstance(printed, list):
+        if shown and shown[-1] == "...":
+            shown, printed = shown[:-1], printed[: len(shown) - 1]
+        return len(shown) == len(printed) and all(map(_like, shown, printed))
+    return shown == printed
+
+
+def test_the_json_example_of_cli_md_is_what_explain_prints(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    from affordnav.cli import main
+
+    text = _read("docs/cli.md")
+    shown = json.loads(re.search(r"### `--format json`\n\n```json\n(.*?)```", text, re.S).group(1))
+    assert main(["explain", str(ROOT / "examples" / "library" / "scene_t000.owl"),
+                 "--top", str(len(shown["factors"])), "--format", "json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert _like(shown, printed), (shown, printed)
+    assert not _like({**shown, "status": "route_clear"}, printed)
+    # "The first four keys and the first nine keys of each factor are the documented core
+    # [...] Extra keys: per factor `descriptive` [...]; at the top `status` [...]"
+    core = re.search(r"The first (\w+) keys and the first (\w+) keys of each factor", text)
+    extras = re.search(r"Extra keys: per factor(.*?)at the top(.*?)A test", text, re.S)
+    assert core and extras, "docs/cli.md no longer says which keys are the core"
+    top, per_factor = (WORDS[w] for w in core.groups())
+    named = [set(re.findall(r"`(\w+)`", re.sub(r"\([^)]*\)", "", part)))
+             for part in extras.groups()]
+    factor = list(printed["factors"][0])
+    assert (set(factor[per_factor:]), set(list(printed)[top:])) == tuple(named)
 
 
 # -- calls written in the prose ---------------------------------------------------------------
