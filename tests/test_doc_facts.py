@@ -8,7 +8,8 @@ edit on either side that is not made on the other fails here:
 - docs/architecture.md's package table names modules that exist, every package and top-level
   module is in it, and the imports follow its order (with the one exception it states);
 - docs/queries.md's table of bundled queries is ``ontology/queries/*.rq`` (internal queries and
-  parameters as the files' headers declare them);
+  parameters as the files' headers declare them), and its tables of the explanation model are
+  the properties an explained file gives the explanation and its factors;
 - docs/shapes.md's table is the shapes file (IRI, kind, message) and its counts of shapes are
   the file's;
 - docs/cost-semantics.md's cost table is the TBox's cost rules, in both profiles;
@@ -230,6 +231,46 @@ def test_the_queries_table_is_the_bundled_queries() -> None:
         assert question.startswith("*internal*") == info.internal, name
         needs = set(re.findall(r"needs `\?(\w+)`", question))
         assert needs == {p.name for p in info.parameters}, name
+
+
+def _model_properties(text: str, header: str) -> set[str]:
+    return {name for row in _table(text, header) for name in re.findall(r"`([\w:]+)`", row[0])}
+
+
+def test_the_explanation_model_tables_are_what_the_writer_writes(tmp_path: Path) -> None:
+    """docs/queries.md's two tables of properties: those of ``<scene>/explained#explanation``
+    and of each ``#factor_<rank>``, against a file written with ``--uncertain`` (which adds
+    the probabilities); its baseline has no route, so its costs are left out, as said."""
+    from rdflib import RDF, Graph, URIRef
+
+    from affordnav.cli import main
+
+    out = tmp_path / "x.uncertain.explained.owl"
+    scene = ROOT / "examples" / "uncertain" / "library_uncertain.owl"
+    assert main(["explain", str(scene), "--uncertain", "--format", "owl", "-o", str(out)]) == 0
+    graph = Graph().parse(out)
+    an = "https://w3id.org/affordnav/affordnav.owl#"
+    prefixes = {an: "an:", str(RDF): "rdf:", "http://www.w3.org/2000/01/rdf-schema#": "rdfs:"}
+
+    def written(kind: str) -> set[str]:
+        found = set()
+        for subject in graph.subjects(RDF.type, URIRef(an + kind)):
+            for predicate in graph.predicates(subject):
+                iri = str(predicate)
+                found |= {iri.replace(p, short) for p, short in prefixes.items()
+                          if iri.startswith(p)}
+        assert found, kind
+        return found
+
+    text = _read("docs/queries.md")
+    no_route = {"an:baselineCost"}  # the scene has no route: C0 is left out
+    for kind, header in [("Explanation", "| property | value |\n| --- | --- |\n| `rdf:type` | "
+                                         "`an:Explanation`"),
+                         ("ExplanationFactor", "| property | value |\n| --- | --- |\n| "
+                                               "`rdf:type` | `an:ExplanationFactor`")]:
+        start = text.index(header)
+        documented = _model_properties(text[start:], "| property | value |")
+        assert written(kind) == documented - no_route, (kind, written(kind) ^ documented)
 
 
 # -- docs/shapes.md ---------------------------------------------------------------------------
