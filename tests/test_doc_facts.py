@@ -100,6 +100,21 @@ def test_the_api_page_lists_exactly_affordnav_all() -> None:
     assert all(issubclass(getattr(affordnav, n), AffordnavError) for n in errors)
 
 
+def test_the_api_page_names_every_method_of_scene() -> None:
+    """'`Scene` and `SceneObject` are frozen; `with_state`, ... return new scenes (`object(id)`
+    looks one up)': every public method of ``Scene``."""
+    import dataclasses
+
+    page = _read("docs/api.md")
+    sentence = re.search(r"`Scene` and `SceneObject` are frozen;(.*?)\.\n", page, re.S)
+    assert sentence, "docs/api.md no longer lists the methods of Scene"
+    named = {n.split("(")[0] for n in re.findall(r"`([\w(]+)", sentence.group(1))}
+    fields = {f.name for f in dataclasses.fields(affordnav.Scene)}
+    methods = {n for n, v in vars(affordnav.Scene).items()
+               if callable(v) and not n.startswith("_") and n not in fields}
+    assert named == methods, (sorted(named - methods), sorted(methods - named))
+
+
 # -- docs/architecture.md ---------------------------------------------------------------------
 
 
