@@ -253,3 +253,31 @@ def test_documented_script_options_exist() -> None:
         declared = _script_options(path)
         assert set(options) <= declared, (
             f"{where}: {script} has no {sorted(set(options) - declared)}")
+
+
+# -- the command table and the commands' one-line help ----------------------------------------
+
+
+def test_the_command_table_names_every_command() -> None:
+    """docs/cli.md's "| command | what it does |" table has a row for each command the parser
+    has, and no other."""
+    from affordnav.cli import COMMANDS as HELP
+
+    text = CLI_MD.read_text(encoding="utf-8")
+    start = text.index("| command | what it does |")
+    rows = []
+    for line in text[start:].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        rows.append(line)
+    named = {re.match(r"\| `(\w+)", row).group(1) for row in rows}  # type: ignore[union-attr]
+    assert named == set(HELP), named ^ set(HELP)
+
+
+def test_renders_one_line_help_names_the_formats_it_writes() -> None:
+    """``affordnav --help`` said render draws "as a PNG"; it writes every format its suffix
+    names (.svg, .pdf, .jpg too)."""
+    from affordnav.cli import COMMANDS as HELP
+    from affordnav.outputs.render import FORMATS
+
+    assert all(fmt.upper() in HELP["render"] for fmt in set(FORMATS.values())), HELP["render"]

@@ -38,7 +38,8 @@ COMMANDS: dict[str, str] = {
     "explain": "explain a scene: the baseline route and the top affordance changes",
     "query": "run a read-only SPARQL query on a scene (bundled name or .rq file)",
     "store": "keep explained timesteps in an on-disk Oxigraph store; query or serve it",
-    "render": "explain a scene and draw map, objects, robot, paths and sentence as a PNG",
+    "render": "explain a scene and draw map, objects, robot, paths and sentence (PNG, SVG, PDF "
+              "or JPEG)",
     "bench": "reproduce the paper's benchmark and report our extra metrics",
 }
 
