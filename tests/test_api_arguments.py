@@ -181,11 +181,17 @@ def test_what_a_call_works_on_is_checked_first(call: Callable[[], object], messa
     ({1: "cabinet_1"}, "bindings: each key must be a variable name such as 'objectId', got 1"),
     ({"?": "cabinet_1"}, "bindings: each key must be a variable name such as 'objectId', "
                          "got '?'"),
+    ({"object id": "cabinet_1"}, "bindings: each key must be a variable name such as "
+                                 "'objectId', got 'object id'"),
+    ({"?a-b": "cabinet_1"}, "bindings: each key must be a variable name such as 'objectId', "
+                            "got '?a-b'"),
 ], ids=lambda x: None)
 def test_a_binding_no_values_block_can_hold_is_named(bindings: dict[Any, Any],
                                                      message: str) -> None:
     """None, bytes and lists became literals that matched nothing (an empty answer), an int
-    key was a TypeError (exit 70), a non-finite float was blamed on '--bind'."""
+    key was a TypeError (exit 70), a non-finite float was blamed on '--bind'; a key that is no
+    SPARQL variable name ('object id') was a plain UsageError ('no variable ?object id'), where
+    docs/api.md promises an ArgumentError naming bindings."""
     for limits in (None, QueryLimits()):
         with pytest.raises(ArgumentError) as caught:
             run_query(LIBRARY, "factors-about-object", bindings, limits=limits)

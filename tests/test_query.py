@@ -259,6 +259,9 @@ def test_cli_query(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
         assert " ".join(words[-4:]) in " ".join(listing.split()), name
     assert main(["query", str(BLOCKED), "factors-about-object", "--bind", "nope=1"]) == 2
     assert "no variable ?nope" in capsys.readouterr().err
+    assert main(["query", str(BLOCKED), "factors-about-object", "--bind", "object id=1"]) == 2
+    assert capsys.readouterr().err == (
+        "affordnav: --bind: 'object id' is not a SPARQL variable name (letters, digits, _)\n")
     assert main(["query", str(BLOCKED), "factors-about-object"]) == 2
     assert "needs ?objectId" in capsys.readouterr().err
     bad = _rq(tmp_path, "SELECT ?x WHERE {", "bad.rq")

@@ -23,6 +23,7 @@ from affordnav.outputs.query import (
     MissingBindings,
     QueryResult,
     bundled_queries,
+    is_variable_name,
     lexical,
     python_value,
     query_info,
@@ -114,6 +115,9 @@ def parse_bindings(literals: Sequence[str], iris: Sequence[str]) -> dict[str, Id
             name, sep, value = item.partition("=")
             if not sep or not name:
                 raise UsageError(option, f"expected NAME=VALUE, got {item!r}")
+            if not is_variable_name(name[1:] if name[:1] in ("?", "$") else name):
+                raise UsageError(option, f"{name!r} is not a SPARQL variable name (letters, "
+                                         "digits, _)")
             if name.lstrip("?$") in {n.lstrip("?$") for n in bindings}:
                 raise UsageError(option, f"?{name.lstrip('?$')} is bound twice")
             bindings[name] = make(value)

@@ -707,6 +707,19 @@ class MissingBindings(UsageError):
         return (type(self), (self.source, self.needs, self.names))
 
 
+#: SPARQL 1.1's VARNAME (§19.8): what may follow ``?`` in a query, so in a ``VALUES`` block
+_PN_CHARS_U = ("A-Za-z_\u00c0-\u00d6\u00d8-\u00f6\u00f8-\u02ff\u0370-\u037d\u037f-\u1fff"
+               "\u200c-\u200d\u2070-\u218f\u2c00-\u2fef\u3001-\ud7ff\uf900-\ufdcf"
+               "\ufdf0-\ufffd\U00010000-\U000effff")
+VARIABLE_NAME = re.compile(f"[{_PN_CHARS_U}0-9][{_PN_CHARS_U}0-9\u00b7\u0300-\u036f"
+                           "\u203f-\u2040]*")
+
+
+def is_variable_name(name: str) -> bool:
+    """Whether ``name`` (without its ``?``) is a SPARQL variable name."""
+    return VARIABLE_NAME.fullmatch(name) is not None
+
+
 def check_bindings(
     prepared: _Prepared, bindings: Mapping[str, BindingValue]
 ) -> dict[str, Identifier]:
@@ -718,10 +731,10 @@ def check_bindings(
                                         f"{type(bindings).__name__} {bindings!r:.60}")
     init: dict[str, Identifier] = {}
     for name, value in bindings.items():
-        if not isinstance(name, str) or not name.lstrip("?$"):
+        key = name[1:] if isinstance(name, str) and name[:1] in ("?", "$") else name
+        if not isinstance(key, str) or not is_variable_name(key):
             raise ArgumentError("bindings", "each key must be a variable name such as "
                                             f"'objectId', got {name!r:.60}")
-        key = name[1:] if name[:1] in ("?", "$") else name
         if key not in prepared.variables:
             known = ", ".join(f"?{v}" for v in sorted(prepared.variables)) or "none"
             raise UsageError(prepared.source, f"no variable ?{key} to bind (variables: {known})")
