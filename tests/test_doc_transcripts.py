@@ -7,7 +7,8 @@ copy of examples/library"). Output lines the docs show must appear in that order
 lines printed (stdout, then stderr); the docs may leave lines out, and ``...`` stands for any
 text. ``mkdir`` is done; lines of other programs (``curl``, ``cat``, ``echo``), the
 long-running ``store serve`` and the rest of its code block (which talks to the server) are
-not run.
+not run. A transcript that shows only ``affordnav: …`` error lines must exit with an error
+code (2 and up), one that shows other output and no error line with 0 or 1.
 """
 
 from __future__ import annotations
@@ -103,7 +104,14 @@ def test_transcripts_print_what_the_docs_show(doc: Path, tmp_path: Path) -> None
                 continue
             argv = [match for w in words[1:]
                     for match in (sorted(glob.glob(w)) if "*" in w else [w])]
-            _, printed = _run(argv)
+            code, printed = _run(argv)
+            errors = [line.startswith("affordnav: ") for line in shown
+                      if line.strip() not in ("...", "…")]
+            if errors and all(errors):  # the docs show an error: the command must fail
+                assert code not in (0, 1), f"{doc.name}:{number}: `{command}` exited {code}"
+            elif errors:  # output, no error line: it ran (exit 1: a scene is invalid)
+                assert code in (0, 1) and not any(errors), (
+                    f"{doc.name}:{number}: `{command}` exited {code}")
             remaining = iter(printed)
             for line in shown:
                 if line.strip() in ("...", "…"):
