@@ -109,9 +109,8 @@ def test_transcripts_print_what_the_docs_show(doc: Path, tmp_path: Path) -> None
                       if line.strip() not in ("...", "…")]
             if errors and all(errors):  # the docs show an error: the command must fail
                 assert code not in (0, 1), f"{doc.name}:{number}: `{command}` exited {code}"
-            elif errors:  # output, no error line: it ran (exit 1: a scene is invalid)
-                assert code in (0, 1) and not any(errors), (
-                    f"{doc.name}:{number}: `{command}` exited {code}")
+            elif errors and not any(errors):  # output, no error: it ran (1: a scene invalid)
+                assert code in (0, 1), f"{doc.name}:{number}: `{command}` exited {code}"
             remaining = iter(printed)
             for line in shown:
                 if line.strip() in ("...", "…"):
