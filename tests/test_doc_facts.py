@@ -347,6 +347,25 @@ def test_the_cost_table_is_the_tboxs_cost_rules() -> None:
         assert sorted(affordances.split(", ")) == sorted(labels), name
 
 
+def test_the_profile_table_is_the_tboxs_profiles() -> None:
+    from affordnav.knowledge.base import bundled
+
+    vocabulary = bundled().vocabulary
+    an = "https://w3id.org/affordnav/affordnav.owl#"
+    rows = _table(_read("docs/cost-semantics.md"), "| profile | `an:combination` |")
+    assert {row[0].strip("`") for row in rows} == set(vocabulary.profiles)
+    for name, combination, decided, _, default in rows:
+        profile = vocabulary.profiles[name.strip("`")]
+        criterion = profile.criterion
+        assert combination == f"`an:{criterion.iri.removeprefix(an)}`", name
+        if criterion.query is not None:
+            assert f'`an:passabilityQuery "{criterion.query}"`' in decided, name
+        else:
+            assert f"`an:passableClass an:{str(criterion.passable_class).removeprefix(an)}`" \
+                in decided, name
+        assert default.startswith("yes" if profile.is_default else "no"), name
+
+
 # -- docs/ontology.md -------------------------------------------------------------------------
 
 
