@@ -169,6 +169,31 @@ def test_a_catalog_that_cannot_be_merged_is_refused_before_anything_is_written(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["catalog-v001.xml"]
 
 
+def test_an_owl_output_named_as_the_catalog_is_refused_before_anything_is_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``explain --format owl -o folder/catalog-v001.xml`` wrote the explanation over the
+    folder's catalog, then failed merging its TBox entry into that RDF/XML (exit 3, the
+    catalog gone); the catalog a .owl is written beside cannot be that .owl."""
+    from affordnav.cli import main
+    from affordnav.outputs.writeback import write_explained
+
+    path = tmp_path / "catalog-v001.xml"
+    path.write_text(USER)
+    scene = load.load(EXAMPLE)
+    for write in (lambda: owl_io.save_scene(scene, path),
+                  lambda: write_explained(scene, __import__("affordnav").explain(scene), path)):
+        with pytest.raises(OutputError, match="is the catalog affordnav writes beside"):
+            write()
+        assert path.read_text() == USER
+    assert main(["explain", str(EXAMPLE), "--format", "owl", "-o", str(path)]) == 3
+    assert capsys.readouterr().err == (
+        f"affordnav: {path}: is the catalog affordnav writes beside every .owl it writes there; "
+        "name the .owl file otherwise\n")
+    assert path.read_text() == USER and sorted(p.name for p in tmp_path.iterdir()) == [
+        "catalog-v001.xml"]
+
+
 def test_a_failed_catalog_write_leaves_the_old_catalog(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

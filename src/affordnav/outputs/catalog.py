@@ -147,6 +147,18 @@ def check_catalog(folder: str | Path) -> None:
         raise OutputError(str(path), "exists and is not a file")
 
 
+def check_catalog_beside(target: str | Path) -> None:
+    """Refuse (OutputError) now a ``.owl`` output ``target`` whose catalog could not be merged
+    later: the catalog in its folder (:func:`check_catalog`), or the catalog itself as the
+    target (the output would replace the catalog it is written beside)."""
+    path = Path(target)
+    if path.name == CATALOG_NAME:
+        raise OutputError(str(path), "is the catalog affordnav writes beside every .owl it "
+                                     "writes there; name the .owl file otherwise")
+    if path.parent.is_dir():
+        check_catalog(path.parent)
+
+
 def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | None:
     """The catalog ``folder`` should hold, or None if the one there already does its job.
 

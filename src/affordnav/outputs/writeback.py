@@ -454,7 +454,7 @@ def _write(
     """Write ``content()`` to ``out_path`` (default: ``default(input_path)``), atomically,
     and merge the TBox entry into the ``catalog-v001.xml`` beside it."""
     from affordnav.outputs.atomic import atomic_write_bytes, refuse_inputs
-    from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
+    from affordnav.outputs.catalog import check_catalog_beside, ensure_catalog_beside
 
     source = arguments.path("input_path", input_path) if input_path is not None else None
     if out_path is None:
@@ -465,8 +465,7 @@ def _write(
         target = arguments.path("out_path", out_path, "the path of the file to write")
     inputs = [source] if source is not None else []
     refuse_inputs(target, inputs)  # before any work: the input must survive a failed run
-    if target.parent.is_dir():
-        check_catalog(target.parent)
+    check_catalog_beside(target)
     written = atomic_write_bytes(target, content(), inputs=inputs)
     ensure_catalog_beside(target, kb)
     return written

@@ -441,10 +441,10 @@ def save_scene(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) 
     one that is already there), so Protégé opens the scene offline (outputs/catalog.py).
     """
     from affordnav.outputs.atomic import atomic_write_bytes
-    from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
+    from affordnav.outputs.catalog import check_catalog_beside, ensure_catalog_beside
 
     data = scene_to_owl_bytes(scene, kb)
-    check_catalog(Path(path).parent)  # refuse before writing anything
+    check_catalog_beside(path)  # refuse before writing anything
     atomic_write_bytes(path, data)
     ensure_catalog_beside(path, kb)
 
