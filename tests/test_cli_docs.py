@@ -281,3 +281,15 @@ def test_renders_one_line_help_names_the_formats_it_writes() -> None:
     from affordnav.outputs.render import FORMATS
 
     assert all(fmt.upper() in HELP["render"] for fmt in set(FORMATS.values())), HELP["render"]
+
+
+def test_the_suffixes_explain_refuses_are_the_documented_ones() -> None:
+    """docs/cli.md said any suffix but .json and .owl gives text; `-o x.png` (and .csv, .ttl,
+    ...) is refused: the list it now gives is the code's."""
+    from affordnav.cli.output import FOREIGN_SUFFIXES
+
+    text = CLI_MD.read_text(encoding="utf-8")
+    sentence = re.search(r"except a suffix that names another kind of file\s*\((.*?)\)", text,
+                         re.S)
+    assert sentence, "docs/cli.md no longer lists the suffixes explain refuses"
+    assert set(re.findall(r"`(\.\w+)`", sentence.group(1))) == set(FOREIGN_SUFFIXES)
