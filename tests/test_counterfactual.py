@@ -155,6 +155,10 @@ def test_rejects_increases_and_bad_changes() -> None:
         evaluate(costs, (0, 0), (1, 1), [Change(((1, 1),), (2.0,))])
     with pytest.raises(ValueError, match="lower"):
         evaluate(costs, (0, 0), (1, 1), [Change(((1, 1),), (2.0,))], method="brute")
+    for method in ("fast", "brute"):  # brute said "cell (np.int64(1), np.int64(1))"
+        with pytest.raises(ValueError) as caught:
+            evaluate(costs, (0, 0), (1, 1), [Change(((1, 1),), (2.0,))], method=method)
+        assert str(caught.value).endswith("raises the cost of cell (1, 1)"), method
     with pytest.raises(ValueError):
         Change(((1, 1), (1, 1)), (1.0, 1.0))
     with pytest.raises(ValueError):

@@ -74,7 +74,7 @@ def footprints(changes: Sequence[Change], costs: FloatArray) -> Footprints:
     idx = xy[:, 1] * w + xy[:, 0]
     old = costs.ravel()[idx]
     if (new > old).any():
-        x, y = xy[int(np.argmax(new > old))]
+        x, y = (int(v) for v in xy[int(np.argmax(new > old))])
         raise ValueError(f"a change may only lower costs; it raises the cost of cell {(x, y)}")
     lower = new < old
     owner = np.repeat(np.arange(len(changes)), counts)[lower]
