@@ -1228,6 +1228,9 @@ CATALOGUE: list[Bad] = [
     Bad("sparql-unknown-binding", "SPARQL", "--bind of a variable the query lacks", "query",
         _query("SELECT ?s WHERE { ?s ?p ?o }", ["nope=1"]), 2,
         r"q.rq: no variable \?nope to bind \(variables: \?o, \?p, \?s\)"),
+    Bad("sparql-binding-not-a-name", "SPARQL", "--bind of a name no variable can have",
+        "query", _query("SELECT ?s WHERE { ?s ?p ?o }", ["a b=1"]), 2,
+        r"--bind: 'a b' is not a SPARQL variable name \(letters, digits, _\)", names="--bind"),
     # output
     Bad("convert-onto-input", "output", "convert IN IN", "convert", _same_output("convert"), 3,
         r"{name}: output is the input file; refusing to overwrite it"),
@@ -1235,6 +1238,11 @@ CATALOGUE: list[Bad] = [
         3, r"{name}: output is the input file; refusing to overwrite it"),
     Bad("render-onto-input", "output", "render IN -o IN", "render", _same_output("render"), 3,
         r"{name}: output is the input file; refusing to overwrite it"),
+    Bad("explain-owl-onto-catalog", "output", "explain --format owl -o DIR/catalog-v001.xml",
+        "explain", lambda tmp: [str(JSON), "--format", "owl", "-o",
+                                str(tmp / "catalog-v001.xml")], 3,
+        r"[^ ]*catalog-v001.xml: is the catalog affordnav writes beside every .owl it writes "
+        r"there; name the .owl file otherwise", names="catalog-v001.xml"),
     Bad("output-under-file", "output", "convert IN not_a_dir/out.owl (a regular file)",
         "convert", _under_file, 3, r"{name}: '[^']*not_a_dir' is not a directory"),
     Bad("output-empty", "usage", "explain -o ''", "explain", _usage("-o", ""), 2,
