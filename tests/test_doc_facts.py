@@ -16,6 +16,8 @@ edit on either side that is not made on the other fails here:
 - docs/cost-semantics.md's cost table is the TBox's cost rules, in both profiles;
 - docs/ontology.md's rule table is the TBox's SWRL rules, and its counts of rules are theirs;
 - docs/cli.md's ``--format json`` example is what the command prints, key for key;
+- an error class the prose gives an exit code (`` `OutputError` → 3``, `` `TBoxError` (exit code
+  2)``) has that code;
 - a call written in the prose (``affordnav.x.f(a, b=None)``, ``reasoning.x.f(...)``) names a
   function that exists and parameters it has.
 """
@@ -559,3 +561,34 @@ def test_calls_in_the_prose_name_real_parameters() -> None:
         "base_dir, focus_nodes, changed_predicates, bulk_sparql, engine, kb, shapes, ontology, "
         "program)", "reasoning.nope.f: no such function",
         "affordnav.explain: top_k defaults to 2, not 3"]
+
+
+# -- exit codes of the error classes ----------------------------------------------------------
+
+EXIT = re.compile(r"`(\w+(?:Error|Failed|Timeout|TooLarge|Bindings|Name))`\s*(?:→\s*(?:exit\s+)?|"
+                  r"\((?:CLI\s+)?exit(?: code)?\s+)(\d+)")
+
+
+def check_exit_codes(text: str) -> list[str]:
+    from affordnav import errors
+    from affordnav.outputs import query
+
+    problems = []
+    for name, code in EXIT.findall(re.sub(r"\s+", " ", text)):
+        found = getattr(errors, name, None) or getattr(query, name, None)
+        if found is None:
+            problems.append(f"no error class {name}")
+        elif found.exit_code != int(code):
+            problems.append(f"{name} exits with {found.exit_code}, not {code}")
+    return problems
+
+
+def test_the_exit_codes_the_prose_gives_error_classes() -> None:
+    seen = 0
+    for doc in SIGNATURE_DOCS + ["docs/errors.md"]:
+        text = _read(doc)
+        seen += len(EXIT.findall(re.sub(r"\s+", " ", text)))
+        assert check_exit_codes(text) == [], doc
+    assert seen >= 8
+    assert check_exit_codes("`OutputError` → 2, `NoSuchError` (exit code 2)") == [
+        "OutputError exits with 3, not 2", "no error class NoSuchError"]
