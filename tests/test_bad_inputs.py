@@ -33,10 +33,10 @@ from rdflib.namespace import SH
 from affordnav.cli import main
 from affordnav.errors import OutputError
 from affordnav.knowledge.shapes import shapes_graph
-from affordnav.outputs import atomic
 from affordnav.scene.json_io import MAX_BYTES
 from affordnav.scene.ros_map import MAX_CELLS
 from affordnav.validation.shacl import ANS
+from affordnav.writing import atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 LIBRARY = ROOT / "examples" / "library"

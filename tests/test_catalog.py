@@ -12,10 +12,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from affordnav.errors import OutputError
-from affordnav.outputs import catalog
 from affordnav.resources import tbox_path
 from affordnav.scene import owl_io
 from affordnav.validation import load
+from affordnav.writing import catalog
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "library" / "scene_t000.owl"
 NS = "{urn:oasis:names:tc:entity:xmlns:xml:catalog}"

@@ -24,10 +24,10 @@ from affordnav.inputs import ledger
 from affordnav.inputs.files import read_input, read_input_text
 from affordnav.inputs.rdfxml import MAX_LITERAL_CHARS, parse_rdfxml
 from affordnav.inputs.yaml_safe import MAX_DEPTH, load_yaml
-from affordnav.outputs import atomic
 from affordnav.scene.model import GridMap, Robot, Scene, SceneObject, Task
 from affordnav.scene.owl_io import abox_statements, scene_to_graph
 from affordnav.scene.ros_map import MAX_CELLS
+from affordnav.writing import atomic
 from tracked import tracked
 
 ROOT = Path(__file__).resolve().parent.parent

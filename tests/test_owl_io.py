@@ -18,11 +18,11 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 from affordnav.errors import OutputError, SceneError, ValidationFailed
 from affordnav.knowledge import vocab
 from affordnav.knowledge.base import bundled
-from affordnav.outputs.atomic import atomic_write_bytes
 from affordnav.scene import owl_io
 from affordnav.scene.model import GridMap, Heading, Robot, Scene, SceneObject, Task
 from affordnav.scene.relations import relation_of
 from affordnav.validation import load
+from affordnav.writing.atomic import atomic_write_bytes
 
 BAD = Path(__file__).resolve().parent / "data" / "bad_scenes"
 VOCAB = bundled().vocabulary

@@ -180,7 +180,7 @@ def test_a_tbox_without_imports_reads_no_catalog(tmp_path: Path) -> None:
 def test_a_written_scene_maps_the_modules_too(tmp_path: Path) -> None:
     """The catalog beside a written file maps the module's IRI to it as well as the TBox's:
     Protégé resolves every import of the closure through that one catalog."""
-    from affordnav.outputs.catalog import ensure_catalog
+    from affordnav.writing.catalog import ensure_catalog
 
     tbox = tbox_with_module(tmp_path / "tbox")
     out = tmp_path / "out"

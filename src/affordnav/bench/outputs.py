@@ -11,7 +11,7 @@ the independent oracle: ``oracle_outcomes.csv`` and ``oracle_summary.csv``; the 
 
 Numbers are written as pandas ``to_csv`` writes them: floats by ``repr`` (``inf``, ``28.0``,
 ``0.3333333333333333``), integers plain. All files of a run are written by the package's one
-atomic writer in one commit (``outputs/atomic.write_files``): each to a temporary file beside
+atomic writer in one commit (``writing/atomic.write_files``): each to a temporary file beside
 its target, fsynced, then renamed with Ctrl-C held back, so an interrupted run leaves the
 previous files (or the complete new set), never a mixture; modes honour the umask.
 """
@@ -41,7 +41,7 @@ from affordnav.bench.metrics import (
 )
 from affordnav.errors import OutputError
 from affordnav.gc_pause import paused_gc
-from affordnav.outputs.atomic import write_files
+from affordnav.writing.atomic import write_files
 
 CASE_COLUMNS = (
     "seed", "base_cost", "base_feasible", "num_positive_candidates", "top_delta", "gt_size",

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from affordnav.errors import UsageError
-from affordnav.outputs.atomic import atomic_write_text, check_target
+from affordnav.writing.atomic import atomic_write_text, check_target
 
 STDOUT = "-"
 #: what a suffix says a file holds, for the suffixes a user may plausibly give ``-o``

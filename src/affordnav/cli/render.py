@@ -42,9 +42,9 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.explanation.explainer import explain
     from affordnav.explanation.joint import JointExplanation, explain_joint
     from affordnav.explanation.result import Explanation
-    from affordnav.outputs.atomic import atomic_write_bytes, check_target, refuse_inputs
     from affordnav.outputs.render import format_for, render_bytes
     from affordnav.validation import load
+    from affordnav.writing.atomic import atomic_write_bytes, check_target, refuse_inputs
 
     joint.check_options(args)  # --max-changes or --method without --joint: exit 2
     source = Path(args.scene)

@@ -145,8 +145,8 @@ def run(args: argparse.Namespace) -> int:
                  + to_text(s.explanation, kb.vocabulary) + "\n" for s in timeline.steps]
         files["explanations.txt"] = "\n".join(parts).encode("utf-8")
     else:
-        from affordnav.outputs.catalog import CATALOG_NAME, new_catalog
         from affordnav.outputs.writeback import explained_rdfxml
+        from affordnav.writing.catalog import CATALOG_NAME, new_catalog
 
         total = len(timeline.steps)
 

@@ -7,7 +7,7 @@ and PGM, a SPARQL ``.rq`` file, a TBox — comes through this package:
   opened, also behind a symbolic link), the size is checked before reading and the read
   itself stops at the limit; each file read is entered in the command's ledger.
 - ``ledger``: which files the running command has read, so that none of its outputs can
-  replace one (``affordnav.outputs.atomic`` asks it before every write).
+  replace one (``affordnav.writing.atomic`` asks it before every write).
 - ``yaml``: YAML without aliases, with bounded nesting, keys and integers.
 - ``rdfxml``: RDF/XML screened for DTD tricks and oversized structure before rdflib parses
   it, with literals bounded; one-line errors.

@@ -3,7 +3,7 @@ ontology IRI to a file, as Protégé and the OWL API resolve them.
 
 Two readers share this: the TBox's ``owl:imports`` (``knowledge/imports.py``, which resolve
 an import to a local file through the catalog beside the importing file) and the catalog
-affordnav writes beside its outputs (``outputs/catalog.py``, which merges into one already
+affordnav writes beside its outputs (``writing/catalog.py``, which merges into one already
 there). Only ``uri`` entries are read (also inside ``group``), with ``xml:base`` applied;
 a catalog with a DOCTYPE or ENTITY declaration, not well-formed, or with another root element
 is refused with the reason (:class:`CatalogUnreadable`).

@@ -1,1 +1,2 @@
-"""What affordnav writes and answers: atomic files, explained OWL, pictures, SPARQL answers."""
+"""What affordnav writes and answers: explained OWL, pictures, timelines, SPARQL answers, the
+store of explained timesteps (the files themselves go through :mod:`affordnav.writing`)."""

@@ -94,7 +94,7 @@ def render(
     """Draw ``explanation`` over ``scene`` and write it atomically in the format of the
     file's suffix (:data:`FORMATS`; ValueError for another); return the path. The words
     (state names, verbs) come from ``kb`` (default: the bundled knowledge base)."""
-    from affordnav.outputs.atomic import atomic_write_bytes, check_target
+    from affordnav.writing.atomic import atomic_write_bytes, check_target
 
     check_target(out_path)  # a bad target is refused before the drawing
     fmt = format_for(out_path, "out_path")

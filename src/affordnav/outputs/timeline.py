@@ -28,7 +28,7 @@ from matplotlib.patches import Patch
 from affordnav.errors import OutputError
 from affordnav.explanation.result import Status
 from affordnav.explanation.timeline import TimelineStep
-from affordnav.outputs.atomic import refuse_inputs
+from affordnav.writing.atomic import refuse_inputs
 
 TIMELINE_FORMAT = "affordnav-timeline/1"
 #: the file that marks a directory as one :func:`write_directory` made (so it may be replaced)

@@ -7,7 +7,7 @@ and holds the scene's individuals under their own IRIs, so SPARQL can join a fac
 object and affordance. The explanation (``…/explained#explanation``) and its factors
 (``…/explained#factor_1``) live in the output's namespace and can never collide with an object
 id. It is written as RDF/XML beside the input (``<stem>.explained.owl``) and never over it,
-with a ``catalog-v001.xml`` beside it for Protégé (outputs/catalog.py).
+with a ``catalog-v001.xml`` beside it for Protégé (writing/catalog.py).
 
 No literal is infinite: "no route" is ``an:baselineFeasible false`` (no ``an:baselineCost``)
 and "still no route" is ``an:hypotheticalFeasible false`` (no ``an:hypotheticalCost``).
@@ -453,8 +453,8 @@ def _write(
 ) -> Path:
     """Write ``content()`` to ``out_path`` (default: ``default(input_path)``), atomically,
     and merge the TBox entry into the ``catalog-v001.xml`` beside it."""
-    from affordnav.outputs.atomic import atomic_write_bytes, refuse_inputs
-    from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
+    from affordnav.writing.atomic import atomic_write_bytes, refuse_inputs
+    from affordnav.writing.catalog import check_catalog, ensure_catalog_beside
 
     source = arguments.path("input_path", input_path) if input_path is not None else None
     if out_path is None:

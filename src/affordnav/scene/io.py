@@ -57,7 +57,7 @@ def save(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) -> Non
             reason = exc.reason if isinstance(exc, InvalidScene) else " ".join(str(exc).split())
             raise SceneError(Path(path).name, f"cannot be written as OWL: {reason}") from None
         return
-    from affordnav.outputs.atomic import atomic_write_text
     from affordnav.scene.json_io import dumps
+    from affordnav.writing.atomic import atomic_write_text
 
     atomic_write_text(Path(path), dumps(scene))

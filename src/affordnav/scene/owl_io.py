@@ -438,10 +438,10 @@ def save_scene(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) 
 
     A ROS map reference (``scene.map.ros_map``) is written as it is: relative to the file.
     A ``catalog-v001.xml`` beside the file maps the TBox import to the local TBox (merged into
-    one that is already there), so Protégé opens the scene offline (outputs/catalog.py).
+    one that is already there), so Protégé opens the scene offline (writing/catalog.py).
     """
-    from affordnav.outputs.atomic import atomic_write_bytes
-    from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
+    from affordnav.writing.atomic import atomic_write_bytes
+    from affordnav.writing.catalog import check_catalog, ensure_catalog_beside
 
     data = scene_to_owl_bytes(scene, kb)
     check_catalog(Path(path).parent)  # refuse before writing anything

@@ -162,7 +162,7 @@ def _plain_raster_tokens(raster: bytes, maxval: int, name: str) -> np.ndarray:
 
 def write_ros_map(grid: GridMap, yaml_path: str | Path, resolution: float = 0.05) -> None:
     """Write ``grid`` as a map_server pair (``<name>.yaml`` + ``<name>.pgm``): walls black."""
-    from affordnav.outputs.atomic import atomic_write_bytes
+    from affordnav.writing.atomic import atomic_write_bytes
 
     path = Path(yaml_path)
     pgm = path.with_suffix(".pgm")

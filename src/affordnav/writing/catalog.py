@@ -199,7 +199,7 @@ def new_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes:
 
 def ensure_catalog(folder: str | Path, kb: KnowledgeBase | None = None) -> Path | None:
     """Write or merge ``folder/catalog-v001.xml``; return its path if it was written."""
-    from affordnav.outputs.atomic import atomic_write_bytes
+    from affordnav.writing.atomic import atomic_write_bytes
 
     directory = Path(folder)
     data = merged_catalog(directory, kb)
