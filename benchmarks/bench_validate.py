@@ -1,11 +1,9 @@
-"""Validation speed: the generic engine against pyshacl and the old hand-written engine.
+"""Validation speed: the generic engine against pyshacl.
 
 Every case is an in-memory scene ABox (an rdflib ``Graph`` laid out as ``scene_to_graph``
 lays it out) validated against the bundled shapes with the TBox, by
 
 - ``generic``: ``ShapesProgram.validate`` (the default engine, ``affordnav validate``),
-- ``legacy``: the hand-written engine this replaced (``legacy_native_validator.py``, kept
-  for this measurement only),
 - ``pyshacl``: ``validate(engine="pyshacl")``, the reference (in a forked child, killed after
   ``--pyshacl-timeout`` seconds; a size is skipped once a smaller one of the same layout timed
   out).
@@ -229,29 +227,22 @@ def main() -> None:
                         help="exit 1 if the generic engine grows more than G times from n to 4n")
     args = parser.parse_args()
 
-    from legacy_native_validator import check as legacy_check
-
     program = bundled_program()
     print(f"# {time.strftime('%Y-%m-%d %H:%M')}  python {platform.python_version()}  "
           f"cpus {os.cpu_count()}  load {os.getloadavg()[0]:.1f}  "
-          f"(generic / legacy: median of {args.repeats}; seconds wall, cpu)")
-    header = (f"{'layout':17} {'n':>9} {'triples':>8} {'generic':>14} {'legacy':>14} "
-              f"{'pyshacl':>15} {'pyshacl/gen':>11} {'legacy/gen':>10} {'results':>7}")
+          f"(generic: median of {args.repeats}; seconds wall, cpu)")
+    header = (f"{'layout':17} {'n':>9} {'triples':>8} {'generic':>14} "
+              f"{'pyshacl':>15} {'pyshacl/gen':>11} {'results':>7}")
     print(header)
     rows: list[dict[str, object]] = []
     timed_out: set[str] = set()
     for case in cases(args.quick):
         graph = case.build(case.n)
-        generic, legacy = [], []
-        found = 0
-        for _ in range(max(1, args.repeats)):  # interleaved
-            generic.append(_timed(lambda g=graph: program.validate(g)))  # type: ignore[misc]
-            legacy.append(_timed(lambda g=graph: legacy_check(g)))  # type: ignore[misc]
+        generic = [_timed(lambda g=graph: program.validate(g))  # type: ignore[misc]
+                   for _ in range(max(1, args.repeats))]
         found = len(program.validate(graph))
         g_wall = statistics.median(w for w, _c in generic)
         g_cpu = statistics.median(c for _w, c in generic)
-        l_wall = statistics.median(w for w, _c in legacy)
-        l_cpu = statistics.median(c for _w, c in legacy)
         ref: tuple[float, float] | None = None
         ref_text = "-"
         if not args.no_pyshacl and case.layout not in timed_out:
@@ -268,10 +259,10 @@ def main() -> None:
         else:
             ratio = "-" if ref_text == "-" else f">{args.pyshacl_timeout / g_wall:.0f}"
         print(f"{case.layout:17} {case.n:>9} {len(graph):>8} {g_wall:>6.3f}, {g_cpu:<6.3f} "
-              f"{l_wall:>6.3f}, {l_cpu:<6.3f} {ref_text:>15} {ratio:>11} {l_wall / g_wall:>10.2f} "
+              f"{ref_text:>15} {ratio:>11} "
               f"{found:>7}", flush=True)
         rows.append({"layout": case.layout, "n": case.n, "triples": len(graph),
-                     "generic": [g_wall, g_cpu], "legacy": [l_wall, l_cpu],
+                     "generic": [g_wall, g_cpu],
                      "pyshacl": list(ref) if ref else ref_text, "results": found})
     print("\n# growth from n to 4n (CPU time; 4 is linear, 16 quadratic)")
     by_layout: dict[str, list[dict[str, object]]] = {}
@@ -283,7 +274,7 @@ def main() -> None:
             if big["n"] != 4 * small["n"]:  # type: ignore[operator]
                 continue
             parts = []
-            for engine in ("generic", "legacy", "pyshacl"):
+            for engine in ("generic", "pyshacl"):
                 a, b = small[engine], big[engine]
                 if isinstance(a, list) and isinstance(b, list):
                     growth = b[1] / max(a[1], 1e-6)
