@@ -469,6 +469,9 @@ def compare(ours: Path, theirs: Path, experiments: tuple[str, ...]) -> list[str]
             elif name == "summary.json":
                 ref = json.loads(b.read_text(encoding="utf-8"))
                 mine = json.loads(a.read_text(encoding="utf-8"))
+                # affordnav writes a mean over nothing as null (strict JSON), the reference NaN
+                ref = {k: None if isinstance(v, float) and math.isnan(v) else v
+                       for k, v in ref.items()}
                 if {k: mine.get(k) for k in ref} != ref:
                     bad.append(name)
             elif a.read_bytes() != b.read_bytes():
