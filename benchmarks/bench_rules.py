@@ -1,9 +1,11 @@
 """Native SWRL engine vs Pellet on generated scene ABoxes (docs/rules.md has the figures).
 
-Run: python benchmarks/bench_rules.py [--repeat 7] [--pellet-repeat 3]
+Run: python benchmarks/bench_rules.py [--repeat 7] [--pellet-repeat 3] [--objects 100,450]
 
 Scenes follow the ABox layout of docs/architecture.md (every object with its affordance
-individuals, cells, relations). Sizes: one 100-object scene, and a scene of ~11k triples.
+individuals, cells, relations). Sizes (``--objects``): one 100-object scene, and one of 450
+objects (~11k triples). A scene where the two engines infer different facts is marked
+``(DIFFERS)`` and makes the script exit 1.
 Times are medians of wall-clock runs of ``affordnav.reasoning.rules.infer`` on the same graph; the
 native figure excludes the one-off TBox compile (cached), which is reported separately.
 """
@@ -88,15 +90,19 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--pellet-repeat", type=int, default=3)
+    ap.add_argument("--objects", default="100,450", help="comma-separated scene sizes")
     args = ap.parse_args()
+    sizes = [int(n) for n in args.objects.split(",")]
     tbox = bundled().tbox
     compile_s = median_time(lambda: compile_rules(tbox), args.repeat)
     print(f"TBox: {len(tbox)} triples; rule compile (once per TBox, cached): "
           f"{compile_s * 1e3:.1f} ms")
     print("| scene | ABox triples | inferred | native median | Pellet median | Pellet / native |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for label, n in (("100 objects", 100), ("~11k triples", 450)):
+    differ = []
+    for n in sizes:
         abox = scene(n)
+        label = f"{n} objects"
         infer(abox)  # warm the compile cache
         native = infer(abox)
         pellet = infer(abox, reasoner="pellet")
@@ -107,6 +113,10 @@ def main() -> None:
                                args.pellet_repeat)
         print(f"| {label} | {len(abox)} | {len(native)}{'' if same else ' (DIFFERS)'} | "
               f"{t_native * 1e3:.1f} ms | {t_pellet * 1e3:.0f} ms | {t_pellet / t_native:.0f}× |")
+        if not same:
+            differ.append(label)
+    if differ:
+        raise SystemExit(f"the native engine and Pellet disagree on: {', '.join(differ)}")
 
 
 if __name__ == "__main__":
