@@ -1,9 +1,12 @@
-"""Every benchmark script still runs: each on its smallest inputs, in a fresh process, in a
-scratch folder, and must exit 0 and print its table.
+"""Every benchmark script and tool still runs: each on its smallest inputs, in a fresh
+process, in a scratch folder, and must exit 0 and print its table (the TBox drawing tool: write
+its two pictures).
 
 The benchmarks are how the project measures speed (docs/performance.md); nothing else runs
 them, and one that no longer runs is found only when a figure is needed. These runs measure
-nothing: no time is asserted. (bench_hostile.py has its own test, test_hostile_scaling.py.)
+nothing: no time is asserted. (bench_hostile.py has its own test, test_hostile_scaling.py;
+tools/cli_reference.py is run by test_cli_docs.py, tools/OwlProfileChecker.java by the
+ontology tests.)
 """
 
 from __future__ import annotations
@@ -50,6 +53,16 @@ RUNS: dict[str, tuple[list[str], str]] = {
 ELSEWHERE = {"bench_hostile.py"}  # tests/test_hostile_scaling.py runs it
 
 
+def _run(script: Path, options: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(ROOT / "src")  # this tree, wherever affordnav is installed
+    env["MPLBACKEND"] = "Agg"
+    done = subprocess.run([sys.executable, str(script), *options], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:] or done.stdout[-3000:]
+    return done
+
+
 def test_every_benchmark_script_is_run_here() -> None:
     scripts = {p.name for p in BENCHMARKS.glob("bench_*.py")}
     assert scripts - ELSEWHERE == RUNS.keys()
@@ -58,10 +71,10 @@ def test_every_benchmark_script_is_run_here() -> None:
 @pytest.mark.parametrize("script", sorted(RUNS))
 def test_the_benchmark_runs(script: str, tmp_path: Path) -> None:
     options, expected = RUNS[script]
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env["PYTHONPATH"] = str(ROOT / "src")  # this tree, wherever affordnav is installed
-    env["MPLBACKEND"] = "Agg"
-    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *options], cwd=tmp_path,
-                          env=env, capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr[-3000:] or done.stdout[-3000:]
-    assert expected in done.stdout
+    assert expected in _run(BENCHMARKS / script, options, tmp_path).stdout
+
+
+def test_the_tbox_drawing_tool_runs(tmp_path: Path) -> None:
+    _run(ROOT / "tools" / "draw_tbox.py", ["--out", str(tmp_path)], tmp_path)
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == [
+        "affordance-model.png", "tbox-classes.png"]
