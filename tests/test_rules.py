@@ -484,8 +484,12 @@ def test_documented_gap_reasoning_by_cases() -> None:
 EXAMPLES = tracked(REPO / "examples" / "library", "*.owl")
 
 
+def test_the_library_example_scenes_are_there() -> None:
+    """The test below is parametrized by them: with none it would pass by running nothing."""
+    assert len(EXAMPLES) == 5
+
+
 @pytest.mark.java
-@pytest.mark.skipif(not EXAMPLES, reason="no bundled examples/library/*.owl yet")
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
 def test_pellet_equals_native_on_examples(path: Path) -> None:
     abox = Graph().parse(path)
