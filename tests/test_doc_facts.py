@@ -18,6 +18,7 @@ edit on either side that is not made on the other fails here:
 - docs/cli.md's ``--format json`` example is what the command prints, key for key;
 - an error class the prose gives an exit code (`` `OutputError` → 3``, `` `TBoxError` (exit code
   2)``) has that code;
+- every dotted name the prose gives (``affordnav.outputs.query.MAX_QUERY_BYTES``) exists;
 - a call written in the prose (``affordnav.x.f(a, b=None)``, ``reasoning.x.f(...)``) names a
   function that exists and parameters it has.
 """
@@ -523,3 +524,26 @@ def test_the_exit_codes_the_prose_gives_error_classes() -> None:
     assert seen >= 8
     assert check_exit_codes("`OutputError` → 2, `NoSuchError` (exit code 2)") == [
         "OutputError exits with 3, not 2", "no error class NoSuchError"]
+
+
+# -- dotted names ----------------------------------------------------------------------------
+
+FILE_SUFFIXES = ("owl", "py", "md", "rq", "ttl", "json", "xml", "yaml", "png")
+
+
+def check_dotted_names(text: str) -> list[str]:
+    """Each ``affordnav.a.b`` in the inline code of ``text`` that names no module, class,
+    function or constant (a file name such as ``affordnav.owl`` left out)."""
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    names = {name for code in re.findall(r"`([^`]+)`", re.sub(r"\n\s*", " ", text))
+             for name in re.findall(r"(?<![\w./-])affordnav(?:\.\w+)+", code)}
+    return [f"{name}: no such module or attribute" for name in sorted(names)
+            if name.rsplit(".", 1)[1] not in FILE_SUFFIXES and _resolve(name) is None]
+
+
+def test_every_dotted_name_in_the_prose_exists() -> None:
+    for doc in SIGNATURE_DOCS:
+        assert check_dotted_names(_read(doc)) == [], doc
+    assert check_dotted_names("`affordnav.outputs.query.MAX_QUERY_BYTES`, `affordnav.owl`, "
+                              "`affordnav.outputs.atomic`") == [
+        "affordnav.outputs.atomic: no such module or attribute"]
