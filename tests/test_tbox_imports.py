@@ -219,6 +219,82 @@ def test_a_scene_written_with_a_modular_tbox_opens_offline_as_protege_opens_it(
     assert ": OK (" in line and "missing import" not in result.stdout, result.stdout
 
 
+VERSION_IRI = "https://example.org/1.0/affordnav-sofa.owl"
+FIRST_MODULE = "https://example.org/aa.owl"
+
+
+def tbox_with_a_versioned_module(folder: Path) -> Path:
+    """The TBox imports the module ``aa`` first and then the sofa module by its ontology IRI;
+    ``aa`` imports the sofa module by its version IRI. affordnav reads the sofa module once
+    (by its ontology IRI); the OWL API, loading ``aa`` first, asks for the version IRI."""
+    sofa = module_text().replace(
+        f'<owl:Ontology rdf:about="{MODULE_IRI}">',
+        f'<owl:Ontology rdf:about="{MODULE_IRI}"><owl:versionIRI rdf:resource="{VERSION_IRI}"/>')
+    first = module_text(body="").replace(
+        f'<owl:Ontology rdf:about="{MODULE_IRI}"><owl:imports '
+        'rdf:resource="https://w3id.org/affordnav/affordnav.owl"/>',
+        f'<owl:Ontology rdf:about="{FIRST_MODULE}"><owl:imports rdf:resource="{VERSION_IRI}"/>')
+    tbox = edited_tbox(folder, insert=f'<owl:Ontology rdf:about="&an;"><owl:imports '
+                       f'rdf:resource="{FIRST_MODULE}"/><owl:imports '
+                       f'rdf:resource="{MODULE_IRI}"/></owl:Ontology>')
+    (folder / "sofa.owl").write_text(sofa, encoding="utf-8")
+    (folder / "aa.owl").write_text(first, encoding="utf-8")
+    (folder / "catalog-v001.xml").write_text(catalog(
+        {FIRST_MODULE: "aa.owl", MODULE_IRI: "sofa.owl", VERSION_IRI: "sofa.owl"}),
+        encoding="utf-8")
+    return tbox
+
+
+def test_a_written_catalog_maps_a_module_under_its_version_iri_too(tmp_path: Path) -> None:
+    """Before, a module was mapped only under the IRIs affordnav happened to import it by:
+    read first by its ontology IRI, the sofa module was not mapped under its version IRI,
+    and Protégé, reaching it through ``aa`` by that IRI, reported a missing import."""
+    from affordnav.outputs.catalog import ensure_catalog
+
+    tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
+    out = tmp_path / "out"
+    out.mkdir()
+    ensure_catalog(out, load(tbox))
+    text = (out / "catalog-v001.xml").read_text(encoding="utf-8")
+    assert f'name="{MODULE_IRI}" uri="../tbox/sofa.owl"' in text
+    assert f'name="{VERSION_IRI}" uri="../tbox/sofa.owl"' in text
+    assert f'name="{FIRST_MODULE}" uri="../tbox/aa.owl"' in text
+
+
+@pytest.mark.java
+def test_a_scene_written_with_a_versioned_module_opens_offline_as_protege_opens_it(
+    tmp_path: Path,
+) -> None:
+    tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
+    scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
+    written = tmp_path / "out" / "sofa.explained.owl"
+    written.parent.mkdir()
+    done = subprocess.run([sys.executable, "-m", "affordnav", "--tbox", str(tbox), "explain",
+                           str(scene), "--format", "owl", "-o", str(written)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    line = protege_line(written)
+    assert ": OK (" in line and "missing import" not in line, line
+
+
+def protege_line(written: Path) -> str:
+    """What ``tools/OwlProfileChecker.java --protege`` says of ``written`` (skipped where no
+    full JDK is installed)."""
+    from affordnav.errors import ReasonerError
+    from affordnav.reasoning.java import java_with_compiler, owlapi_jar
+
+    try:
+        java = java_with_compiler()
+    except ReasonerError as error:
+        pytest.skip(str(error))
+    root = Path(__file__).resolve().parent.parent
+    result = subprocess.run([java, "-cp", str(owlapi_jar()),
+                             str(root / "tools" / "OwlProfileChecker.java"), "--protege",
+                             str(written)], capture_output=True, text=True, timeout=600)
+    assert result.returncode in (0, 1), result.stdout + result.stderr
+    return " ".join(x for x in result.stdout.splitlines() if x.startswith(f"{written}: "))
+
+
 def test_a_module_replaced_by_a_fifo_is_read_again_and_refused(tmp_path: Path) -> None:
     """A cached closure whose module became a FIFO is not waited on (a FIFO blocks a read
     forever): the check that the closure still holds reads regular files only, bounded, and

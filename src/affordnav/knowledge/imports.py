@@ -41,8 +41,9 @@ MAX_MODULES = 64
 @dataclass(frozen=True)
 class Dependency:
     """A file the closure read (or looked for): its resolved path, the SHA-256 of its bytes
-    (None if it was not there) and, for a module, the IRIs that were imported as it (a
-    catalog written beside a scene maps them to it, so that Protégé finds the module too)."""
+    (None if it was not there) and, for a module, the IRIs it goes by: those it was imported
+    as, its ontology IRI and its version IRI (a catalog written beside a scene maps them to
+    it, so that Protégé finds the module by whichever IRI an import names)."""
 
     path: str
     sha256: str | None
@@ -96,9 +97,14 @@ def read_closure(root: Graph, root_path: Path, limit: int,
         data = fail.read(path, budget, importer, iri)
         budget -= len(data)
         seen_files.add(resolved)
-        read[resolved] = Dependency(resolved, hashlib.sha256(data).hexdigest(), (iri,))
         module = parse(data, path)
-        known |= _ontologies(module) | {iri}
+        declared = _ontologies(module)
+        # every name the module goes by (the IRI it was imported by, its ontology IRI and
+        # version IRI): another module may import it by any of them, and Protégé, opening a
+        # written scene, resolves each through the catalog written beside it
+        read[resolved] = Dependency(resolved, hashlib.sha256(data).hexdigest(),
+                                    tuple(dict.fromkeys((iri, *sorted(declared)))))
+        known |= declared | {iri}
         merged += module
         pending.extend((path, i) for i in _imported(module, path, fail))
     return Closure(merged, tuple(read[k] for k in sorted(read)))

@@ -8,7 +8,8 @@ attributes relative to that catalog. :func:`ensure_catalog` makes that catalog m
 ontology IRI and version IRI (the names the bundled ``ontology/catalog-v001.xml`` maps to the
 TBox) to the TBox affordnav uses, by a relative path (an absolute ``file:`` URI where no
 relative path exists, e.g. another drive), and each module that TBox imports
-(``knowledge/imports.py``) under the IRIs it imports it by, so that the whole closure opens.
+(``knowledge/imports.py``) under every IRI it goes by (imported as, its ontology IRI, its
+version IRI), so that the whole closure opens whichever IRI an import names.
 
 A catalog already there is merged, never replaced: entries for other ontologies and every
 comment stay; an entry for the TBox IRI that resolves to an existing file stays as it is
@@ -93,9 +94,13 @@ def _targets(kb: KnowledgeBase | None) -> list[tuple[str, str, Path]]:
     that Protégé, opening a written scene, finds them too."""
     tbox = _tbox_file(kb)
     out = [(_entry_id(i), name, tbox) for i, name in enumerate(_names(kb))]
+    mapped = {name for _, name, _ in out}
     modules = [d for d in (kb.imports if kb is not None else ()) if d.names]
     for number, dep in enumerate(modules, start=1):
-        for k, name in enumerate(dep.names):
+        # a name is mapped once: the first file that goes by it (the TBox before a module)
+        names = [n for n in dep.names if n not in mapped]
+        mapped.update(names)
+        for k, name in enumerate(names):
             out.append((f"{_OUR_ID} TBox module {number}" + (f".{k + 1}" if k else ""), name,
                         Path(dep.path)))
     return out
