@@ -446,3 +446,20 @@ def test_broken_relations_name_the_term_and_the_reason(edit: str, term: str, rea
         tbox.vocabulary_from_graph(graph, source="edited.owl")
     assert str(info.value).startswith(f"edited.owl: {term}: ")
     assert reason in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("english", ['"cabinet"@en-GB', '"cabinet"@EN', '"cabinet"@en-us'])
+def test_a_translation_beside_a_regional_english_label_is_not_the_word_used(english: str) -> None:
+    """Before, only an untagged or exactly ``@en`` literal was preferred: beside
+    ``"cabinet"@en-GB`` (as Protégé writes with its language set to British English) a
+    German ``"Schrank"@de`` sorted first, and the robot asked to "open the schrank"."""
+    graph = _edited_tbox("")
+    graph.remove((AN.Cabinet, RDFS.label, None))
+    graph.remove((AN.Openable, vocab.verb, None))
+    graph.parse(data="@prefix an: <https://w3id.org/affordnav/affordnav.owl#> .\n"
+                "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+                f'an:Cabinet rdfs:label {english}, "Schrank"@de .\n'
+                f'an:Openable an:verb "open"@en-GB, "\\u00f6ffnen"@de .', format="turtle")
+    v = tbox.vocabulary_from_graph(graph)
+    assert v.types["cabinet"].label == "cabinet"
+    assert v.affordances["openable"].verb == "open"

@@ -112,6 +112,15 @@ def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:
     )
 
 
+def _english_rank(language: str | None) -> int:
+    """How English a language tag is, best first: untagged or ``en`` (in any case, as
+    language tags are compared), then a regional English (``en-GB``, ``en-US``), then any
+    other language: a translation beside the English text (``"Schrank"@de``) is never the
+    word the robot says."""
+    tag = (language or "en").lower()
+    return 0 if tag == "en" else 1 if tag.startswith("en-") else 2
+
+
 class _Reader:
     """Typed access to the TBox graph; every defect is a TBoxError naming the term."""
 
@@ -125,7 +134,7 @@ class _Reader:
     def text(self, subject: URIRef, prop: URIRef, required: bool = True) -> str:
         """An annotation's text, preferring English or untagged literals."""
         values = [o for o in self.g.objects(subject, prop) if isinstance(o, Literal)]
-        values.sort(key=lambda lit: (lit.language not in (None, "en"), str(lit)))
+        values.sort(key=lambda lit: (_english_rank(lit.language), str(lit)))
         if values:
             return str(values[0])
         if required:
