@@ -133,6 +133,12 @@ def wide_entity() -> bytes:
     )
 
 
+def turtle_tbox_text() -> str:
+    """The bundled TBox in Turtle (rdflib's serialisation, as the OWL API's begins too)."""
+    g = Graph().parse(ROOT / "ontology" / "affordnav.owl")
+    return g.serialize(format="turtle")
+
+
 def turtle() -> bytes:
     g = Graph()
     g.parse(OWL, format="xml")
@@ -397,6 +403,34 @@ def _tbox_importing(iri: str) -> Callable[[Path], list[str]]:
         path = tmp / "tbox.owl"
         path.write_text(data[:end] + f'<owl:Ontology rdf:about="&an;"><owl:imports '
                         f'rdf:resource="{iri}"/></owl:Ontology>\n' + data[end:], encoding="utf-8")
+        return ["--tbox", str(path), str(JSON)]
+    return case
+
+
+#: the TBox as Protégé's other syntaxes write it (their first statements: what tells them)
+OWL_XML_TBOX = (
+    '<?xml version="1.0"?>\n<Ontology xmlns="http://www.w3.org/2002/07/owl#"\n'
+    '     xml:base="https://w3id.org/affordnav/affordnav.owl"\n'
+    '     ontologyIRI="https://w3id.org/affordnav/affordnav.owl">\n'
+    '    <Prefix name="" IRI="https://w3id.org/affordnav/affordnav.owl#"/>\n'
+    '    <Declaration><Class IRI="#Sofa"/></Declaration>\n'
+    '    <SubClassOf><Class IRI="#Sofa"/><Class IRI="#SemanticObject"/></SubClassOf>\n'
+    '</Ontology>\n')
+FUNCTIONAL_TBOX = (
+    "Prefix(:=<https://w3id.org/affordnav/affordnav.owl#>)\n"
+    "Ontology(<https://w3id.org/affordnav/affordnav.owl>\n"
+    "Declaration(Class(:Sofa))\nSubClassOf(:Sofa :SemanticObject)\n)\n")
+MANCHESTER_TBOX = (
+    "Prefix: : <https://w3id.org/affordnav/affordnav.owl#>\n\n"
+    "Ontology: <https://w3id.org/affordnav/affordnav.owl>\n\n"
+    "Class: Sofa\n    SubClassOf: SemanticObject\n")
+
+
+def _tbox_file(text: str | Callable[[], str]) -> Callable[[Path], list[str]]:
+    """``info`` with ``--tbox`` a file holding ``text`` (or what it returns)."""
+    def case(tmp: Path) -> list[str]:
+        path = tmp / "tbox.owl"
+        path.write_text(text if isinstance(text, str) else text(), encoding="utf-8")
         return ["--tbox", str(path), str(JSON)]
     return case
 
@@ -760,6 +794,23 @@ HOSTILE: list[Bad] = [
         r"\S*tbox.owl: owl:imports: imports <https://example.org/my-module.owl>, which no "
         r"catalog-v001.xml beside it maps to a local file; affordnav fetches nothing from the "
         r"network", names="tbox.owl"),
+    Bad("tbox-owl-xml", "file", "--tbox saved in OWL/XML (Protégé: OWL/XML Syntax)", "info",
+        _tbox_file(OWL_XML_TBOX), 2,
+        r"\S*tbox.owl: file: holds OWL/XML, not RDF/XML; affordnav reads a TBox only in "
+        r"RDF/XML; save it as RDF/XML \(Protégé: File > Save as > RDF/XML Syntax\)",
+        names="tbox.owl"),
+    Bad("tbox-functional", "file", "--tbox saved in the OWL functional syntax", "info",
+        _tbox_file(FUNCTIONAL_TBOX), 2,
+        r"\S*tbox.owl: file: holds OWL Functional Syntax, not RDF/XML; affordnav reads a TBox "
+        r"only in RDF/XML", names="tbox.owl"),
+    Bad("tbox-manchester", "file", "--tbox saved in the Manchester syntax", "info",
+        _tbox_file(MANCHESTER_TBOX), 2,
+        r"\S*tbox.owl: file: holds Manchester OWL Syntax, not RDF/XML; affordnav reads a TBox "
+        r"only in RDF/XML", names="tbox.owl"),
+    Bad("tbox-turtle", "file", "--tbox saved in Turtle", "info",
+        _tbox_file(turtle_tbox_text), 2,
+        r"\S*tbox.owl: file: holds Turtle, not RDF/XML; affordnav reads a TBox only in RDF/XML",
+        names="tbox.owl"),
     Bad("shapes-import-not-local", "file", "--shapes importing shapes no catalog maps", "info",
         _shapes_importing("https://example.org/more.shapes.ttl"), 2,
         r"\S*shapes.ttl: owl:imports: imports <https://example.org/more.shapes.ttl>, which no "
@@ -1028,6 +1079,14 @@ CATALOGUE: list[Bad] = [
     Bad("turtle-owl", "file", "Turtle saved under a .owl name", "validate",
         lazy_file("scene.owl", turtle), 2,
         r"{name}: holds Turtle, not RDF/XML, though it is named like an OWL file"),
+    Bad("owl-xml-owl", "file", "a scene saved in OWL/XML under a .owl name", "validate",
+        file_case("scene.owl", OWL_XML_TBOX), 2,
+        r"{name}: holds OWL/XML, not RDF/XML; save it as RDF/XML \(Protégé: File > Save as > "
+        r"RDF/XML Syntax\)"),
+    Bad("functional-owl", "file", "a scene saved in the OWL functional syntax", "validate",
+        file_case("scene.owl", FUNCTIONAL_TBOX), 2,
+        r"{name}: holds OWL Functional Syntax, not RDF/XML, though it is named like an OWL "
+        r"file"),
     Bad("json-owl", "file", "a JSON scene saved under a .owl name", "validate",
         lazy_file("scene.owl", JSON.read_bytes), 2,
         r"{name}: holds JSON, not RDF/XML; name it .json"),

@@ -361,3 +361,18 @@ def test_a_shapes_import_that_cannot_be_read_is_a_shapes_error(tmp_path: Path) -
                                           r"<https://example.org/elsewhere>, which no "
                                           r"catalog-v001.xml beside it maps"):
         load(None, shapes)
+
+
+def test_a_module_saved_in_owl_xml_is_one_line_naming_it(tmp_path: Path) -> None:
+    """Protégé saves a module in the format it was opened in; OWL/XML read as RDF/XML failed
+    with "Repeat node-elements inside property elements: ...owl#Class" (or parsed into
+    nonsense), not saying what the file holds."""
+    from test_bad_inputs import OWL_XML_TBOX
+
+    tbox = tbox_with_module(tmp_path, module=OWL_XML_TBOX.replace(
+        "https://w3id.org/affordnav/affordnav.owl\"", f'{MODULE_IRI}"', 1))
+    with pytest.raises(TBoxError) as caught:
+        load(tbox)
+    assert str(caught.value) == (
+        f"{tmp_path / 'sofa.owl'}: file: holds OWL/XML, not RDF/XML; affordnav reads a TBox "
+        "only in RDF/XML; save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)")

@@ -80,6 +80,8 @@ MAX_NAMESPACES = 1024
 SNIFF_BYTES = 64 * 1024
 
 _RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+#: the root element of an OWL/XML document (as expat names it)
+_OWL_XML_ROOT = "http://www.w3.org/2002/07/owl# Ontology"
 _XML = "http://www.w3.org/XML/1998/namespace"
 _XSD = "http://www.w3.org/2001/XMLSchema#"
 #: attributes of the RDF/XML syntax itself: they make no statement of their own
@@ -174,6 +176,11 @@ def screen(data: bytes, source: str) -> DocumentFacts:
                        f"{parser.CurrentLineNumber} is {size} characters long (at most "
                        f"{MAX_TAG_CHARS})")
         names = [_expanded(a) for a in attributes[0::2]]
+        if depth == 1 and _expanded(name) == _OWL_XML_ROOT and not any(
+                n.startswith(_RDF) for n in names):
+            # OWL/XML (Protégé's "OWL/XML Syntax"): its root is owl:Ontology with OWL/XML's
+            # own attributes; read as RDF/XML it fails deep inside, or parses into nonsense
+            raise SceneError(source, wrong_format("OWL/XML"))
         statements += 1 + sum(map(_makes_statement, names))
         if statements > MAX_STATEMENTS:
             refuse(f"more than {MAX_STATEMENTS} XML elements and property attributes, each an "
@@ -323,7 +330,8 @@ def _declared_encoding(data: bytes) -> str:
 
 
 def sniff_other_format(data: bytes) -> str | None:
-    """What a file that is not RDF/XML holds instead, if recognisable ("JSON", "Turtle").
+    """What a file that is not RDF/XML holds instead, if recognisable ("JSON", "Turtle",
+    "OWL Functional Syntax", "Manchester OWL Syntax").
 
     Only the first SNIFF_BYTES are looked at, so a large file costs no more than a small one.
     """
@@ -340,7 +348,12 @@ def sniff_other_format(data: bytes) -> str | None:
         elif re.match(rb'\{\s*"', stripped):  # an object with a string key: not XML, JSON
             return "JSON"
     text = head.decode("utf-8-sig", errors="replace")
-    if _TURTLE_START.match(_strip_comments(text)):
+    start = _strip_comments(text)
+    if _FUNCTIONAL_START.match(start):
+        return "OWL Functional Syntax"
+    if _MANCHESTER_START.match(start):
+        return "Manchester OWL Syntax"
+    if _TURTLE_START.match(start):
         return "Turtle"
     # a prefix cut after its last complete statement: bounded, and parses if it is Turtle
     cut = text.rfind(" .\n")
@@ -355,6 +368,11 @@ def sniff_other_format(data: bytes) -> str | None:
 
 
 _TURTLE_START = re.compile(r"\s*(@prefix|@base|PREFIX\s|BASE\s)", re.IGNORECASE)
+#: the first statement of the OWL API's (and Protégé's) other syntaxes: ``Prefix(:=<...>)``
+#: and ``Ontology(<...>`` in the functional syntax, ``Prefix: : <...>`` and
+#: ``Ontology: <...>`` in the Manchester syntax (case matters in both)
+_FUNCTIONAL_START = re.compile(r"\s*(Prefix|Ontology)\s*\(")
+_MANCHESTER_START = re.compile(r"\s*(Prefix|Ontology)\s*:")
 
 
 def _strip_comments(text: str) -> str:
@@ -456,9 +474,19 @@ def parse_rdfxml(data: bytes, source: str, base: str | None = None, *,
 
 
 def _wrong_format(kind: str) -> str:
-    if kind == "JSON":
+    return wrong_format(kind)
+
+
+def wrong_format(kind: str, what: str = "scene") -> str:
+    """The reason a file holding ``kind`` (:func:`sniff_other_format`, or ``"OWL/XML"``) is
+    refused; ``what`` the file is read as (``"scene"``, ``"TBox"``)."""
+    if kind == "JSON" and what == "scene":
         return "holds JSON, not RDF/XML; name it .json to read it as the JSON scene format"
+    named = " (JSON-LD?)" if kind == "JSON" else ""
+    owl = "" if kind == "OWL/XML" else ", though it is named like an OWL file"
+    if what != "scene":
+        owl = f"; affordnav reads a {what} only in RDF/XML"
     return (
-        f"holds {kind}, not RDF/XML, though it is named like an OWL file; "
+        f"holds {kind}{named}, not RDF/XML{owl}; "
         "save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)"
     )

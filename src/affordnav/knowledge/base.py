@@ -206,16 +206,22 @@ def _parse_tbox(data: bytes, path: Path) -> Graph:
     from rdflib import Graph
 
     from affordnav.errors import SceneError
-    from affordnav.inputs.rdfxml import BUFFERED_XML, screen
+    from affordnav.inputs.rdfxml import BUFFERED_XML, screen, sniff_other_format, wrong_format
 
     try:  # DTD tricks and oversized structure refused first, as in a scene
         screen(data, str(path))
     except SceneError as exc:
-        raise TBoxError(str(path), "file", exc.reason) from None
+        reason = exc.reason
+        if reason == wrong_format("OWL/XML"):
+            reason = wrong_format("OWL/XML", "TBox")
+        raise TBoxError(str(path), "file", reason) from None
     graph = Graph()
     try:
         graph.parse(data=data, format=BUFFERED_XML, publicID=path.resolve().as_uri())
     except Exception as exc:  # rdflib raises many kinds for a malformed file
+        other = sniff_other_format(data)  # Protégé's other syntaxes: say which, and the remedy
+        if other is not None:
+            raise TBoxError(str(path), "file", wrong_format(other, "TBox")) from None
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise TBoxError(str(path), "file", f"is not RDF/XML ({reason[:200]})") from None
     _bind_prefixes(graph)
