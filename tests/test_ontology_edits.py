@@ -607,3 +607,45 @@ def test_validate_without_scenes_checks_the_knowledge_base(tmp_path: Path) -> No
             f"affordnav: {two_defaults}: an:isDefaultProfile: exactly one cost profile must be "
             "the default, found 2 (affordnav, paper)"
         ]
+
+
+OFFICE_CHAIR = '''
+    <owl:Class rdf:about="&an;OfficeChair">
+        <rdfs:subClassOf rdf:resource="&an;Chair"/>
+        <rdfs:label xml:lang="en">office chair</rdfs:label>
+        <skos:definition xml:lang="en">A chair on castors.</skos:definition>
+    </owl:Class>
+'''
+
+
+def test_a_subtype_added_in_the_tbox_leaves_the_scenes_of_its_supertype_valid(
+    tmp_path: Path,
+) -> None:
+    """Adding ``OfficeChair ⊑ Chair`` (docs/ontology.md: "step 1 is enough") made every scene
+    with a plain chair invalid: an object's type had to be a leaf, so chair_1 "has 0 object
+    types (none)". An object's type is now its most specific asserted object type: a chair
+    is still a chair, an object typed office chair and chair is an office chair, one typed
+    office chair and cart has two types."""
+    from affordnav.errors import ValidationFailed
+
+    kb = edited_kb(tmp_path / "kb", insert=OFFICE_CHAIR)
+    scene = Path(__file__).resolve().parent.parent / "examples" / "library" / "scene_t003.owl"
+    expected = explain(load_input(scene).scene).sentence
+    assert explain(load_input(scene, kb=kb).scene, kb=kb).sentence == expected
+    done = cli("--tbox", tmp_path / "kb" / "affordnav.owl", "validate", scene)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+    text = scene.read_text(encoding="utf-8")
+    chair = '<rdf:type rdf:resource="https://w3id.org/affordnav/affordnav.owl#Chair"/>'
+    assert text.count(chair) == 1, "the library scene at t3 has one chair"
+    office = chair.replace("#Chair", "#OfficeChair")
+    both = tmp_path / "both.owl"
+    both.write_text(text.replace(chair, chair + office), encoding="utf-8")
+    loaded = load_input(both, kb=kb).scene
+    assert {o.type for o in loaded.objects if o.id == "chair_1"} == {"office_chair"}
+    two = tmp_path / "two.owl"
+    two.write_text(text.replace(chair, office + chair.replace("#Chair", "#Cart")),
+                   encoding="utf-8")
+    with pytest.raises(ValidationFailed, match=r"chair_1 .* has 2 object types \(Cart, "
+                                               r"OfficeChair\)"):
+        load_input(two, kb=kb)

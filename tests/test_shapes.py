@@ -119,8 +119,8 @@ EXPECTED: dict[str, list[tuple[str, str, str]]] = {
         (
             "chair_1",
             "chair_1",
-            "has 2 object types (Cart, Chair); an object needs exactly one leaf type below "
-            "an:SemanticObject",
+            "has 2 object types (Cart, Chair); an object needs exactly one most specific "
+            "object type below an:SemanticObject",
         )
     ],
     "ObjectIdShape": [

@@ -752,7 +752,7 @@ def test_two_results_that_read_the_same_are_one_line() -> None:
         assert len(results) >= 2, engine
 
 
-def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() -> None:
+def test_an_object_with_no_object_type_gets_the_same_report_from_both_engines() -> None:
     """An object typed only an:SemanticObject: rdflib's MIN used to raise TypeError inside
     pyshacl; with COALESCE in the shape both engines say ?types is "none"."""
     graph = Graph().parse(BAD / "valid.owl", format="xml")
@@ -760,8 +760,8 @@ def test_an_object_with_no_leaf_type_gets_the_same_report_from_both_engines() ->
     graph.remove((door, RDF.type, AN.Door))
     graph.add((door, RDF.type, AN.SemanticObject))
     expected = [
-        f"s.owl: door_1 <{door}> has 0 object types (none); an object needs exactly one leaf "
-        "type below an:SemanticObject"
+        f"s.owl: door_1 <{door}> has 0 object types (none); an object needs exactly one most "
+        "specific object type below an:SemanticObject"
     ]
     assert validate(graph, source="s.owl", engine="pyshacl").messages == expected
     assert validate(graph, source="s.owl").messages == expected

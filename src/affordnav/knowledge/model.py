@@ -64,12 +64,15 @@ class ObjectTypeInfo:
     iri: str
     label: str
     affordances: tuple[str, ...]
-    #: no other object type specialises this one (a scene object's class is a leaf type)
+    #: no other object type specialises this one
     leaf: bool = True
     #: how ``render`` draws its objects (an:displayColour "#rrggbb", an:displayMarker), if
     #: the type or an ancestor says
     colour: str | None = None
     marker: str | None = None
+    #: the names of the object types this one specialises (its ancestors that are object
+    #: types): a scene object's type is the most specific object type it is typed with
+    supertypes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -247,10 +247,14 @@ class _Reader:
                                         f"one of the markers {' '.join(DISPLAY_MARKERS)}"),
                 )
         iris = {URIRef(info.iri) for info in types.values()}
+        names = {URIRef(info.iri): name for name, info in types.items()}
         for name, info in list(types.items()):
             subtypes = set(self.g.subjects(RDFS.subClassOf, URIRef(info.iri))) & iris
-            if subtypes - {URIRef(info.iri)}:
-                types[name] = dataclasses.replace(info, leaf=False)
+            supertypes = tuple(sorted(
+                names[c] for c in self.named_superclasses(URIRef(info.iri))
+                if c in names and c != URIRef(info.iri)))
+            types[name] = dataclasses.replace(info, leaf=not subtypes - {URIRef(info.iri)},
+                                              supertypes=supertypes)
         return types
 
     def display(self, cls: URIRef, prop: URIRef, valid: Callable[[str], object],

@@ -649,11 +649,16 @@ def _graph_to_scene(
         goal_label=rd.string(task_node, vocab.goalLabel),
     )
 
-    leaves = {info.iri: info.name for info in voc.types.values() if info.leaf}
+    type_names = {info.iri: info.name for info in voc.types.values()}
     affordance_names = {info.iri: info.name for info in voc.affordances.values()}
     objects = []
     for node in _ordered_unique(rd.objects(scene_node, vocab.hasObject)):
-        types = [leaves[str(t)] for t in rd.objects(node, RDF.type) if str(t) in leaves]
+        asserted = {type_names[str(t)] for t in rd.objects(node, RDF.type)
+                    if str(t) in type_names}
+        # the most specific of them: a chair stays a chair when the TBox adds an office
+        # chair below it, and an object typed both is an office chair
+        implied = {s for t in asserted for s in voc.types[t].supertypes}
+        types = sorted(asserted - implied)
         if len(types) != 1:
             raise rd.fail(node, f"needs exactly one object type, found {sorted(types) or 'none'}")
         object_id = rd.string(node, vocab.objectId)
