@@ -463,3 +463,12 @@ def test_a_translation_beside_a_regional_english_label_is_not_the_word_used(engl
     v = tbox.vocabulary_from_graph(graph)
     assert v.types["cabinet"].label == "cabinet"
     assert v.affordances["openable"].verb == "open"
+
+
+def test_a_type_without_a_label_is_named_with_the_rdfs_prefix() -> None:
+    """A subclass added in Protégé without a label: before, the line said
+    ``lacks <http://www.w3.org/2000/01/rdf-schema#label>``."""
+    graph = _edited_tbox('an:OfficeChair a owl:Class ; rdfs:subClassOf an:Chair .')
+    with pytest.raises(TBoxError) as caught:
+        tbox.vocabulary_from_graph(graph, source="my.owl")
+    assert str(caught.value) == "my.owl: an:OfficeChair: lacks rdfs:label"

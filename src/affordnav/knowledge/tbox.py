@@ -39,10 +39,18 @@ from affordnav.knowledge.model import (
     name_of,
 )
 
+#: the prefixes a TBox message shortens IRIs with (as Protégé shows them)
+_PREFIXES = (("an:", str(vocab.AN)), ("rdfs:", str(RDFS)), ("skos:", str(SKOS)),
+             ("owl:", str(OWL)), ("rdf:", str(RDF)))
+
 
 def _curie(iri: object) -> str:
     text = str(iri)
-    return "an:" + text[len(str(vocab.AN)):] if text.startswith(str(vocab.AN)) else f"<{text}>"
+    for prefix, namespace in _PREFIXES:
+        local = text[len(namespace):]
+        if text.startswith(namespace) and re.fullmatch(r"[A-Za-z_][\w.-]*", local):
+            return prefix + local
+    return f"<{text}>"
 
 
 # -- reading -------------------------------------------------------------------------------
