@@ -376,3 +376,52 @@ def test_a_module_saved_in_owl_xml_is_one_line_naming_it(tmp_path: Path) -> None
     assert str(caught.value) == (
         f"{tmp_path / 'sofa.owl'}: file: holds OWL/XML, not RDF/XML; affordnav reads a TBox "
         "only in RDF/XML; save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)")
+
+
+@pytest.mark.parametrize("target", ["sofa.owl", "catalog-v001.xml"])
+def test_no_output_replaces_a_module_or_catalog_when_the_closure_comes_from_the_cache(
+    tmp_path: Path, target: str,
+) -> None:
+    """The modules and catalogs of a cached closure are read to check their digests, so they
+    are inputs of the command as much as when it parses them. Before, only a cold cache
+    entered them in the input ledger: with a warm one ``convert scene.json tbox/sofa.owl``
+    replaced the user's module with a scene (exit 0), where a cold one refused (exit 3), and
+    an explained file written beside the TBox merged into its catalog."""
+    tbox = tbox_with_module(tmp_path / "tbox")
+    scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
+    path = tmp_path / "tbox" / target
+    before = path.read_bytes()
+    run = [sys.executable, "-m", "affordnav", "--tbox", str(tbox)]
+    # the closure goes into the on-disk cache (conftest: the session's own)
+    warm = subprocess.run([*run, "validate"], capture_output=True, text=True, timeout=600)
+    assert warm.returncode == 0, warm.stderr
+    command = (["convert", str(scene), str(path)] if target == "sofa.owl" else
+               ["explain", str(scene), "--format", "owl", "-o",
+                str(tmp_path / "tbox" / "sofa.explained.owl")])
+    done = subprocess.run([*run, *command], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 3, done.stdout + done.stderr
+    assert done.stderr.count("\n") == 1 and "that this command read" in done.stderr, \
+        done.stderr
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("target", ["affordnav.owl", "sofa.owl", "catalog-v001.xml"])
+def test_a_knowledge_base_loaded_before_is_an_input_of_the_next_command(
+    tmp_path: Path, target: str,
+) -> None:
+    """In one process (the Python API, a test driving the CLI) the second load of a TBox is
+    answered from memory: its files were not read again and so, before, were not inputs of
+    the command that loaded it, and a writer inside that command replaced them."""
+    from affordnav.errors import OutputError
+    from affordnav.inputs.ledger import command_ledger
+    from affordnav.outputs.atomic import atomic_write_bytes
+
+    tbox = tbox_with_module(tmp_path)
+    load(tbox)
+    path = tmp_path / target
+    before = path.read_bytes()
+    with command_ledger():
+        load(tbox)
+        with pytest.raises(OutputError, match="that this command read"):
+            atomic_write_bytes(path, b"replaced")
+    assert path.read_bytes() == before

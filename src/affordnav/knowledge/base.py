@@ -17,6 +17,7 @@ back without importing rdflib; the graphs and the rule program load on first use
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import re
@@ -30,6 +31,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 from affordnav import arguments, resources
 from affordnav.errors import ShapesError, TBoxError
+from affordnav.inputs import ledger
 from affordnav.knowledge import cache as disk
 from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.imports import Dependency
@@ -336,6 +338,10 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
             hit = _by_stamp.get(stamp)
         if hit is not None and _imports_hold(hit.imports) and _imports_hold(
                 hit.shapes_imports, MAX_SHAPES_BYTES):
+            # not read again, but inputs of the running command all the same
+            for path, what in ((tbox_path, "TBox"), (shapes_path, "shapes file")):
+                with contextlib.suppress(OSError):
+                    ledger.record(path.stat(), path, what)
             return hit
     kb = _load(tbox_path, shapes_path)
     if stamp is not None:
@@ -423,10 +429,12 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
 
 
 def _imports_hold(imported: tuple[Dependency, ...], limit: int = MAX_TBOX_BYTES) -> bool:
-    """Whether every module and catalog a closure read is still as recorded (bounded)."""
+    """Whether every module and catalog a closure read is still as recorded (bounded); each
+    file read is entered in the command's input ledger."""
     from affordnav.knowledge.imports import unchanged
 
-    return not imported or unchanged(imported, limit)
+    what = "TBox module" if limit == MAX_TBOX_BYTES else "shapes module"
+    return not imported or unchanged(imported, limit, what)
 
 
 def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:

@@ -24,6 +24,7 @@ them, and :func:`unchanged` tells whether a recorded closure still holds without
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -130,10 +131,18 @@ class _Failure:
                              f"imports <{iri}> from {path}: {exc.reason}") from None
 
 
-def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
+def unchanged(dependencies: Iterable[Dependency], limit: int,
+              what: str = "TBox module") -> bool:
     """Whether every recorded file still has the bytes it had (and an absent one is still
     absent). A file that cannot be read, is no longer a regular file or has grown past
-    ``limit`` bytes counts as changed, unread: reading it again reports why."""
+    ``limit`` bytes counts as changed, unread: reading it again reports why.
+
+    Each file read is entered in the running command's input ledger (``inputs/ledger.py``,
+    as ``what`` for a module, ``"catalog"`` for a catalog), as when the closure is parsed:
+    a closure that comes from the cache is an input all the same, and no output of the
+    command may replace one of its files."""
+    from affordnav.inputs import ledger
+
     for dep in dependencies:
         path = Path(dep.path)
         if dep.sha256 is None:
@@ -145,10 +154,12 @@ def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
                 return False
             with path.open("rb") as f:
                 data = f.read(limit + 1)
+                status = os.fstat(f.fileno())
         except OSError:
             return False
         if len(data) > limit or hashlib.sha256(data).hexdigest() != dep.sha256:
             return False
+        ledger.record(status, path, what if dep.names else "catalog")
     return True
 
 
