@@ -435,6 +435,15 @@ def _tbox_file(text: str | Callable[[], str]) -> Callable[[Path], list[str]]:
     return case
 
 
+def _shapes_file(text: Callable[[], str]) -> Callable[[Path], list[str]]:
+    """``info`` with ``--shapes`` a file holding what ``text`` returns."""
+    def case(tmp: Path) -> list[str]:
+        path = tmp / "shapes.ttl"
+        path.write_text(text(), encoding="utf-8")
+        return ["--shapes", str(path), str(JSON)]
+    return case
+
+
 def _shapes_importing(iri: str) -> Callable[[Path], list[str]]:
     """``info`` with shapes of their own that import ``iri`` (no catalog maps it)."""
     def case(tmp: Path) -> list[str]:
@@ -811,6 +820,11 @@ HOSTILE: list[Bad] = [
         _tbox_file(turtle_tbox_text), 2,
         r"\S*tbox.owl: file: holds Turtle, not RDF/XML; affordnav reads a TBox only in RDF/XML",
         names="tbox.owl"),
+    Bad("shapes-rdfxml", "file", "--shapes saved in RDF/XML", "info",
+        _shapes_file(lambda: Graph().parse(ROOT / "shapes" / "scene.shapes.ttl")
+                     .serialize(format="xml")), 2,
+        r"\S*shapes.ttl: file: holds XML \(RDF/XML\?\), not Turtle; affordnav reads a shapes "
+        r"file only in Turtle: save it as Turtle", names="shapes.ttl"),
     Bad("shapes-import-not-local", "file", "--shapes importing shapes no catalog maps", "info",
         _shapes_importing("https://example.org/more.shapes.ttl"), 2,
         r"\S*shapes.ttl: owl:imports: imports <https://example.org/more.shapes.ttl>, which no "

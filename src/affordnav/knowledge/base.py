@@ -283,6 +283,10 @@ def _parse_shapes(data: bytes, path: Path) -> Graph:
     try:
         graph.parse(data=data, format="turtle", publicID=path.resolve().as_uri())
     except Exception as exc:
+        if data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<") and not \
+                data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<http"):
+            raise ShapesError(str(path), "file", "holds XML (RDF/XML?), not Turtle; affordnav "
+                              "reads a shapes file only in Turtle: save it as Turtle") from None
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise ShapesError(str(path), "file", f"is not Turtle ({reason[:200]})") from None
     return graph
