@@ -403,6 +403,8 @@ def test_no_output_replaces_a_module_or_catalog_when_the_closure_comes_from_the_
     assert done.stderr.count("\n") == 1 and "that this command read" in done.stderr, \
         done.stderr
     assert path.read_bytes() == before
+    # refused before anything was written: not the explained file without its catalog
+    assert not (tmp_path / "tbox" / "sofa.explained.owl").exists()
 
 
 @pytest.mark.parametrize("target", ["affordnav.owl", "sofa.owl", "catalog-v001.xml"])

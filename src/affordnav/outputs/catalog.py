@@ -143,13 +143,19 @@ def _read(path: Path) -> ET.Element:
         raise OutputError(name, f"{exc}{remedy}") from None
 
 
-def check_catalog(folder: str | Path) -> None:
-    """Refuse (OutputError) now if the catalog in ``folder`` could not be merged later."""
+def check_catalog(folder: str | Path, kb: KnowledgeBase | None = None) -> None:
+    """Refuse (OutputError) now if the catalog in ``folder`` could not be merged later: not
+    an OASIS catalog, or one the writer may not replace (an input of the command, such as
+    the catalog a ``--tbox`` resolved its imports through) while it lacks an entry."""
+    from affordnav.outputs.atomic import check_target
+
     path = Path(folder) / CATALOG_NAME
     if path.is_file() or path.is_symlink():
         _read(path)
     elif path.exists():
         raise OutputError(str(path), "exists and is not a file")
+    if Path(folder).is_dir() and merged_catalog(Path(folder), kb) is not None:
+        check_target(path)
 
 
 def merged_catalog(folder: Path, kb: KnowledgeBase | None = None) -> bytes | None:

@@ -466,7 +466,7 @@ def _write(
     inputs = [source] if source is not None else []
     refuse_inputs(target, inputs)  # before any work: the input must survive a failed run
     if target.parent.is_dir():
-        check_catalog(target.parent)
+        check_catalog(target.parent, kb)
     written = atomic_write_bytes(target, content(), inputs=inputs)
     ensure_catalog_beside(target, kb)
     return written

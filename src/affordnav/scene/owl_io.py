@@ -444,7 +444,7 @@ def save_scene(scene: Scene, path: str | Path, kb: KnowledgeBase | None = None) 
     from affordnav.outputs.catalog import check_catalog, ensure_catalog_beside
 
     data = scene_to_owl_bytes(scene, kb)
-    check_catalog(Path(path).parent)  # refuse before writing anything
+    check_catalog(Path(path).parent, kb)  # refuse before writing anything
     atomic_write_bytes(path, data)
     ensure_catalog_beside(path, kb)
 
