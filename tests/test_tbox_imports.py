@@ -110,7 +110,13 @@ def test_a_catalog_that_changes_where_the_import_points_is_seen(tmp_path: Path) 
                "file; affordnav fetches nothing from the network"),
     ({MODULE_IRI: "missing.owl"}, None, f"imports <{MODULE_IRI}> from "),
     ({MODULE_IRI: "sofa.owl"}, "<rdf:RDF", "is not RDF/XML"),
-], ids=["unmapped", "missing file", "not RDF/XML"])
+    # a NUL no file name can hold (before: "internal error (ValueError: embedded null
+    # byte)", exit 70), and a file: URI on another host (before: read as /sofa.owl here)
+    ({MODULE_IRI: "sofa%00.owl"}, None, f"imports <{MODULE_IRI}>, which no catalog-v001.xml "
+                                        "beside it maps to a local file"),
+    ({MODULE_IRI: "file://fileserver/sofa.owl"}, None,
+     f"imports <{MODULE_IRI}>, which no catalog-v001.xml beside it maps to a local file"),
+], ids=["unmapped", "missing file", "not RDF/XML", "NUL", "another host"])
 def test_an_import_that_cannot_be_read_locally_is_one_line(
     tmp_path: Path, entries: dict[str, str], module: str | None, reason: str
 ) -> None:

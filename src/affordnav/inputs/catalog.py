@@ -72,9 +72,13 @@ def entries_and_bases(root: ET.Element, folder: Path) -> list[tuple[ET.Element, 
 
 
 def local_file(uri: str) -> Path | None:
-    """The local path of a ``file:`` URI, else None."""
+    """The local path of a ``file:`` URI, else None: also for a file on another host
+    (``file://fileserver/x.owl``) and for a path no file can have (a NUL character)."""
     parts = urlsplit(uri)
-    return Path(url2pathname(parts.path)) if parts.scheme == "file" else None
+    if parts.scheme != "file" or parts.netloc not in ("", "localhost"):
+        return None
+    path = url2pathname(parts.path)
+    return Path(path) if "\x00" not in path else None
 
 
 def mapped_file(root: ET.Element, folder: Path, name: str) -> Path | None:
