@@ -649,3 +649,21 @@ def test_a_subtype_added_in_the_tbox_leaves_the_scenes_of_its_supertype_valid(
     with pytest.raises(ValidationFailed, match=r"chair_1 .* has 2 object types \(Cart, "
                                                r"OfficeChair\)"):
         load_input(two, kb=kb)
+
+
+def test_the_bundled_queries_name_an_object_by_its_most_specific_type(tmp_path: Path) -> None:
+    """A scene whose chair is typed office chair and chair (Protégé asserts what you pick;
+    valid, docs/shapes.md): objects-and-states gave each affordance twice, once per type."""
+    from affordnav.outputs.query import run_query
+
+    kb = edited_kb(tmp_path / "kb", insert=OFFICE_CHAIR)
+    scene = Path(__file__).resolve().parent.parent / "examples" / "library" / "scene_t003.owl"
+    chair = '<rdf:type rdf:resource="https://w3id.org/affordnav/affordnav.owl#Chair"/>'
+    both = tmp_path / "both.owl"
+    both.write_text(scene.read_text(encoding="utf-8").replace(
+        chair, chair + chair.replace("#Chair", "#OfficeChair")), encoding="utf-8")
+    result = run_query(both, "objects-and-states", kb=kb)
+    rows = [dict(zip(result.columns, r, strict=True)) for r in result.values()]
+    chairs = [r for r in rows if r["objectId"] == "chair_1"]
+    assert [(r["type"], r["affordanceClass"]) for r in chairs] == [
+        (vocab.AN + "OfficeChair", vocab.AN + "Movable")]
