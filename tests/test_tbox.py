@@ -472,3 +472,26 @@ def test_a_type_without_a_label_is_named_with_the_rdfs_prefix() -> None:
     with pytest.raises(TBoxError) as caught:
         tbox.vocabulary_from_graph(graph, source="my.owl")
     assert str(caught.value) == "my.owl: an:OfficeChair: lacks rdfs:label"
+
+
+@pytest.mark.parametrize(("edit", "term", "reason"), [
+    ('an:Openable an:interventionEffort "4.0"^^xsd:double .', "an:Openable",
+     "has 2 values of an:interventionEffort ('2.0', '4.0'); it takes one"),
+    ("an:affordnav_door an:appliesToType an:Cabinet .", "an:affordnav_door",
+     "has 2 values of an:appliesToType (an:Cabinet, an:Door); it takes one"),
+    ('an:paper_door an:blockedCost "7.0"^^xsd:double .', "an:paper_door",
+     "has 2 values of an:blockedCost"),
+    ('an:CanStepAside an:performedByObject false .', "an:CanStepAside",
+     "has 2 values of an:performedByObject"),
+], ids=["effort", "cost rule type", "blocked cost", "switch"])
+def test_a_second_value_added_beside_the_first_is_one_line_not_a_random_pick(
+    edit: str, term: str, reason: str,
+) -> None:
+    """Protégé adds a value beside the old one as readily as it replaces it. Before, one of
+    the two was used, whichever rdflib returned first: an effort of 2 or 4, a cost rule for
+    the door or the cabinet, without a word."""
+    graph = _edited_tbox(edit)
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value).startswith(f"edited.owl: {term}: ") and reason in str(info.value)
+    assert "\n" not in str(info.value)

@@ -149,8 +149,20 @@ class _Reader:
             raise self.fail(subject, f"lacks {_curie(prop)}")
         return ""
 
+    def one(self, subject: URIRef, prop: URIRef) -> object | None:
+        """The value of a property a term states once (a type, a cost, a switch): None if
+        unstated, a TBoxError naming both if it has two (Protégé adds a value beside the old
+        one as readily as it replaces it, and rdflib would pick one of them at random)."""
+        values = list(dict.fromkeys(self.g.objects(subject, prop)))
+        if len(values) > 1:
+            shown = ", ".join(sorted(
+                _curie(v) if isinstance(v, URIRef) else repr(str(v)[:40]) for v in values))
+            raise self.fail(subject, f"has {len(values)} values of {_curie(prop)} ({shown}); "
+                                     "it takes one")
+        return values[0] if values else None
+
     def number(self, subject: URIRef, prop: URIRef) -> float | None:
-        value = self.g.value(subject, prop)
+        value = self.one(subject, prop)
         if value is None:
             return None
         if not isinstance(value, Literal):
@@ -165,7 +177,7 @@ class _Reader:
         return number
 
     def boolean(self, subject: URIRef, prop: URIRef) -> bool | None:
-        value = self.g.value(subject, prop)
+        value = self.one(subject, prop)
         if value is None:
             return None
         python = value.toPython() if isinstance(value, Literal) else value
@@ -291,8 +303,8 @@ class _Reader:
     ) -> dict[tuple[str, str], float]:
         overrides: dict[URIRef, dict[str, float]] = {}
         for rule in self.uris(self.g.subjects(RDF.type, vocab.EffortRule)):
-            t = self.g.value(rule, vocab.appliesToType)
-            target = self.g.value(rule, vocab.appliesToAffordance)
+            t = self.one(rule, vocab.appliesToType)
+            target = self.one(rule, vocab.appliesToAffordance)
             value = self.number(rule, vocab.interventionEffort)
             if not isinstance(t, URIRef) or not isinstance(target, URIRef) or value is None:
                 raise self.fail(rule, "an effort rule needs an:appliesToType, "
@@ -331,11 +343,11 @@ class _Reader:
         return blocked
 
     def criterion(self, profile: URIRef) -> PassabilityCriterion:
-        node = self.g.value(profile, vocab.combination)
+        node = self.one(profile, vocab.combination)
         if not isinstance(node, URIRef):
             raise self.fail(profile, "needs an:combination naming a passability criterion")
-        klass = self.g.value(node, vocab.passableClass)
-        query = self.g.value(node, vocab.passabilityQuery)
+        klass = self.one(node, vocab.passableClass)
+        query = self.one(node, vocab.passabilityQuery)
         if (klass is None) == (query is None):
             raise self.fail(node, "a passability criterion needs exactly one of "
                                   "an:passableClass and an:passabilityQuery")
@@ -358,7 +370,7 @@ class _Reader:
                 raise self.fail(profile, "needs an:freeCellCost, a finite number > 0")
             by_type: dict[URIRef, CostRule] = {}
             for rule in self.uris(self.g.subjects(vocab.inProfile, profile)):
-                t = self.g.value(rule, vocab.appliesToType)
+                t = self.one(rule, vocab.appliesToType)
                 cleared = self.number(rule, vocab.clearedCost)
                 if not isinstance(t, URIRef) or cleared is None:
                     raise self.fail(rule, "a cost rule needs an:appliesToType and an:clearedCost")
