@@ -446,3 +446,52 @@ def test_broken_relations_name_the_term_and_the_reason(edit: str, term: str, rea
         tbox.vocabulary_from_graph(graph, source="edited.owl")
     assert str(info.value).startswith(f"edited.owl: {term}: ")
     assert reason in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("english", ['"cabinet"@en-GB', '"cabinet"@EN', '"cabinet"@en-us'])
+def test_a_translation_beside_a_regional_english_label_is_not_the_word_used(english: str) -> None:
+    """Before, only an untagged or exactly ``@en`` literal was preferred: beside
+    ``"cabinet"@en-GB`` (as Protégé writes with its language set to British English) a
+    German ``"Schrank"@de`` sorted first, and the robot asked to "open the schrank"."""
+    graph = _edited_tbox("")
+    graph.remove((AN.Cabinet, RDFS.label, None))
+    graph.remove((AN.Openable, vocab.verb, None))
+    graph.parse(data="@prefix an: <https://w3id.org/affordnav/affordnav.owl#> .\n"
+                "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+                f'an:Cabinet rdfs:label {english}, "Schrank"@de .\n'
+                f'an:Openable an:verb "open"@en-GB, "\\u00f6ffnen"@de .', format="turtle")
+    v = tbox.vocabulary_from_graph(graph)
+    assert v.types["cabinet"].label == "cabinet"
+    assert v.affordances["openable"].verb == "open"
+
+
+def test_a_type_without_a_label_is_named_with_the_rdfs_prefix() -> None:
+    """A subclass added in Protégé without a label: before, the line said
+    ``lacks <http://www.w3.org/2000/01/rdf-schema#label>``."""
+    graph = _edited_tbox('an:OfficeChair a owl:Class ; rdfs:subClassOf an:Chair .')
+    with pytest.raises(TBoxError) as caught:
+        tbox.vocabulary_from_graph(graph, source="my.owl")
+    assert str(caught.value) == "my.owl: an:OfficeChair: lacks rdfs:label"
+
+
+@pytest.mark.parametrize(("edit", "term", "reason"), [
+    ('an:Openable an:interventionEffort "4.0"^^xsd:double .', "an:Openable",
+     "has 2 values of an:interventionEffort ('2.0', '4.0'); it takes one"),
+    ("an:affordnav_door an:appliesToType an:Cabinet .", "an:affordnav_door",
+     "has 2 values of an:appliesToType (an:Cabinet, an:Door); it takes one"),
+    ('an:paper_door an:blockedCost "7.0"^^xsd:double .', "an:paper_door",
+     "has 2 values of an:blockedCost"),
+    ('an:CanStepAside an:performedByObject false .', "an:CanStepAside",
+     "has 2 values of an:performedByObject"),
+], ids=["effort", "cost rule type", "blocked cost", "switch"])
+def test_a_second_value_added_beside_the_first_is_one_line_not_a_random_pick(
+    edit: str, term: str, reason: str,
+) -> None:
+    """Protégé adds a value beside the old one as readily as it replaces it. Before, one of
+    the two was used, whichever rdflib returned first: an effort of 2 or 4, a cost rule for
+    the door or the cabinet, without a word."""
+    graph = _edited_tbox(edit)
+    with pytest.raises(TBoxError) as info:
+        tbox.vocabulary_from_graph(graph, source="edited.owl")
+    assert str(info.value).startswith(f"edited.owl: {term}: ") and reason in str(info.value)
+    assert "\n" not in str(info.value)

@@ -110,7 +110,13 @@ def test_a_catalog_that_changes_where_the_import_points_is_seen(tmp_path: Path) 
                "file; affordnav fetches nothing from the network"),
     ({MODULE_IRI: "missing.owl"}, None, f"imports <{MODULE_IRI}> from "),
     ({MODULE_IRI: "sofa.owl"}, "<rdf:RDF", "is not RDF/XML"),
-], ids=["unmapped", "missing file", "not RDF/XML"])
+    # a NUL no file name can hold (before: "internal error (ValueError: embedded null
+    # byte)", exit 70), and a file: URI on another host (before: read as /sofa.owl here)
+    ({MODULE_IRI: "sofa%00.owl"}, None, f"imports <{MODULE_IRI}>, which no catalog-v001.xml "
+                                        "beside it maps to a local file"),
+    ({MODULE_IRI: "file://fileserver/sofa.owl"}, None,
+     f"imports <{MODULE_IRI}>, which no catalog-v001.xml beside it maps to a local file"),
+], ids=["unmapped", "missing file", "not RDF/XML", "NUL", "another host"])
 def test_an_import_that_cannot_be_read_locally_is_one_line(
     tmp_path: Path, entries: dict[str, str], module: str | None, reason: str
 ) -> None:
@@ -219,6 +225,82 @@ def test_a_scene_written_with_a_modular_tbox_opens_offline_as_protege_opens_it(
     assert ": OK (" in line and "missing import" not in result.stdout, result.stdout
 
 
+VERSION_IRI = "https://example.org/1.0/affordnav-sofa.owl"
+FIRST_MODULE = "https://example.org/aa.owl"
+
+
+def tbox_with_a_versioned_module(folder: Path) -> Path:
+    """The TBox imports the module ``aa`` first and then the sofa module by its ontology IRI;
+    ``aa`` imports the sofa module by its version IRI. affordnav reads the sofa module once
+    (by its ontology IRI); the OWL API, loading ``aa`` first, asks for the version IRI."""
+    sofa = module_text().replace(
+        f'<owl:Ontology rdf:about="{MODULE_IRI}">',
+        f'<owl:Ontology rdf:about="{MODULE_IRI}"><owl:versionIRI rdf:resource="{VERSION_IRI}"/>')
+    first = module_text(body="").replace(
+        f'<owl:Ontology rdf:about="{MODULE_IRI}"><owl:imports '
+        'rdf:resource="https://w3id.org/affordnav/affordnav.owl"/>',
+        f'<owl:Ontology rdf:about="{FIRST_MODULE}"><owl:imports rdf:resource="{VERSION_IRI}"/>')
+    tbox = edited_tbox(folder, insert=f'<owl:Ontology rdf:about="&an;"><owl:imports '
+                       f'rdf:resource="{FIRST_MODULE}"/><owl:imports '
+                       f'rdf:resource="{MODULE_IRI}"/></owl:Ontology>')
+    (folder / "sofa.owl").write_text(sofa, encoding="utf-8")
+    (folder / "aa.owl").write_text(first, encoding="utf-8")
+    (folder / "catalog-v001.xml").write_text(catalog(
+        {FIRST_MODULE: "aa.owl", MODULE_IRI: "sofa.owl", VERSION_IRI: "sofa.owl"}),
+        encoding="utf-8")
+    return tbox
+
+
+def test_a_written_catalog_maps_a_module_under_its_version_iri_too(tmp_path: Path) -> None:
+    """Before, a module was mapped only under the IRIs affordnav happened to import it by:
+    read first by its ontology IRI, the sofa module was not mapped under its version IRI,
+    and Protégé, reaching it through ``aa`` by that IRI, reported a missing import."""
+    from affordnav.writing.catalog import ensure_catalog
+
+    tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
+    out = tmp_path / "out"
+    out.mkdir()
+    ensure_catalog(out, load(tbox))
+    text = (out / "catalog-v001.xml").read_text(encoding="utf-8")
+    assert f'name="{MODULE_IRI}" uri="../tbox/sofa.owl"' in text
+    assert f'name="{VERSION_IRI}" uri="../tbox/sofa.owl"' in text
+    assert f'name="{FIRST_MODULE}" uri="../tbox/aa.owl"' in text
+
+
+@pytest.mark.java
+def test_a_scene_written_with_a_versioned_module_opens_offline_as_protege_opens_it(
+    tmp_path: Path,
+) -> None:
+    tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
+    scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
+    written = tmp_path / "out" / "sofa.explained.owl"
+    written.parent.mkdir()
+    done = subprocess.run([sys.executable, "-m", "affordnav", "--tbox", str(tbox), "explain",
+                           str(scene), "--format", "owl", "-o", str(written)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    line = protege_line(written)
+    assert ": OK (" in line and "missing import" not in line, line
+
+
+def protege_line(written: Path) -> str:
+    """What ``tools/OwlProfileChecker.java --protege`` says of ``written`` (skipped where no
+    full JDK is installed)."""
+    from affordnav.errors import ReasonerError
+    from affordnav.reasoning.java import java_with_compiler, owlapi_jar
+
+    try:
+        java = java_with_compiler()
+    except ReasonerError as error:
+        pytest.skip(str(error))
+    root = Path(__file__).resolve().parent.parent
+    result = subprocess.run([java, "-cp", str(owlapi_jar()),
+                             str(root / "tools" / "OwlProfileChecker.java"), "--protege",
+                             str(written)], capture_output=True, text=True, timeout=600)
+    assert result.returncode in (0, 1), result.stdout + result.stderr
+    return " ".join(x for x in result.stdout.splitlines() if x.startswith(f"{written}: "))
+
+
 def test_a_module_replaced_by_a_fifo_is_read_again_and_refused(tmp_path: Path) -> None:
     """A cached closure whose module became a FIFO is not waited on (a FIFO blocks a read
     forever): the check that the closure still holds reads regular files only, bounded, and
@@ -285,3 +367,69 @@ def test_a_shapes_import_that_cannot_be_read_is_a_shapes_error(tmp_path: Path) -
                                           r"<https://example.org/elsewhere>, which no "
                                           r"catalog-v001.xml beside it maps"):
         load(None, shapes)
+
+
+def test_a_module_saved_in_owl_xml_is_one_line_naming_it(tmp_path: Path) -> None:
+    """Protégé saves a module in the format it was opened in; OWL/XML read as RDF/XML failed
+    with "Repeat node-elements inside property elements: ...owl#Class" (or parsed into
+    nonsense), not saying what the file holds."""
+    from test_bad_inputs import OWL_XML_TBOX
+
+    tbox = tbox_with_module(tmp_path, module=OWL_XML_TBOX.replace(
+        "https://w3id.org/affordnav/affordnav.owl\"", f'{MODULE_IRI}"', 1))
+    with pytest.raises(TBoxError) as caught:
+        load(tbox)
+    assert str(caught.value) == (
+        f"{tmp_path / 'sofa.owl'}: file: holds OWL/XML, not RDF/XML; affordnav reads a TBox "
+        "only in RDF/XML; save it as RDF/XML (Protégé: File > Save as > RDF/XML Syntax)")
+
+
+@pytest.mark.parametrize("target", ["sofa.owl", "catalog-v001.xml"])
+def test_no_output_replaces_a_module_or_catalog_when_the_closure_comes_from_the_cache(
+    tmp_path: Path, target: str,
+) -> None:
+    """The modules and catalogs of a cached closure are read to check their digests, so they
+    are inputs of the command as much as when it parses them. Before, only a cold cache
+    entered them in the input ledger: with a warm one ``convert scene.json tbox/sofa.owl``
+    replaced the user's module with a scene (exit 0), where a cold one refused (exit 3), and
+    an explained file written beside the TBox merged into its catalog."""
+    tbox = tbox_with_module(tmp_path / "tbox")
+    scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
+    path = tmp_path / "tbox" / target
+    before = path.read_bytes()
+    run = [sys.executable, "-m", "affordnav", "--tbox", str(tbox)]
+    # the closure goes into the on-disk cache (conftest: the session's own)
+    warm = subprocess.run([*run, "validate"], capture_output=True, text=True, timeout=600)
+    assert warm.returncode == 0, warm.stderr
+    command = (["convert", str(scene), str(path)] if target == "sofa.owl" else
+               ["explain", str(scene), "--format", "owl", "-o",
+                str(tmp_path / "tbox" / "sofa.explained.owl")])
+    done = subprocess.run([*run, *command], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 3, done.stdout + done.stderr
+    assert done.stderr.count("\n") == 1 and "that this command read" in done.stderr, \
+        done.stderr
+    assert path.read_bytes() == before
+    # refused before anything was written: not the explained file without its catalog
+    assert not (tmp_path / "tbox" / "sofa.explained.owl").exists()
+
+
+@pytest.mark.parametrize("target", ["affordnav.owl", "sofa.owl", "catalog-v001.xml"])
+def test_a_knowledge_base_loaded_before_is_an_input_of_the_next_command(
+    tmp_path: Path, target: str,
+) -> None:
+    """In one process (the Python API, a test driving the CLI) the second load of a TBox is
+    answered from memory: its files were not read again and so, before, were not inputs of
+    the command that loaded it, and a writer inside that command replaced them."""
+    from affordnav.errors import OutputError
+    from affordnav.inputs.ledger import command_ledger
+    from affordnav.writing.atomic import atomic_write_bytes
+
+    tbox = tbox_with_module(tmp_path)
+    load(tbox)
+    path = tmp_path / target
+    before = path.read_bytes()
+    with command_ledger():
+        load(tbox)
+        with pytest.raises(OutputError, match="that this command read"):
+            atomic_write_bytes(path, b"replaced")
+    assert path.read_bytes() == before

@@ -17,6 +17,7 @@ back without importing rdflib; the graphs and the rule program load on first use
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import re
@@ -30,6 +31,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 from affordnav import arguments, resources
 from affordnav.errors import ShapesError, TBoxError
+from affordnav.inputs import ledger
 from affordnav.knowledge import cache as disk
 from affordnav.knowledge.frozen import FrozenDict
 from affordnav.knowledge.imports import Dependency
@@ -206,16 +208,22 @@ def _parse_tbox(data: bytes, path: Path) -> Graph:
     from rdflib import Graph
 
     from affordnav.errors import SceneError
-    from affordnav.inputs.rdfxml import BUFFERED_XML, screen
+    from affordnav.inputs.rdfxml import BUFFERED_XML, screen, sniff_other_format, wrong_format
 
     try:  # DTD tricks and oversized structure refused first, as in a scene
         screen(data, str(path))
     except SceneError as exc:
-        raise TBoxError(str(path), "file", exc.reason) from None
+        reason = exc.reason
+        if reason == wrong_format("OWL/XML"):
+            reason = wrong_format("OWL/XML", "TBox")
+        raise TBoxError(str(path), "file", reason) from None
     graph = Graph()
     try:
         graph.parse(data=data, format=BUFFERED_XML, publicID=path.resolve().as_uri())
     except Exception as exc:  # rdflib raises many kinds for a malformed file
+        other = sniff_other_format(data)  # Protégé's other syntaxes: say which, and the remedy
+        if other is not None:
+            raise TBoxError(str(path), "file", wrong_format(other, "TBox")) from None
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise TBoxError(str(path), "file", f"is not RDF/XML ({reason[:200]})") from None
     _bind_prefixes(graph)
@@ -275,6 +283,10 @@ def _parse_shapes(data: bytes, path: Path) -> Graph:
     try:
         graph.parse(data=data, format="turtle", publicID=path.resolve().as_uri())
     except Exception as exc:
+        if data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<") and not \
+                data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<http"):
+            raise ShapesError(str(path), "file", "holds XML (RDF/XML?), not Turtle; affordnav "
+                              "reads a shapes file only in Turtle: save it as Turtle") from None
         reason = " ".join(str(exc).split()) or type(exc).__name__
         raise ShapesError(str(path), "file", f"is not Turtle ({reason[:200]})") from None
     return graph
@@ -330,6 +342,10 @@ def load(tbox: str | Path | None = None, shapes: str | Path | None = None) -> Kn
             hit = _by_stamp.get(stamp)
         if hit is not None and _imports_hold(hit.imports) and _imports_hold(
                 hit.shapes_imports, MAX_SHAPES_BYTES):
+            # not read again, but inputs of the running command all the same
+            for path, what in ((tbox_path, "TBox"), (shapes_path, "shapes file")):
+                with contextlib.suppress(OSError):
+                    ledger.record(path.stat(), path, what)
             return hit
     kb = _load(tbox_path, shapes_path)
     if stamp is not None:
@@ -417,10 +433,12 @@ def _load(tbox_path: Path, shapes_path: Path) -> KnowledgeBase:
 
 
 def _imports_hold(imported: tuple[Dependency, ...], limit: int = MAX_TBOX_BYTES) -> bool:
-    """Whether every module and catalog a closure read is still as recorded (bounded)."""
+    """Whether every module and catalog a closure read is still as recorded (bounded); each
+    file read is entered in the command's input ledger."""
     from affordnav.knowledge.imports import unchanged
 
-    return not imported or unchanged(imported, limit)
+    what = "TBox module" if limit == MAX_TBOX_BYTES else "shapes module"
+    return not imported or unchanged(imported, limit, what)
 
 
 def _reload(tbox: Path, shapes: Path, digest: str) -> KnowledgeBase:

@@ -24,6 +24,7 @@ them, and :func:`unchanged` tells whether a recorded closure still holds without
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,8 +42,9 @@ MAX_MODULES = 64
 @dataclass(frozen=True)
 class Dependency:
     """A file the closure read (or looked for): its resolved path, the SHA-256 of its bytes
-    (None if it was not there) and, for a module, the IRIs that were imported as it (a
-    catalog written beside a scene maps them to it, so that Protégé finds the module too)."""
+    (None if it was not there) and, for a module, the IRIs it goes by: those it was imported
+    as, its ontology IRI and its version IRI (a catalog written beside a scene maps them to
+    it, so that Protégé finds the module by whichever IRI an import names)."""
 
     path: str
     sha256: str | None
@@ -96,9 +98,14 @@ def read_closure(root: Graph, root_path: Path, limit: int,
         data = fail.read(path, budget, importer, iri)
         budget -= len(data)
         seen_files.add(resolved)
-        read[resolved] = Dependency(resolved, hashlib.sha256(data).hexdigest(), (iri,))
         module = parse(data, path)
-        known |= _ontologies(module) | {iri}
+        declared = _ontologies(module)
+        # every name the module goes by (the IRI it was imported by, its ontology IRI and
+        # version IRI): another module may import it by any of them, and Protégé, opening a
+        # written scene, resolves each through the catalog written beside it
+        read[resolved] = Dependency(resolved, hashlib.sha256(data).hexdigest(),
+                                    tuple(dict.fromkeys((iri, *sorted(declared)))))
+        known |= declared | {iri}
         merged += module
         pending.extend((path, i) for i in _imported(module, path, fail))
     return Closure(merged, tuple(read[k] for k in sorted(read)))
@@ -124,10 +131,18 @@ class _Failure:
                              f"imports <{iri}> from {path}: {exc.reason}") from None
 
 
-def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
+def unchanged(dependencies: Iterable[Dependency], limit: int,
+              what: str = "TBox module") -> bool:
     """Whether every recorded file still has the bytes it had (and an absent one is still
     absent). A file that cannot be read, is no longer a regular file or has grown past
-    ``limit`` bytes counts as changed, unread: reading it again reports why."""
+    ``limit`` bytes counts as changed, unread: reading it again reports why.
+
+    Each file read is entered in the running command's input ledger (``inputs/ledger.py``,
+    as ``what`` for a module, ``"catalog"`` for a catalog), as when the closure is parsed:
+    a closure that comes from the cache is an input all the same, and no output of the
+    command may replace one of its files."""
+    from affordnav.inputs import ledger
+
     for dep in dependencies:
         path = Path(dep.path)
         if dep.sha256 is None:
@@ -139,10 +154,12 @@ def unchanged(dependencies: Iterable[Dependency], limit: int) -> bool:
                 return False
             with path.open("rb") as f:
                 data = f.read(limit + 1)
+                status = os.fstat(f.fileno())
         except OSError:
             return False
         if len(data) > limit or hashlib.sha256(data).hexdigest() != dep.sha256:
             return False
+        ledger.record(status, path, what if dep.names else "catalog")
     return True
 
 

@@ -39,10 +39,18 @@ from affordnav.knowledge.model import (
     name_of,
 )
 
+#: the prefixes a TBox message shortens IRIs with (as Protégé shows them)
+_PREFIXES = (("an:", str(vocab.AN)), ("rdfs:", str(RDFS)), ("skos:", str(SKOS)),
+             ("owl:", str(OWL)), ("rdf:", str(RDF)))
+
 
 def _curie(iri: object) -> str:
     text = str(iri)
-    return "an:" + text[len(str(vocab.AN)):] if text.startswith(str(vocab.AN)) else f"<{text}>"
+    for prefix, namespace in _PREFIXES:
+        local = text[len(namespace):]
+        if text.startswith(namespace) and re.fullmatch(r"[A-Za-z_][\w.-]*", local):
+            return prefix + local
+    return f"<{text}>"
 
 
 # -- reading -------------------------------------------------------------------------------
@@ -112,6 +120,15 @@ def vocabulary_from_graph(g: Graph, source: str = "<TBox>") -> Vocabulary:
     )
 
 
+def _english_rank(language: str | None) -> int:
+    """How English a language tag is, best first: untagged or ``en`` (in any case, as
+    language tags are compared), then a regional English (``en-GB``, ``en-US``), then any
+    other language: a translation beside the English text (``"Schrank"@de``) is never the
+    word the robot says."""
+    tag = (language or "en").lower()
+    return 0 if tag == "en" else 1 if tag.startswith("en-") else 2
+
+
 class _Reader:
     """Typed access to the TBox graph; every defect is a TBoxError naming the term."""
 
@@ -125,15 +142,27 @@ class _Reader:
     def text(self, subject: URIRef, prop: URIRef, required: bool = True) -> str:
         """An annotation's text, preferring English or untagged literals."""
         values = [o for o in self.g.objects(subject, prop) if isinstance(o, Literal)]
-        values.sort(key=lambda lit: (lit.language not in (None, "en"), str(lit)))
+        values.sort(key=lambda lit: (_english_rank(lit.language), str(lit)))
         if values:
             return str(values[0])
         if required:
             raise self.fail(subject, f"lacks {_curie(prop)}")
         return ""
 
+    def one(self, subject: URIRef, prop: URIRef) -> object | None:
+        """The value of a property a term states once (a type, a cost, a switch): None if
+        unstated, a TBoxError naming both if it has two (Protégé adds a value beside the old
+        one as readily as it replaces it, and rdflib would pick one of them at random)."""
+        values = list(dict.fromkeys(self.g.objects(subject, prop)))
+        if len(values) > 1:
+            shown = ", ".join(sorted(
+                _curie(v) if isinstance(v, URIRef) else repr(str(v)[:40]) for v in values))
+            raise self.fail(subject, f"has {len(values)} values of {_curie(prop)} ({shown}); "
+                                     "it takes one")
+        return values[0] if values else None
+
     def number(self, subject: URIRef, prop: URIRef) -> float | None:
-        value = self.g.value(subject, prop)
+        value = self.one(subject, prop)
         if value is None:
             return None
         if not isinstance(value, Literal):
@@ -148,7 +177,7 @@ class _Reader:
         return number
 
     def boolean(self, subject: URIRef, prop: URIRef) -> bool | None:
-        value = self.g.value(subject, prop)
+        value = self.one(subject, prop)
         if value is None:
             return None
         python = value.toPython() if isinstance(value, Literal) else value
@@ -238,10 +267,14 @@ class _Reader:
                                         f"one of the markers {' '.join(DISPLAY_MARKERS)}"),
                 )
         iris = {URIRef(info.iri) for info in types.values()}
+        names = {URIRef(info.iri): name for name, info in types.items()}
         for name, info in list(types.items()):
             subtypes = set(self.g.subjects(RDFS.subClassOf, URIRef(info.iri))) & iris
-            if subtypes - {URIRef(info.iri)}:
-                types[name] = dataclasses.replace(info, leaf=False)
+            supertypes = tuple(sorted(
+                names[c] for c in self.named_superclasses(URIRef(info.iri))
+                if c in names and c != URIRef(info.iri)))
+            types[name] = dataclasses.replace(info, leaf=not subtypes - {URIRef(info.iri)},
+                                              supertypes=supertypes)
         return types
 
     def display(self, cls: URIRef, prop: URIRef, valid: Callable[[str], object],
@@ -270,8 +303,8 @@ class _Reader:
     ) -> dict[tuple[str, str], float]:
         overrides: dict[URIRef, dict[str, float]] = {}
         for rule in self.uris(self.g.subjects(RDF.type, vocab.EffortRule)):
-            t = self.g.value(rule, vocab.appliesToType)
-            target = self.g.value(rule, vocab.appliesToAffordance)
+            t = self.one(rule, vocab.appliesToType)
+            target = self.one(rule, vocab.appliesToAffordance)
             value = self.number(rule, vocab.interventionEffort)
             if not isinstance(t, URIRef) or not isinstance(target, URIRef) or value is None:
                 raise self.fail(rule, "an effort rule needs an:appliesToType, "
@@ -310,11 +343,11 @@ class _Reader:
         return blocked
 
     def criterion(self, profile: URIRef) -> PassabilityCriterion:
-        node = self.g.value(profile, vocab.combination)
+        node = self.one(profile, vocab.combination)
         if not isinstance(node, URIRef):
             raise self.fail(profile, "needs an:combination naming a passability criterion")
-        klass = self.g.value(node, vocab.passableClass)
-        query = self.g.value(node, vocab.passabilityQuery)
+        klass = self.one(node, vocab.passableClass)
+        query = self.one(node, vocab.passabilityQuery)
         if (klass is None) == (query is None):
             raise self.fail(node, "a passability criterion needs exactly one of "
                                   "an:passableClass and an:passabilityQuery")
@@ -337,7 +370,7 @@ class _Reader:
                 raise self.fail(profile, "needs an:freeCellCost, a finite number > 0")
             by_type: dict[URIRef, CostRule] = {}
             for rule in self.uris(self.g.subjects(vocab.inProfile, profile)):
-                t = self.g.value(rule, vocab.appliesToType)
+                t = self.one(rule, vocab.appliesToType)
                 cleared = self.number(rule, vocab.clearedCost)
                 if not isinstance(t, URIRef) or cleared is None:
                     raise self.fail(rule, "a cost rule needs an:appliesToType and an:clearedCost")

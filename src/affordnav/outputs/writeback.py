@@ -465,7 +465,7 @@ def _write(
         target = arguments.path("out_path", out_path, "the path of the file to write")
     inputs = [source] if source is not None else []
     refuse_inputs(target, inputs)  # before any work: the input must survive a failed run
-    check_catalog_beside(target)
+    check_catalog_beside(target, kb)
     written = atomic_write_bytes(target, content(), inputs=inputs)
     ensure_catalog_beside(target, kb)
     return written
