@@ -119,6 +119,39 @@ def test_footprints_off_the_map_empty_or_not_finite_are_refused():
     assert f.footprint_cells([(9.2, 9.2), (10.0, 9.2), (10.0, 10.0), (9.2, 10.0)]) == ((9, 0),)
 
 
+any_finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(any_finite, any_finite, any_finite, any_finite,
+       st.floats(1e-45, 1e6, allow_nan=False), yaws)
+def test_any_finite_point_is_a_cell_or_outside_the_map(x, y, ox, oy, res, yaw):
+    # a point ~1e308 m from the origin, or a tiny resolution, overflows the grid coordinates
+    # to ±inf: that point lies outside the map (it was an OverflowError from floor(), exit 70)
+    f = frame(10, 5, res, ox, oy, yaw)
+    try:
+        i, j = f.cell_of(x, y)
+    except GeometryError as exc:
+        assert "outside the map" in str(exc)
+    else:
+        assert 0 <= i < 10 and 0 <= j < 5
+    try:
+        cells = f.footprint_cells([(x, y), (x + 1.0, y), (x, y + 1.0)])
+    except GeometryError as exc:
+        assert "outside the map" in str(exc)
+    else:
+        assert all(0 <= i < 10 and 0 <= j < 5 for i, j in cells)
+
+
+def test_a_point_whose_grid_coordinates_overflow_lies_outside_the_map():
+    f = frame(10, 5, 0.5, -1.7e308, 0.0)
+    with pytest.raises(GeometryError, match=r"\(1\.7e\+308, 1\) m lies outside the map"):
+        f.cell_of(1.7e308, 1.0)
+    with pytest.raises(GeometryError, match=r"footprint vertex \(1\.7e\+308, 1\) m lies "
+                                            r"outside the map"):
+        f.footprint_cells([(1.7e308, 1.0), (1.7e308, 2.0), (1.6e308, 1.0)])
+
+
 def test_a_tilted_origin_is_refused_and_quaternions_give_yaw():
     q = Quaternion(0.0, 0.0, math.sin(0.3), math.cos(0.3))
     assert q.yaw() == pytest.approx(0.6)

@@ -134,11 +134,15 @@ class MapFrame:
         if not (math.isfinite(x) and math.isfinite(y)):
             raise GeometryError(f"point ({x!r}, {y!r}) is not finite")
         gx, gy = self.to_grid(x, y)
-        i, j = math.floor(gx), math.floor(gy)
-        if not (0 <= i < self.width and 0 <= j < self.height):
-            raise GeometryError(f"({x:g}, {y:g}) m lies outside the map "
-                                f"({self.width}x{self.height} cells of {self.resolution:g} m)")
-        return (i, self.height - 1 - j)
+        # grid coordinates that overflow to ±inf (a point ~1e308 m from the origin, or a
+        # resolution of 1e-40 m) lie as far outside the map as any: not a floor() of infinity
+        if not (0 <= gx < self.width and 0 <= gy < self.height):
+            raise GeometryError(self._outside(x, y))
+        return (math.floor(gx), self.height - 1 - math.floor(gy))
+
+    def _outside(self, x: float, y: float) -> str:
+        return (f"({x:g}, {y:g}) m lies outside the map "
+                f"({self.width}x{self.height} cells of {self.resolution:g} m)")
 
     def heading_of(self, yaw: float) -> Heading:
         """The nearest of the four headings to ``yaw`` (radians in the map frame)."""
@@ -156,17 +160,16 @@ class MapFrame:
             raise GeometryError("footprint has no vertices")
         if len(points) > MAX_VERTICES:
             raise GeometryError(f"footprint has {len(points)} vertices (limit {MAX_VERTICES})")
-        pts = np.array([self.to_grid(float(x), float(y)) for x, y in points], dtype=np.float64)
-        if not np.isfinite(pts).all():
+        if not all(math.isfinite(float(v)) for p in points for v in p):
             raise GeometryError("footprint has a vertex that is not finite")
+        pts = np.array([self.to_grid(float(x), float(y)) for x, y in points], dtype=np.float64)
         gx, gy = pts[:, 0], pts[:, 1]
-        # closed bounds: a vertex on the map's outer edge is inside (no cell centre beyond it)
-        if gx.min() < 0 or gy.min() < 0 or gx.max() > self.width or gy.max() > self.height:
-            bad = next(p for p, (i, j) in zip(points, pts, strict=True)
-                       if not (0 <= i <= self.width and 0 <= j <= self.height))
-            raise GeometryError(f"footprint vertex ({bad[0]:g}, {bad[1]:g}) m lies outside "
-                                f"the map ({self.width}x{self.height} cells of "
-                                f"{self.resolution:g} m)")
+        # closed bounds: a vertex on the map's outer edge is inside (no cell centre beyond it);
+        # a finite vertex whose grid coordinates overflow to ±inf is outside, not "not finite"
+        inside = (gx >= 0) & (gy >= 0) & (gx <= self.width) & (gy <= self.height)
+        if not inside.all():
+            bad = points[int(np.argmin(inside))]
+            raise GeometryError(f"footprint vertex {self._outside(bad[0], bad[1])}")
         cells = _scanline(gx, gy, self.width, self.height)
         if not cells:
             cells = sorted({(min(math.floor(i), self.width - 1), min(math.floor(j),
