@@ -173,14 +173,18 @@ def test_focused_validation_of_the_bundled_shapes_is_a_full_one(seed: int) -> No
             after = apply_changes(ex.scene, changes)
         except ValueError:
             continue  # the scene model refuses it before any validation
+        after = replace(after, timestep=ex.scene.timestep + 1)  # as update numbers it
         try:
             explain(after)
-        except ValidationFailed:
+        except ValidationFailed as scratch:
             refused += 1
             before = ex.scene
-            with pytest.raises(ValidationFailed):
+            with pytest.raises(ValidationFailed) as streamed:
                 ex.update(changes)
             assert ex.scene == before
+            # the same lines, naming the individuals of this timestep (…/t<NNN>#chair_3), not
+            # of the first one the explainer keeps internally
+            assert sorted(streamed.value.messages) == sorted(scratch.messages)
         else:
             ex.update(changes)
     assert refused >= 3
@@ -316,10 +320,11 @@ def test_an_update_checks_a_shape_joining_two_objects_in_full(tmp_path: Path) ->
     first = SCENES[0]
     a, b = first.objects[0], first.objects[1]
     ex = Explainer(first, kb=kb)
-    with pytest.raises(ValidationFailed, match="shares a cell with"):
+    with pytest.raises(ValidationFailed, match="shares a cell with") as scratch:
         explain(replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1), kb=kb)
-    with pytest.raises(ValidationFailed, match="shares a cell with"):
+    with pytest.raises(ValidationFailed, match="shares a cell with") as streamed:
         ex.update([MoveObject(a.id, b.cells)])
+    assert sorted(streamed.value.messages) == sorted(scratch.value.messages)  # t001's names
     assert ex.scene == first  # left at the last good timestep
     assert ex.update(SCENES[1]) == explain(SCENES[1], kb=kb)
     from affordnav.validation.shacl import bundled_program, program_of

@@ -674,7 +674,7 @@ class Explainer:
             result = shacl_validate(whole, source=new.name, base_dir=self.base_dir,
                                     engine="native", kb=self.kb)
             if not result.conforms:
-                raise ValidationFailed(new.name, result.messages)
+                raise ValidationFailed(new.name, self._renamed(result.messages, new))
             return
         g = graph_of(itertools.chain(self._ctx, *parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
@@ -689,7 +689,17 @@ class Explainer:
         result = shacl_validate(g, source=new.name, base_dir=self.base_dir, focus_nodes=focus,
                                 changed_predicates=changed, engine="native", kb=self.kb)
         if not result.conforms:
-            raise ValidationFailed(new.name, result.messages)
+            raise ValidationFailed(new.name, self._renamed(result.messages, new))
+
+    def _renamed(self, messages: Iterable[str], new: Scene) -> list[str]:
+        """Validation lines naming the individuals as :meth:`abox` does, in ``new``'s own
+        namespace (``…/t008#robot``), not the first timestep's that the graphs keep."""
+        old, now = self._ns_base, scene_iri(new)
+        if old == now:
+            return list(messages)
+        # an IRI is in angle brackets, or bare where a SPARQL message shows {?this}
+        return [m.replace(f"{old}#", f"{now}#").replace(f"<{old}>", f"<{now}>")
+                for m in messages]
 
     def _set_cell(self, costs: object, grid: GridMap, cell: Cell) -> None:
         x, y = cell
