@@ -260,6 +260,23 @@ def test_two_objects_with_one_id(tmp_path, capsys):
     assert code == 2 and "two objects share the id 'door_1'" in one_line(err)
 
 
+def test_a_timestep_that_violates_the_shapes_names_the_bag_the_time_and_the_timestep(
+        tmp_path, capsys):
+    """A goal that moves onto a wall mid-run fails SHACL (exit 1), in a line that says which
+    bag, when and which timestep (it said ``b: task <…/t000#task> …``: the scene's name, no
+    time, and the first timestep's individual)."""
+    def tweak(w: BagWriter) -> None:
+        w.goal(2_000_000_000, *centre(9, 2))  # (9, 2) is the east wall
+        w.objects(2_500_000_000, [DOOR])
+
+    path = bag(tmp_path / "b", tweak=tweak)
+    code, err = run(capsys, tmp_path, path)
+    assert code == 1
+    assert one_line(err) == (
+        f"affordnav: {path}: at 2.500 s (t=1): task <https://w3id.org/affordnav/scene/b/t001"
+        "#task> leads to an:goalCell (9, 2), which is a wall")
+
+
 def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
     def tweak(w: BagWriter) -> None:
         pass

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from affordnav import arguments
+from affordnav.errors import ValidationFailed
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
 from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
@@ -151,14 +152,35 @@ def explain_rosbag(
     kb = or_bundled(kb)
     reader = RunReader(bag, read, kb)
     steps: list[TimelineStep] = []
-    for step in explain_timeline(reader, kb=kb, **options):
-        steps.append(step)
-        if on_step is not None:
-            on_step(step)
-        if progress is not None:
-            progress(step.seconds, reader.duration_ns / 1e9, len(steps))
+    current: list[TimedInput] = []  # the timed scene being explained
+
+    def scenes() -> Iterator[TimedInput]:
+        for item in reader:
+            current[:] = [item]
+            yield item
+
+    try:
+        for step in explain_timeline(scenes(), kb=kb, **options):
+            steps.append(step)
+            if on_step is not None:
+                on_step(step)
+            if progress is not None:
+                progress(step.seconds, reader.duration_ns / 1e9, len(steps))
+    except ValidationFailed as exc:
+        if not current:
+            raise
+        raise _at_moment(exc, str(bag), current[0]) from None
     return Timeline(str(bag), reader.start_ns, reader.duration_ns / 1e9, tuple(steps),
                     reader.skipped)
+
+
+def _at_moment(exc: ValidationFailed, bag: str, item: TimedInput) -> ValidationFailed:
+    """The SHACL lines of one timed scene, each naming the bag, the time and the timestep in
+    place of the scene's name (``<bag>: at 2.500 s (t=1): task <…/t001#task> …``)."""
+    name = f"{item.scene.name}: "
+    where = f"{bag}: at {item.seconds:.3f} s (t={item.scene.timestep}): "
+    return ValidationFailed(bag, [where + (m[len(name):] if m.startswith(name) else m)
+                                  for m in exc.messages])
 
 
 __all__ = ["Progress", "TimedInput", "Timeline", "TimelineStep", "explain_rosbag",
