@@ -497,6 +497,37 @@ def test_a_new_map_mid_run_rebuilds_and_republishing_it_does_not(tmp_path: Path)
         assert s.explanation == explain(s.scene)
 
 
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_messages_that_share_a_time_count_as_received_at_that_time(tmp_path: Path,
+                                                                   storage: str):
+    """A timestep uses the latest map, pose, goal and objects received at or before its time
+    (docs/rosbag.md), whatever order the bag stores messages of one timestamp in (a recorder
+    on simulated time stamps a whole /clock tick alike). The objects stored before the map,
+    pose and goal of the same instant were skipped, and a pose stored after the objects of
+    its instant was not used by them."""
+    values = np.flipud(np.array([[100 if ch == "#" else 0 for ch in r] for r in ROWS]))
+    door = ObjectRecord("door_1", "door", block(8, 3, 8, 3), {"openable": False})
+
+    def write(path: Path, objects_first: bool) -> Path:
+        with BagWriter(path, storage) as w:  # type: ignore[arg-type]
+            for t, cell in ((0, START), (NS, (4, 3))):
+                if objects_first:
+                    w.objects(t, [door])
+                if t == 0:
+                    w.map(0, values.astype(np.int8).ravel(), W, H, RES, ORIGIN)
+                    w.goal(0, *metres(GOAL))
+                w.pose(t, *metres(cell), 0.0)
+                if not objects_first:
+                    w.objects(t, [door])
+        return path
+
+    first = list(read_scenes(write(tmp_path / "first", True), ReadOptions(name="run")))
+    last = list(read_scenes(write(tmp_path / "last", False), ReadOptions(name="run")))
+    assert [(t.time_ns, t.scene) for t in first] == [(t.time_ns, t.scene) for t in last]
+    assert [t.time_ns for t in first] == [0, NS]
+    assert [t.scene.robot.cell for t in first] == [START, (4, 3)]
+
+
 def test_a_timestep_only_update_is_exact_abox_included():
     """What a republished snapshot costs the stream: nothing but the timestep is patched."""
     from dataclasses import replace

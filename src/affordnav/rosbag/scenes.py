@@ -148,7 +148,16 @@ class RunReader:
         next_tick = bag.start_ns
         last = bag.start_ns
         emitted = 0
+        # objects messages of the instant being read: each is a timestep once every message
+        # of that instant is in, so that a map, pose or goal stored after them at the same
+        # time counts as received at or before it (the storage order of one timestamp's
+        # messages is the recorder's, not the world's)
+        pending: list[Message] = []
         for msg in bag.messages():
+            if pending and msg.time_ns != pending[0].time_ns:
+                for ts in self._semantic_updates(pending, emitted):
+                    emitted += 1
+                    yield ts
             if period is not None:
                 while next_tick < msg.time_ns:
                     ts = self._snapshot(next_tick, emitted)
@@ -156,13 +165,14 @@ class RunReader:
                         emitted += 1
                         yield ts
                     next_tick += period
-            self._take(msg)
             last = msg.time_ns
             if period is None and msg.role == "objects":
-                ts = self._snapshot(msg.time_ns, emitted)
-                if ts is not None:
-                    emitted += 1
-                    yield ts
+                pending.append(msg)
+            else:
+                self._take(msg)
+        for ts in self._semantic_updates(pending, emitted):
+            emitted += 1
+            yield ts
         if period is not None:
             while next_tick <= last:
                 ts = self._snapshot(next_tick, emitted)
@@ -180,6 +190,17 @@ class RunReader:
                                  f"{what}")
             raise SceneError(str(self.path), f"no timestep to explain: no transform from "
                              f"{self._map_frame()!r} to {t.base_frame!r} in {t.pose}")
+
+    def _semantic_updates(self, pending: list[Message], emitted: int) -> Iterator[TimedScene]:
+        """One timestep per objects message of one instant, in the bag's order (emptying
+        ``pending``)."""
+        for msg in pending:
+            self._take(msg)
+            ts = self._snapshot(msg.time_ns, emitted)
+            if ts is not None:
+                emitted += 1
+                yield ts
+        pending.clear()
 
     def _take(self, msg: Message) -> None:
         """Keep the latest value of each input (checked against the map's frame)."""
