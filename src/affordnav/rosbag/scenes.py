@@ -155,9 +155,9 @@ class RunReader:
         pending: list[Message] = []
         for msg in bag.messages():
             if pending and msg.time_ns != pending[0].time_ns:
-                for ts in self._semantic_updates(pending, emitted):
+                for update in self._semantic_updates(pending, emitted):
                     emitted += 1
-                    yield ts
+                    yield update
             if period is not None:
                 while next_tick < msg.time_ns:
                     ts = self._snapshot(next_tick, emitted)
@@ -170,9 +170,9 @@ class RunReader:
                 pending.append(msg)
             else:
                 self._take(msg)
-        for ts in self._semantic_updates(pending, emitted):
+        for update in self._semantic_updates(pending, emitted):
             emitted += 1
-            yield ts
+            yield update
         if period is not None:
             while next_tick <= last:
                 ts = self._snapshot(next_tick, emitted)
