@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 import shutil
+import sqlite3
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from affordnav.cli import main
 from affordnav.rosbag.topics import Topics
@@ -275,6 +277,42 @@ def test_a_timestep_that_violates_the_shapes_names_the_bag_the_time_and_the_time
     assert one_line(err) == (
         f"affordnav: {path}: at 2.500 s (t=1): task <https://w3id.org/affordnav/scene/b/t001"
         "#task> leads to an:goalCell (9, 2), which is a wall")
+
+
+def test_storage_files_out_of_time_order_are_refused(tmp_path, capsys):
+    """rosbags reads a bag's storage files one after another: a metadata.yaml that lists a later
+    file first replayed the run backwards (t=0 at 1 s, t=1 at 0 s: the timeline ended with the
+    door closed, which it was at the start), with exit 0. Now one line, exit 2."""
+    opened = ObjectRecord("door_1", "door", square(5, 2), {"openable": True})
+    bag(tmp_path / "late", objects=[opened])  # times 0 … 30 ns
+    with BagWriter(tmp_path / "early", "sqlite3") as w:  # the same topics, earlier
+        w.map(0, grid_values(), W, H, RES)
+        w.goal(0, *centre(8, 2))
+        w.pose(0, *centre(1, 2), 0.0)
+        w.objects(0, [DOOR])
+    joined = tmp_path / "joined"
+    joined.mkdir()
+    meta = {}
+    for part, shift in (("late", 1_000_000_000), ("early", 0)):
+        db = joined / f"{part}.db3"
+        shutil.copy(tmp_path / part / f"{part}.db3", db)
+        with sqlite3.connect(db) as con:  # the late file's messages 1 s later
+            con.execute("UPDATE messages SET timestamp = timestamp + ?", (shift,))
+        info = yaml.safe_load((tmp_path / part / "metadata.yaml").read_text())[
+            "rosbag2_bagfile_information"]
+        if not meta:
+            meta = info
+            meta["starting_time"]["nanoseconds_since_epoch"] = 0
+        else:
+            meta["files"] += info["files"]
+            meta["relative_file_paths"] += info["relative_file_paths"]
+            meta["message_count"] += info["message_count"]
+    (joined / "metadata.yaml").write_text(yaml.safe_dump(
+        {"rosbag2_bagfile_information": meta}))
+    code, err = run(capsys, tmp_path, joined)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {joined}: /map at 0.000 s: comes after a message at 1.000 s; the bag's "
+        "storage files overlap in time or metadata.yaml lists them out of order")
 
 
 def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):

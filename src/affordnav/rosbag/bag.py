@@ -208,6 +208,7 @@ class Bag:
         # a message whose bytes after its header stamp equal the previous one's on the same
         # topic decodes to the same value: perception republishes unchanged snapshots at 10 Hz
         last: dict[int, tuple[bytes, Body]] = {}
+        latest: int | None = None  # the latest time read so far
         while True:
             try:
                 item = next(stream, None)
@@ -219,6 +220,14 @@ class Bag:
             conn, time_ns, raw = item
             role = self._connections[conn.id][0]
             where = f"{conn.topic} at {self.seconds(time_ns):.3f} s"
+            if latest is not None and time_ns < latest:
+                # rosbags reads a bag's storage files one after another, each in time order:
+                # files that overlap in time, or are listed out of order, would replay the
+                # world backwards
+                raise SceneError(self.name, f"{where}: comes after a message at "
+                                 f"{self.seconds(latest):.3f} s; the bag's storage files "
+                                 "overlap in time or metadata.yaml lists them out of order")
+            latest = int(time_ns)
             if len(raw) > MAX_MESSAGE_BYTES:
                 raise SceneError(self.name, f"{where}: message of {len(raw)} bytes exceeds the "
                                  f"limit of {MAX_MESSAGE_BYTES}")
