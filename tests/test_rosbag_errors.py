@@ -327,7 +327,34 @@ def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
         w.goal(10, *centre(8, 2))
         w.pose(20, *centre(1, 2), 0.0)
     code, err = run(capsys, tmp_path, path)
-    assert code == 2 and "no timestep to explain" in one_line(err)
+    # (it said "no transform from 'map' to 'base_link' in /amcl_pose": no TF is read here)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: no timestep to explain: no message on /semantic_objects at or "
+        "after 0.000 s, when the map, pose, goal and objects had all arrived")
+
+
+@pytest.mark.parametrize("every", ["1", "1e300"])
+def test_every_longer_than_the_bag_says_why_there_is_no_timestep(tmp_path, capsys, every):
+    """The one moment of ``--every`` (the bag's start) comes before the objects arrived:
+    ``--every 1e300`` was an OverflowError (exit 70), ``--every 1`` blamed a missing TF."""
+    path = bag(tmp_path / "b")
+    code, err = run(capsys, tmp_path, path, "--every", every)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: no timestep to explain: one every {float(every):g} s from the "
+        "bag's start gives none at or after 0.000 s, when the map, pose, goal and objects had "
+        "all arrived")
+
+
+def test_a_tf_chain_that_never_reaches_the_base_frame(tmp_path, capsys):
+    with BagWriter(tmp_path / "b", "sqlite3") as w:
+        w.map(0, grid_values(), W, H, RES)
+        w.goal(10, *centre(8, 2))
+        w.tf(20, [("map", "odom", 0.0, 0.0, 0.0)])  # odom -> base_link never comes
+        w.objects(30, [DOOR])
+    code, err = run(capsys, tmp_path, tmp_path / "b", "--pose-topic", "/tf")
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {tmp_path / 'b'}: no timestep to explain: no transform from 'map' to "
+        "'base_link' in /tf")
 
 
 @pytest.mark.parametrize("make,what", [

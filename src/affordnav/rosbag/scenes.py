@@ -129,7 +129,7 @@ class RunReader:
         # per object id: the last message, its scene object, its cells on the grid's walls
         self._converted: dict[str, tuple[RawObject, SceneObject, tuple[Cell, ...]]] = {}
         self._footprints: dict[tuple[tuple[float, float], ...], tuple[Cell, ...]] = {}
-        self._seen: set[str] = set()
+        self._seen: dict[str, int] = {}  # role -> the time of its first message
 
     def __iter__(self) -> Iterator[TimedScene]:
         self._reset()
@@ -141,7 +141,8 @@ class RunReader:
     # -- the run --------------------------------------------------------------------------
     def _run(self, bag: Bag) -> Iterator[TimedScene]:
         every = self.options.every
-        period = None if every is None else max(1, round(every * 1e9))
+        # (a period beyond 2**62 ns, 146 years, is longer than any bag: every * 1e9 may be inf)
+        period = None if every is None else max(1, round(min(every * 1e9, 2.0**62)))
         if every is not None and period is not None and bag.duration_ns // period > MAX_TICKS:
             raise TooManyTicks(str(self.path), every, bag.duration_ns // period + 1,
                                bag.duration_ns / 1e9)
@@ -188,8 +189,17 @@ class RunReader:
                 what = ", ".join(f"{r} ({topic[r]})" for r in missing)
                 raise SceneError(str(self.path), f"no timestep to explain: no message for the "
                                  f"{what}")
-            raise SceneError(str(self.path), f"no timestep to explain: no transform from "
-                             f"{self._map_frame()!r} to {t.base_frame!r} in {t.pose}")
+            if self._use_tf and self._tf_pose() is None:
+                raise SceneError(str(self.path), f"no timestep to explain: no transform from "
+                                 f"{self._map_frame()!r} to {t.base_frame!r} in {t.pose}")
+            ready = self._s(max(self._seen.values()))
+            if every is None:
+                raise SceneError(str(self.path), f"no timestep to explain: no message on "
+                                 f"{t.objects} at or after {ready}, when the map, pose, goal "
+                                 "and objects had all arrived")
+            raise SceneError(str(self.path), f"no timestep to explain: one every {every:g} s "
+                             f"from the bag's start gives none at or after {ready}, when the "
+                             "map, pose, goal and objects had all arrived")
 
     def _semantic_updates(self, pending: list[Message], emitted: int) -> Iterator[TimedScene]:
         """One timestep per objects message of one instant, in the bag's order (emptying
@@ -209,9 +219,9 @@ class RunReader:
             assert isinstance(body, TfMsg)
             for parent, child, transform in body.transforms:
                 self._tf[child] = (parent, transform)
-            self._seen.add("pose")
+            self._seen.setdefault("pose", msg.time_ns)
             return
-        self._seen.add(msg.role)
+        self._seen.setdefault(msg.role, msg.time_ns)
         if isinstance(body, GridMsg):
             if self._grid is None or not _same_grid(self._grid, body):
                 self._set_grid(msg, body)
