@@ -385,7 +385,9 @@ def test_the_store_api_names_its_parameters_not_the_commands_options(tmp_path: P
     ({"every": "2"}, "every: expected a number, got '2' (str)"),
     ({"lethal": 0}, "lethal: must lie in 1..100, got 0"),
     ({"lethal": 99.5}, "lethal: expected an integer, got 99.5"),
-    ({"costmap_scale": -1.0}, "costmap_scale: must be a finite number in [0, inf), got -1.0"),
+    ({"costmap_scale": -1.0}, "costmap_scale: must be a finite number in [0, 1e+06], got -1.0"),
+    ({"costmap_scale": 1e308},
+     "costmap_scale: must be a finite number in [0, 1e+06], got 1e+308"),
     ({"topics": "examples/rosbag/topics.yaml"},
      "topics: expected a Topics, got 'examples/rosbag/topics.yaml' (str)"),
 ], ids=lambda x: None)

@@ -434,6 +434,12 @@ def test_the_bag_itself_is_never_the_output(tmp_path, capsys):
     (["--every", "0"], "--every: must be a positive number"),
     (["--lethal", "0"], "--lethal: must lie in 1"),
     (["--costmap-scale", "2"], "--costmap-scale: needs --costmap-costs"),
+    # 1e308 was a two-line RuntimeWarning and 'scene: base costs must be finite', 1e300 a
+    # scale whose route sums could overflow to 'no route'
+    (["--costmap-costs", "--costmap-scale", "1e308"],
+     "--costmap-scale: must be a finite number in 0 … 1e+06"),
+    (["--costmap-costs", "--costmap-scale", "-1"],
+     "--costmap-scale: must be a finite number in 0 … 1e+06"),
     (["--costmap-costs", "--format", "owl"], "no form for base cell costs"),
     (["--joint"], "cannot be combined with --uncertain or --joint"),
 ])

@@ -70,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     )
     from affordnav.rosbag.scenes import (
         DEFAULT_COSTMAP_SCALE,
+        MAX_COSTMAP_SCALE,
         NAV2_LETHAL,
         ReadOptions,
         TooManyTicks,
@@ -88,8 +89,9 @@ def run(args: argparse.Namespace) -> int:
     if not 1 <= lethal <= 100:
         raise UsageError("--lethal", "must lie in 1 … 100")
     scale = DEFAULT_COSTMAP_SCALE if args.costmap_scale is None else args.costmap_scale
-    if not (math.isfinite(scale) and scale >= 0):
-        raise UsageError("--costmap-scale", "must be a finite number >= 0")
+    if not (math.isfinite(scale) and 0 <= scale <= MAX_COSTMAP_SCALE):
+        raise UsageError("--costmap-scale",
+                         f"must be a finite number in 0 … {MAX_COSTMAP_SCALE:g}")
     if args.costmap_scale is not None and not args.costmap_costs:
         raise UsageError("--costmap-scale", "needs --costmap-costs")
     if args.costmap_costs and args.format == "owl":

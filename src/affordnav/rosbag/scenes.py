@@ -51,6 +51,10 @@ NAV2_LETHAL = 100
 DEFAULT_COSTMAP_SCALE = 4.0
 #: with ``every``, at most this many timesteps (a 10-minute run at 1 kHz)
 MAX_TICKS = 600_000
+#: ``costmap_scale`` at most this: a cell just below lethal then costs a million free cells.
+#: Far larger scales overflowed: ``scale · v`` became inf (a bare ValueError) or route sums
+#: did, and a route of finite cell costs was reported as none
+MAX_COSTMAP_SCALE = 1e6
 
 
 class TooManyTicks(SceneError):
@@ -88,7 +92,7 @@ class ReadOptions:
         if self.every is not None:
             arguments.number("every", self.every, 0.0, low_open=True)
         arguments.integer("lethal", self.lethal, 1, 100)
-        arguments.number("costmap_scale", self.costmap_scale, 0.0)
+        arguments.number("costmap_scale", self.costmap_scale, 0.0, MAX_COSTMAP_SCALE)
 
 
 @dataclass(frozen=True)
@@ -415,5 +419,5 @@ def _scene_name(path: Path) -> str:
 
 _IDENTITY = Quaternion(0.0, 0.0, 0.0, 1.0)
 
-__all__ = ["DEFAULT_COSTMAP_SCALE", "NAV2_LETHAL", "ReadOptions", "RunReader", "TimedScene",
-           "read_scenes"]
+__all__ = ["DEFAULT_COSTMAP_SCALE", "MAX_COSTMAP_SCALE", "NAV2_LETHAL", "ReadOptions",
+           "RunReader", "TimedScene", "read_scenes"]
