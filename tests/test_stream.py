@@ -381,6 +381,23 @@ def test_series_reports_what_changed_and_why() -> None:
     assert not any(s.rebuilt for s in steps[1:])
 
 
+def test_a_series_step_explained_afresh_says_what_made_it_so() -> None:
+    """A step whose scene has another name is explained from scratch; its report said "the map
+    changed" when the map was the same."""
+    first = SCENES[0]
+    renamed = replace(first, name="library_b", timestep=1)
+    walls = first.map.walls.copy()
+    walls[1, 6] = True
+    rebuilt = replace(renamed, map=GridMap(walls), timestep=2)
+    steps = list(explain_series([first, renamed, rebuilt], validate=False))
+    assert [s.rebuilt for s in steps] == [True, True, True]
+    assert steps[1].events == ("the scene is now 'library_b'",)
+    assert steps[2].events == ("the map changed",)
+    both = replace(first, map=GridMap(walls), timestep=3)  # back to 'library', new map
+    assert list(explain_series([first, renamed, both], validate=False))[2].events == (
+        "the map changed", "the scene is now 'library'")
+
+
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["explain", "--series", str(SERIES)]) == 0
     out = capsys.readouterr().out.splitlines()

@@ -885,6 +885,14 @@ def describe(
     return f"the {label(before, change.object_id)} is gone"
 
 
+def _why_afresh(before: Scene, after: Scene) -> tuple[str, ...]:
+    """What made ``diff`` give up (a new map, another scene name), in words."""
+    events = ["the map changed"] if before.map != after.map else []
+    if before.name != after.name:
+        events.append(f"the scene is now {after.name!r}")
+    return tuple(events)
+
+
 def _gist(e: Explanation) -> tuple[object, ...]:
     return (e.status, e.sentence, tuple((f.object_id, f.affordance) for f in e.factors))
 
@@ -918,7 +926,7 @@ def explain_series(
         result = explainer.update(scene)
         changes = tuple(delta or ())
         events = (
-            ("the map changed",)
+            _why_afresh(before, scene)
             if delta is None
             else tuple(describe(c, before, explainer.scene, explainer.kb) for c in changes)
         )
