@@ -24,6 +24,7 @@ from affordnav.explanation.stream import (
     SetState,
     SetTask,
     apply_changes,
+    describe,
     diff,
     explain_series,
 )
@@ -396,6 +397,24 @@ def test_a_series_step_explained_afresh_says_what_made_it_so() -> None:
     both = replace(first, map=GridMap(walls), timestep=3)  # back to 'library', new map
     assert list(explain_series([first, renamed, both], validate=False))[2].events == (
         "the map changed", "the scene is now 'library'")
+
+
+def test_an_id_that_comes_back_with_another_type_is_said_so() -> None:
+    """Perception reused ``chair_1`` for a person: the report said "the person changed", of a
+    person nobody had seen before."""
+    first = SCENES[0]
+    chair = first.object("chair_1")
+    person = SceneObject("chair_1", "person", chair.cells, {"can_step_aside": False})
+    second = replace(first.replace_object(person), timestep=1)
+    steps = list(explain_series([first, second], validate=False))
+    assert steps[1].events == ("the chair is now a person",)
+    door = SceneObject("chair_1", "door", chair.cells, {"openable": True})
+    assert describe(PutObject(door), second, second.replace_object(door)) == (
+        "the person is now a door")
+    moved = SceneObject("chair_1", "person", ((2, 3),), {"can_step_aside": False},
+                        {"can_step_aside": 0.4})  # same type, other probabilities
+    assert describe(PutObject(moved), second, second.replace_object(moved)) == (
+        "the person changed")
 
 
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -874,9 +874,12 @@ def describe(
     if isinstance(change, PutObject):
         known = any(o.id == change.obj.id for o in before.objects)
         name = label(after, change.obj.id)
-        if known:
-            return f"the {name} changed"
         article = "an" if name[:1].lower() in "aeiou" else "a"
+        if known:
+            was = label(before, change.obj.id)
+            if before.object(change.obj.id).type != change.obj.type:  # the id was reused
+                return f"the {was} is now {article} {name}"
+            return f"the {name} changed"
         return f"{article} {name} appeared {relation_in(after, change.obj.id, v.relations).phrase}"
     if isinstance(change, MoveObject):
         return f"the {label(after, change.object_id)} was moved"
