@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
@@ -270,6 +271,39 @@ def test_uncertain_write_back(tmp_path: Path) -> None:
         assert query.python_value(g.value(node, AN.probabilityUnfulfilled)) == u.p_unfulfilled
         assert query.python_value(g.value(node, AN.probabilityRestores)) == u.p_restores
         assert query.python_value(g.value(node, vocab.utility)) == factor.utility
+
+
+def test_a_series_that_fails_part_way_writes_no_explained_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``explain --series DIR --format owl`` exits 1 when a later step violates the shapes; the
+    steps before it were already written (two explained files and a catalog beside an exit 1).
+    Now nothing is, with ``-o`` and beside the scenes alike."""
+    import shutil
+
+    from affordnav.cli import main
+
+    library = Path(__file__).resolve().parent.parent / "examples" / "library"
+    series = tmp_path / "series"
+    series.mkdir()
+    for k in range(3):
+        shutil.copy(library / f"scene_t{k:03d}.json", series)
+    bad = json.loads((series / "scene_t002.json").read_text())
+    bad["robot"]["cell"] = [0, 0]  # a wall
+    (series / "scene_t002.json").write_text(json.dumps(bad))
+    before = sorted(p.name for p in series.iterdir())
+    out = tmp_path / "out"
+    out.mkdir()
+    assert main(["explain", "--series", str(series), "--format", "owl", "-o", str(out)]) == 1
+    assert "stands at an:atCell (0, 0), which is a wall" in capsys.readouterr().err
+    assert list(out.iterdir()) == []
+    assert main(["explain", "--series", str(series), "--format", "owl"]) == 1
+    assert sorted(p.name for p in series.iterdir()) == before
+    bad["robot"]["cell"] = [1, 3]
+    (series / "scene_t002.json").write_text(json.dumps(bad))
+    assert main(["explain", "--series", str(series), "--format", "owl", "-o", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "catalog-v001.xml", *(f"scene_t{k:03d}.explained.owl" for k in range(3))]
 
 
 def test_series_write_back_from_the_command_line(

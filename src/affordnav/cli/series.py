@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -14,6 +14,7 @@ from affordnav.errors import SceneError, UsageError
 from affordnav.scene.model import Scene
 
 if TYPE_CHECKING:
+    from affordnav.explanation.result import Explanation
     from affordnav.explanation.stream import SeriesStep
     from affordnav.knowledge.base import KnowledgeBase
 
@@ -70,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
         validate=False,
     )
     if args.format == "owl":
-        return _write_owl(steps, read, args.output, kb)
+        return _write_owl(steps, files, read, args.output, kb)
     if args.format == "json":
         out: list[dict[str, Any]] = []
         for step in steps:
@@ -86,20 +87,46 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write_owl(
-    steps: Iterable[SeriesStep], read: dict[str, tuple[Path, Scene]], output: str | None,
-    kb: KnowledgeBase,
+    steps: Iterable[SeriesStep], files: list[Path], read: dict[str, tuple[Path, Scene]],
+    output: str | None, kb: KnowledgeBase,
 ) -> int:
-    """One ``<stem>.explained.owl`` per timestep, beside its scene or in the folder ``-o``."""
-    from affordnav.outputs.writeback import explained_path, write_explained
+    """One ``<stem>.explained.owl`` per timestep, beside its scene or in the folder ``-o``,
+    with a catalog there: all written together once every step is explained, so a step that
+    fails (exit 1 or 2) leaves no explained file of the steps before it."""
+    from affordnav.outputs.atomic import check_target, write_files
+    from affordnav.outputs.catalog import CATALOG_NAME, check_catalog, merged_catalog
+    from affordnav.outputs.writeback import explained_path, explained_rdfxml
 
     folder = Path(output) if output else None
     if folder is not None and not folder.is_dir():
         raise UsageError("-o", f"{output!r} is not a directory (with --series --format owl, "
                          "-o names the folder for the explained timesteps)")
+
+    def target_of(source: Path) -> Path:
+        return explained_path(source) if folder is None else folder / explained_path(
+            source).name
+
+    for source in files:  # before any work: a bad target is refused at once
+        check_target(target_of(source), inputs=files)
+        check_catalog(target_of(source).parent)
+    planned: list[tuple[Path, Path, bytes | Callable[[], bytes]]] = []
     for step in steps:
         source, scene = read[step.source]
-        target = explained_path(source) if folder is None else folder / explained_path(
-            source).name
-        written = write_explained(scene, step.explanation, target, source, kb)
-        print(f"{source} -> {written}")
+        planned.append((source, target_of(source), _content(scene, step.explanation, kb,
+                                                            explained_rdfxml)))
+    outputs: list[tuple[Path, bytes | Callable[[], bytes]]] = [(t, c) for _, t, c in planned]
+    for where in dict.fromkeys(t.parent for _, t, _ in planned):
+        catalog = merged_catalog(where, kb)
+        if catalog is not None:
+            outputs.append((where / CATALOG_NAME, catalog))
+    write_files(outputs, inputs=files)
+    for source, target, _ in planned:
+        print(f"{source} -> {target}")
     return 0
+
+
+def _content(scene: Scene, explanation: Explanation, kb: KnowledgeBase,
+             rdfxml: Callable[[Scene, Explanation, KnowledgeBase], bytes]
+             ) -> Callable[[], bytes]:
+    """The explained ABox's bytes, built when the writer comes to them."""
+    return lambda: rdfxml(scene, explanation, kb)

@@ -30,7 +30,7 @@ import os
 import signal
 import stat
 import tempfile
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 from affordnav.errors import OutputError
@@ -61,9 +61,12 @@ def atomic_write_text(
 
 
 def write_files(
-    files: Sequence[tuple[PathLike, bytes]], *, inputs: Iterable[PathLike] = ()
+    files: Sequence[tuple[PathLike, bytes | Callable[[], bytes]]], *,
+    inputs: Iterable[PathLike] = (),
 ) -> list[Path]:
-    """Write every ``(path, data)`` atomically, as one commit (module docstring)."""
+    """Write every ``(path, data)`` atomically, as one commit (module docstring). ``data``
+    may be a function giving the bytes: it is called when that file's turn comes, after every
+    target was checked, so that only one file's content need be in memory at a time."""
     inputs = list(inputs)
     targets = [check_target(path, inputs=inputs) for path, _ in files]
     if len({os.path.abspath(t) for t in targets}) != len(targets):
@@ -71,7 +74,9 @@ def write_files(
     temporaries: list[tuple[str, Path, str]] = []  # (temporary, target, name as given)
     try:
         for (path, data), target in zip(files, targets, strict=True):
-            temporaries.append((_write_temporary(target, data, str(path)), target, str(path)))
+            content = data() if callable(data) else data
+            temporaries.append((_write_temporary(target, content, str(path)), target,
+                                str(path)))
         with _signals_held():
             while temporaries:
                 tmp, target, shown = temporaries[0]
