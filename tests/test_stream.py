@@ -417,6 +417,16 @@ def test_an_id_that_comes_back_with_another_type_is_said_so() -> None:
         "the person changed")
 
 
+def test_a_robot_that_only_turns_says_so() -> None:
+    """It said "I moved to (1, 3), facing west" of a robot that had not left its cell."""
+    first = SCENES[0]
+    turned = replace(first, robot=Robot(first.robot.cell, Heading.WEST), timestep=1)
+    steps = list(explain_series([first, turned], validate=False))
+    assert steps[1].events == ("I turned to face west",)
+    assert describe(MoveRobot((2, 3), Heading.WEST), first, first) == (
+        "I moved to (2, 3), facing west")
+
+
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["explain", "--series", str(SERIES)]) == 0
     out = capsys.readouterr().out.splitlines()

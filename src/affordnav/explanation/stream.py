@@ -859,9 +859,13 @@ def describe(
         return v.types[t].label if t in v.types else t.replace("_", " ")
 
     if isinstance(change, MoveRobot):
+        heading = change.heading
+        turned = heading is not None and heading != before.robot.heading
+        if heading is not None and turned and tuple(change.cell) == tuple(before.robot.cell):
+            return f"I turned to face {heading.value}"
         text = f"I moved to {tuple(change.cell)}"
-        if change.heading is not None and change.heading != before.robot.heading:
-            text += f", facing {change.heading.value}"
+        if heading is not None and turned:
+            text += f", facing {heading.value}"
         return text
     if isinstance(change, SetState):
         aff = v.affordances[change.affordance]
