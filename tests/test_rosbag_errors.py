@@ -315,6 +315,43 @@ def test_storage_files_out_of_time_order_are_refused(tmp_path, capsys):
         "storage files overlap in time or metadata.yaml lists them out of order")
 
 
+def test_footprints_that_cover_more_cells_than_a_scene_may_hold_are_refused_early(
+        tmp_path, capsys):
+    """Thirty 4-vertex outlines over a 2000 x 2000 costmap (a 2 KB message) took 23 GB and
+    minutes: every footprint was rasterised into its 4 000 000 cells before the scene's size
+    was checked. A footprint stops at the statement limit of a scene, and so do the
+    footprints of one snapshot together."""
+    big = [ObjectRecord(f"chair_{k}", "chair", [(0.0, 0.0), (99.9, 0.0), (99.9, 99.9),
+                                                 (0.0, 99.9)], {"movable": False})
+           for k in range(30)]
+    path = tmp_path / "b"
+    with BagWriter(path, "sqlite3") as w:
+        w.map(0, np.zeros(2000 * 2000, dtype=np.int8), 2000, 2000, 0.05)
+        w.goal(10, 50.0, 50.0)
+        w.pose(20, 1.0, 1.0, 0.0)
+        w.objects(30, big)
+    code, err = run(capsys, tmp_path, path)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: /semantic_objects at 0.000 s: object 'chair_0': footprint covers "
+        "more than 750000 cells")
+
+
+def test_footprints_of_one_snapshot_share_the_limit(tmp_path, capsys, monkeypatch):
+    import affordnav.rosbag.scenes as scenes
+
+    monkeypatch.setattr(scenes, "MAX_STATEMENTS", 20)  # the 8 x 3 free cells of ROWS: 24
+    row = [ObjectRecord(f"chair_{k}", "chair", [(0.5 + 0.5 * k, 0.5), (1.0 + 0.5 * k, 0.5),
+                                                (1.0 + 0.5 * k, 2.0), (0.5 + 0.5 * k, 2.0)],
+                        {"movable": False}) for k in range(8)]  # 3 cells each
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=row))
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {tmp_path / 'b'}: /semantic_objects at 0.000 s: the footprints cover more "
+        "than 20 cells together (up to object 'chair_6'), more than a scene's ABox may hold "
+        "statements")
+    fine = bag(tmp_path / "c", objects=row[:6])  # 18 cells
+    assert main(["explain", "--rosbag", str(fine), "-o", str(tmp_path / "fine")]) == 0
+
+
 def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
     def tweak(w: BagWriter) -> None:
         pass

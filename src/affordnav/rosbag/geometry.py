@@ -150,10 +150,12 @@ class MapFrame:
         return _HEADINGS[math.floor(quarter + 0.5) % 4]
 
     # -- polygons -------------------------------------------------------------------------
-    def footprint_cells(self, points: Sequence[tuple[float, float]]) -> tuple[Cell, ...]:
+    def footprint_cells(self, points: Sequence[tuple[float, float]],
+                        max_cells: int | None = None) -> tuple[Cell, ...]:
         """The affordnav cells a footprint polygon covers (rules in the module docstring).
 
-        A GeometryError when the polygon is empty, too large, not finite or leaves the map.
+        A GeometryError when the polygon is empty, too large, not finite or leaves the map,
+        or (``max_cells``) covers more cells than that, found before they are all listed.
         Cells come in row-major order from the top-left.
         """
         if not points:
@@ -170,7 +172,7 @@ class MapFrame:
         if not inside.all():
             bad = points[int(np.argmin(inside))]
             raise GeometryError(f"footprint vertex {self._outside(bad[0], bad[1])}")
-        cells = _scanline(gx, gy, self.width, self.height)
+        cells = _scanline(gx, gy, self.width, self.height, max_cells)
         if not cells:
             cells = sorted({(min(math.floor(i), self.width - 1), min(math.floor(j),
                             self.height - 1)) for i, j in pts}, key=lambda c: (-c[1], c[0]))
@@ -186,11 +188,15 @@ class MapFrame:
         return tuple((i, self.height - 1 - j) for i, j in cells)
 
 
-def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[tuple[int, int]]:
+def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int,
+              max_cells: int | None = None) -> list[tuple[int, int]]:
     """Grid cells ``(i, j)`` whose centres lie inside the polygon (even–odd, half-open).
 
     Row by row from the top: the crossings of the row's centre line with the edges, sorted,
-    bound the runs ``[c_2k, c_2k+1)`` of inside centres. Time O(rows × edges + cells).
+    bound the runs ``[c_2k, c_2k+1)`` of inside centres. Time O(rows × edges + cells); the
+    rows go in blocks of about a million (row, edge) pairs, so memory stays O(edges + cells)
+    (a 10 000-vertex outline over 2000 rows took 680 MB at once). More than ``max_cells``
+    cells is a GeometryError as soon as a row passes it.
     """
     if gx.size < 3:
         return []
@@ -204,20 +210,24 @@ def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[t
     up = ya <= yb
     x1, y1 = np.where(up, xa, xb), np.where(up, ya, yb)
     x2, y2 = np.where(up, xb, xa), np.where(up, yb, ya)
-    cy = np.arange(j1, j0 - 1, -1, dtype=np.float64)[:, None] + 0.5  # top row first
-    crosses = (y1[None, :] > cy) != (y2[None, :] > cy)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        # where an edge crosses the line, t lies in [0, 1]; elsewhere xc is not used
-        t = (cy - y1[None, :]) / (y2 - y1)[None, :]
-        xc = x1[None, :] + t * (x2 - x1)[None, :]
+    block = max(1, 1_000_000 // gx.size)
     out: list[tuple[int, int]] = []
-    for r in range(cy.shape[0]):
-        row = np.sort(xc[r][crosses[r]])
-        j = j1 - r
-        for a, b in zip(row[0::2], row[1::2], strict=True):
-            lo = max(0, math.ceil(float(a) - 0.5))
-            hi = min(width, math.ceil(float(b) - 0.5))
-            out.extend((i, j) for i in range(lo, hi))
+    for top in range(j1, j0 - 1, -block):  # top row first
+        cy = np.arange(top, max(j0, top - block + 1) - 1, -1, dtype=np.float64)[:, None] + 0.5
+        crosses = (y1[None, :] > cy) != (y2[None, :] > cy)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            # where an edge crosses the line, t lies in [0, 1]; elsewhere xc is not used
+            t = (cy - y1[None, :]) / (y2 - y1)[None, :]
+            xc = x1[None, :] + t * (x2 - x1)[None, :]
+        for r in range(cy.shape[0]):
+            row = np.sort(xc[r][crosses[r]])
+            j = top - r
+            for a, b in zip(row[0::2], row[1::2], strict=True):
+                lo = max(0, math.ceil(float(a) - 0.5))
+                hi = min(width, math.ceil(float(b) - 0.5))
+                out.extend((i, j) for i in range(lo, hi))
+            if max_cells is not None and len(out) > max_cells:
+                raise GeometryError(f"footprint covers more than {max_cells} cells")
     return out
 
 

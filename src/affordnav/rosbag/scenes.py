@@ -43,6 +43,7 @@ from affordnav.rosbag.geometry import (
 )
 from affordnav.rosbag.topics import Topics
 from affordnav.scene.model import Cell, GridMap, Robot, Scene, SceneObject, Task
+from affordnav.scene.owl_io import MAX_STATEMENTS
 
 #: Nav2's costmap_2d lethal_cost_threshold (static layer): occupancy ≥ 100 is lethal
 NAV2_LETHAL = 100
@@ -283,7 +284,16 @@ class RunReader:
             goal_cell = self._cell(frame, goal, f"{self._at(self._goal)}: goal")
             self._task = Task(robot_cell, goal_cell, self.options.topics.goal_label)
         where = f"at {self._s(self._objects.time_ns)}"
-        converted = [self._object(frame, o, where) for o in snapshot.objects]
+        converted = []
+        covered = 0  # cells the footprints cover, each at least one statement of the ABox
+        for o in snapshot.objects:
+            converted.append(self._object(frame, o, where))
+            covered += len(converted[-1][1].cells)
+            if covered > MAX_STATEMENTS:  # refused before the next footprint is rasterised
+                raise SceneError(str(self.path), f"{self.options.topics.objects} {where}: the "
+                                 f"footprints cover more than {MAX_STATEMENTS} cells together "
+                                 f"(up to object {o.id!r}), more than a scene's ABox may hold "
+                                 "statements")
         objects = tuple(c[1] for c in converted)
         freed = frozenset(cell for c in converted for cell in c[2])
         try:
@@ -336,7 +346,7 @@ class RunReader:
         cells = self._footprints.get(raw.footprint)
         if cells is None:
             try:
-                cells = frame.footprint_cells(raw.footprint)
+                cells = frame.footprint_cells(raw.footprint, MAX_STATEMENTS)
             except GeometryError as exc:
                 raise SceneError(str(self.path), f"{topic} {where}: object {raw.id!r}: {exc}"
                                  ) from None
