@@ -209,6 +209,28 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
     assert ex.update(SCENES[1]) == explain(SCENES[1])
 
 
+def test_an_update_the_planner_refuses_leaves_the_explainer_at_the_last_good_timestep(
+) -> None:
+    """With ``validate=False`` a robot off the map reaches the planner, which refuses it; the
+    explainer was left half patched: ``scene`` the refused one at t=1, ``explanation`` t=0's.
+    The same for a scene with another map (a rebuild), whose refusal also counted as one."""
+    first = SCENES[0]
+    ex = Explainer(first, validate=False)
+    off = replace(SCENES[1], robot=Robot((50, 1), Heading.EAST))
+    with pytest.raises(ValueError, match="outside"):
+        explain(off, validate=False)
+    with pytest.raises(ValueError, match="outside"):
+        ex.update(off)
+    assert ex.scene == first and ex.explanation == explain(first, validate=False)
+    walls = first.map.walls.copy()
+    walls[1, 6] = True
+    with pytest.raises(ValueError, match="outside"):
+        ex.update(replace(off, map=GridMap(walls)))
+    assert ex.scene == first and ex.rebuilds == 0
+    _check_equal(ex, first)
+    assert ex.update(SCENES[1]) == explain(SCENES[1], validate=False)
+
+
 def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> None:
     """``SetState(..., "false")`` opened the cabinet (``bool("false")``) and explained that."""
     ex = Explainer(SCENES[0])

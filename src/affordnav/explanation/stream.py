@@ -25,7 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -269,6 +269,8 @@ class Explainer:
         """Move to the next timestep: apply ``changes`` (or take the given scene) and explain.
 
         The timestep becomes ``timestep``, else the given scene's, else the current one + 1.
+        An update that fails (SHACL, or with ``validate=False`` a scene the planner cannot
+        use) leaves the explainer at the last good timestep.
         """
         if timestep is not None:  # an integer >= 0, as in every scene file
             timestep = arguments.integer("timestep", timestep, 0)
@@ -276,8 +278,8 @@ class Explainer:
             new = changes if timestep is None else replace(changes, timestep=timestep)
             delta = diff(self._scene, new)
             if delta is None:
+                self._transaction(lambda: self._setup(new))
                 self.rebuilds += 1
-                self._setup(new)
                 return self._explanation
         else:
             t = self._scene.timestep + 1 if timestep is None else timestep
@@ -290,8 +292,22 @@ class Explainer:
             self._scene = new
             self._explanation = replace(self._explanation, timestep=new.timestep, timings={})
             return self._explanation
-        self._patch(new)
+        self._transaction(lambda: self._patch(new))
         return self._explanation
+
+    def _transaction(self, step: Callable[[], None]) -> None:
+        """Run ``step``; if it fails, build the last good timestep again (its state may be
+        half patched: ``scene`` the new one, ``explanation`` the old) and re-raise."""
+        old, rebuilds = self._scene, self.rebuilds
+        try:
+            step()
+        except ValidationFailed:
+            self.rebuilds = rebuilds  # the state is the last good one: reason() raised before
+            raise  # anything was set, or _patch built that timestep again
+        except Exception:
+            self._setup(old)
+            self.rebuilds = rebuilds
+            raise
 
     def abox(self) -> Graph:
         """The current ABox, triple for triple what ``scene_to_graph(scene)`` builds."""
