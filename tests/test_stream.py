@@ -449,6 +449,20 @@ def test_a_robot_that_only_turns_says_so() -> None:
         "I moved to (2, 3), facing west")
 
 
+@pytest.mark.parametrize(("extra", "line"), [
+    (["--uncertain"], "affordnav: --series: cannot be combined with --uncertain"),
+    (["--reasoner", "pellet"], "affordnav: --reasoner: --series explains with the native rules "
+                               "only"),
+])
+def test_cli_series_refuses_what_it_would_ignore(capsys: pytest.CaptureFixture[str],
+                                                 extra: list[str], line: str) -> None:
+    """``--series --uncertain`` ranked by plain utility and ``--series --reasoner pellet`` ran
+    the native rules, both with exit 0, as if asked for nothing (``--rosbag`` refuses both)."""
+    assert main(["explain", "--series", str(SERIES), *extra]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.strip() == line
+
+
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["explain", "--series", str(SERIES)]) == 0
     out = capsys.readouterr().out.splitlines()

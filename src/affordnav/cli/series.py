@@ -52,6 +52,10 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.explanation.stream import explain_series
     from affordnav.validation.load import load
 
+    if args.uncertain:  # the stream explains the boolean states
+        raise UsageError("--series", "cannot be combined with --uncertain")
+    if args.reasoner != "native":
+        raise UsageError("--reasoner", "--series explains with the native rules only")
     kb = knowledge(args)
     directory = Path(args.series)
     files = series_files(directory)
