@@ -220,6 +220,24 @@ def test_cli_uncertain(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["explain", str(path), "--uncertain", "--samples", "0", "--exact-limit", "0"]) == 2
 
 
+@pytest.mark.parametrize("option", [["--samples", "50"], ["--exact-limit", "0"],
+                                    ["--seed", "7"], ["--seed", "0"]])
+def test_cli_uncertain_options_without_uncertain_are_a_usage_error(
+        capsys: pytest.CaptureFixture[str], option: list[str]) -> None:
+    """``--samples 50`` (or ``--exact-limit``, ``--seed``) without ``--uncertain`` gave the
+    deterministic explanation with exit 0, as if the option had not been given; like
+    ``--max-changes`` without ``--joint``, it is one line and exit 2."""
+    path = ROOT / "examples" / "uncertain" / "library_uncertain.owl"
+    for where in ([str(path)], ["--series", str(ROOT / "examples" / "series")]):
+        assert main(["explain", *where, *option]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err == (
+            f"affordnav: {option[0]}: applies to an uncertain explanation only; add "
+            "--uncertain\n")
+    assert main(["explain", str(path), "--uncertain", *option]) == 0
+    assert capsys.readouterr().out.startswith("The cabinet in front of me is probably closed")
+
+
 def test_example_files_are_what_the_script_builds() -> None:
 
     for scene in UNCERTAIN.scenes():

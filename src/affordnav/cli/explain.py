@@ -44,13 +44,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--uncertain", action="store_true",
                    help="rank by expected utility over uncertain affordance states "
                    "(an:stateProbability) and hedge the sentence (docs/uncertainty.md)")
-    p.add_argument("--exact-limit", type=int, default=10, metavar="N",
+    p.add_argument("--exact-limit", type=int, default=None, metavar="N",
                    help="--uncertain: enumerate up to N uncertain states exactly (10; "
                    f"0..{MAX_EXACT_LIMIT})")
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="--uncertain: worlds to sample beyond the limit (Hoeffding default; "
                    f"1..{MAX_SAMPLES})")
-    p.add_argument("--seed", type=int, default=0,
+    p.add_argument("--seed", type=int, default=None,
                    help="--uncertain: sampling seed (0; 0..2**63-1)")
     from affordnav.cli import joint, rosbag
 
@@ -74,10 +74,18 @@ def check_options(args: argparse.Namespace) -> None:
     integer_in("--top", args.top, 1, MAX_TOP)
     number_in("--lambda", args.lam, 0.0, low_open=True)
     number_in("--beta", args.beta, 0.0)
-    integer_in("--exact-limit", args.exact_limit, 0, MAX_EXACT_LIMIT)
+    if args.exact_limit is not None:
+        integer_in("--exact-limit", args.exact_limit, 0, MAX_EXACT_LIMIT)
     if args.samples is not None:
         integer_in("--samples", args.samples, 1, MAX_SAMPLES)
-    integer_in("--seed", args.seed, 0, MAX_SEED)
+    if args.seed is not None:
+        integer_in("--seed", args.seed, 0, MAX_SEED)
+    if not args.uncertain:  # as --max-changes without --joint: not silently ignored
+        for option, value in (("--exact-limit", args.exact_limit),
+                              ("--samples", args.samples), ("--seed", args.seed)):
+            if value is not None:
+                raise UsageError(option, "applies to an uncertain explanation only; add "
+                                 "--uncertain")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -23,7 +23,7 @@ from affordnav.validation import load
 
 
 def run(args: argparse.Namespace) -> int:
-    from affordnav.explanation.uncertainty import explain_uncertain
+    from affordnav.explanation.uncertainty import DEFAULT_EXACT_LIMIT, explain_uncertain
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
@@ -32,7 +32,8 @@ def run(args: argparse.Namespace) -> int:
     result = explain_uncertain(
         scene, top_k=args.top, profile=args.profile, connectivity=args.connectivity,
         lam=args.lam, ranking=args.ranking, beta=args.beta, validate=False,
-        exact_limit=args.exact_limit, samples=args.samples, seed=args.seed, kb=kb,
+        exact_limit=DEFAULT_EXACT_LIMIT if args.exact_limit is None else args.exact_limit,
+        samples=args.samples, seed=0 if args.seed is None else args.seed, kb=kb,
     )
     if args.format == "owl":
         from affordnav.outputs.writeback import write_explained_uncertain
