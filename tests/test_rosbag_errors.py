@@ -485,6 +485,23 @@ def test_usage_errors(tmp_path, capsys, args, what):
     assert code == 2 and what in one_line(err)
 
 
+@pytest.mark.parametrize("option", [
+    ["--topics", "topics.yaml"], ["--map-topic", "/costmap"], ["--pose-topic", "/tf"],
+    ["--goal-topic", "/goal"], ["--objects-topic", "/objects"], ["--base-frame", "base"],
+    ["--goal-label", "desk"], ["--every", "2"], ["--lethal", "50"], ["--costmap-costs"],
+    ["--costmap-scale", "2"]])
+def test_a_recorded_runs_option_without_rosbag_is_a_usage_error(capsys, option):
+    """``explain SCENE --every 2`` (or ``--topics``, ``--costmap-costs``, …) explained the
+    scene with exit 0 and the option ignored; like ``--max-changes`` without ``--joint`` it is
+    one line and exit 2."""
+    root = Path(__file__).resolve().parent.parent / "examples"
+    for where in ([str(root / "library" / "scene_t000.owl")], ["--series", str(root / "series")]):
+        assert main(["explain", *where, *option]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err == (
+            f"affordnav: {option[0]}: applies to a recorded run only; add --rosbag BAG\n")
+
+
 def test_the_bag_is_not_modified(tmp_path, capsys):
     b = bag(tmp_path / "b", "mcap")
     copy = tmp_path / "copy"

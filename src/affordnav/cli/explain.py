@@ -95,9 +95,10 @@ def run(args: argparse.Namespace) -> int:
     from affordnav.cli import joint
 
     joint.check_options(args)  # --max-changes or --method without --joint: exit 2
-    if args.rosbag is not None:
-        from affordnav.cli import rosbag
+    from affordnav.cli import rosbag
 
+    rosbag.check_options(args)  # --every, --topics, ... without --rosbag: exit 2
+    if args.rosbag is not None:
         return rosbag.run(args)
     if not (args.series is not None and args.format == "owl"):
         check_output(args)  # (--series --format owl: -o names a folder, cli/series.py checks it)

@@ -57,6 +57,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="--costmap-costs: scale of the base costs (4: ≈ Nav2 NavFn)")
 
 
+#: the options that only a recorded run reads, as (option, attribute)
+_ROSBAG_OPTIONS = (("--topics", "topics"), ("--map-topic", "map_topic"),
+                   ("--pose-topic", "pose_topic"), ("--goal-topic", "goal_topic"),
+                   ("--objects-topic", "objects_topic"), ("--base-frame", "base_frame"),
+                   ("--goal-label", "goal_label"), ("--every", "every"), ("--lethal", "lethal"),
+                   ("--costmap-costs", "costmap_costs"), ("--costmap-scale", "costmap_scale"))
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """A recorded run's option without ``--rosbag`` is a usage error (exit 2), as
+    ``--max-changes`` without ``--joint`` is: it would be ignored."""
+    if args.rosbag is not None:
+        return
+    for option, name in _ROSBAG_OPTIONS:
+        if getattr(args, name) not in (None, False):
+            raise UsageError(option, "applies to a recorded run only; add --rosbag BAG")
+
+
 def run(args: argparse.Namespace) -> int:
     from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json, to_text
