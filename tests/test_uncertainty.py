@@ -238,6 +238,16 @@ def test_cli_uncertain_options_without_uncertain_are_a_usage_error(
     assert capsys.readouterr().out.startswith("The cabinet in front of me is probably closed")
 
 
+def test_cli_uncertain_refuses_pellet(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--uncertain --reasoner pellet`` ran the native rules with exit 0 (explain_uncertain
+    has no reasoner); it is refused, as ``--series`` and ``--rosbag`` refuse it."""
+    path = ROOT / "examples" / "uncertain" / "library_uncertain.owl"
+    assert main(["explain", str(path), "--uncertain", "--reasoner", "pellet"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == (
+        "affordnav: --reasoner: --uncertain explains with the native rules only\n")
+
+
 def test_example_files_are_what_the_script_builds() -> None:
 
     for scene in UNCERTAIN.scenes():

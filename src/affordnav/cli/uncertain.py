@@ -27,6 +27,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples is not None and args.samples < 1:
         raise UsageError("--samples", "must be at least 1")
+    if args.reasoner != "native":  # explain_uncertain reasons with the native engine only
+        raise UsageError("--reasoner", "--uncertain explains with the native rules only")
     kb = knowledge(args)
     scene = load.load(args.scene, validate=True, engine="native", kb=kb)
     result = explain_uncertain(
