@@ -527,6 +527,21 @@ def test_every_with_too_many_timesteps_is_refused_before_reading(tmp_path, capsy
         one_line(err))
 
 
+def test_every_past_a_duration_metadata_understates_is_refused_not_run(tmp_path, capsys):
+    """The --every bound trusted metadata.yaml's duration: a bag whose messages go on long
+    after it (11 days here, the metadata saying 40 ns) ran 1e9 ticks of 1 µs, a hang. The
+    messages themselves bound the ticks now."""
+    path = bag(tmp_path / "b", tweak=lambda w: w.objects(10**15, [DOOR]))
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())
+    info = meta["rosbag2_bagfile_information"]
+    info["duration"]["nanoseconds"] = info["files"][0]["duration"]["nanoseconds"] = 40
+    (path / "metadata.yaml").write_text(yaml.safe_dump(meta))
+    code, err = run(capsys, tmp_path, path, "--every", "0.000001")
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: --every 1e-06 s gives 1000000000001 timesteps over 1000000.0 s "
+        "of bag (limit 600000)")
+
+
 def test_every_with_too_many_timesteps_names_the_read_option_through_the_api(tmp_path):
     """explain_rosbag(bag, ReadOptions(every=1e-5)) said '--every 1e-05 s gives ...', an option
     the caller never used; the command line still says so (the test above)."""

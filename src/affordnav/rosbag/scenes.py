@@ -164,7 +164,13 @@ class RunReader:
                 for update in self._semantic_updates(pending, emitted):
                     emitted += 1
                     yield update
-            if period is not None:
+            if every is not None and period is not None:
+                # the check above trusts metadata.yaml's duration; a message past it (a file
+                # edited, or written by another tool) must not run the ticks on unbounded
+                ticks = (msg.time_ns - bag.start_ns) // period + 1
+                if ticks > MAX_TICKS:
+                    raise TooManyTicks(str(self.path), every, ticks,
+                                       (msg.time_ns - bag.start_ns) / 1e9)
                 while next_tick < msg.time_ns:
                     ts = self._snapshot(next_tick, emitted)
                     if ts is not None:
