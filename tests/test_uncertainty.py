@@ -182,6 +182,18 @@ def test_hoeffding_sample_count() -> None:
         hoeffding_samples(10, 0.0, 0.05)
 
 
+@pytest.mark.parametrize("epsilon", [1e-300, 1e-160, 1e-3])
+def test_a_tiny_epsilon_samples_the_most_worlds_there_may_be(epsilon: float) -> None:
+    """2ε² underflowed to 0 (ZeroDivisionError) or N to inf (OverflowError): both exit 70
+    through the API. A tiny ε asks for more worlds than MAX_SAMPLES, and gets that many."""
+    from affordnav.explanation.uncertainty import MAX_SAMPLES
+
+    assert hoeffding_samples(10, epsilon, 0.05) >= MAX_SAMPLES
+    scene = UNCERTAIN.corridor()
+    result = explain_uncertain(scene, validate=False, epsilon=epsilon, top_k=1)
+    assert result.method == "sampled" and result.worlds == MAX_SAMPLES
+
+
 def test_default_sampling_beyond_the_limit() -> None:
     scene = UNCERTAIN.corridor()
     assert len(uncertain_states(scene)) == 14

@@ -182,10 +182,15 @@ def _sampled_worlds(
 
 
 def hoeffding_samples(candidates: int, epsilon: float, delta: float) -> int:
-    """N such that P(|Ê − E| ≥ ε·R) ≤ δ for all ``candidates`` means at once."""
+    """N such that P(|Ê − E| ≥ ε·R) ≤ δ for all ``candidates`` means at once (at most
+    2**63 − 1, far beyond any sample budget: for ε below about 1e-154, 2ε² underflows to 0
+    or N overflows to inf)."""
     if not (0 < epsilon < 1 and 0 < delta < 1):
         raise ValueError("epsilon and delta must lie in (0, 1)")
-    return math.ceil(math.log(2 * max(candidates, 1) / delta) / (2 * epsilon**2))
+    most = 2**63 - 1
+    denominator = 2 * epsilon**2
+    need = math.log(2 * max(candidates, 1) / delta) / denominator if denominator else math.inf
+    return math.ceil(need) if need < most else most
 
 
 def hoeffding_epsilon(candidates: int, samples: int, delta: float) -> float:
