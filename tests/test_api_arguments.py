@@ -239,6 +239,29 @@ def test_explain_series_names_the_item_that_is_no_scene() -> None:
         f"scenes[1]: expected a Scene or a (source, Scene) pair, got '{REL}' (str)")
 
 
+@pytest.mark.parametrize("scenes", ["examples/series", Path("examples/series"), 42])
+def test_explain_series_names_scenes_that_are_no_sequence(scenes: object) -> None:
+    """A folder's path was iterated character by character ("scenes[0]: … got 'e'"), a number
+    was a bare TypeError."""
+    from affordnav.explanation.stream import explain_series
+
+    with pytest.raises(ArgumentError, match=r"^scenes: expected scenes or \(source, Scene\) "
+                                            r"pairs, got .*; load the files first"):
+        list(explain_series(scenes))  # type: ignore[arg-type]
+
+
+def test_explain_timeline_names_the_input_that_is_no_timed_scene() -> None:
+    """A plain Scene among the inputs was an AttributeError ('Scene' has no 'scene')."""
+    from affordnav.explanation.timeline import explain_timeline
+
+    with pytest.raises(ArgumentError) as caught:
+        list(explain_timeline([SCENE]))
+    assert str(caught.value).startswith("inputs[0]: expected a timed scene (time_ns, seconds, "
+                                        "scene: affordnav.rosbag.scenes.TimedScene), got ")
+    with pytest.raises(ArgumentError, match="^inputs: expected timed scenes"):
+        list(explain_timeline(7))  # type: ignore[arg-type]
+
+
 def test_an_update_names_what_is_no_change() -> None:
     from affordnav.explanation.stream import SetState
 

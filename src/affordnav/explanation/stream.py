@@ -928,6 +928,11 @@ def explain_series(
     Each item is a scene or ``(source, scene)``. A step is ``changed`` when its status,
     sentence or factors differ from the previous step's.
     """
+    if arguments.is_path(scenes) or not isinstance(scenes, Iterable):
+        # a folder's path iterated character by character was "scenes[0]: ... got 'e'"
+        raise ArgumentError("scenes", f"expected scenes or (source, Scene) pairs, got "
+                                      f"{arguments.shown(scenes)}; load the files first "
+                                      "(affordnav.load_scene)")
     explainer: Explainer | None = None
     for i, item in enumerate(scenes):
         if isinstance(item, tuple) and len(item) == 2:

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from affordnav import arguments
-from affordnav.errors import ValidationFailed
+from affordnav.errors import ArgumentError, ValidationFailed
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
 from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
@@ -73,9 +73,16 @@ def explain_timeline(inputs: Iterable[TimedInput], *, kb: KnowledgeBase | None =
                      **options: object) -> Iterator[TimelineStep]:
     """Explain timed scenes in order with one stream explainer (``options``: its keywords)."""
     kb = kb or bundled()
+    if arguments.is_path(inputs) or not isinstance(inputs, Iterable):
+        raise ArgumentError("inputs", f"expected timed scenes, got {arguments.shown(inputs)}")
     explainer: Explainer | None = None
-    for item in inputs:
-        scene = item.scene
+    for i, item in enumerate(inputs):
+        scene = getattr(item, "scene", None)
+        if not isinstance(scene, Scene) or not all(
+                hasattr(item, a) for a in ("time_ns", "seconds")):
+            raise ArgumentError(f"inputs[{i}]", "expected a timed scene (time_ns, seconds, "
+                                f"scene: affordnav.rosbag.scenes.TimedScene), got "
+                                f"{arguments.shown(item)}")
         if explainer is None:
             explainer = Explainer(scene, kb=kb, **options)  # type: ignore[arg-type]
             e = explainer.explanation
