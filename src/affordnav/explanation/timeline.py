@@ -124,7 +124,8 @@ class Timeline:
 
     @property
     def rebuilds(self) -> int:
-        """Steps explained from scratch (the first, and each new map or goal)."""
+        """Steps explained from scratch (the first, and each new map; a new goal is patched
+        into the stream, unless a TBox rule reads the task)."""
         return sum(s.rebuilt for s in self.steps)
 
 
