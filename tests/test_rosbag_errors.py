@@ -257,6 +257,19 @@ def test_an_affordance_the_type_does_not_admit(tmp_path, capsys):
     assert code == 2 and "has affordance 'movable'; the TBox admits openable" in one_line(err)
 
 
+@pytest.mark.parametrize(("oid", "reason"), [
+    ("", "objects[0]: an object id must not be empty"),
+    ("door\x01", "'door\\x01' holds the character U+0001, which XML cannot carry"),
+])
+def test_an_object_no_scene_may_hold_names_the_bag_and_the_time(tmp_path, capsys, oid, reason):
+    """An empty id or one XML cannot carry was refused by the ABox builder in a line naming
+    the scene ('b: objects[0]: …'), not the bag, with no time."""
+    path = bag(tmp_path / "b", objects=[ObjectRecord(oid, "door", square(5, 2),
+                                                     {"openable": False})])
+    code, err = run(capsys, tmp_path, path)
+    assert code == 2 and one_line(err) == f"affordnav: {path}: at 0.000 s (t=0): {reason}"
+
+
 def test_two_objects_with_one_id(tmp_path, capsys):
     code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=[DOOR, DOOR]))
     assert code == 2 and "two objects share the id 'door_1'" in one_line(err)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from affordnav import arguments
-from affordnav.errors import ArgumentError, ValidationFailed
+from affordnav.errors import ArgumentError, InvalidScene, SceneError, ValidationFailed
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
 from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
@@ -160,11 +160,16 @@ def explain_rosbag(
     kb = or_bundled(kb)
     reader = RunReader(bag, read, kb)
     steps: list[TimelineStep] = []
-    current: list[TimedInput] = []  # the timed scene being explained
+    current: list[TimedInput] = []  # the timed scene being explained (none while reading)
 
     def scenes() -> Iterator[TimedInput]:
-        for item in reader:
-            current[:] = [item]
+        items = iter(reader)
+        while True:
+            current.clear()  # an error while reading names the bag's topic already
+            item = next(items, None)
+            if item is None:
+                return
+            current.append(item)
             yield item
 
     try:
@@ -178,6 +183,12 @@ def explain_rosbag(
         if not current:
             raise
         raise _at_moment(exc, str(bag), current[0]) from None
+    except InvalidScene as exc:  # content no scene may hold (an empty id), named by the scene
+        if not current:
+            raise
+        item = current[0]
+        raise SceneError(str(bag), f"at {item.seconds:.3f} s (t={item.scene.timestep}): "
+                         f"{exc.reason}") from None
     return Timeline(str(bag), reader.start_ns, reader.duration_ns / 1e9, tuple(steps),
                     reader.skipped)
 
