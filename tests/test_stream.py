@@ -10,10 +10,12 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import ArgumentError, InvalidScene, ValidationFailed
+from affordnav.errors import AffordnavError, ArgumentError, InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -156,6 +158,79 @@ def test_random_changes_equal_from_scratch(seed: int, connectivity: int) -> None
         # the rules' conclusions, patched per changed object, are those of a full run
         assert set(ex.inferred()) == set(infer(scene_to_graph(ex.scene)))
     _check_equal(ex, ex.scene, connectivity=connectivity)
+
+
+def _hostile_step(rng: random.Random, scene: Scene, free: list[tuple[int, int]]) -> Scene:
+    """The next scene of a perception that disagrees with itself: an id reused with another
+    type, probabilities that come and go, a robot that only turns, several objects moved at
+    once (onto each other, onto walls), a goal or robot on a wall or off the map, a wall
+    that appears or goes, a scene that changes its name."""
+    v = bundled().vocabulary
+    objects = list(scene.objects)
+    kind = rng.choice(["retype", "probability", "turn", "several", "goal", "robot", "wall",
+                       "rename", "drop"])
+    def cell(off_map: bool = True) -> tuple[int, int]:  # a free cell, else a wall or off it
+        bad = [(0, 0), (3, 7), (13, 9)] + ([(20, 3), (-1, 2)] if off_map else [])
+        return rng.choice(free) if rng.random() < 0.6 else rng.choice(bad)
+
+    if kind == "retype" and objects:
+        k = rng.randrange(len(objects))
+        t = rng.choice(sorted(v.types))
+        objects[k] = SceneObject(objects[k].id, t, objects[k].cells,
+                                 {a: rng.random() < 0.5 for a in v.types[t].affordances})
+    elif kind == "probability" and objects:
+        k = rng.randrange(len(objects))
+        o = objects[k]
+        p = {a: rng.choice([0.0, 0.3, 1.0]) for a in o.affordances if rng.random() < 0.7}
+        objects[k] = SceneObject(o.id, o.type, o.cells, o.affordances, p)
+    elif kind == "turn":
+        scene = replace(scene, robot=Robot(scene.robot.cell, rng.choice(list(Heading))))
+    elif kind == "several" and objects:
+        for k in rng.sample(range(len(objects)), min(3, len(objects))):
+            o = objects[k]
+            objects[k] = SceneObject(o.id, o.type, tuple({cell(False), cell(False)}),
+                                     {a: rng.random() < 0.5 for a in o.affordances})
+    elif kind == "goal":
+        scene = replace(scene, task=Task(scene.task.start, cell(),
+                                         rng.choice(["bookshelf", "door", ""])))
+    elif kind == "robot":
+        scene = replace(scene, robot=Robot(cell(), scene.robot.heading))
+    elif kind == "wall":
+        walls = scene.map.walls.copy()
+        x, y = rng.choice(free)
+        walls[y, x] = not walls[y, x]
+        scene = replace(scene, map=GridMap(walls))
+    elif kind == "rename":
+        scene = replace(scene, name=rng.choice(["random", "random_b"]))
+    elif objects:
+        objects.pop(rng.randrange(len(objects)))
+    return replace(scene, objects=tuple(objects), timestep=scene.timestep + 1)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 2**32), st.sampled_from([4, 8]))
+def test_hostile_sequences_equal_from_scratch_refusals_included(seed: int,
+                                                                connectivity: int) -> None:
+    """Every update of a sequence whose timesteps disagree equals ``explain()`` of the same
+    scene: the explanation and the ABox, or the same refusal (type and every line) with the
+    explainer left at the last good timestep."""
+    rng = random.Random(seed)
+    scene = _random_scene(rng)
+    free = [(x, y) for x in range(14) for y in range(14) if not scene.map.walls[y, x]]
+    ex = Explainer(scene, connectivity=connectivity)
+    for _ in range(12):
+        new = _hostile_step(rng, ex.scene, free)
+        try:
+            want = explain(new, connectivity=connectivity)
+        except AffordnavError as scratch:
+            before = ex.scene
+            with pytest.raises(type(scratch)) as streamed:
+                ex.update(new)
+            assert str(streamed.value) == str(scratch)
+            assert ex.scene == before
+            continue
+        assert ex.update(new) == want
+        assert set(ex.abox()) == set(scene_to_graph(new))
 
 
 @pytest.mark.parametrize("seed", [4, 5])
