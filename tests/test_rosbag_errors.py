@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 import shutil
+import sqlite3
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from affordnav.cli import main
 from affordnav.rosbag.topics import Topics
@@ -255,9 +257,112 @@ def test_an_affordance_the_type_does_not_admit(tmp_path, capsys):
     assert code == 2 and "has affordance 'movable'; the TBox admits openable" in one_line(err)
 
 
+@pytest.mark.parametrize(("oid", "reason"), [
+    ("", "objects[0]: an object id must not be empty"),
+    ("door\x01", "'door\\x01' holds the character U+0001, which XML cannot carry"),
+])
+def test_an_object_no_scene_may_hold_names_the_bag_and_the_time(tmp_path, capsys, oid, reason):
+    """An empty id or one XML cannot carry was refused by the ABox builder in a line naming
+    the scene ('b: objects[0]: …'), not the bag, with no time."""
+    path = bag(tmp_path / "b", objects=[ObjectRecord(oid, "door", square(5, 2),
+                                                     {"openable": False})])
+    code, err = run(capsys, tmp_path, path)
+    assert code == 2 and one_line(err) == f"affordnav: {path}: at 0.000 s (t=0): {reason}"
+
+
 def test_two_objects_with_one_id(tmp_path, capsys):
     code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=[DOOR, DOOR]))
     assert code == 2 and "two objects share the id 'door_1'" in one_line(err)
+
+
+def test_a_timestep_that_violates_the_shapes_names_the_bag_the_time_and_the_timestep(
+        tmp_path, capsys):
+    """A goal that moves onto a wall mid-run fails SHACL (exit 1), in a line that says which
+    bag, when and which timestep (it said ``b: task <…/t000#task> …``: the scene's name, no
+    time, and the first timestep's individual)."""
+    def tweak(w: BagWriter) -> None:
+        w.goal(2_000_000_000, *centre(9, 2))  # (9, 2) is the east wall
+        w.objects(2_500_000_000, [DOOR])
+
+    path = bag(tmp_path / "b", tweak=tweak)
+    code, err = run(capsys, tmp_path, path)
+    assert code == 1
+    assert one_line(err) == (
+        f"affordnav: {path}: at 2.500 s (t=1): task <https://w3id.org/affordnav/scene/b/t001"
+        "#task> leads to an:goalCell (9, 2), which is a wall")
+
+
+def test_storage_files_out_of_time_order_are_refused(tmp_path, capsys):
+    """rosbags reads a bag's storage files one after another: a metadata.yaml that lists a later
+    file first replayed the run backwards (t=0 at 1 s, t=1 at 0 s: the timeline ended with the
+    door closed, which it was at the start), with exit 0. Now one line, exit 2."""
+    opened = ObjectRecord("door_1", "door", square(5, 2), {"openable": True})
+    bag(tmp_path / "late", objects=[opened])  # times 0 … 30 ns
+    with BagWriter(tmp_path / "early", "sqlite3") as w:  # the same topics, earlier
+        w.map(0, grid_values(), W, H, RES)
+        w.goal(0, *centre(8, 2))
+        w.pose(0, *centre(1, 2), 0.0)
+        w.objects(0, [DOOR])
+    joined = tmp_path / "joined"
+    joined.mkdir()
+    meta = {}
+    for part, shift in (("late", 1_000_000_000), ("early", 0)):
+        db = joined / f"{part}.db3"
+        shutil.copy(tmp_path / part / f"{part}.db3", db)
+        with sqlite3.connect(db) as con:  # the late file's messages 1 s later
+            con.execute("UPDATE messages SET timestamp = timestamp + ?", (shift,))
+        info = yaml.safe_load((tmp_path / part / "metadata.yaml").read_text())[
+            "rosbag2_bagfile_information"]
+        if not meta:
+            meta = info
+            meta["starting_time"]["nanoseconds_since_epoch"] = 0
+        else:
+            meta["files"] += info["files"]
+            meta["relative_file_paths"] += info["relative_file_paths"]
+            meta["message_count"] += info["message_count"]
+    (joined / "metadata.yaml").write_text(yaml.safe_dump(
+        {"rosbag2_bagfile_information": meta}))
+    code, err = run(capsys, tmp_path, joined)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {joined}: /map at 0.000 s: comes after a message at 1.000 s; the bag's "
+        "storage files overlap in time or metadata.yaml lists them out of order")
+
+
+def test_footprints_that_cover_more_cells_than_a_scene_may_hold_are_refused_early(
+        tmp_path, capsys):
+    """Thirty 4-vertex outlines over a 2000 x 2000 costmap (a 2 KB message) took 23 GB and
+    minutes: every footprint was rasterised into its 4 000 000 cells before the scene's size
+    was checked. A footprint stops at the statement limit of a scene, and so do the
+    footprints of one snapshot together."""
+    big = [ObjectRecord(f"chair_{k}", "chair", [(0.0, 0.0), (99.9, 0.0), (99.9, 99.9),
+                                                 (0.0, 99.9)], {"movable": False})
+           for k in range(30)]
+    path = tmp_path / "b"
+    with BagWriter(path, "sqlite3") as w:
+        w.map(0, np.zeros(2000 * 2000, dtype=np.int8), 2000, 2000, 0.05)
+        w.goal(10, 50.0, 50.0)
+        w.pose(20, 1.0, 1.0, 0.0)
+        w.objects(30, big)
+    code, err = run(capsys, tmp_path, path)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: /semantic_objects at 0.000 s: object 'chair_0': footprint covers "
+        "more than 750000 cells")
+
+
+def test_footprints_of_one_snapshot_share_the_limit(tmp_path, capsys, monkeypatch):
+    import affordnav.rosbag.scenes as scenes
+
+    monkeypatch.setattr(scenes, "MAX_STATEMENTS", 20)  # the 8 x 3 free cells of ROWS: 24
+    row = [ObjectRecord(f"chair_{k}", "chair", [(0.5 + 0.5 * k, 0.5), (1.0 + 0.5 * k, 0.5),
+                                                (1.0 + 0.5 * k, 2.0), (0.5 + 0.5 * k, 2.0)],
+                        {"movable": False}) for k in range(8)]  # 3 cells each
+    code, err = run(capsys, tmp_path, bag(tmp_path / "b", objects=row))
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {tmp_path / 'b'}: /semantic_objects at 0.000 s: the footprints cover more "
+        "than 20 cells together (up to object 'chair_6'), more than a scene's ABox may hold "
+        "statements")
+    fine = bag(tmp_path / "c", objects=row[:6])  # 18 cells
+    assert main(["explain", "--rosbag", str(fine), "-o", str(tmp_path / "fine")]) == 0
 
 
 def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
@@ -272,7 +377,34 @@ def test_a_bag_without_a_single_complete_moment(tmp_path, capsys):
         w.goal(10, *centre(8, 2))
         w.pose(20, *centre(1, 2), 0.0)
     code, err = run(capsys, tmp_path, path)
-    assert code == 2 and "no timestep to explain" in one_line(err)
+    # (it said "no transform from 'map' to 'base_link' in /amcl_pose": no TF is read here)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: no timestep to explain: no message on /semantic_objects at or "
+        "after 0.000 s, when the map, pose, goal and objects had all arrived")
+
+
+@pytest.mark.parametrize("every", ["1", "1e300"])
+def test_every_longer_than_the_bag_says_why_there_is_no_timestep(tmp_path, capsys, every):
+    """The one moment of ``--every`` (the bag's start) comes before the objects arrived:
+    ``--every 1e300`` was an OverflowError (exit 70), ``--every 1`` blamed a missing TF."""
+    path = bag(tmp_path / "b")
+    code, err = run(capsys, tmp_path, path, "--every", every)
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: no timestep to explain: one every {float(every):g} s from the "
+        "bag's start gives none at or after 0.000 s, when the map, pose, goal and objects had "
+        "all arrived")
+
+
+def test_a_tf_chain_that_never_reaches_the_base_frame(tmp_path, capsys):
+    with BagWriter(tmp_path / "b", "sqlite3") as w:
+        w.map(0, grid_values(), W, H, RES)
+        w.goal(10, *centre(8, 2))
+        w.tf(20, [("map", "odom", 0.0, 0.0, 0.0)])  # odom -> base_link never comes
+        w.objects(30, [DOOR])
+    code, err = run(capsys, tmp_path, tmp_path / "b", "--pose-topic", "/tf")
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {tmp_path / 'b'}: no timestep to explain: no transform from 'map' to "
+        "'base_link' in /tf")
 
 
 @pytest.mark.parametrize("make,what", [
@@ -352,12 +484,35 @@ def test_the_bag_itself_is_never_the_output(tmp_path, capsys):
     (["--every", "0"], "--every: must be a positive number"),
     (["--lethal", "0"], "--lethal: must lie in 1"),
     (["--costmap-scale", "2"], "--costmap-scale: needs --costmap-costs"),
+    # 1e308 was a two-line RuntimeWarning and 'scene: base costs must be finite', 1e300 a
+    # scale whose route sums could overflow to 'no route'
+    (["--costmap-costs", "--costmap-scale", "1e308"],
+     "--costmap-scale: must be a finite number in 0 … 1e+06"),
+    (["--costmap-costs", "--costmap-scale", "-1"],
+     "--costmap-scale: must be a finite number in 0 … 1e+06"),
     (["--costmap-costs", "--format", "owl"], "no form for base cell costs"),
     (["--joint"], "cannot be combined with --uncertain or --joint"),
 ])
 def test_usage_errors(tmp_path, capsys, args, what):
     code, err = run(capsys, tmp_path, bag(tmp_path / "b"), *args)
     assert code == 2 and what in one_line(err)
+
+
+@pytest.mark.parametrize("option", [
+    ["--topics", "topics.yaml"], ["--map-topic", "/costmap"], ["--pose-topic", "/tf"],
+    ["--goal-topic", "/goal"], ["--objects-topic", "/objects"], ["--base-frame", "base"],
+    ["--goal-label", "desk"], ["--every", "2"], ["--lethal", "50"], ["--costmap-costs"],
+    ["--costmap-scale", "2"]])
+def test_a_recorded_runs_option_without_rosbag_is_a_usage_error(capsys, option):
+    """``explain SCENE --every 2`` (or ``--topics``, ``--costmap-costs``, …) explained the
+    scene with exit 0 and the option ignored; like ``--max-changes`` without ``--joint`` it is
+    one line and exit 2."""
+    root = Path(__file__).resolve().parent.parent / "examples"
+    for where in ([str(root / "library" / "scene_t000.owl")], ["--series", str(root / "series")]):
+        assert main(["explain", *where, *option]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err == (
+            f"affordnav: {option[0]}: applies to a recorded run only; add --rosbag BAG\n")
 
 
 def test_the_bag_is_not_modified(tmp_path, capsys):
@@ -383,6 +538,21 @@ def test_every_with_too_many_timesteps_is_refused_before_reading(tmp_path, capsy
     assert code == 2
     assert "--every 1e-05 s gives 1000001 timesteps over 10.0 s of bag (limit 600000)" in (
         one_line(err))
+
+
+def test_every_past_a_duration_metadata_understates_is_refused_not_run(tmp_path, capsys):
+    """The --every bound trusted metadata.yaml's duration: a bag whose messages go on long
+    after it (11 days here, the metadata saying 40 ns) ran 1e9 ticks of 1 µs, a hang. The
+    messages themselves bound the ticks now."""
+    path = bag(tmp_path / "b", tweak=lambda w: w.objects(10**15, [DOOR]))
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())
+    info = meta["rosbag2_bagfile_information"]
+    info["duration"]["nanoseconds"] = info["files"][0]["duration"]["nanoseconds"] = 40
+    (path / "metadata.yaml").write_text(yaml.safe_dump(meta))
+    code, err = run(capsys, tmp_path, path, "--every", "0.000001")
+    assert code == 2 and one_line(err) == (
+        f"affordnav: {path}: --every 1e-06 s gives 1000000000001 timesteps over 1000000.0 s "
+        "of bag (limit 600000)")
 
 
 def test_every_with_too_many_timesteps_names_the_read_option_through_the_api(tmp_path):

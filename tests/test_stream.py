@@ -10,10 +10,12 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from rdflib import Graph
 
 from affordnav.cli import main
-from affordnav.errors import ArgumentError, InvalidScene, ValidationFailed
+from affordnav.errors import AffordnavError, ArgumentError, InvalidScene, ValidationFailed
 from affordnav.explanation.explainer import explain, reason, resolve_profile
 from affordnav.explanation.stream import (
     Explainer,
@@ -24,6 +26,7 @@ from affordnav.explanation.stream import (
     SetState,
     SetTask,
     apply_changes,
+    describe,
     diff,
     explain_series,
 )
@@ -157,6 +160,79 @@ def test_random_changes_equal_from_scratch(seed: int, connectivity: int) -> None
     _check_equal(ex, ex.scene, connectivity=connectivity)
 
 
+def _hostile_step(rng: random.Random, scene: Scene, free: list[tuple[int, int]]) -> Scene:
+    """The next scene of a perception that disagrees with itself: an id reused with another
+    type, probabilities that come and go, a robot that only turns, several objects moved at
+    once (onto each other, onto walls), a goal or robot on a wall or off the map, a wall
+    that appears or goes, a scene that changes its name."""
+    v = bundled().vocabulary
+    objects = list(scene.objects)
+    kind = rng.choice(["retype", "probability", "turn", "several", "goal", "robot", "wall",
+                       "rename", "drop"])
+    def cell(off_map: bool = True) -> tuple[int, int]:  # a free cell, else a wall or off it
+        bad = [(0, 0), (3, 7), (13, 9)] + ([(20, 3), (-1, 2)] if off_map else [])
+        return rng.choice(free) if rng.random() < 0.6 else rng.choice(bad)
+
+    if kind == "retype" and objects:
+        k = rng.randrange(len(objects))
+        t = rng.choice(sorted(v.types))
+        objects[k] = SceneObject(objects[k].id, t, objects[k].cells,
+                                 {a: rng.random() < 0.5 for a in v.types[t].affordances})
+    elif kind == "probability" and objects:
+        k = rng.randrange(len(objects))
+        o = objects[k]
+        p = {a: rng.choice([0.0, 0.3, 1.0]) for a in o.affordances if rng.random() < 0.7}
+        objects[k] = SceneObject(o.id, o.type, o.cells, o.affordances, p)
+    elif kind == "turn":
+        scene = replace(scene, robot=Robot(scene.robot.cell, rng.choice(list(Heading))))
+    elif kind == "several" and objects:
+        for k in rng.sample(range(len(objects)), min(3, len(objects))):
+            o = objects[k]
+            objects[k] = SceneObject(o.id, o.type, tuple({cell(False), cell(False)}),
+                                     {a: rng.random() < 0.5 for a in o.affordances})
+    elif kind == "goal":
+        scene = replace(scene, task=Task(scene.task.start, cell(),
+                                         rng.choice(["bookshelf", "door", ""])))
+    elif kind == "robot":
+        scene = replace(scene, robot=Robot(cell(), scene.robot.heading))
+    elif kind == "wall":
+        walls = scene.map.walls.copy()
+        x, y = rng.choice(free)
+        walls[y, x] = not walls[y, x]
+        scene = replace(scene, map=GridMap(walls))
+    elif kind == "rename":
+        scene = replace(scene, name=rng.choice(["random", "random_b"]))
+    elif objects:
+        objects.pop(rng.randrange(len(objects)))
+    return replace(scene, objects=tuple(objects), timestep=scene.timestep + 1)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 2**32), st.sampled_from([4, 8]))
+def test_hostile_sequences_equal_from_scratch_refusals_included(seed: int,
+                                                                connectivity: int) -> None:
+    """Every update of a sequence whose timesteps disagree equals ``explain()`` of the same
+    scene: the explanation and the ABox, or the same refusal (type and every line) with the
+    explainer left at the last good timestep."""
+    rng = random.Random(seed)
+    scene = _random_scene(rng)
+    free = [(x, y) for x in range(14) for y in range(14) if not scene.map.walls[y, x]]
+    ex = Explainer(scene, connectivity=connectivity)
+    for _ in range(12):
+        new = _hostile_step(rng, ex.scene, free)
+        try:
+            want = explain(new, connectivity=connectivity)
+        except AffordnavError as scratch:
+            before = ex.scene
+            with pytest.raises(type(scratch)) as streamed:
+                ex.update(new)
+            assert str(streamed.value) == str(scratch)
+            assert ex.scene == before
+            continue
+        assert ex.update(new) == want
+        assert set(ex.abox()) == set(scene_to_graph(new))
+
+
 @pytest.mark.parametrize("seed", [4, 5])
 def test_focused_validation_of_the_bundled_shapes_is_a_full_one(seed: int) -> None:
     """The bundled shapes say ``ans:validatedPerObject true``, so an update validates the
@@ -173,14 +249,18 @@ def test_focused_validation_of_the_bundled_shapes_is_a_full_one(seed: int) -> No
             after = apply_changes(ex.scene, changes)
         except ValueError:
             continue  # the scene model refuses it before any validation
+        after = replace(after, timestep=ex.scene.timestep + 1)  # as update numbers it
         try:
             explain(after)
-        except ValidationFailed:
+        except ValidationFailed as scratch:
             refused += 1
             before = ex.scene
-            with pytest.raises(ValidationFailed):
+            with pytest.raises(ValidationFailed) as streamed:
                 ex.update(changes)
             assert ex.scene == before
+            # the same lines, naming the individuals of this timestep (…/t<NNN>#chair_3), not
+            # of the first one the explainer keeps internally
+            assert sorted(streamed.value.messages) == sorted(scratch.messages)
         else:
             ex.update(changes)
     assert refused >= 3
@@ -202,6 +282,28 @@ def test_invalid_change_is_refused_and_the_explainer_stays_put() -> None:
         ex.update([PutObject(outside)])
     assert ex.scene == SCENES[0]
     assert ex.update(SCENES[1]) == explain(SCENES[1])
+
+
+def test_an_update_the_planner_refuses_leaves_the_explainer_at_the_last_good_timestep(
+) -> None:
+    """With ``validate=False`` a robot off the map reaches the planner, which refuses it; the
+    explainer was left half patched: ``scene`` the refused one at t=1, ``explanation`` t=0's.
+    The same for a scene with another map (a rebuild), whose refusal also counted as one."""
+    first = SCENES[0]
+    ex = Explainer(first, validate=False)
+    off = replace(SCENES[1], robot=Robot((50, 1), Heading.EAST))
+    with pytest.raises(ValueError, match="outside"):
+        explain(off, validate=False)
+    with pytest.raises(ValueError, match="outside"):
+        ex.update(off)
+    assert ex.scene == first and ex.explanation == explain(first, validate=False)
+    walls = first.map.walls.copy()
+    walls[1, 6] = True
+    with pytest.raises(ValueError, match="outside"):
+        ex.update(replace(off, map=GridMap(walls)))
+    assert ex.scene == first and ex.rebuilds == 0
+    _check_equal(ex, first)
+    assert ex.update(SCENES[1]) == explain(SCENES[1], validate=False)
 
 
 def test_a_state_that_is_no_boolean_is_refused_and_the_explainer_stays_put() -> None:
@@ -316,10 +418,11 @@ def test_an_update_checks_a_shape_joining_two_objects_in_full(tmp_path: Path) ->
     first = SCENES[0]
     a, b = first.objects[0], first.objects[1]
     ex = Explainer(first, kb=kb)
-    with pytest.raises(ValidationFailed, match="shares a cell with"):
+    with pytest.raises(ValidationFailed, match="shares a cell with") as scratch:
         explain(replace(apply_changes(first, [MoveObject(a.id, b.cells)]), timestep=1), kb=kb)
-    with pytest.raises(ValidationFailed, match="shares a cell with"):
+    with pytest.raises(ValidationFailed, match="shares a cell with") as streamed:
         ex.update([MoveObject(a.id, b.cells)])
+    assert sorted(streamed.value.messages) == sorted(scratch.value.messages)  # t001's names
     assert ex.scene == first  # left at the last good timestep
     assert ex.update(SCENES[1]) == explain(SCENES[1], kb=kb)
     from affordnav.validation.shacl import bundled_program, program_of
@@ -374,6 +477,65 @@ def test_series_reports_what_changed_and_why() -> None:
     assert by_t[6].explanation.sentence.startswith("Please open the cabinet")
     assert "the person is gone" in by_t[5].events
     assert not any(s.rebuilt for s in steps[1:])
+
+
+def test_a_series_step_explained_afresh_says_what_made_it_so() -> None:
+    """A step whose scene has another name is explained from scratch; its report said "the map
+    changed" when the map was the same."""
+    first = SCENES[0]
+    renamed = replace(first, name="library_b", timestep=1)
+    walls = first.map.walls.copy()
+    walls[1, 6] = True
+    rebuilt = replace(renamed, map=GridMap(walls), timestep=2)
+    steps = list(explain_series([first, renamed, rebuilt], validate=False))
+    assert [s.rebuilt for s in steps] == [True, True, True]
+    assert steps[1].events == ("the scene is now 'library_b'",)
+    assert steps[2].events == ("the map changed",)
+    both = replace(first, map=GridMap(walls), timestep=3)  # back to 'library', new map
+    assert list(explain_series([first, renamed, both], validate=False))[2].events == (
+        "the map changed", "the scene is now 'library'")
+
+
+def test_an_id_that_comes_back_with_another_type_is_said_so() -> None:
+    """Perception reused ``chair_1`` for a person: the report said "the person changed", of a
+    person nobody had seen before."""
+    first = SCENES[0]
+    chair = first.object("chair_1")
+    person = SceneObject("chair_1", "person", chair.cells, {"can_step_aside": False})
+    second = replace(first.replace_object(person), timestep=1)
+    steps = list(explain_series([first, second], validate=False))
+    assert steps[1].events == ("the chair is now a person",)
+    door = SceneObject("chair_1", "door", chair.cells, {"openable": True})
+    assert describe(PutObject(door), second, second.replace_object(door)) == (
+        "the person is now a door")
+    moved = SceneObject("chair_1", "person", ((2, 3),), {"can_step_aside": False},
+                        {"can_step_aside": 0.4})  # same type, other probabilities
+    assert describe(PutObject(moved), second, second.replace_object(moved)) == (
+        "the person changed")
+
+
+def test_a_robot_that_only_turns_says_so() -> None:
+    """It said "I moved to (1, 3), facing west" of a robot that had not left its cell."""
+    first = SCENES[0]
+    turned = replace(first, robot=Robot(first.robot.cell, Heading.WEST), timestep=1)
+    steps = list(explain_series([first, turned], validate=False))
+    assert steps[1].events == ("I turned to face west",)
+    assert describe(MoveRobot((2, 3), Heading.WEST), first, first) == (
+        "I moved to (2, 3), facing west")
+
+
+@pytest.mark.parametrize(("extra", "line"), [
+    (["--uncertain"], "affordnav: --series: cannot be combined with --uncertain"),
+    (["--reasoner", "pellet"], "affordnav: --reasoner: --series explains with the native rules "
+                               "only"),
+])
+def test_cli_series_refuses_what_it_would_ignore(capsys: pytest.CaptureFixture[str],
+                                                 extra: list[str], line: str) -> None:
+    """``--series --uncertain`` ranked by plain utility and ``--series --reasoner pellet`` ran
+    the native rules, both with exit 0, as if asked for nothing (``--rosbag`` refuses both)."""
+    assert main(["explain", "--series", str(SERIES), *extra]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.strip() == line
 
 
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

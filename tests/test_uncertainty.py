@@ -182,6 +182,18 @@ def test_hoeffding_sample_count() -> None:
         hoeffding_samples(10, 0.0, 0.05)
 
 
+@pytest.mark.parametrize("epsilon", [1e-300, 1e-160, 1e-3])
+def test_a_tiny_epsilon_samples_the_most_worlds_there_may_be(epsilon: float) -> None:
+    """2ε² underflowed to 0 (ZeroDivisionError) or N to inf (OverflowError): both exit 70
+    through the API. A tiny ε asks for more worlds than MAX_SAMPLES, and gets that many."""
+    from affordnav.explanation.uncertainty import MAX_SAMPLES
+
+    assert hoeffding_samples(10, epsilon, 0.05) >= MAX_SAMPLES
+    scene = UNCERTAIN.corridor()
+    result = explain_uncertain(scene, validate=False, epsilon=epsilon, top_k=1)
+    assert result.method == "sampled" and result.worlds == MAX_SAMPLES
+
+
 def test_default_sampling_beyond_the_limit() -> None:
     scene = UNCERTAIN.corridor()
     assert len(uncertain_states(scene)) == 14
@@ -218,6 +230,34 @@ def test_cli_uncertain(capsys: pytest.CaptureFixture[str]) -> None:
     assert data["uncertainty"]["method"] == "exact"
     assert data["uncertainty"]["p_blocked"] == pytest.approx(0.63)
     assert main(["explain", str(path), "--uncertain", "--samples", "0", "--exact-limit", "0"]) == 2
+
+
+@pytest.mark.parametrize("option", [["--samples", "50"], ["--exact-limit", "0"],
+                                    ["--seed", "7"], ["--seed", "0"]])
+def test_cli_uncertain_options_without_uncertain_are_a_usage_error(
+        capsys: pytest.CaptureFixture[str], option: list[str]) -> None:
+    """``--samples 50`` (or ``--exact-limit``, ``--seed``) without ``--uncertain`` gave the
+    deterministic explanation with exit 0, as if the option had not been given; like
+    ``--max-changes`` without ``--joint``, it is one line and exit 2."""
+    path = ROOT / "examples" / "uncertain" / "library_uncertain.owl"
+    for where in ([str(path)], ["--series", str(ROOT / "examples" / "series")]):
+        assert main(["explain", *where, *option]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err == (
+            f"affordnav: {option[0]}: applies to an uncertain explanation only; add "
+            "--uncertain\n")
+    assert main(["explain", str(path), "--uncertain", *option]) == 0
+    assert capsys.readouterr().out.startswith("The cabinet in front of me is probably closed")
+
+
+def test_cli_uncertain_refuses_pellet(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--uncertain --reasoner pellet`` ran the native rules with exit 0 (explain_uncertain
+    has no reasoner); it is refused, as ``--series`` and ``--rosbag`` refuse it."""
+    path = ROOT / "examples" / "uncertain" / "library_uncertain.owl"
+    assert main(["explain", str(path), "--uncertain", "--reasoner", "pellet"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == (
+        "affordnav: --reasoner: --uncertain explains with the native rules only\n")
 
 
 def test_example_files_are_what_the_script_builds() -> None:

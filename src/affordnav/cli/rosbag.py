@@ -57,6 +57,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="--costmap-costs: scale of the base costs (4: ≈ Nav2 NavFn)")
 
 
+#: the options that only a recorded run reads, as (option, attribute)
+_ROSBAG_OPTIONS = (("--topics", "topics"), ("--map-topic", "map_topic"),
+                   ("--pose-topic", "pose_topic"), ("--goal-topic", "goal_topic"),
+                   ("--objects-topic", "objects_topic"), ("--base-frame", "base_frame"),
+                   ("--goal-label", "goal_label"), ("--every", "every"), ("--lethal", "lethal"),
+                   ("--costmap-costs", "costmap_costs"), ("--costmap-scale", "costmap_scale"))
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """A recorded run's option without ``--rosbag`` is a usage error (exit 2), as
+    ``--max-changes`` without ``--joint`` is: it would be ignored."""
+    if args.rosbag is not None:
+        return
+    for option, name in _ROSBAG_OPTIONS:
+        if getattr(args, name) not in (None, False):
+            raise UsageError(option, "applies to a recorded run only; add --rosbag BAG")
+
+
 def run(args: argparse.Namespace) -> int:
     from affordnav.cli import knowledge
     from affordnav.cli.formats import to_json, to_text
@@ -70,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
     )
     from affordnav.rosbag.scenes import (
         DEFAULT_COSTMAP_SCALE,
+        MAX_COSTMAP_SCALE,
         NAV2_LETHAL,
         ReadOptions,
         TooManyTicks,
@@ -88,8 +107,9 @@ def run(args: argparse.Namespace) -> int:
     if not 1 <= lethal <= 100:
         raise UsageError("--lethal", "must lie in 1 … 100")
     scale = DEFAULT_COSTMAP_SCALE if args.costmap_scale is None else args.costmap_scale
-    if not (math.isfinite(scale) and scale >= 0):
-        raise UsageError("--costmap-scale", "must be a finite number >= 0")
+    if not (math.isfinite(scale) and 0 <= scale <= MAX_COSTMAP_SCALE):
+        raise UsageError("--costmap-scale",
+                         f"must be a finite number in 0 … {MAX_COSTMAP_SCALE:g}")
     if args.costmap_scale is not None and not args.costmap_costs:
         raise UsageError("--costmap-scale", "needs --costmap-costs")
     if args.costmap_costs and args.format == "owl":

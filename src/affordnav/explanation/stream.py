@@ -25,7 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -269,6 +269,8 @@ class Explainer:
         """Move to the next timestep: apply ``changes`` (or take the given scene) and explain.
 
         The timestep becomes ``timestep``, else the given scene's, else the current one + 1.
+        An update that fails (SHACL, or with ``validate=False`` a scene the planner cannot
+        use) leaves the explainer at the last good timestep.
         """
         if timestep is not None:  # an integer >= 0, as in every scene file
             timestep = arguments.integer("timestep", timestep, 0)
@@ -276,8 +278,8 @@ class Explainer:
             new = changes if timestep is None else replace(changes, timestep=timestep)
             delta = diff(self._scene, new)
             if delta is None:
+                self._transaction(lambda: self._setup(new))
                 self.rebuilds += 1
-                self._setup(new)
                 return self._explanation
         else:
             t = self._scene.timestep + 1 if timestep is None else timestep
@@ -290,8 +292,22 @@ class Explainer:
             self._scene = new
             self._explanation = replace(self._explanation, timestep=new.timestep, timings={})
             return self._explanation
-        self._patch(new)
+        self._transaction(lambda: self._patch(new))
         return self._explanation
+
+    def _transaction(self, step: Callable[[], None]) -> None:
+        """Run ``step``; if it fails, build the last good timestep again (its state may be
+        half patched: ``scene`` the new one, ``explanation`` the old) and re-raise."""
+        old, rebuilds = self._scene, self.rebuilds
+        try:
+            step()
+        except ValidationFailed:
+            self.rebuilds = rebuilds  # the state is the last good one: reason() raised before
+            raise  # anything was set, or _patch built that timestep again
+        except Exception:
+            self._setup(old)
+            self.rebuilds = rebuilds
+            raise
 
     def abox(self) -> Graph:
         """The current ABox, triple for triple what ``scene_to_graph(scene)`` builds."""
@@ -674,7 +690,7 @@ class Explainer:
             result = shacl_validate(whole, source=new.name, base_dir=self.base_dir,
                                     engine="native", kb=self.kb)
             if not result.conforms:
-                raise ValidationFailed(new.name, result.messages)
+                raise ValidationFailed(new.name, self._renamed(result.messages, new))
             return
         g = graph_of(itertools.chain(self._ctx, *parts.values()))
         focus: list[URIRef] = [self._robot_node] if robot_moved else []
@@ -689,7 +705,17 @@ class Explainer:
         result = shacl_validate(g, source=new.name, base_dir=self.base_dir, focus_nodes=focus,
                                 changed_predicates=changed, engine="native", kb=self.kb)
         if not result.conforms:
-            raise ValidationFailed(new.name, result.messages)
+            raise ValidationFailed(new.name, self._renamed(result.messages, new))
+
+    def _renamed(self, messages: Iterable[str], new: Scene) -> list[str]:
+        """Validation lines naming the individuals as :meth:`abox` does, in ``new``'s own
+        namespace (``…/t008#robot``), not the first timestep's that the graphs keep."""
+        old, now = self._ns_base, scene_iri(new)
+        if old == now:
+            return list(messages)
+        # an IRI is in angle brackets, or bare where a SPARQL message shows {?this}
+        return [m.replace(f"{old}#", f"{now}#").replace(f"<{old}>", f"<{now}>")
+                for m in messages]
 
     def _set_cell(self, costs: object, grid: GridMap, cell: Cell) -> None:
         x, y = cell
@@ -849,9 +875,13 @@ def describe(
         return v.types[t].label if t in v.types else t.replace("_", " ")
 
     if isinstance(change, MoveRobot):
+        heading = change.heading
+        turned = heading is not None and heading != before.robot.heading
+        if heading is not None and turned and tuple(change.cell) == tuple(before.robot.cell):
+            return f"I turned to face {heading.value}"
         text = f"I moved to {tuple(change.cell)}"
-        if change.heading is not None and change.heading != before.robot.heading:
-            text += f", facing {change.heading.value}"
+        if heading is not None and turned:
+            text += f", facing {heading.value}"
         return text
     if isinstance(change, SetState):
         aff = v.affordances[change.affordance]
@@ -864,15 +894,26 @@ def describe(
     if isinstance(change, PutObject):
         known = any(o.id == change.obj.id for o in before.objects)
         name = label(after, change.obj.id)
-        if known:
-            return f"the {name} changed"
         article = "an" if name[:1].lower() in "aeiou" else "a"
+        if known:
+            was = label(before, change.obj.id)
+            if before.object(change.obj.id).type != change.obj.type:  # the id was reused
+                return f"the {was} is now {article} {name}"
+            return f"the {name} changed"
         return f"{article} {name} appeared {relation_in(after, change.obj.id, v.relations).phrase}"
     if isinstance(change, MoveObject):
         return f"the {label(after, change.object_id)} was moved"
     if isinstance(change, SetTask):
         return f"my errand changed: to {goal_phrase(change.task.goal_label)} at {change.task.goal}"
     return f"the {label(before, change.object_id)} is gone"
+
+
+def _why_afresh(before: Scene, after: Scene) -> tuple[str, ...]:
+    """What made ``diff`` give up (a new map, another scene name), in words."""
+    events = ["the map changed"] if before.map != after.map else []
+    if before.name != after.name:
+        events.append(f"the scene is now {after.name!r}")
+    return tuple(events)
 
 
 def _gist(e: Explanation) -> tuple[object, ...]:
@@ -887,6 +928,11 @@ def explain_series(
     Each item is a scene or ``(source, scene)``. A step is ``changed`` when its status,
     sentence or factors differ from the previous step's.
     """
+    if arguments.is_path(scenes) or not isinstance(scenes, Iterable):
+        # a folder's path iterated character by character was "scenes[0]: ... got 'e'"
+        raise ArgumentError("scenes", f"expected scenes or (source, Scene) pairs, got "
+                                      f"{arguments.shown(scenes)}; load the files first "
+                                      "(affordnav.load_scene)")
     explainer: Explainer | None = None
     for i, item in enumerate(scenes):
         if isinstance(item, tuple) and len(item) == 2:
@@ -908,7 +954,7 @@ def explain_series(
         result = explainer.update(scene)
         changes = tuple(delta or ())
         events = (
-            ("the map changed",)
+            _why_afresh(before, scene)
             if delta is None
             else tuple(describe(c, before, explainer.scene, explainer.kb) for c in changes)
         )

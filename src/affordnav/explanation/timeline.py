@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from affordnav import arguments
+from affordnav.errors import ArgumentError, InvalidScene, SceneError, ValidationFailed
 from affordnav.explanation.result import Explanation, Factor
 from affordnav.explanation.stream import Explainer, SceneChange, describe, diff
 from affordnav.knowledge.base import KnowledgeBase, bundled, or_bundled
@@ -72,9 +73,16 @@ def explain_timeline(inputs: Iterable[TimedInput], *, kb: KnowledgeBase | None =
                      **options: object) -> Iterator[TimelineStep]:
     """Explain timed scenes in order with one stream explainer (``options``: its keywords)."""
     kb = kb or bundled()
+    if arguments.is_path(inputs) or not isinstance(inputs, Iterable):
+        raise ArgumentError("inputs", f"expected timed scenes, got {arguments.shown(inputs)}")
     explainer: Explainer | None = None
-    for item in inputs:
-        scene = item.scene
+    for i, item in enumerate(inputs):
+        scene = getattr(item, "scene", None)
+        if not isinstance(scene, Scene) or not all(
+                hasattr(item, a) for a in ("time_ns", "seconds")):
+            raise ArgumentError(f"inputs[{i}]", "expected a timed scene (time_ns, seconds, "
+                                f"scene: affordnav.rosbag.scenes.TimedScene), got "
+                                f"{arguments.shown(item)}")
         if explainer is None:
             explainer = Explainer(scene, kb=kb, **options)  # type: ignore[arg-type]
             e = explainer.explanation
@@ -116,7 +124,8 @@ class Timeline:
 
     @property
     def rebuilds(self) -> int:
-        """Steps explained from scratch (the first, and each new map or goal)."""
+        """Steps explained from scratch (the first, and each new map; a new goal is patched
+        into the stream, unless a TBox rule reads the task)."""
         return sum(s.rebuilt for s in self.steps)
 
 
@@ -151,14 +160,46 @@ def explain_rosbag(
     kb = or_bundled(kb)
     reader = RunReader(bag, read, kb)
     steps: list[TimelineStep] = []
-    for step in explain_timeline(reader, kb=kb, **options):
-        steps.append(step)
-        if on_step is not None:
-            on_step(step)
-        if progress is not None:
-            progress(step.seconds, reader.duration_ns / 1e9, len(steps))
+    current: list[TimedInput] = []  # the timed scene being explained (none while reading)
+
+    def scenes() -> Iterator[TimedInput]:
+        items = iter(reader)
+        while True:
+            current.clear()  # an error while reading names the bag's topic already
+            item = next(items, None)
+            if item is None:
+                return
+            current.append(item)
+            yield item
+
+    try:
+        for step in explain_timeline(scenes(), kb=kb, **options):
+            steps.append(step)
+            if on_step is not None:
+                on_step(step)
+            if progress is not None:
+                progress(step.seconds, reader.duration_ns / 1e9, len(steps))
+    except ValidationFailed as exc:
+        if not current:
+            raise
+        raise _at_moment(exc, str(bag), current[0]) from None
+    except InvalidScene as exc:  # content no scene may hold (an empty id), named by the scene
+        if not current:
+            raise
+        item = current[0]
+        raise SceneError(str(bag), f"at {item.seconds:.3f} s (t={item.scene.timestep}): "
+                         f"{exc.reason}") from None
     return Timeline(str(bag), reader.start_ns, reader.duration_ns / 1e9, tuple(steps),
                     reader.skipped)
+
+
+def _at_moment(exc: ValidationFailed, bag: str, item: TimedInput) -> ValidationFailed:
+    """The SHACL lines of one timed scene, each naming the bag, the time and the timestep in
+    place of the scene's name (``<bag>: at 2.500 s (t=1): task <…/t001#task> …``)."""
+    name = f"{item.scene.name}: "
+    where = f"{bag}: at {item.seconds:.3f} s (t={item.scene.timestep}): "
+    return ValidationFailed(bag, [where + (m[len(name):] if m.startswith(name) else m)
+                                  for m in exc.messages])
 
 
 __all__ = ["Progress", "TimedInput", "Timeline", "TimelineStep", "explain_rosbag",

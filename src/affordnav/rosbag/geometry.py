@@ -134,11 +134,15 @@ class MapFrame:
         if not (math.isfinite(x) and math.isfinite(y)):
             raise GeometryError(f"point ({x!r}, {y!r}) is not finite")
         gx, gy = self.to_grid(x, y)
-        i, j = math.floor(gx), math.floor(gy)
-        if not (0 <= i < self.width and 0 <= j < self.height):
-            raise GeometryError(f"({x:g}, {y:g}) m lies outside the map "
-                                f"({self.width}x{self.height} cells of {self.resolution:g} m)")
-        return (i, self.height - 1 - j)
+        # grid coordinates that overflow to ±inf (a point ~1e308 m from the origin, or a
+        # resolution of 1e-40 m) lie as far outside the map as any: not a floor() of infinity
+        if not (0 <= gx < self.width and 0 <= gy < self.height):
+            raise GeometryError(self._outside(x, y))
+        return (math.floor(gx), self.height - 1 - math.floor(gy))
+
+    def _outside(self, x: float, y: float) -> str:
+        return (f"({x:g}, {y:g}) m lies outside the map "
+                f"({self.width}x{self.height} cells of {self.resolution:g} m)")
 
     def heading_of(self, yaw: float) -> Heading:
         """The nearest of the four headings to ``yaw`` (radians in the map frame)."""
@@ -146,28 +150,29 @@ class MapFrame:
         return _HEADINGS[math.floor(quarter + 0.5) % 4]
 
     # -- polygons -------------------------------------------------------------------------
-    def footprint_cells(self, points: Sequence[tuple[float, float]]) -> tuple[Cell, ...]:
+    def footprint_cells(self, points: Sequence[tuple[float, float]],
+                        max_cells: int | None = None) -> tuple[Cell, ...]:
         """The affordnav cells a footprint polygon covers (rules in the module docstring).
 
-        A GeometryError when the polygon is empty, too large, not finite or leaves the map.
+        A GeometryError when the polygon is empty, too large, not finite or leaves the map,
+        or (``max_cells``) covers more cells than that, found before they are all listed.
         Cells come in row-major order from the top-left.
         """
         if not points:
             raise GeometryError("footprint has no vertices")
         if len(points) > MAX_VERTICES:
             raise GeometryError(f"footprint has {len(points)} vertices (limit {MAX_VERTICES})")
-        pts = np.array([self.to_grid(float(x), float(y)) for x, y in points], dtype=np.float64)
-        if not np.isfinite(pts).all():
+        if not all(math.isfinite(float(v)) for p in points for v in p):
             raise GeometryError("footprint has a vertex that is not finite")
+        pts = np.array([self.to_grid(float(x), float(y)) for x, y in points], dtype=np.float64)
         gx, gy = pts[:, 0], pts[:, 1]
-        # closed bounds: a vertex on the map's outer edge is inside (no cell centre beyond it)
-        if gx.min() < 0 or gy.min() < 0 or gx.max() > self.width or gy.max() > self.height:
-            bad = next(p for p, (i, j) in zip(points, pts, strict=True)
-                       if not (0 <= i <= self.width and 0 <= j <= self.height))
-            raise GeometryError(f"footprint vertex ({bad[0]:g}, {bad[1]:g}) m lies outside "
-                                f"the map ({self.width}x{self.height} cells of "
-                                f"{self.resolution:g} m)")
-        cells = _scanline(gx, gy, self.width, self.height)
+        # closed bounds: a vertex on the map's outer edge is inside (no cell centre beyond it);
+        # a finite vertex whose grid coordinates overflow to ±inf is outside, not "not finite"
+        inside = (gx >= 0) & (gy >= 0) & (gx <= self.width) & (gy <= self.height)
+        if not inside.all():
+            bad = points[int(np.argmin(inside))]
+            raise GeometryError(f"footprint vertex {self._outside(bad[0], bad[1])}")
+        cells = _scanline(gx, gy, self.width, self.height, max_cells)
         if not cells:
             cells = sorted({(min(math.floor(i), self.width - 1), min(math.floor(j),
                             self.height - 1)) for i, j in pts}, key=lambda c: (-c[1], c[0]))
@@ -183,11 +188,15 @@ class MapFrame:
         return tuple((i, self.height - 1 - j) for i, j in cells)
 
 
-def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[tuple[int, int]]:
+def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int,
+              max_cells: int | None = None) -> list[tuple[int, int]]:
     """Grid cells ``(i, j)`` whose centres lie inside the polygon (even–odd, half-open).
 
     Row by row from the top: the crossings of the row's centre line with the edges, sorted,
-    bound the runs ``[c_2k, c_2k+1)`` of inside centres. Time O(rows × edges + cells).
+    bound the runs ``[c_2k, c_2k+1)`` of inside centres. Time O(rows × edges + cells); the
+    rows go in blocks of about a million (row, edge) pairs, so memory stays O(edges + cells)
+    (a 10 000-vertex outline over 2000 rows took 680 MB at once). More than ``max_cells``
+    cells is a GeometryError as soon as a row passes it.
     """
     if gx.size < 3:
         return []
@@ -201,20 +210,24 @@ def _scanline(gx: np.ndarray, gy: np.ndarray, width: int, height: int) -> list[t
     up = ya <= yb
     x1, y1 = np.where(up, xa, xb), np.where(up, ya, yb)
     x2, y2 = np.where(up, xb, xa), np.where(up, yb, ya)
-    cy = np.arange(j1, j0 - 1, -1, dtype=np.float64)[:, None] + 0.5  # top row first
-    crosses = (y1[None, :] > cy) != (y2[None, :] > cy)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        # where an edge crosses the line, t lies in [0, 1]; elsewhere xc is not used
-        t = (cy - y1[None, :]) / (y2 - y1)[None, :]
-        xc = x1[None, :] + t * (x2 - x1)[None, :]
+    block = max(1, 1_000_000 // gx.size)
     out: list[tuple[int, int]] = []
-    for r in range(cy.shape[0]):
-        row = np.sort(xc[r][crosses[r]])
-        j = j1 - r
-        for a, b in zip(row[0::2], row[1::2], strict=True):
-            lo = max(0, math.ceil(float(a) - 0.5))
-            hi = min(width, math.ceil(float(b) - 0.5))
-            out.extend((i, j) for i in range(lo, hi))
+    for top in range(j1, j0 - 1, -block):  # top row first
+        cy = np.arange(top, max(j0, top - block + 1) - 1, -1, dtype=np.float64)[:, None] + 0.5
+        crosses = (y1[None, :] > cy) != (y2[None, :] > cy)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            # where an edge crosses the line, t lies in [0, 1]; elsewhere xc is not used
+            t = (cy - y1[None, :]) / (y2 - y1)[None, :]
+            xc = x1[None, :] + t * (x2 - x1)[None, :]
+        for r in range(cy.shape[0]):
+            row = np.sort(xc[r][crosses[r]])
+            j = top - r
+            for a, b in zip(row[0::2], row[1::2], strict=True):
+                lo = max(0, math.ceil(float(a) - 0.5))
+                hi = min(width, math.ceil(float(b) - 0.5))
+                out.extend((i, j) for i in range(lo, hi))
+            if max_cells is not None and len(out) > max_cells:
+                raise GeometryError(f"footprint covers more than {max_cells} cells")
     return out
 
 

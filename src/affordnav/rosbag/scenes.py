@@ -43,6 +43,7 @@ from affordnav.rosbag.geometry import (
 )
 from affordnav.rosbag.topics import Topics
 from affordnav.scene.model import Cell, GridMap, Robot, Scene, SceneObject, Task
+from affordnav.scene.owl_io import MAX_STATEMENTS
 
 #: Nav2's costmap_2d lethal_cost_threshold (static layer): occupancy ≥ 100 is lethal
 NAV2_LETHAL = 100
@@ -51,6 +52,10 @@ NAV2_LETHAL = 100
 DEFAULT_COSTMAP_SCALE = 4.0
 #: with ``every``, at most this many timesteps (a 10-minute run at 1 kHz)
 MAX_TICKS = 600_000
+#: ``costmap_scale`` at most this: a cell just below lethal then costs a million free cells.
+#: Far larger scales overflowed: ``scale · v`` became inf (a bare ValueError) or route sums
+#: did, and a route of finite cell costs was reported as none
+MAX_COSTMAP_SCALE = 1e6
 
 
 class TooManyTicks(SceneError):
@@ -88,7 +93,7 @@ class ReadOptions:
         if self.every is not None:
             arguments.number("every", self.every, 0.0, low_open=True)
         arguments.integer("lethal", self.lethal, 1, 100)
-        arguments.number("costmap_scale", self.costmap_scale, 0.0)
+        arguments.number("costmap_scale", self.costmap_scale, 0.0, MAX_COSTMAP_SCALE)
 
 
 @dataclass(frozen=True)
@@ -129,7 +134,7 @@ class RunReader:
         # per object id: the last message, its scene object, its cells on the grid's walls
         self._converted: dict[str, tuple[RawObject, SceneObject, tuple[Cell, ...]]] = {}
         self._footprints: dict[tuple[tuple[float, float], ...], tuple[Cell, ...]] = {}
-        self._seen: set[str] = set()
+        self._seen: dict[str, int] = {}  # role -> the time of its first message
 
     def __iter__(self) -> Iterator[TimedScene]:
         self._reset()
@@ -141,28 +146,45 @@ class RunReader:
     # -- the run --------------------------------------------------------------------------
     def _run(self, bag: Bag) -> Iterator[TimedScene]:
         every = self.options.every
-        period = None if every is None else max(1, round(every * 1e9))
+        # (a period beyond 2**62 ns, 146 years, is longer than any bag: every * 1e9 may be inf)
+        period = None if every is None else max(1, round(min(every * 1e9, 2.0**62)))
         if every is not None and period is not None and bag.duration_ns // period > MAX_TICKS:
             raise TooManyTicks(str(self.path), every, bag.duration_ns // period + 1,
                                bag.duration_ns / 1e9)
         next_tick = bag.start_ns
         last = bag.start_ns
         emitted = 0
+        # objects messages of the instant being read: each is a timestep once every message
+        # of that instant is in, so that a map, pose or goal stored after them at the same
+        # time counts as received at or before it (the storage order of one timestamp's
+        # messages is the recorder's, not the world's)
+        pending: list[Message] = []
         for msg in bag.messages():
-            if period is not None:
+            if pending and msg.time_ns != pending[0].time_ns:
+                for update in self._semantic_updates(pending, emitted):
+                    emitted += 1
+                    yield update
+            if every is not None and period is not None:
+                # the check above trusts metadata.yaml's duration; a message past it (a file
+                # edited, or written by another tool) must not run the ticks on unbounded
+                ticks = (msg.time_ns - bag.start_ns) // period + 1
+                if ticks > MAX_TICKS:
+                    raise TooManyTicks(str(self.path), every, ticks,
+                                       (msg.time_ns - bag.start_ns) / 1e9)
                 while next_tick < msg.time_ns:
                     ts = self._snapshot(next_tick, emitted)
                     if ts is not None:
                         emitted += 1
                         yield ts
                     next_tick += period
-            self._take(msg)
             last = msg.time_ns
             if period is None and msg.role == "objects":
-                ts = self._snapshot(msg.time_ns, emitted)
-                if ts is not None:
-                    emitted += 1
-                    yield ts
+                pending.append(msg)
+            else:
+                self._take(msg)
+        for update in self._semantic_updates(pending, emitted):
+            emitted += 1
+            yield update
         if period is not None:
             while next_tick <= last:
                 ts = self._snapshot(next_tick, emitted)
@@ -178,8 +200,28 @@ class RunReader:
                 what = ", ".join(f"{r} ({topic[r]})" for r in missing)
                 raise SceneError(str(self.path), f"no timestep to explain: no message for the "
                                  f"{what}")
-            raise SceneError(str(self.path), f"no timestep to explain: no transform from "
-                             f"{self._map_frame()!r} to {t.base_frame!r} in {t.pose}")
+            if self._use_tf and self._tf_pose() is None:
+                raise SceneError(str(self.path), f"no timestep to explain: no transform from "
+                                 f"{self._map_frame()!r} to {t.base_frame!r} in {t.pose}")
+            ready = self._s(max(self._seen.values()))
+            if every is None:
+                raise SceneError(str(self.path), f"no timestep to explain: no message on "
+                                 f"{t.objects} at or after {ready}, when the map, pose, goal "
+                                 "and objects had all arrived")
+            raise SceneError(str(self.path), f"no timestep to explain: one every {every:g} s "
+                             f"from the bag's start gives none at or after {ready}, when the "
+                             "map, pose, goal and objects had all arrived")
+
+    def _semantic_updates(self, pending: list[Message], emitted: int) -> Iterator[TimedScene]:
+        """One timestep per objects message of one instant, in the bag's order (emptying
+        ``pending``)."""
+        for msg in pending:
+            self._take(msg)
+            ts = self._snapshot(msg.time_ns, emitted)
+            if ts is not None:
+                emitted += 1
+                yield ts
+        pending.clear()
 
     def _take(self, msg: Message) -> None:
         """Keep the latest value of each input (checked against the map's frame)."""
@@ -188,9 +230,9 @@ class RunReader:
             assert isinstance(body, TfMsg)
             for parent, child, transform in body.transforms:
                 self._tf[child] = (parent, transform)
-            self._seen.add("pose")
+            self._seen.setdefault("pose", msg.time_ns)
             return
-        self._seen.add(msg.role)
+        self._seen.setdefault(msg.role, msg.time_ns)
         if isinstance(body, GridMsg):
             if self._grid is None or not _same_grid(self._grid, body):
                 self._set_grid(msg, body)
@@ -248,7 +290,16 @@ class RunReader:
             goal_cell = self._cell(frame, goal, f"{self._at(self._goal)}: goal")
             self._task = Task(robot_cell, goal_cell, self.options.topics.goal_label)
         where = f"at {self._s(self._objects.time_ns)}"
-        converted = [self._object(frame, o, where) for o in snapshot.objects]
+        converted = []
+        covered = 0  # cells the footprints cover, each at least one statement of the ABox
+        for o in snapshot.objects:
+            converted.append(self._object(frame, o, where))
+            covered += len(converted[-1][1].cells)
+            if covered > MAX_STATEMENTS:  # refused before the next footprint is rasterised
+                raise SceneError(str(self.path), f"{self.options.topics.objects} {where}: the "
+                                 f"footprints cover more than {MAX_STATEMENTS} cells together "
+                                 f"(up to object {o.id!r}), more than a scene's ABox may hold "
+                                 "statements")
         objects = tuple(c[1] for c in converted)
         freed = frozenset(cell for c in converted for cell in c[2])
         try:
@@ -301,7 +352,7 @@ class RunReader:
         cells = self._footprints.get(raw.footprint)
         if cells is None:
             try:
-                cells = frame.footprint_cells(raw.footprint)
+                cells = frame.footprint_cells(raw.footprint, MAX_STATEMENTS)
             except GeometryError as exc:
                 raise SceneError(str(self.path), f"{topic} {where}: object {raw.id!r}: {exc}"
                                  ) from None
@@ -384,5 +435,5 @@ def _scene_name(path: Path) -> str:
 
 _IDENTITY = Quaternion(0.0, 0.0, 0.0, 1.0)
 
-__all__ = ["DEFAULT_COSTMAP_SCALE", "NAV2_LETHAL", "ReadOptions", "RunReader", "TimedScene",
-           "read_scenes"]
+__all__ = ["DEFAULT_COSTMAP_SCALE", "MAX_COSTMAP_SCALE", "NAV2_LETHAL", "ReadOptions",
+           "RunReader", "TimedScene", "read_scenes"]
