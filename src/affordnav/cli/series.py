@@ -97,9 +97,9 @@ def _write_owl(
     """One ``<stem>.explained.owl`` per timestep, beside its scene or in the folder ``-o``,
     with a catalog there: all written together once every step is explained, so a step that
     fails (exit 1 or 2) leaves no explained file of the steps before it."""
-    from affordnav.outputs.atomic import check_target, write_files
-    from affordnav.outputs.catalog import CATALOG_NAME, check_catalog, merged_catalog
     from affordnav.outputs.writeback import explained_path, explained_rdfxml
+    from affordnav.writing.atomic import check_target, write_files
+    from affordnav.writing.catalog import CATALOG_NAME, check_catalog_beside, merged_catalog
 
     folder = Path(output) if output else None
     if folder is not None and not folder.is_dir():
@@ -112,7 +112,7 @@ def _write_owl(
 
     for source in files:  # before any work: a bad target is refused at once
         check_target(target_of(source), inputs=files)
-        check_catalog(target_of(source).parent)
+        check_catalog_beside(target_of(source), kb)
     planned: list[tuple[Path, Path, bytes | Callable[[], bytes]]] = []
     for step in steps:
         source, scene = read[step.source]
