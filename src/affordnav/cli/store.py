@@ -22,8 +22,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     add = commands.add_parser(
         "add", help="write explained .owl files into the store (created if missing)",
         description="Write each FILE (written by affordnav explain --format owl, --joint, "
-        "--uncertain or --series) into STORE as its own named graph, replacing an earlier "
-        "version of the same timestep. All files or none are written.",
+        "--uncertain or --series) into STORE: its scene in the timestep's named graph, its "
+        "explanation in a graph of its own (docs/store.md), replacing an earlier version of "
+        "the same timestep. All files or none are written.",
     )
     add.add_argument("store", metavar="STORE", help="store directory (created if missing)")
     add.add_argument("files", metavar="FILE", nargs="+", help="explained .owl files")
