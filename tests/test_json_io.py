@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import re
@@ -68,12 +69,15 @@ def changed(path: tuple, value: Any) -> dict[str, Any]:
 
 
 def load_text(tmp_path: Path, text: str | bytes, name: str = "scene.json") -> Scene:
+    """Read ``text`` as the file ``name`` of ``tmp_path``, named as a user in that folder
+    would name it (messages name the file as it was given)."""
     p = tmp_path / name
     if isinstance(text, str):
         p.write_text(text, encoding="utf-8")
     else:
         p.write_bytes(text)
-    return load_json_scene(p)
+    with contextlib.chdir(tmp_path):
+        return load_json_scene(name)
 
 
 def assert_error(exc: pytest.ExceptionInfo[SceneError], where: str, fragment: str,
@@ -349,13 +353,31 @@ def test_surrogate_escape_is_not_text(tmp_path: Path) -> None:
 def test_directory_missing_and_oversize_files(tmp_path: Path,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
     (tmp_path / "dir.json").mkdir()
+    monkeypatch.chdir(tmp_path)
     with pytest.raises(SceneError, match=r"^dir\.json: is a directory"):
-        load_json_scene(tmp_path / "dir.json")
+        load_json_scene("dir.json")
     with pytest.raises(SceneError, match=r"^missing\.json: no such file$"):
-        load_json_scene(tmp_path / "missing.json")
+        load_json_scene("missing.json")
     monkeypatch.setattr(json_io, "MAX_BYTES", 100)
     with pytest.raises(SceneError, match=r"^scene\.json: file of \d+ bytes exceeds the limit"):
         load_text(tmp_path, BASE_TEXT)
+
+
+def test_messages_name_the_file_as_given(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two files of one name in two folders: each message says which (they named the base
+    name only, so ``validate a/x.json b/x.json`` could not tell them apart)."""
+    for folder, text in (("a", BASE_TEXT.replace('"timestep": 0', '"timestep": NaN')),
+                         ("b", "[")):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "x.json").write_text(text, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    for folder in ("a", "b"):
+        with pytest.raises(SceneError) as exc:
+            load_json_scene(f"{folder}/x.json")
+        assert str(exc.value).startswith(f"{folder}/x.json: "), str(exc.value)
+        assert exc.value.source == f"{folder}/x.json"
+    with pytest.raises(SceneError, match=f"^{re.escape(str(tmp_path))}/a/x.json: "):
+        load_json_scene(tmp_path / "a" / "x.json")
 
 
 def test_oversize_rows_map(tmp_path: Path) -> None:

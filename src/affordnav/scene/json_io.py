@@ -352,7 +352,7 @@ def scene_from_json_text(
 def load_json_scene(path: str | Path) -> Scene:
     """Read a JSON scene file; the scene name defaults to the file's stem."""
     p = Path(path)
-    source = p.name or str(p)
+    source = str(path)  # as given, as the other readers name their files
     raw = read_input(p, limit=MAX_BYTES, what="scene file", source=source)
     if not raw.strip():
         raise SceneError(source, "file is empty")
