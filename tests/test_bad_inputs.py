@@ -692,6 +692,15 @@ def _series_same_timestep(tmp: Path) -> list[str]:
     return ["--series", str(tmp)]
 
 
+def _series_misnamed_step(tmp: Path) -> list[str]:
+    """A series whose file scene_t001.json holds timestep 5."""
+    (tmp / "scene_t000.json").write_bytes((LIBRARY / "scene_t000.json").read_bytes())
+    data = json.loads((LIBRARY / "scene_t001.json").read_text(encoding="utf-8"))
+    data["timestep"] = 5
+    (tmp / "scene_t001.json").write_text(json.dumps(data), encoding="utf-8")
+    return ["--series", str(tmp)]
+
+
 def _series_invalid_step(tmp: Path) -> list[str]:
     """A series whose second step names a cell column "abc": validated as ``explain`` does."""
     (tmp / "scene_t000.owl").write_bytes((LIBRARY / "scene_t000.owl").read_bytes())
@@ -1043,6 +1052,10 @@ HOSTILE: list[Bad] = [
         "scene_t001.json", "explain", _series_same_timestep, 2,
         r"\S+: scene_t001.json and scene_t1.json are both timestep 1; keep one of them",
         names="scene_t1.json"),
+    Bad("series-step-misnamed", "file", "explain --series DIR whose scene_t001.json holds "
+        "timestep 5", "explain", _series_misnamed_step, 2,
+        r"\S*scene_t001.json: holds timestep 5, but its name says 1; a series file is named "
+        r"after its timestep", names="scene_t001.json"),
     Bad("output-is-series-step", "output", "explain --series DIR -o DIR/scene_t001.json",
         "explain", _onto_series_member, 3,
         r"\S*scene_t001.json: output is the scene file '[^']*scene_t001.json' that this "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import random
+import shutil
 from dataclasses import replace
 from pathlib import Path
 from types import ModuleType
@@ -536,6 +537,21 @@ def test_cli_series_refuses_what_it_would_ignore(capsys: pytest.CaptureFixture[s
     assert main(["explain", "--series", str(SERIES), *extra]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err.strip() == line
+
+
+def test_cli_series_refuses_a_file_whose_timestep_is_not_its_names(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """``scene_t001.owl`` holding timestep 5 was explained second and reported as t=5,
+    before ``scene_t002.owl``'s t=2."""
+    for source in sorted(SERIES.glob("scene_t00[0-2].owl")) + [SERIES / "catalog-v001.xml"]:
+        shutil.copy(source, tmp_path / source.name)
+    second = tmp_path / "scene_t001.owl"
+    save(replace(load.load(second), timestep=5), second)
+    assert main(["explain", "--series", str(tmp_path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.strip() == (f"affordnav: {second}: holds timestep 5, but its name says 1; "
+                                    "a series file is named after its timestep")
 
 
 def test_cli_series(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -21,6 +21,14 @@ if TYPE_CHECKING:
 _STEP = re.compile(r"scene_t(\d+)\.(owl|json)$")
 
 
+def step_of(path: Path) -> int:
+    """The timestep a series file's name gives (``scene_t007.owl`` → 7)."""
+    m = _STEP.match(path.name)
+    if m is None:
+        raise ValueError(f"not a series file name: {path.name}")
+    return int(m.group(1))
+
+
 def series_files(directory: Path) -> list[Path]:
     """``scene_t*.owl`` / ``scene_t*.json`` in timestep order; ``.owl`` wins over ``.json``
     (the two forms of one step, as ``examples/library`` holds them). Two files of one format
@@ -66,8 +74,13 @@ def run(args: argparse.Namespace) -> int:
         # on a violation, the same message): the explainer's focused validation of the
         # changed individuals would be a second, weaker check of the same file
         for path in files:
-            read[path.name] = (path, load(path, kb=kb))
-            yield path.name, read[path.name][1]
+            scene = load(path, kb=kb)
+            named = step_of(path)
+            if scene.timestep != named:  # the order is the names'; the reports, the files'
+                raise SceneError(str(path), f"holds timestep {scene.timestep}, but its name "
+                                 f"says {named}; a series file is named after its timestep")
+            read[path.name] = (path, scene)
+            yield path.name, scene
 
     steps = explain_series(
         scenes(), top_k=args.top, profile=args.profile, connectivity=args.connectivity,
