@@ -201,15 +201,13 @@ def test_a_written_scene_maps_the_modules_too(tmp_path: Path) -> None:
 def test_a_scene_written_with_a_modular_tbox_opens_offline_as_protege_opens_it(
     tmp_path: Path,
 ) -> None:
-    from affordnav.errors import ReasonerError
-    from affordnav.reasoning.java import java_with_compiler, owlapi_jar
+    line = protege_line(explained_with(tbox_with_module(tmp_path / "tbox"), tmp_path))
+    assert ": OK (" in line and "missing import" not in line, line
 
-    try:
-        java = java_with_compiler()
-    except ReasonerError as error:
-        pytest.skip(str(error))
-    root = Path(__file__).resolve().parent.parent
-    tbox = tbox_with_module(tmp_path / "tbox")
+
+def explained_with(tbox: Path, tmp_path: Path) -> Path:
+    """``out/sofa.explained.owl``, written by ``explain --format owl`` with ``tbox`` for a
+    corridor with a sofa."""
     scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
     written = tmp_path / "out" / "sofa.explained.owl"
     written.parent.mkdir()
@@ -217,12 +215,7 @@ def test_a_scene_written_with_a_modular_tbox_opens_offline_as_protege_opens_it(
                            str(scene), "--format", "owl", "-o", str(written)],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    result = subprocess.run([java, "-cp", str(owlapi_jar()),
-                             str(root / "tools" / "OwlProfileChecker.java"), "--protege",
-                             str(written)], capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stdout + result.stderr
-    line = next(x for x in result.stdout.splitlines() if x.startswith(f"{written}: "))
-    assert ": OK (" in line and "missing import" not in result.stdout, result.stdout
+    return written
 
 
 VERSION_IRI = "https://example.org/1.0/affordnav-sofa.owl"
@@ -272,14 +265,7 @@ def test_a_scene_written_with_a_versioned_module_opens_offline_as_protege_opens_
     tmp_path: Path,
 ) -> None:
     tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
-    scene = save_json(corridor(SOFA_1, "sofa"), tmp_path / "scene")
-    written = tmp_path / "out" / "sofa.explained.owl"
-    written.parent.mkdir()
-    done = subprocess.run([sys.executable, "-m", "affordnav", "--tbox", str(tbox), "explain",
-                           str(scene), "--format", "owl", "-o", str(written)],
-                          capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr
-    line = protege_line(written)
+    line = protege_line(explained_with(tbox, tmp_path))
     assert ": OK (" in line and "missing import" not in line, line
 
 
