@@ -458,10 +458,13 @@ def test_progress_is_a_line_every_few_seconds_when_not_a_terminal():
     p = Progress(out, every=0.0)
     p(12.5, 50.0, 125)
     p(25.0, 50.0, 250)
+    p(61.0, 50.0, 610)  # messages past the duration metadata.yaml gives: no "122 %"
     p.done()
     assert out.getvalue().splitlines() == [
         "affordnav: 125 timesteps, 12.5 of 50.0 s of the bag (25 %), 0 s elapsed",
         "affordnav: 250 timesteps, 25.0 of 50.0 s of the bag (50 %), 0 s elapsed",
+        "affordnav: 610 timesteps, 61.0 s of the bag (its metadata.yaml says 50.0 s), "
+        "0 s elapsed",
     ]
     quiet = io.StringIO()
     q = Progress(quiet)  # the default: one line per 5 s

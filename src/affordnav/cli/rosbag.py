@@ -209,6 +209,10 @@ class Progress:
         self.shown = False
 
     def __call__(self, done: float, total: float, steps: int) -> None:
+        if done > total:  # the messages run past the duration metadata.yaml gives
+            self.note(f"{steps} timesteps, {done:.1f} s of the bag (its metadata.yaml says "
+                      f"{total:.1f} s)")
+            return
         share = f" ({100 * done / total:.0f} %)" if total > 0 else ""
         self.note(f"{steps} timesteps, {done:.1f} of {total:.1f} s of the bag{share}")
 
