@@ -276,7 +276,8 @@ def test_json_scene_with_missing_ros_map(tmp_path: Path) -> None:
     with pytest.raises(SceneError) as exc:
         load_json_scene(tmp_path / "s.json")
     assert one_line(exc) == (
-        f"s.json: map.ros_map: {tmp_path / 'maps' / 'gone.yaml'}: ROS map YAML not found")
+        f"{tmp_path / 's.json'}: map.ros_map: {tmp_path / 'maps' / 'gone.yaml'}: ROS map YAML "
+        "not found")
 
 
 def test_json_scene_with_bad_pgm_and_out_of_map_cell(tmp_path: Path) -> None:
@@ -285,13 +286,14 @@ def test_json_scene_with_bad_pgm_and_out_of_map_cell(tmp_path: Path) -> None:
     (tmp_path / "s.json").write_text(json.dumps(doc))
     with pytest.raises(SceneError) as exc:
         load_json_scene(tmp_path / "s.json")
-    assert one_line(exc).startswith("s.json: map.ros_map: ") and "truncated" in str(exc.value)
+    assert one_line(exc).startswith(f"{tmp_path / 's.json'}: map.ros_map: ")
+    assert "truncated" in str(exc.value)
     write_map(tmp_path, p5(PIXELS))  # 4x3: the door at [3, 1] is inside; the goal [3, 2] too
     doc["robot"]["cell"] = [4, 1]
     (tmp_path / "s.json").write_text(json.dumps(doc))
     with pytest.raises(SceneError) as exc:
         load_json_scene(tmp_path / "s.json")
-    assert one_line(exc) == "s.json: robot.cell: cell [4, 1] is outside the 4x3 map"
+    assert one_line(exc) == f"{tmp_path / 's.json'}: robot.cell: cell [4, 1] is outside the 4x3 map"
 
 
 def test_write_ros_map_round_trip(tmp_path: Path) -> None:

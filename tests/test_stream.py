@@ -543,7 +543,7 @@ def test_cli_series_refuses_a_file_whose_timestep_is_not_its_names(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     """``scene_t001.owl`` holding timestep 5 was explained second and reported as t=5,
     before ``scene_t002.owl``'s t=2."""
-    for source in sorted(SERIES.glob("scene_t00[0-2].owl")) + [SERIES / "catalog-v001.xml"]:
+    for source in [*(SERIES / f"scene_t00{t}.owl" for t in range(3)), SERIES / "catalog-v001.xml"]:
         shutil.copy(source, tmp_path / source.name)
     second = tmp_path / "scene_t001.owl"
     save(replace(load.load(second), timestep=5), second)
