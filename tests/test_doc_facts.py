@@ -262,7 +262,7 @@ def test_the_explanation_model_tables_are_what_the_writer_writes(tmp_path: Path)
 
 # -- docs/shapes.md ---------------------------------------------------------------------------
 
-NUMBERS = {"ten": 10, "nineteen": 19, "twenty-nine": 29}
+NUMBERS = {"ten": 10, "eleven": 11, "nineteen": 19, "twenty-nine": 29, "thirty": 30}
 WORDS = {"four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10}
 
 
@@ -291,7 +291,7 @@ def test_the_shapes_table_is_the_shapes_file() -> None:
                     for m in graph.objects(node, SH.message)}
         assert message in messages, (name, message, messages)
     counts = {"shapes": len(shapes), "SPARQL shapes": sparql, "core shapes": len(shapes) - sparql}
-    for number, what in re.findall(r"\b(\d+|ten|nineteen|twenty-nine) (?:bundled )?"
+    for number, what in re.findall(r"\b(\d+|ten|eleven|nineteen|twenty-nine|thirty) (?:bundled )?"
                                    r"(shapes|SPARQL shapes|core shapes)\b", text):
         value = NUMBERS.get(number) or int(number)
         assert value == counts[what], f"docs/shapes.md says {number} {what}: {counts[what]}"

@@ -667,3 +667,17 @@ def test_the_bundled_queries_name_an_object_by_its_most_specific_type(tmp_path: 
     chairs = [r for r in rows if r["objectId"] == "chair_1"]
     assert [(r["type"], r["affordanceClass"]) for r in chairs] == [
         (vocab.AN + "OfficeChair", vocab.AN + "Movable")]
+
+
+def test_a_class_renamed_in_the_tbox_but_not_in_the_scene_is_named(tmp_path: Path) -> None:
+    """Protégé's rename refactoring changes the TBox, not the scenes that use the class: a
+    scene whose chair is still typed an:Chair, with the TBox's class renamed an:Seat, said
+    only that chair_1 "has 0 object types (none)". ObjectClassShape names the class."""
+    renamed = edited_tbox(tmp_path / "kb", [('"&an;Chair"', '"&an;Seat"')])
+    scene = Path(__file__).resolve().parent.parent / "examples" / "library" / "scene_t003.owl"
+    done = cli("--tbox", renamed, "validate", scene)
+    assert done.returncode == 1, done.stdout + done.stderr
+    lines = done.stdout.splitlines() + done.stderr.splitlines()
+    assert any("chair_1" in line and "is typed <https://w3id.org/affordnav/affordnav.owl#Chair>,"
+               " a class the TBox does not declare (renamed or misspelt?)" in line
+               for line in lines), lines

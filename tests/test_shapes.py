@@ -123,6 +123,15 @@ EXPECTED: dict[str, list[tuple[str, str, str]]] = {
             "object type below an:SemanticObject",
         )
     ],
+    "ObjectClassShape": [
+        (
+            "chair_1",
+            "chair_1",
+            "is typed <https://w3id.org/affordnav/affordnav.owl#Chiar>, a class the TBox does "
+            "not declare (renamed or misspelt?); an object is typed with a subclass of "
+            "an:SemanticObject",
+        )
+    ],
     "ObjectIdShape": [
         ("door_1", "door_1", "needs exactly one an:objectId, a non-empty xsd:string")
     ],

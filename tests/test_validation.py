@@ -150,10 +150,10 @@ def test_the_pyshacl_engine_runs_only_free_sparql_shapes_itself() -> None:
     from affordnav.validation.shacl import _bulk_shapes, bundled_program
 
     core, bulk = _bulk_shapes(bundled_program(), shapes_graph())
-    assert len(bulk) == 10 and all(c.analysis.free for _s, comp in bulk for c in comp.constraints)
+    assert len(bulk) == 11 and all(c.analysis.free for _s, comp in bulk for c in comp.constraints)
     assert not list(core.triples((None, SH.sparql, None)))
     assert not list(core.triples((None, SH.select, None)))
-    assert len(set(core.subjects(SH.name, None))) == 29  # every shape is still there
+    assert len(set(core.subjects(SH.name, None))) == 30  # every shape is still there
 
 
 def test_bulk_sparql_rows_are_limited_to_focus_nodes() -> None:

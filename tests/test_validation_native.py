@@ -102,10 +102,10 @@ def test_focus_nodes_restrict_both_engines_alike() -> None:
 def test_the_bundled_shapes_compile_to_one_program_shape_each() -> None:
     program = bundled_program()
     iris = {s for s in shapes_graph().subjects(SH.name, None)}
-    assert set(program.top) == iris and len(iris) == 29
+    assert set(program.top) == iris and len(iris) == 30
     sparql = {n for n in program.top if any(
         type(c).__name__ == "SparqlComponent" for c in program.shapes[n].components)}
-    assert len(sparql) == 10
+    assert len(sparql) == 11
 
 
 def test_the_program_is_picklable_and_gives_the_same_findings() -> None:
@@ -383,6 +383,18 @@ def m_second_type(g: Graph, rnd: random.Random) -> None:
         g.add((node, RDF.type, cls))
 
 
+def m_undeclared_class(g: Graph, rnd: random.Random) -> None:
+    """An object typed with a class in the TBox's namespace that nothing declares (renamed
+    in the TBox, or misspelt), beside or instead of its type."""
+    obj = _pick(rnd, _objects(g))
+    if obj is None:
+        return
+    if rnd.random() < 0.5:
+        g.remove((obj, RDF.type, None))
+        g.add((obj, RDF.type, OWL.NamedIndividual))
+    g.add((obj, RDF.type, rnd.choice([AN.Chiar, AN.OfficeChair, AN.door])))
+
+
 def m_inadmissible_affordance(g: Graph, rnd: random.Random) -> None:
     obj = _pick(rnd, _objects(g))
     if obj is None:
@@ -639,6 +651,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     m_cell_outside,
     m_coordinate,
     m_placement,
+    m_undeclared_class,
     m_robots,
     m_task,
     m_timestep,

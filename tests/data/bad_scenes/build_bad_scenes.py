@@ -117,6 +117,7 @@ EDITS: dict[str, Callable[[Graph], None]] = {
     "TaskStartPlacementShape": lambda g: _set(g, n("task"), vocab.startCell, new_cell(g, -1, 2)),
     "TaskGoalPlacementShape": lambda g: _set(g, n("task"), vocab.goalCell, new_cell(g, 5, 2)),
     "ObjectTypeShape": lambda g: g.add((n("chair_1"), RDF.type, vocab.AN.Cart)),
+    "ObjectClassShape": lambda g: g.add((n("chair_1"), RDF.type, vocab.AN.Chiar)),
     "ObjectIdShape": lambda g: g.remove((n("door_1"), vocab.objectId, None)),
     "ObjectIdUniqueShape": lambda g: _set(
         g, n("chair_1"), vocab.objectId, Literal("door_1", datatype=XSD.string)
