@@ -183,16 +183,20 @@ def test_a_tbox_without_imports_reads_no_catalog(tmp_path: Path) -> None:
     assert load(tbox).imports == ()
 
 
-def test_a_written_scene_maps_the_modules_too(tmp_path: Path) -> None:
-    """The catalog beside a written file maps the module's IRI to it as well as the TBox's:
-    Protégé resolves every import of the closure through that one catalog."""
+def catalog_written_with(tbox: Path, tmp_path: Path) -> str:
+    """The text of the catalog affordnav writes into a new folder ``out`` for ``tbox``."""
     from affordnav.writing.catalog import ensure_catalog
 
-    tbox = tbox_with_module(tmp_path / "tbox")
     out = tmp_path / "out"
     out.mkdir()
     ensure_catalog(out, load(tbox))
-    text = (out / "catalog-v001.xml").read_text(encoding="utf-8")
+    return (out / "catalog-v001.xml").read_text(encoding="utf-8")
+
+
+def test_a_written_scene_maps_the_modules_too(tmp_path: Path) -> None:
+    """The catalog beside a written file maps the module's IRI to it as well as the TBox's:
+    Protégé resolves every import of the closure through that one catalog."""
+    text = catalog_written_with(tbox_with_module(tmp_path / "tbox"), tmp_path)
     assert f'name="{MODULE_IRI}" uri="../tbox/sofa.owl"' in text
     assert 'name="https://w3id.org/affordnav/affordnav.owl" uri="../tbox/affordnav.owl"' in text
 
@@ -248,13 +252,7 @@ def test_a_written_catalog_maps_a_module_under_its_version_iri_too(tmp_path: Pat
     """Before, a module was mapped only under the IRIs affordnav happened to import it by:
     read first by its ontology IRI, the sofa module was not mapped under its version IRI,
     and Protégé, reaching it through ``aa`` by that IRI, reported a missing import."""
-    from affordnav.writing.catalog import ensure_catalog
-
-    tbox = tbox_with_a_versioned_module(tmp_path / "tbox")
-    out = tmp_path / "out"
-    out.mkdir()
-    ensure_catalog(out, load(tbox))
-    text = (out / "catalog-v001.xml").read_text(encoding="utf-8")
+    text = catalog_written_with(tbox_with_a_versioned_module(tmp_path / "tbox"), tmp_path)
     assert f'name="{MODULE_IRI}" uri="../tbox/sofa.owl"' in text
     assert f'name="{VERSION_IRI}" uri="../tbox/sofa.owl"' in text
     assert f'name="{FIRST_MODULE}" uri="../tbox/aa.owl"' in text
